@@ -1,0 +1,496 @@
+"""The rigid active solid: parameters, state, and a batched simulator over the compiled kernels.
+
+Model (SI section "Simulations of underdamped rigid active solids"; dimensionless units, lengths
+in inter-cilia spacings ``l0``, times in ``l0 / V0``):
+
+* 1D polar track, Eqs. (rigid_1D): ``M X'' + X' = (1/N) sum_i cos theta_i``,
+  ``theta_i' = -(1/tau_n) X' sin theta_i + sqrt(2D/tau_n) xi_i``.
+* 1D bidirectional track, Eqs. (rigid_1D_bidirectional): ``M X'' + X' = (1/N) sum_i m_i``,
+  ``m_i' = (1/tau_n) X' (1 - m_i^2) + sqrt(2D/tau_n) xi_i``, ``m_i`` kept in [-1, 1] by
+  reflection at the bounds.
+* 2D disk arena, Eqs. (rigid_2D) with ``I = sum_i r_i^2`` and the pinned WCA ring.
+
+Which equations run is set by the design's unit kinds (polar / bistable) and the boundary
+(:class:`~cilia_envs.physics.boundaries.Track` -> 1D, a
+:class:`~cilia_envs.physics.boundaries.DiskArena` or ``None`` -> 2D). The controls are inputs of
+every call: a drive amplitude ``a`` per system and step multiplying the active forces and
+torque (how the plate's vibration acts; ``a = 1`` is the paper), a noise level ``D`` per system,
+and an external body force and torque (nudges; zero is the paper). The nudge force enters the
+translation equation unscaled (a force of 1 alone drives the body at speed ``V0``) and the
+torque enters as ``I (M w' + w) = ... + T_ext``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from cilia_envs.errors import SimulationDiverged
+from cilia_envs.physics import kernels
+from cilia_envs.physics.boundaries import DiskArena, Track
+from cilia_envs.physics.designs import Design, UnitKind, get_design
+from cilia_envs.physics.integrators import check_step_stability, scheme_code
+from cilia_envs.physics.rng import seed_states, system_generator
+
+INITIAL_CONDITIONS = ("random", "aligned", "vortex")
+#: Batches at least this large use the multi-threaded kernel.
+PARALLEL_MIN_SYSTEMS = 4
+
+
+def _check_finite(name: str, value: float, lower: float, strict: bool) -> None:
+    ok = math.isfinite(value) and (value > lower if strict else value >= lower)
+    if not ok:
+        relation = ">" if strict else ">="
+        raise ValueError(f"{name} must be finite and {relation} {lower}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class ActiveSolidParams:
+    """Dimensionless parameters of the rigid active solid.
+
+    Attributes:
+        inertia: ``M = m V0 / (gamma l0)``, the momentum (>= 0; 0 is the overdamped limit).
+        tau_n: ``tau_n = l_a / l0``, the alignment length in spacings (> 0; paper 0.5).
+        noise: ``D = D_theta l_a / V0``, the angular noise amplitude (>= 0).
+        dt: time step in ``l0 / V0`` (paper 1e-2).
+        scheme: ``"euler"`` (Euler–Maruyama, the paper's) or ``"heun"`` (stochastic Heun).
+    """
+
+    inertia: float = 1.0
+    tau_n: float = 0.5
+    noise: float = 0.2
+    dt: float = 1e-2
+    scheme: str = "euler"
+
+    def __post_init__(self) -> None:
+        _check_finite("inertia (M)", self.inertia, 0.0, strict=False)
+        _check_finite("tau_n", self.tau_n, 0.0, strict=True)
+        _check_finite("noise (D)", self.noise, 0.0, strict=False)
+        _check_finite("dt", self.dt, 0.0, strict=True)
+        scheme_code(self.scheme)
+        check_step_stability(self.dt, self.inertia, self.tau_n, max_speed=1.0)
+
+    @classmethod
+    def fig_s7(cls, inertia: float = 6.0, noise: float = 1e-3) -> ActiveSolidParams:
+        """Fig S7 (1D polar track, 10x10): ``tau_n = 0.5``, ``D`` in 1e-3 .. 10^-1.5."""
+        return cls(inertia=inertia, tau_n=0.5, noise=noise)
+
+    @classmethod
+    def fig_s8(cls, inertia: float = 4.0, noise: float = 1e-3) -> ActiveSolidParams:
+        """Fig S8 (1D bidirectional track, 10x10): ``tau_n = 0.5``."""
+        return cls(inertia=inertia, tau_n=0.5, noise=noise)
+
+    @classmethod
+    def fig_s9(cls) -> ActiveSolidParams:
+        """Fig S9 / Fig 4C (2D disk, 10x10): ``D = 0.2``, ``M = 1``, ``tau_n = 0.5``."""
+        return cls(inertia=1.0, tau_n=0.5, noise=0.2)
+
+
+@dataclass
+class SolidState:
+    """Mutable state of a batch of B solids (advanced in place by :meth:`ActiveSolid.advance`).
+
+    Attributes:
+        y: ``(B, S)`` float64 rows ``[X, V, u...]`` (1D) or ``[X, Y, phi, Vx, Vy, omega, u...]``
+            (2D); ``u`` are unit angles (polar) or polarizations (bistable).
+        rng: ``(B, 4)`` uint64 per-system generator states.
+        status: ``(B,)`` int64; 0 while healthy, else the step of the last call at which the
+            system diverged (it is then frozen).
+        time: ``(B,)`` float64 simulated time of each system.
+        dim: 1 or 2.
+    """
+
+    y: np.ndarray
+    rng: np.ndarray
+    status: np.ndarray
+    time: np.ndarray
+    dim: int = field(default=2)
+
+    @property
+    def n_systems(self) -> int:
+        """Batch size B."""
+        return int(self.y.shape[0])
+
+    @property
+    def _body(self) -> int:
+        return 2 if self.dim == 1 else 6
+
+    @property
+    def position(self) -> np.ndarray:
+        """``(B, dim)`` centre positions (view)."""
+        return self.y[:, :1] if self.dim == 1 else self.y[:, :2]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """``(B, dim)`` centre velocities (view)."""
+        return self.y[:, 1:2] if self.dim == 1 else self.y[:, 3:5]
+
+    @property
+    def phi(self) -> np.ndarray:
+        """``(B,)`` body angles (zeros in 1D)."""
+        return np.zeros(self.n_systems) if self.dim == 1 else self.y[:, 2]
+
+    @property
+    def omega(self) -> np.ndarray:
+        """``(B,)`` rotation rates (zeros in 1D)."""
+        return np.zeros(self.n_systems) if self.dim == 1 else self.y[:, 5]
+
+    @property
+    def units(self) -> np.ndarray:
+        """``(B, N)`` unit states (view): angles (polar) or polarizations (bistable)."""
+        return self.y[:, self._body :]
+
+    def copy(self) -> SolidState:
+        """Deep copy (the generator states too, so the copy replays the same future)."""
+        return SolidState(
+            self.y.copy(), self.rng.copy(), self.status.copy(), self.time.copy(), self.dim
+        )
+
+
+@dataclass(frozen=True)
+class Records:
+    """Samples recorded every ``record_every`` steps during one :meth:`ActiveSolid.advance`.
+
+    Attributes:
+        t: ``(R,)`` times of the samples for system 0's clock at the start of the call (all
+            systems of a batch share the step size; their clocks differ only if they were
+            started apart).
+        x, y, phi, vx, vy, omega: ``(B, R)`` body pose and velocities (``y``, ``phi``, ``vy``,
+            ``omega`` are zero in 1D).
+        contact: ``(B, R)`` bool, a wall force acted at some step since the previous sample.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    phi: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    omega: np.ndarray
+    contact: np.ndarray
+
+    @property
+    def speed(self) -> np.ndarray:
+        """``(B, R)`` translational speed ``|V|``."""
+        return np.hypot(self.vx, self.vy)
+
+
+def _per_system(name: str, value: float | np.ndarray, n_systems: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n_systems, float(arr))
+    if arr.shape != (n_systems,):
+        raise ValueError(f"{name} must be a scalar or have shape ({n_systems},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+class ActiveSolid:
+    """A batch of B rigid active solids of one design, in one kind of boundary.
+
+    Args:
+        design: a :class:`Design` or a named design (``"square10"``, ...).
+        params: one :class:`ActiveSolidParams` for all systems, or a sequence of B of them
+            (they must share ``dt`` and ``scheme``; ``inertia``, ``tau_n``, ``noise`` may differ).
+        boundary: a :class:`Track` (1D), a :class:`DiskArena` or ``None`` (2D, unbounded).
+        n_systems: batch size B (ignored when ``params`` is a sequence).
+        cull: skip wall forces for units that cannot be within ``r_cut`` of the ring. ``False``
+            computes the brute-force 200 x N interaction every step (same results, bit for bit).
+
+    Example:
+        >>> solid = ActiveSolid("square10", ActiveSolidParams.fig_s9(), DiskArena(30.0))
+        >>> state = solid.initial_state(seed=0)
+        >>> rec = solid.advance(state, 1000, record_every=10)
+        >>> rec.speed.shape
+        (1, 100)
+    """
+
+    def __init__(
+        self,
+        design: Design | str,
+        params: ActiveSolidParams | Sequence[ActiveSolidParams] = ActiveSolidParams(),
+        boundary: Track | DiskArena | None = None,
+        *,
+        n_systems: int = 1,
+        cull: bool = True,
+    ) -> None:
+        self.design = get_design(design)
+        if isinstance(params, ActiveSolidParams):
+            if not isinstance(n_systems, (int, np.integer)) or n_systems < 1:
+                raise ValueError(f"n_systems must be a positive integer, got {n_systems!r}")
+            plist = [params] * int(n_systems)
+        else:
+            plist = list(params)
+            if not plist or not all(isinstance(p, ActiveSolidParams) for p in plist):
+                raise ValueError("params must be an ActiveSolidParams or a non-empty sequence")
+            if len({(p.dt, p.scheme) for p in plist}) != 1:
+                raise ValueError("all systems of a batch must share dt and scheme")
+        if boundary is not None and not isinstance(boundary, (Track, DiskArena)):
+            raise ValueError(f"boundary must be a Track, a DiskArena or None, got {boundary!r}")
+        self.params = plist[0]
+        self.boundary = boundary
+        self.n_systems = len(plist)
+        self.cull = bool(cull)
+        self.dim = 1 if isinstance(boundary, Track) else 2
+        self.dt = self.params.dt
+        self._scheme = scheme_code(self.params.scheme)
+        self.inertia = np.array([p.inertia for p in plist])
+        self.tau_n = np.array([p.tau_n for p in plist])
+        self.noise = np.array([p.noise for p in plist])
+        self._design_args = self._prepare_design()
+        self._boundary_args = self._prepare_boundary()
+
+    # -- set-up --------------------------------------------------------------------------------
+    def _prepare_design(self) -> tuple:
+        d = self.design
+        kinds = np.ascontiguousarray(d.kinds)
+        axes = d.axis_vectors
+        if self.dim == 1:
+            return (kinds, np.ascontiguousarray(axes[:, 0]))
+        return (
+            np.ascontiguousarray(d.positions[:, 0]),
+            np.ascontiguousarray(d.positions[:, 1]),
+            kinds,
+            np.ascontiguousarray(axes[:, 0]),
+            np.ascontiguousarray(axes[:, 1]),
+            d.inertia if d.n_units > 1 else 1.0,
+            d.radius,
+        )
+
+    def _prepare_boundary(self) -> tuple:
+        if self.dim == 1:
+            assert isinstance(self.boundary, Track)
+            limit = (
+                math.inf
+                if math.isinf(self.boundary.length)
+                else self.boundary.free_half_length(self.design.half_length_x)
+            )
+            return (limit,)
+        if isinstance(self.boundary, DiskArena):
+            arena = self.boundary
+            arena.check_fits(self.design.radius)
+            qx, qy, radius, eps, sigma, r_cut, gradient = arena.kernel_args()
+            scale = 1.0 / self.design.n_units if arena.wall_force == "mean" else 1.0
+            escape = radius + self.design.radius + 2.0 * r_cut
+            return (True, qx, qy, radius, eps, sigma, r_cut, gradient, self.cull, scale, escape)
+        empty = np.zeros(1)
+        return (False, empty, empty, 1.0, 1.0, 1.0, 0.0, False, self.cull, 0.0, math.inf)
+
+    @property
+    def state_size(self) -> int:
+        """Length S of a state row."""
+        return (2 if self.dim == 1 else 6) + self.design.n_units
+
+    def with_params(self, **changes: float | str) -> ActiveSolid:
+        """A new simulator with every system's parameters changed as given."""
+        allowed = {f.name for f in fields(ActiveSolidParams)}
+        unknown = set(changes) - allowed
+        if unknown:
+            raise TypeError(f"unknown parameter(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+        plist = [
+            replace(ActiveSolidParams(inertia=m, tau_n=t, noise=d, dt=self.dt,
+                                      scheme=self.params.scheme), **changes)
+            for m, t, d in zip(self.inertia, self.tau_n, self.noise, strict=True)
+        ]  # fmt: skip
+        return ActiveSolid(self.design, plist, self.boundary, cull=self.cull)
+
+    # -- states --------------------------------------------------------------------------------
+    def initial_state(self, seed: int = 0, init: str = "random") -> SolidState:
+        """Return B solids at rest at the centre with ``phi = 0`` (the paper's start).
+
+        The units start as follows:
+
+        * ``"random"``: angles uniform in [0, 2 pi), polarizations uniform in [-1, 1] (SI);
+        * ``"aligned"``: every force along +x (polar ``theta = 0``; bistable ``m = sign(e_x)``,
+          +1 for axes perpendicular to x);
+        * ``"vortex"``: every force azimuthal, counter-clockwise (polar ``theta`` = angle of
+          ``r_i^perp``; bistable ``m = sign(e_i . r_i^perp)``).
+
+        System ``b`` draws from ``SeedSequence(seed, spawn_key=(b, 1))`` for its initial
+        condition and ``(b,)`` for its noise, so it does not depend on the batch size.
+        """
+        if init not in INITIAL_CONDITIONS:
+            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {init!r}")
+        rng = seed_states(seed, self.n_systems)
+        y = np.zeros((self.n_systems, self.state_size))
+        units = y[:, 2:] if self.dim == 1 else y[:, 6:]
+        d = self.design
+        bistable = d.kinds == UnitKind.BISTABLE
+        axes = d.axis_vectors
+        if init == "random":
+            for b in range(self.n_systems):
+                gen = system_generator(seed, b)
+                angles = gen.uniform(0.0, 2.0 * math.pi, d.n_units)
+                pol = gen.uniform(-1.0, 1.0, d.n_units)
+                units[b] = np.where(bistable, pol, angles)
+        elif init == "aligned":
+            pol = np.where(axes[:, 0] < 0, -1.0, 1.0)
+            units[:] = np.where(bistable, pol, 0.0)
+        else:
+            perp = np.stack([-d.positions[:, 1], d.positions[:, 0]], axis=1)
+            angles = np.arctan2(perp[:, 1], perp[:, 0])
+            pol = np.where(np.sum(axes * perp, axis=1) < 0, -1.0, 1.0)
+            units[:] = np.where(bistable, pol, angles)
+        status = np.zeros(self.n_systems, dtype=np.int64)
+        return SolidState(y, rng, status, np.zeros(self.n_systems), self.dim)
+
+    # -- stepping ------------------------------------------------------------------------------
+    def _controls(self, n_steps, drive, noise, force, torque):
+        b = self.n_systems
+        drive_arr = np.asarray(drive, dtype=np.float64)
+        if drive_arr.ndim <= 1:
+            drive_arr = np.broadcast_to(_per_system("drive", drive_arr, b)[:, None], (b, n_steps))
+        if drive_arr.shape != (b, n_steps):
+            raise ValueError(
+                f"drive must be a scalar, shape ({b},) or ({b}, {n_steps}), got {drive_arr.shape}"
+            )
+        if not np.all(np.isfinite(drive_arr)) or np.any(drive_arr < 0):
+            raise ValueError("drive amplitudes must be finite and >= 0")
+        noise_arr = self.noise if noise is None else _per_system("noise", noise, b)
+        if np.any(noise_arr < 0):
+            raise ValueError(f"noise must be >= 0, got {noise_arr}")
+        force_arr = np.asarray(force, dtype=np.float64)
+        if force_arr.ndim == 0:
+            force_arr = np.full((b, self.dim), float(force_arr))
+        elif force_arr.shape == (self.dim,):
+            force_arr = np.broadcast_to(force_arr, (b, self.dim))
+        if force_arr.shape != (b, self.dim) or not np.all(np.isfinite(force_arr)):
+            raise ValueError(
+                f"force must be finite, a scalar or shape ({self.dim},) or ({b}, {self.dim}), "
+                f"got shape {force_arr.shape}"
+            )
+        torque_arr = _per_system("torque", torque, b)
+        if self.dim == 1 and np.any(torque_arr != 0):
+            raise ValueError("torque has no meaning on a 1D track; pass 0")
+        max_speed = float(np.max(drive_arr, initial=0.0)) + float(
+            np.max(np.hypot.reduce(force_arr, axis=1) if self.dim == 2 else np.abs(force_arr))
+        )
+        for m, t in zip(self.inertia, self.tau_n, strict=True):
+            check_step_stability(self.dt, m, t, max_speed)
+        return (
+            np.ascontiguousarray(drive_arr),
+            np.ascontiguousarray(noise_arr),
+            np.ascontiguousarray(force_arr),
+            np.ascontiguousarray(torque_arr),
+        )
+
+    def advance(
+        self,
+        state: SolidState,
+        n_steps: int,
+        *,
+        drive: float | np.ndarray = 1.0,
+        noise: float | np.ndarray | None = None,
+        force: float | np.ndarray = 0.0,
+        torque: float | np.ndarray = 0.0,
+        record_every: int = 0,
+        on_divergence: str = "raise",
+    ) -> Records | None:
+        """Advance ``state`` in place by ``n_steps`` steps of ``dt`` in one compiled call.
+
+        Args:
+            state: from :meth:`initial_state` (same B and dimension).
+            n_steps: number of steps (>= 0).
+            drive: active-force amplitude ``a``: scalar, ``(B,)`` or ``(B, n_steps)``.
+            noise: ``D`` per system (scalar or ``(B,)``); ``None`` uses the parameters'.
+                Systems with ``D = 0`` draw no random numbers.
+            force: external body force, scalar or ``(dim,)`` or ``(B, dim)``, units of
+                ``gamma V0`` (a force of 1 drives the free body at speed 1).
+            torque: external torque ``T_ext`` per system (2D only).
+            record_every: record a sample every this many steps (0: record nothing).
+            on_divergence: ``"raise"`` (:class:`SimulationDiverged`) or ``"flag"`` (leave the
+                step in ``state.status`` and freeze the system).
+
+        Returns:
+            :class:`Records` if ``record_every > 0``, else ``None``. Samples after a
+            divergence are NaN.
+        """
+        self._check_state(state)
+        if not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+            raise ValueError(f"n_steps must be a non-negative integer, got {n_steps!r}")
+        if not isinstance(record_every, (int, np.integer)) or record_every < 0:
+            raise ValueError(f"record_every must be a non-negative integer, got {record_every!r}")
+        if on_divergence not in ("raise", "flag"):
+            raise ValueError(f"on_divergence must be 'raise' or 'flag', got {on_divergence!r}")
+        drive_arr, noise_arr, force_arr, torque_arr = self._controls(
+            n_steps, drive, noise, force, torque
+        )
+        n_rec = n_steps // record_every if record_every else 0
+        columns = 3 if self.dim == 1 else 7
+        records = np.full((self.n_systems, max(n_rec, 1), columns), np.nan)
+        already = state.status != 0
+        parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
+        common = (self.inertia, self.tau_n, noise_arr, drive_arr, force_arr)
+        tail = (self.dt, self._scheme, int(n_steps), int(record_every), records)
+        if self.dim == 1:
+            kernel = kernels.advance_1d_parallel if parallel else kernels.advance_1d_serial
+            kernel(state.y, state.rng, state.status, *self._design_args, *common,
+                   *self._boundary_args, *tail)  # fmt: skip
+        else:
+            kernel = kernels.advance_2d_parallel if parallel else kernels.advance_2d_serial
+            kernel(state.y, state.rng, state.status, *self._design_args, *common, torque_arr,
+                   *self._boundary_args, *tail)  # fmt: skip
+        t0 = state.time[0]
+        healthy = state.status == 0
+        state.time[healthy] += n_steps * self.dt
+        newly = np.flatnonzero(~healthy & ~already)
+        if newly.size and on_divergence == "raise":
+            b = int(newly[0])
+            raise SimulationDiverged(b, int(state.status[b]), self.describe_system(b))
+        if not record_every:
+            return None
+        return self._records(records[:, :n_rec], t0, record_every)
+
+    def _records(self, raw: np.ndarray, t0: float, record_every: int) -> Records:
+        n_rec = raw.shape[1]
+        t = t0 + self.dt * record_every * np.arange(1, n_rec + 1)
+        zeros = np.zeros(raw.shape[:2])
+        contact = raw[..., -1] > 0.5
+        if self.dim == 1:
+            return Records(t, raw[..., 0], zeros, zeros, raw[..., 1], zeros, zeros, contact)
+        return Records(t, raw[..., 0], raw[..., 1], raw[..., 2], raw[..., 3], raw[..., 4],
+                       raw[..., 5], contact)  # fmt: skip
+
+    def _check_state(self, state: SolidState) -> None:
+        if not isinstance(state, SolidState):
+            raise ValueError(f"state must be a SolidState, got {type(state).__name__}")
+        if state.y.shape != (self.n_systems, self.state_size) or state.dim != self.dim:
+            raise ValueError(
+                f"state has shape {state.y.shape} (dim {state.dim}); this simulator needs "
+                f"({self.n_systems}, {self.state_size}) (dim {self.dim})"
+            )
+
+    def describe_system(self, b: int) -> str:
+        """Parameters of system ``b`` in words (for error messages and logs)."""
+        return (
+            f"design {self.design.name}, M={self.inertia[b]:g}, tau_n={self.tau_n[b]:g}, "
+            f"D={self.noise[b]:g}, dt={self.dt:g}, scheme={self.params.scheme}, "
+            f"boundary={self.boundary!r}"
+        )
+
+
+def vortex_rotation_rate(design: Design | str, tau_n: float) -> float:
+    """Steady rotation rate of the noiseless vortex state, in units of ``V0 / l0``.
+
+    Bistable units with azimuthal axes turn with the body and push along ``r_i^perp`` at full
+    strength. A polar unit lags behind the rotating body: in steady rotation ``theta_i' = omega``
+    and Eq. (rigid_2D) gives ``omega = (omega |r_i| / tau_n) sin delta_i``, so its force makes the
+    angle ``delta_i`` with the azimuth, ``sin delta_i = tau_n / |r_i|``, and contributes the torque
+    ``|r_i| cos delta_i = sqrt(|r_i|^2 - tau_n^2)``. Hence (for units with ``|r_i| > tau_n``)::
+
+        omega_v = sum_i sqrt(|r_i|^2 - tau_n^2) / I   (polar),   sum_i |r_i| / I   (bistable)
+
+    which is below the fully azimuthal ``sum_i |r_i| / I`` and the paper's ``sqrt(N / I)``.
+    Units closer to the centre than ``tau_n`` cannot follow the rotation and are counted as
+    contributing no mean torque.
+    """
+    d = get_design(design)
+    _check_finite("tau_n", tau_n, 0.0, strict=True)
+    r = np.hypot(d.positions[:, 0], d.positions[:, 1])
+    polar = d.kinds == UnitKind.POLAR
+    lag = np.sqrt(np.clip(r**2 - tau_n**2, 0.0, None))
+    return float(np.sum(np.where(polar, lag, r)) / d.inertia)

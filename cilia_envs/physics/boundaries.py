@@ -1,0 +1,207 @@
+"""Boundaries of the active-solid scenes: the 1D track's walls and the 2D disk arena.
+
+**Track** (SI section "Dynamics in a 1D track"): perfectly elastic walls at ``x = +-L_track/2``.
+The paper reflects "the velocity of the solid" on collision but does not say which point touches
+the wall; here the solid touches a wall when its outermost unit does, i.e. when
+``|X_c| > L_track/2 - max_i |x_i|``. On contact the centre is mirrored back inside and the velocity
+reversed (``V -> -V``); in the overdamped limit ``M = 0`` velocity is not a state, so the wall
+is a hard constraint: the centre is clamped and the outward velocity set to zero.
+
+**Disk arena** (SI section "Dynamics in a 2D arena"): ``n_pinned`` = 200 particles pinned on a
+circle of radius ``R_arena``, each repelling every unit ``i`` with the WCA force printed in the SI,
+
+    F_ji = 24 eps [2 (sigma/r)^12 - (sigma/r)^6] e_ji,   r < r_cut = 2^(1/6) sigma,
+
+with ``eps = 1``, ``sigma = 0.9``, ``e_ji`` the unit vector from the pinned particle to the unit.
+The printed magnitude lacks the ``1/r`` of the Lennard-Jones gradient; ``wca_form="as_written"``
+(default) keeps the SI's formula, ``"gradient"`` uses ``-dU/dr`` (the extra ``1/r`` is within
+10% of 1 over the whole range ``0.8 < r < 1.01`` the units reach).
+
+How the summed wall force enters the centre-of-mass equation is a reading of the SI:
+``wall_force="mean"`` (default) divides it by N, which is what projecting the per-unit equation
+``M r_i'' + r_i' = n_i + F_i`` onto the translation zero mode gives (the same ``1/N`` as the active
+force); ``"sum"`` applies the printed ``sum_i F_i`` unscaled, making the wall N times stiffer for
+translation than for rotation. The torque equation is ``I (M phi'' + phi') = sum_i r_i^perp . F_i``
+in both readings.
+
+Culling: a unit at distance ``rho`` from the arena centre is farther than ``R - rho`` from every
+pinned particle, so units with ``rho < R - r_cut`` feel no wall and are skipped; a whole solid is
+skipped when ``|X_c| + max_i |r_i| < R - r_cut``. Near the wall only the pinned particles in the
+angular window that can lie within ``r_cut`` are visited (in ascending index order, so the sums
+are bit for bit those of the brute-force loop over all 200).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+WALL_FORCE_READINGS = ("mean", "sum")
+WCA_FORMS = ("as_written", "gradient")
+
+
+def _require_positive(name: str, value: float, allow_inf: bool = False) -> None:
+    ok = value > 0 and (math.isfinite(value) or (allow_inf and value == math.inf))
+    if not ok:
+        allowed = "> 0 (inf allowed)" if allow_inf else "finite and > 0"
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Track:
+    """A 1D track with perfectly elastic walls.
+
+    Attributes:
+        length: ``L_track``, distance between the walls (``l0``). The paper does not give it;
+            ``inf`` removes the walls. Default 40 l0: four body lengths of the 10x10 solid.
+    """
+
+    length: float = 40.0
+
+    def __post_init__(self) -> None:
+        _require_positive("track length", self.length, allow_inf=True)
+
+    def free_half_length(self, half_length_x: float) -> float:
+        """Largest ``|X_c|`` before the outermost unit touches a wall (``l0``)."""
+        limit = 0.5 * self.length - half_length_x
+        if limit <= 0:
+            raise ValueError(
+                f"track length {self.length} is too short for a solid reaching "
+                f"{half_length_x} from its centre; it must exceed {2 * half_length_x}"
+            )
+        return limit
+
+
+@dataclass(frozen=True)
+class DiskArena:
+    """A disk arena bounded by pinned WCA particles (SI, "Dynamics in a 2D arena").
+
+    Attributes:
+        radius: ``R_arena``, radius of the circle of pinned particles (``l0``); the SI says
+            about 3 L_solid, i.e. 30 for the 10x10 solid.
+        n_pinned: number of pinned particles on the circle (SI: 200).
+        epsilon: WCA energy scale ``eps`` (SI: 1).
+        sigma: WCA length ``sigma`` (SI: 0.9 l0).
+        wall_force: ``"mean"`` or ``"sum"``: how the summed force enters the translation
+            equation (see the module docstring).
+        wca_form: ``"as_written"`` (SI's formula) or ``"gradient"`` (with the ``1/r``).
+    """
+
+    radius: float = 30.0
+    n_pinned: int = 200
+    epsilon: float = 1.0
+    sigma: float = 0.9
+    wall_force: str = "mean"
+    wca_form: str = "as_written"
+
+    def __post_init__(self) -> None:
+        _require_positive("arena radius", self.radius)
+        _require_positive("epsilon", self.epsilon)
+        _require_positive("sigma", self.sigma)
+        if not isinstance(self.n_pinned, (int, np.integer)) or self.n_pinned < 3:
+            raise ValueError(f"n_pinned must be an integer >= 3, got {self.n_pinned!r}")
+        if self.radius <= self.r_cut:
+            raise ValueError(f"arena radius {self.radius} must exceed r_cut = {self.r_cut:.3f}")
+        if self.wall_force not in WALL_FORCE_READINGS:
+            raise ValueError(
+                f"wall_force must be one of {WALL_FORCE_READINGS}, got {self.wall_force!r}"
+            )
+        if self.wca_form not in WCA_FORMS:
+            raise ValueError(f"wca_form must be one of {WCA_FORMS}, got {self.wca_form!r}")
+
+    @property
+    def r_cut(self) -> float:
+        """WCA cut-off ``2^(1/6) sigma`` (``l0``)."""
+        return 2.0 ** (1.0 / 6.0) * self.sigma
+
+    def pinned_positions(self) -> np.ndarray:
+        """``(n_pinned, 2)`` positions of the pinned particles, angles ``2 pi j / n_pinned``."""
+        angles = 2.0 * math.pi * np.arange(self.n_pinned) / self.n_pinned
+        return self.radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+
+    def check_fits(self, design_radius: float) -> None:
+        """Raise if a solid of bounding radius ``design_radius`` cannot fit inside the ring."""
+        if design_radius + self.r_cut >= self.radius:
+            raise ValueError(
+                f"arena radius {self.radius} is too small for a solid of radius "
+                f"{design_radius:.3f}; it must exceed {design_radius + self.r_cut:.3f}"
+            )
+
+    def kernel_args(self) -> tuple:
+        """Flat arguments for the compiled kernels (see :func:`ring_force`)."""
+        pinned = self.pinned_positions()
+        return (
+            np.ascontiguousarray(pinned[:, 0]),
+            np.ascontiguousarray(pinned[:, 1]),
+            float(self.radius),
+            float(self.epsilon),
+            float(self.sigma),
+            float(self.r_cut),
+            self.wca_form == "gradient",
+        )
+
+
+@njit(cache=True, inline="always")
+def _wca_pair(dx, dy, r2, epsilon, sigma, gradient):
+    """WCA force on a unit at offset (dx, dy), squared distance r2 < r_cut^2, from one particle."""
+    r = math.sqrt(r2)
+    sr6 = (sigma * sigma / r2) ** 3
+    magnitude = 24.0 * epsilon * (2.0 * sr6 * sr6 - sr6)
+    if gradient:
+        magnitude /= r
+    return magnitude * dx / r, magnitude * dy / r
+
+
+@njit(cache=True)
+def ring_force(px, py, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull):
+    """Total WCA force ``(fx, fy)`` of the pinned ring on a unit at lab position ``(px, py)``.
+
+    ``qx, qy``: pinned-particle coordinates, at angles ``2 pi j / n``. With ``cull`` only the
+    particles of the angular window that can be within ``r_cut`` are visited, in ascending
+    index order, which reproduces the brute-force sum over all particles bit for bit.
+    """
+    n = qx.shape[0]
+    rc2 = r_cut * r_cut
+    fx = 0.0
+    fy = 0.0
+    lo = 0
+    count = n
+    if cull:
+        rho2 = px * px + py * py
+        inner = radius - r_cut
+        if rho2 < inner * inner:
+            return 0.0, 0.0
+        rho = math.sqrt(rho2)
+        cos_half = (rho2 + radius * radius - rc2) / (2.0 * rho * radius)
+        if cos_half > 1.0 + 1e-9:
+            return 0.0, 0.0
+        half = math.acos(min(cos_half, 1.0))
+        spacing = 2.0 * math.pi / n
+        centre = math.atan2(py, px)
+        lo = int(math.floor((centre - half) / spacing)) - 1  # noqa: RUF046 (numba: float)
+        hi = int(math.ceil((centre + half) / spacing)) + 1  # noqa: RUF046 (numba: float)
+        count = min(hi - lo + 1, n)
+        lo = lo % n
+    # Visit indices lo .. lo+count-1 (mod n) in ascending order: wrapped part first.
+    wrapped = lo + count - n
+    if wrapped > 0:
+        for j in range(wrapped):
+            dx = px - qx[j]
+            dy = py - qy[j]
+            r2 = dx * dx + dy * dy
+            if r2 < rc2:
+                gx, gy = _wca_pair(dx, dy, r2, epsilon, sigma, gradient)
+                fx += gx
+                fy += gy
+    for j in range(lo, min(lo + count, n)):
+        dx = px - qx[j]
+        dy = py - qy[j]
+        r2 = dx * dx + dy * dy
+        if r2 < rc2:
+            gx, gy = _wca_pair(dx, dy, r2, epsilon, sigma, gradient)
+            fx += gx
+            fy += gy
+    return fx, fy

@@ -1,0 +1,66 @@
+import numpy as np
+import pytest
+
+from cilia_envs.physics.boundaries import DiskArena, Track, ring_force
+from tests.physics.reference import wca_ring_forces
+
+
+@pytest.mark.parametrize("form", ["as_written", "gradient"])
+def test_culled_ring_force_equals_brute_force_exactly(form):
+    arena = DiskArena(radius=30.0, wca_form=form)
+    args = arena.kernel_args()
+    rng = np.random.default_rng(0)
+    rho = rng.uniform(27.5, 30.5, 5000)
+    ang = rng.uniform(-4, 4, 5000)
+    hits = 0
+    for r, a in zip(rho, ang, strict=True):
+        px, py = r * np.cos(a), r * np.sin(a)
+        culled = ring_force(px, py, *args, True)
+        brute = ring_force(px, py, *args, False)
+        assert culled == brute
+        hits += culled != (0.0, 0.0)
+    assert hits > 500
+
+
+def test_ring_force_matches_the_printed_wca_formula():
+    arena = DiskArena(radius=10.0)
+    pinned = arena.pinned_positions()
+    point = np.array([[9.2, 0.05]])
+    expected = wca_ring_forces(point, pinned, 1.0, 0.9)[0]
+    got = ring_force(9.2, 0.05, *arena.kernel_args(), True)
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    assert got[0] < 0  # pushes the unit back inside
+    # direct check of one pair at r = sigma: 24 eps (2 - 1) = 24 along e_ij
+    single = DiskArena(radius=10.0, n_pinned=3)
+    fx, fy = ring_force(10.0 - 0.9, 0.0, *single.kernel_args(), False)
+    assert fx == pytest.approx(-24.0)
+    assert fy == pytest.approx(0.0, abs=1e-12)
+
+
+def test_no_force_beyond_cutoff():
+    arena = DiskArena(radius=10.0)
+    assert ring_force(10.0 - arena.r_cut - 1e-9, 0.0, *arena.kernel_args(), False) == (0.0, 0.0)
+
+
+def test_track_free_length_and_validation():
+    assert Track(40.0).free_half_length(4.5) == pytest.approx(15.5)
+    with pytest.raises(ValueError, match="too short"):
+        Track(8.0).free_half_length(4.5)
+    with pytest.raises(ValueError, match="track length"):
+        Track(-1.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"radius": 0.5}, "r_cut"),
+        ({"radius": -3.0}, "radius"),
+        ({"n_pinned": 2}, "n_pinned"),
+        ({"wall_force": "median"}, "wall_force"),
+        ({"wca_form": "lj"}, "wca_form"),
+        ({"sigma": 0.0}, "sigma"),
+    ],
+)
+def test_bad_arena_parameters(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        DiskArena(**kwargs)
