@@ -37,7 +37,7 @@ import numpy as np
 from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
 from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import square
-from cilia_envs.physics.rng import fill_standard_normal, seed_states
+from cilia_envs.physics.rng import fill_standard_normal
 
 ARENA = DiskArena(radius=30.0)
 
