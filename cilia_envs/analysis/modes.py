@@ -1,0 +1,250 @@
+"""Locomotion modes of a walker, sample by sample, with hysteresis.
+
+The modes are the lobes of the paper's distributions (Fig. 4A-ii, S9D, S10A): translation at
+finite |V| and omega ~ 0, clockwise and counter-clockwise rotation at finite omega and small
+|V|; a walker that does neither is static (2D) or trapped at a wall (1D track, Fig. 2).
+
+## The rule
+Each locomotion mode k has a dimensionless score ``s_k``, about 1 when the walker is in the
+middle of that lobe:
+
+- 2D (:func:`classify_2d`): translation ``a = |V| / v_ref``, clockwise rotation
+  ``b_cw = -omega / omega_ref``, counter-clockwise rotation ``b_ccw = omega / omega_ref``
+  (so ``|omega| / omega_ref`` is the score of the rotation in the sense the walker turns, and
+  the other one is negative);
+- 1D (:func:`classify_1d`): translation ``a = |V_x| / v_ref``.
+
+``v_ref`` and ``omega_ref`` are the caller's scales, typically the peak positions v0 and
+|omega0| (:mod:`cilia_envs.analysis.peaks`). With ``0 < leave <= enter``, a Schmitt trigger per
+sample, starting from the rest mode (STATIC in 2D, the chosen rest mode in 1D):
+
+1. Mode k *dominates* when ``s_k > s_j`` for every other mode j. A mode is *entered* when it
+   dominates and ``s_k >= enter``.
+2. While in mode k, the walker stays in k as long as ``s_k >= leave``, unless another mode j
+   *takes over*: ``s_j >= enter > s_k`` and j dominates.
+3. When it leaves k (``s_k < leave``, or a take-over), the new mode is the entered mode if
+   there is one (rule 1), else the rest mode.
+
+So a score must rise above ``enter`` to start a mode and fall below ``leave`` to end it: noise
+that makes a score cross one threshold back and forth does not switch modes, as it would with a
+plain threshold (``leave == enter``). A direct change between two locomotion modes needs the new
+score above ``enter`` and the old one below it.
+
+Then, with ``min_dwell > 1``, runs shorter than ``min_dwell`` samples are relabelled, left to
+right: a short run takes the mode of the run before it (once that one is final); short runs at
+the start take the mode of the first run that is long enough (nothing changes if none is).
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from cilia_envs.analysis._validate import finite_1d, positive, same_size
+
+#: Default score to enter a mode (half-way to the centre of its lobe).
+DEFAULT_ENTER = 0.5
+#: Default score below which a mode is left.
+DEFAULT_LEAVE = 0.25
+
+
+class Mode(IntEnum):
+    """Locomotion modes; "cw" (clockwise) means omega < 0."""
+
+    STATIC = 0
+    TRANSLATION = 1
+    ROTATION_CW = 2
+    ROTATION_CCW = 3
+    TRAPPED = 4
+
+
+#: The modes that move the walker; switches are changes between two of them.
+LOCOMOTION_MODES: frozenset[Mode] = frozenset(
+    {Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW}
+)
+
+
+@njit(cache=True)
+def _schmitt(scores, enter, leave):  # pragma: no cover (compiled; checked against a reference)
+    """Index of the mode (column of ``scores``, shape (N, K)) per sample, -1 for the rest mode."""
+    n, k = scores.shape
+    state = np.empty(n, dtype=np.int64)
+    current = -1
+    for i in range(n):
+        best = 0
+        unique = True
+        for j in range(1, k):
+            if scores[i, j] > scores[i, best]:
+                best = j
+                unique = True
+            elif scores[i, j] == scores[i, best]:
+                unique = False
+        entered = best if unique and scores[i, best] >= enter else -1
+        if current >= 0:
+            own = scores[i, current]
+            takeover = entered >= 0 and entered != current and own < enter
+            if own < leave or takeover:
+                current = entered
+        else:
+            current = entered
+        state[i] = current
+    return state
+
+
+def _remove_short_runs(modes: NDArray[np.int8], min_dwell: int) -> NDArray[np.int8]:
+    """Relabel runs shorter than ``min_dwell`` samples (the module docstring's rule)."""
+    starts = np.flatnonzero(np.diff(modes, prepend=np.int8(-1)) != 0)
+    lengths = np.diff(np.append(starts, modes.size))
+    labels = modes[starts].copy()
+    long_runs = np.flatnonzero(lengths >= min_dwell)
+    if long_runs.size == 0:
+        return modes
+    labels[: long_runs[0]] = labels[long_runs[0]]
+    for r in range(long_runs[0] + 1, labels.size):
+        if lengths[r] < min_dwell:
+            labels[r] = labels[r - 1]
+    return np.repeat(labels, lengths)
+
+
+def _classify(
+    scores: NDArray[np.float64],
+    labels: tuple[Mode, ...],
+    rest: Mode,
+    enter: float,
+    leave: float,
+    min_dwell: int,
+) -> NDArray[np.int8]:
+    enter = positive("enter", enter)
+    leave = positive("leave", leave)
+    if leave > enter:
+        raise ValueError(f"need 0 < leave <= enter, got leave={leave} > enter={enter}")
+    if isinstance(min_dwell, bool) or not isinstance(min_dwell, int | np.integer) or min_dwell < 0:
+        raise ValueError(f"min_dwell must be an integer >= 0 (samples), got {min_dwell!r}")
+    index = _schmitt(np.ascontiguousarray(scores), enter, leave)
+    table = np.array([*labels, rest], dtype=np.int8)  # index -1 picks the rest mode
+    modes = table[index]
+    return _remove_short_runs(modes, int(min_dwell)) if min_dwell > 1 else modes
+
+
+def classify_2d(
+    speed: ArrayLike,
+    omega: ArrayLike,
+    v_ref: float,
+    omega_ref: float,
+    enter: float = DEFAULT_ENTER,
+    leave: float = DEFAULT_LEAVE,
+    min_dwell: int = 0,
+) -> NDArray[np.int8]:
+    """Return the locomotion mode of each sample of a 2D trajectory.
+
+    Scores ``a = speed / v_ref``, ``b_cw = -omega / omega_ref``, ``b_ccw = omega / omega_ref``
+    and the hysteresis and dwell rules of the module docstring; the rest mode is STATIC.
+
+    Args:
+        speed: |V| per sample, shape (N,), >= 0 (L/T).
+        omega: rotation rate per sample, shape (N,) (rad/T).
+        v_ref: speed scale of the translational mode, e.g. v0 (L/T, > 0).
+        omega_ref: rotation-rate scale of the rotational modes, e.g. |omega0| (rad/T, > 0).
+        enter: score at which a mode is entered (> 0).
+        leave: score below which a mode is left (0 < leave <= enter; equal for no hysteresis).
+        min_dwell: runs shorter than this many samples are relabelled (0 or 1: none).
+
+    Returns:
+        :class:`Mode` values (STATIC, TRANSLATION, ROTATION_CW, ROTATION_CCW), int8, shape (N,).
+
+    Raises:
+        ValueError: on empty, non-finite or unequal-length inputs, negative speeds, scales that
+            are not > 0, or thresholds that break ``0 < leave <= enter`` or ``min_dwell >= 0``.
+    """
+    speeds = finite_1d("speed", speed)
+    rates = finite_1d("omega", omega)
+    same_size(speed=speeds, omega=rates)
+    if speeds.min() < 0:
+        raise ValueError(f"speed must be >= 0 (it is |V|), got a minimum of {speeds.min()}")
+    v_scale = positive("v_ref", v_ref)
+    omega_scale = positive("omega_ref", omega_ref)
+    scores = np.column_stack((speeds / v_scale, -rates / omega_scale, rates / omega_scale))
+    labels = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
+    return _classify(scores, labels, Mode.STATIC, enter, leave, min_dwell)
+
+
+def classify_1d(
+    vx: ArrayLike,
+    v_ref: float,
+    enter: float = DEFAULT_ENTER,
+    leave: float = DEFAULT_LEAVE,
+    min_dwell: int = 0,
+    rest: Mode = Mode.TRAPPED,
+) -> NDArray[np.int8]:
+    """Return TRANSLATION or the rest mode for each sample of a 1D (track) trajectory.
+
+    Score ``a = |V_x| / v_ref`` with the hysteresis and dwell rules of the module docstring.
+    On a track a walker that stops has stopped at a wall (Fig. 2's trapped regime), hence the
+    default rest mode TRAPPED; pass ``rest=Mode.STATIC`` for a walker that never moves.
+
+    Args:
+        vx: V_x per sample, shape (N,) (L/T).
+        v_ref: speed scale, e.g. the peak of |V_x| (L/T, > 0).
+        enter: score at which translation is entered (> 0).
+        leave: score below which it is left (0 < leave <= enter).
+        min_dwell: runs shorter than this many samples are relabelled (0 or 1: none).
+        rest: TRAPPED or STATIC.
+
+    Returns:
+        :class:`Mode` values, int8, shape (N,).
+
+    Raises:
+        ValueError: on empty or non-finite ``vx``, ``v_ref`` not > 0, invalid thresholds, or
+            another rest mode.
+    """
+    velocities = finite_1d("vx", vx)
+    if rest not in (Mode.TRAPPED, Mode.STATIC):
+        raise ValueError(f"rest must be Mode.TRAPPED or Mode.STATIC, got {rest!r}")
+    scores = (np.abs(velocities) / positive("v_ref", v_ref))[:, None]
+    return _classify(scores, (Mode.TRANSLATION,), Mode(rest), enter, leave, min_dwell)
+
+
+def mode_fractions(modes: ArrayLike) -> dict[str, float]:
+    """Return the fraction of samples in each mode (time fractions for even sampling).
+
+    Args:
+        modes: :class:`Mode` values, shape (N,), N >= 1.
+
+    Returns:
+        Keys ``"translation"``, ``"rotation"`` (cw + ccw), ``"rotation_cw"``,
+        ``"rotation_ccw"``, ``"static"``, ``"trapped"``; the values other than ``"rotation"``
+        sum to 1.
+
+    Raises:
+        ValueError: on an empty or non-1D array or values that are not modes.
+    """
+    labels = validate_modes(modes)
+    counts = np.bincount(labels, minlength=len(Mode)) / labels.size
+    fractions = {mode.name.lower(): float(counts[mode]) for mode in Mode}
+    return {
+        "translation": fractions["translation"],
+        "rotation": fractions["rotation_cw"] + fractions["rotation_ccw"],
+        "rotation_cw": fractions["rotation_cw"],
+        "rotation_ccw": fractions["rotation_ccw"],
+        "static": fractions["static"],
+        "trapped": fractions["trapped"],
+    }
+
+
+def validate_modes(modes: ArrayLike) -> NDArray[np.int8]:
+    """Return ``modes`` as a 1D int8 array of :class:`Mode` values, or raise ``ValueError``."""
+    array = np.asarray(modes)
+    if array.ndim != 1 or array.size == 0:
+        raise ValueError(f"modes must be a non-empty 1D array, got shape {array.shape}")
+    if not np.issubdtype(array.dtype, np.integer):
+        raise ValueError(f"modes must hold integer Mode values, got dtype {array.dtype}")
+    bad = np.flatnonzero((array < 0) | (array >= len(Mode)))
+    if bad.size:
+        raise ValueError(
+            f"modes[{bad[0]}] = {array[bad[0]]} is not a Mode (allowed: "
+            f"{', '.join(f'{m.value} {m.name}' for m in Mode)})"
+        )
+    return array.astype(np.int8)
