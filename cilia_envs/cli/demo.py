@@ -1,0 +1,86 @@
+"""``cilia-envs demo``: a short 2D run that prints the mode statistics and writes two plots.
+
+The 10x10 isotropic walker of the SI's Fig S9 (M = 1, D = 0.2, tau_n = 0.5) in a disk of
+radius 30, four systems from random orientations, pooled. It prints the mode fractions, the
+translational peak v0, the rotational peaks omega0 and the switching rate, and writes
+``speed_omega_map.png`` (the |V|–omega PDF, as Fig S9D) and ``trajectory.png`` (the paths of
+the walkers in the arena, coloured by mode) into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``demo`` subcommand."""
+    parser = subparsers.add_parser("demo", help="short 2D demo run with plots", description=__doc__)
+    parser.add_argument("--out", type=Path, default=Path("cilia_demo"), help="output folder")
+    parser.add_argument("--duration", type=float, default=1500.0, help="time units per walker")
+    parser.add_argument("--systems", type=int, default=4, help="independent walkers")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate, print the statistics, write the plots."""
+    from cilia_envs.analysis.modes import classify_2d
+    from cilia_envs.analysis.plots import plot_pdf_2d
+    from cilia_envs.physics.active_solid import vortex_rotation_rate
+    from cilia_envs.physics.designs import get_design
+    from cilia_envs.stats import SceneConfig, simulate, summarize
+
+    config = SceneConfig(duration=args.duration, systems=args.systems, seed=args.seed)
+    rec, seconds, steps = simulate(config, progress=True)
+    stats = summarize(config, rec, seconds, steps)
+    fr = stats["mode_fractions"]
+    print(f"10x10 walker, M={config.inertia}, D={config.noise}, tau_n={config.tau_n}, "
+          f"R_arena={config.arena_radius}: {config.systems} walkers x {config.duration:g} "
+          f"time units ({steps:,} steps in {seconds:.1f} s)")  # fmt: skip
+    print(f"  mode fractions: translation {fr['translation']:.3f}, rotation cw "
+          f"{fr['rotation_cw']:.3f}, ccw {fr['rotation_ccw']:.3f}, "
+          f"static {fr['static']:.3f}")  # fmt: skip
+    v0 = "none" if stats["v0"] is None else f"{stats['v0']:.3f}"
+    om = ", ".join(f"{w:+.3f}" for w in stats["omega0"]) or "none"
+    print(f"  translational peak v0 = {v0} V0; rotational peaks omega0 = {om} "
+          f"(noiseless vortex {stats['omega_vortex']:.3f})")  # fmt: skip
+    print(f"  switches: {stats['switches']} ({stats['switches_per_1000']:.2f} "
+          f"+- {stats['switches_per_1000_err']:.2f} per 1000 time units)")  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)
+    plot_pdf_2d(rec.speed.ravel(), rec.omega.ravel(), args.out / "speed_omega_map.png")
+    omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
+    modes = [classify_2d(rec.speed[b], rec.omega[b], 1.0, omega_ref, min_dwell=10)
+             for b in range(config.systems)]  # fmt: skip
+    _plot_trajectories(rec, modes, config.arena_radius, args.out / "trajectory.png")
+    print(f"  wrote {args.out / 'speed_omega_map.png'} and {args.out / 'trajectory.png'}")
+    return 0
+
+
+def _plot_trajectories(rec, modes, radius: float, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cilia_envs.analysis.modes import Mode
+
+    colours = {Mode.STATIC: "0.6", Mode.TRANSLATION: "tab:blue", Mode.ROTATION_CW: "tab:red",
+               Mode.ROTATION_CCW: "tab:orange"}  # fmt: skip
+    fig, axes = plt.subplots(1, len(modes), figsize=(3 * len(modes), 3.2), layout="constrained")
+    for b, ax in enumerate(getattr(axes, "flat", [axes])):
+        ax.add_patch(plt.Circle((0, 0), radius, fill=False, color="k", lw=1))
+        for mode, colour in colours.items():
+            mask = modes[b] == mode
+            ax.scatter(rec.x[b][mask], rec.y[b][mask], s=0.3, color=colour,
+                       label=mode.name.lower().replace("_", " "))  # fmt: skip
+        ax.set_aspect("equal")
+        ax.set_xlim(-radius, radius)
+        ax.set_ylim(-radius, radius)
+        ax.set_title(f"walker {b}", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=4,
+               markerscale=15, frameon=False, fontsize=8)  # fmt: skip
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

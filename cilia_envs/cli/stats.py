@@ -1,0 +1,55 @@
+"""``cilia-envs stats``: run one passive scene and print its statistics (text or JSON)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import fields
+
+from cilia_envs.stats import SCENES, SceneConfig
+
+_HELP = {
+    "scene": "track (polar, Eqs. rigid_1D), track-bidirectional, or arena (Eqs. rigid_2D)",
+    "design": "square5, square10, bidirectional5 or ring16",
+    "inertia": "momentum M (0 = overdamped)",
+    "noise": "angular noise D",
+    "tau_n": "alignment length tau_n (spacings)",
+    "dt": "time step (l0/V0)",
+    "duration": "simulated time per system after the transient (l0/V0)",
+    "init": "random (paper), aligned (translating) or vortex (rotating)",
+    "systems": "independent systems run batched and pooled",
+}
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``stats`` subcommand: one option per :class:`SceneConfig` field."""
+    parser = subparsers.add_parser(
+        "stats",
+        help="simulate a passive scene and print its mode statistics",
+        description=__doc__,
+    )
+    for field in fields(SceneConfig):
+        flag = "--" + field.name.replace("_", "-")
+        kwargs: dict = {"default": field.default, "type": type(field.default)}
+        if field.name == "scene":
+            kwargs["choices"] = SCENES
+        kwargs["help"] = _HELP.get(field.name, field.name.replace("_", " ")) + " [%(default)s]"
+        parser.add_argument(flag, dest=field.name, **kwargs)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--progress", action="store_true", help="show a progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the scene and print the statistics."""
+    from cilia_envs.stats import scene_statistics
+
+    options = {f.name: getattr(args, f.name) for f in fields(SceneConfig)}
+    result = scene_statistics(progress=args.progress, **options)
+    if args.json:
+        print(json.dumps(result))
+        return 0
+    for key, value in result.items():
+        if key != "config":
+            print(f"{key:>24}: {value}")
+    return 0

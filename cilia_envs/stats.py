@@ -1,0 +1,257 @@
+"""Passive-scene statistics: run one scene of the engine and reduce it to the paper's numbers.
+
+:func:`scene_statistics` is what ``cilia-envs stats`` prints and what a sweep evaluates per
+point. Everything is in the model's dimensionless units (lengths in inter-cilia spacings ``l0``,
+times in ``l0 / V0``).
+
+How a sample is classified (:mod:`cilia_envs.analysis.modes`): the pose is sampled every
+``sample_every`` time units after a ``transient``; the scores are ``|V| / v_ref`` with
+``v_ref = 1`` (the speed of a fully polarized solid at unit drive) and ``|omega| / omega_ref``
+with ``omega_ref`` the noiseless vortex rate (:func:`vortex_rotation_rate`); a mode is entered
+at score 0.5 and left below 0.25, and runs shorter than ``min_dwell`` time units are merged into
+their neighbours. On a track, |V_x| / 1 is the only score and the rest mode is TRAPPED.
+
+The trapped weight (Figs S7H, S8H) is the fraction of samples with ``|V_x| < trapped_threshold``
+(default 0.1 V0). ``v0`` and ``omega0`` are the peaks of the Gaussian-filtered histograms of
+|V| and omega (SI 1.D.3; :mod:`cilia_envs.analysis.peaks`), with their half-maximum widths.
+A switch is a change between two locomotion modes (:mod:`cilia_envs.analysis.switching`); its
+rate is counted per 1000 time units over all systems, with the Poisson error sqrt(n).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from cilia_envs.analysis.modes import Mode, classify_1d, classify_2d, mode_fractions
+from cilia_envs.analysis.peaks import cruise_speed_peak, rotation_peaks
+from cilia_envs.analysis.switching import near_collision_fraction, switching_events
+from cilia_envs.analysis.track import second_moment, trapped_fraction
+from cilia_envs.physics.active_solid import (
+    INITIAL_CONDITIONS,
+    ActiveSolid,
+    ActiveSolidParams,
+    Records,
+    vortex_rotation_rate,
+)
+from cilia_envs.physics.boundaries import WALL_FORCE_READINGS, WCA_FORMS, DiskArena, Track
+from cilia_envs.physics.designs import Design, UnitKind, get_design
+
+#: Scene names and the unit kinds they simulate.
+SCENES = ("track", "track-bidirectional", "arena")
+#: Time units simulated per compiled call (bounds the memory of the records).
+CHUNK_TIME = 1000.0
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """One passive scene (every field is a ``cilia-envs stats`` option).
+
+    Attributes:
+        scene: ``"track"`` (polar units, Eqs. rigid_1D), ``"track-bidirectional"`` (bistable
+            units along x, Eqs. rigid_1D_bidirectional) or ``"arena"`` (Eqs. rigid_2D).
+        design: a named design (``square10``, ``square5``, ``bidirectional5``, ``ring16``). On a
+            bidirectional track every unit is made bistable along x, whatever the design.
+        inertia, noise, tau_n, dt, scheme: :class:`ActiveSolidParams` fields (M, D, tau_n).
+        duration: simulated time per system (``l0 / V0``), after the transient.
+        transient: time discarded at the start (``l0 / V0``).
+        seed: seed of the batch.
+        init: ``random`` (paper), ``aligned`` or ``vortex``.
+        track_length: ``L_track`` (``l0``), 1D scenes.
+        arena_radius: ``R_arena`` (``l0``), arena scene.
+        wall_force, wca_form: readings of the SI (:class:`DiskArena`).
+        systems: independent systems B, run batched and pooled.
+        sample_every: sampling interval of the pose (``l0 / V0``).
+        min_dwell: shortest mode run kept by the classifier (``l0 / V0``).
+        trapped_threshold: |V_x| below which a 1D sample counts as trapped (V0).
+    """
+
+    scene: str = "arena"
+    design: str = "square10"
+    inertia: float = 1.0
+    noise: float = 0.2
+    tau_n: float = 0.5
+    dt: float = 0.01
+    scheme: str = "euler"
+    duration: float = 2000.0
+    transient: float = 50.0
+    seed: int = 0
+    init: str = "random"
+    track_length: float = 40.0
+    arena_radius: float = 30.0
+    wall_force: str = "mean"
+    wca_form: str = "as_written"
+    systems: int = 1
+    sample_every: float = 0.1
+    min_dwell: float = 1.0
+    trapped_threshold: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.scene not in SCENES:
+            raise ValueError(f"scene must be one of {SCENES}, got {self.scene!r}")
+        if self.init not in INITIAL_CONDITIONS:
+            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
+        if self.wall_force not in WALL_FORCE_READINGS or self.wca_form not in WCA_FORMS:
+            raise ValueError(
+                f"wall_force must be one of {WALL_FORCE_READINGS} and wca_form one of "
+                f"{WCA_FORMS}, got {self.wall_force!r}, {self.wca_form!r}"
+            )
+        for name in ("duration", "sample_every", "trapped_threshold"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+        for name in ("transient", "min_dwell"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+        if not isinstance(self.systems, int) or self.systems < 1:
+            raise ValueError(f"systems must be a positive integer, got {self.systems!r}")
+        if round(self.sample_every / self.dt) < 1:
+            raise ValueError(f"sample_every ({self.sample_every}) must be >= dt ({self.dt})")
+        self.params()  # validates inertia, noise, tau_n, dt, scheme
+        get_design(self.design)
+
+    def params(self) -> ActiveSolidParams:
+        """The model parameters of this scene."""
+        return ActiveSolidParams(self.inertia, self.tau_n, self.noise, self.dt, self.scheme)
+
+    def build(self) -> ActiveSolid:
+        """The batched simulator of this scene."""
+        design = get_design(self.design)
+        if self.scene != "arena":
+            kind = UnitKind.BISTABLE if self.scene == "track-bidirectional" else UnitKind.POLAR
+            kinds = np.full(design.n_units, kind, dtype=np.int8)
+            design = Design(design.name, design.positions, kinds, np.zeros(design.n_units))
+        if self.scene == "arena":
+            boundary: Track | DiskArena = DiskArena(
+                self.arena_radius, wall_force=self.wall_force, wca_form=self.wca_form
+            )
+        else:
+            boundary = Track(self.track_length)
+        return ActiveSolid(design, self.params(), boundary, n_systems=self.systems)
+
+
+def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, float, int]:
+    """Run a scene; return its pooled records after the transient, the kernel seconds, steps.
+
+    The run is split into calls of at most :data:`CHUNK_TIME` time units; ``progress`` shows a
+    tqdm bar over them.
+    """
+    solid = config.build()
+    state = solid.initial_state(config.seed, init=config.init)
+    every = round(config.sample_every / config.dt)
+    n_transient = round(config.transient / config.dt)
+    n_total = round(config.duration / config.dt)
+    chunk = max(every, round(CHUNK_TIME / config.dt) // every * every)
+    seconds = 0.0
+    t0 = time.perf_counter()
+    solid.advance(state, n_transient)
+    seconds += time.perf_counter() - t0
+    pieces: list[Records] = []
+    sizes = [chunk] * (n_total // chunk) + ([n_total % chunk] if n_total % chunk else [])
+    if progress:
+        from tqdm import tqdm
+
+        sizes = tqdm(sizes, desc=f"{config.scene} {config.design}", unit="chunk")
+    for size in sizes:
+        t0 = time.perf_counter()
+        rec = solid.advance(state, size, record_every=every)
+        seconds += time.perf_counter() - t0
+        pieces.append(rec)
+    merged = Records(
+        *(np.concatenate([getattr(p, f.name) for p in pieces], axis=-1) for f in fields(Records))
+    )
+    return merged, seconds, (n_transient + n_total) * config.systems
+
+
+def _peak_dict(peak) -> dict[str, float]:
+    return {"position": peak.position, "low": peak.low, "high": peak.high}
+
+
+def scene_statistics(progress: bool = False, **options: object) -> dict:
+    """Run the scene ``SceneConfig(**options)`` and return its statistics as a JSON-able dict.
+
+    Keys: ``config``; ``trapped_fraction`` and ``vx2`` (1D, else None); ``v0`` (translational
+    peak of |V|, None if none) and ``v0_peak`` (with its half-maximum crossings); ``omega0``
+    (rotational peaks, sorted; empty if none); ``omega_vortex`` (noiseless vortex rate);
+    ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its Poisson error;
+    ``switch_types`` (counts by ``"from->to"``); ``switches_near_contact`` (fraction within one
+    time unit of a wall contact); ``contact_fraction``; ``integration_steps``; ``wall_seconds``
+    (kernel time only, compilation excluded by a warm-up call).
+    """
+    allowed = {f.name for f in fields(SceneConfig)}
+    unknown = set(options) - allowed
+    if unknown:
+        raise TypeError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+    config = SceneConfig(**options)  # type: ignore[arg-type]
+    _warm_up(config)
+    rec, seconds, steps = simulate(config, progress=progress)
+    return summarize(config, rec, seconds, steps)
+
+
+def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> dict:
+    """Reduce the records of :func:`simulate` to the dict of :func:`scene_statistics`."""
+    one_d = config.scene != "arena"
+    t = rec.t
+    omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
+    dwell = round(config.min_dwell / config.sample_every)
+    all_modes, events = [], []
+    for b in range(config.systems):
+        if one_d:
+            modes = classify_1d(rec.vx[b], 1.0, min_dwell=dwell)
+        else:
+            modes = classify_2d(rec.speed[b], rec.omega[b], 1.0, omega_ref, min_dwell=dwell)
+        all_modes.append(modes)
+        events.append((switching_events(modes, t), rec.contact[b]))
+    n_switch = sum(len(ev) for ev, _ in events)
+    total_time = config.duration * config.systems
+    types: dict[str, int] = {}
+    for ev, _ in events:
+        for a, b in zip(ev.from_mode, ev.to_mode, strict=True):
+            key = f"{Mode(a).name.lower()}->{Mode(b).name.lower()}"
+            types[key] = types.get(key, 0) + 1
+    near = [
+        near_collision_fraction(ev.time, contact, t, 1.0) * len(ev)
+        for ev, contact in events
+        if len(ev)
+    ]
+    speed = rec.speed.ravel()
+    omega = rec.omega.ravel()
+    # histogram ranges padded by 25% so a peak at the largest sample is not at the edge
+    top = 1.25 * float(speed.max())
+    v0 = cruise_speed_peak(speed, range=(0.0, top), min_speed=0.25) if top > 0 else None
+    spin = 1.25 * float(np.abs(omega).max())
+    omega0 = (
+        rotation_peaks(omega, range=(-spin, spin), min_rate=0.25 * omega_ref)
+        if spin > 0 and not one_d
+        else []
+    )
+    vx = rec.vx.ravel()
+    return {
+        "config": asdict(config),
+        "trapped_fraction": trapped_fraction(vx, config.trapped_threshold) if one_d else None,
+        "vx2": second_moment(vx) if one_d else None,
+        "v0": v0.position if v0 else None,
+        "v0_peak": _peak_dict(v0) if v0 else None,
+        "omega0": [p.position for p in omega0],
+        "omega0_peaks": [_peak_dict(p) for p in omega0],
+        "omega_vortex": None if one_d else omega_ref,
+        "mode_fractions": mode_fractions(np.concatenate(all_modes)),
+        "switches": n_switch,
+        "switches_per_1000": 1000.0 * n_switch / total_time,
+        "switches_per_1000_err": 1000.0 * math.sqrt(n_switch) / total_time,
+        "switch_types": types,
+        "switches_near_contact": sum(near) / n_switch if n_switch else None,
+        "contact_fraction": float(rec.contact.mean()),
+        "integration_steps": steps,
+        "wall_seconds": seconds,
+    }
+
+
+def _warm_up(config: SceneConfig) -> None:
+    """Compile (or load from the cache) the kernel this scene uses, outside the timing."""
+    solid = config.build()
+    solid.advance(solid.initial_state(config.seed), 1, record_every=1)
