@@ -4,7 +4,7 @@ Every simulated system owns a xoshiro256++ generator (four 64-bit words, Blackma
 stored in a row of a ``(B, 4)`` ``uint64`` array. A kernel that advances system ``b`` draws only
 from row ``b``, so a trajectory depends on its own seed and on nothing else: not on the batch
 size, not on the number of threads, not on the other systems. Standard normals are produced in
-pairs by Marsaglia's polar method.
+by the ziggurat method.
 
 Seeding: system ``b`` of a batch seeded with ``seed`` uses ``SeedSequence(seed, spawn_key=(b,))``,
 so sub-system 0 of a vector of environments replays the single environment with the same seed.
@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 _INV_2_52 = 2.0 / 9007199254740992.0  # maps 53 random bits onto [0, 2)
+_INV_2_53 = 1.0 / 9007199254740992.0  # maps 53 random bits onto [0, 1)
 
 
 @njit(inline="always")
@@ -47,29 +48,72 @@ def next_uint64(state):
     return result
 
 
+def _ziggurat_tables(layers: int = 128, edge: float = 3.442619855899, area: float = 9.91256303526217e-3):
+    """Layer edges ``x_i`` and ratios ``x_{i+1} / x_i`` of the normal ziggurat (Doornik 2005).
+
+    ``edge`` is the start ``R`` of the tail and ``area`` the common area ``V`` of the 128 layers
+    under ``f(x) = exp(-x^2 / 2)``; layer 0 is the base strip including the tail.
+    """
+    x = np.zeros(layers + 1)
+    f = math.exp(-0.5 * edge * edge)
+    x[0] = area / f
+    x[1] = edge
+    for i in range(2, layers):
+        x[i] = math.sqrt(-2.0 * math.log(area / x[i - 1] + f))
+        f = math.exp(-0.5 * x[i] * x[i])
+    return x, x[1:] / x[:-1], edge
+
+
+_ZIG_X, _ZIG_RATIO, _ZIG_EDGE = _ziggurat_tables()
+
+
+@njit(cache=True)
+def _uniform_open(state):
+    """Uniform on (0, 1] from the top 53 bits of one draw."""
+    return ((next_uint64(state) >> np.uint64(11)) + np.uint64(1)) * _INV_2_53
+
+
+@njit(cache=True)
+def _ziggurat_slow(state, i, u):
+    """Finish a ziggurat draw that failed the fast test: tail (layer 0), wedge, or redraw."""
+    while True:
+        if i == 0:
+            while True:
+                x = math.log(_uniform_open(state)) / _ZIG_EDGE
+                y = math.log(_uniform_open(state))
+                if -2.0 * y >= x * x:
+                    break
+            return x - _ZIG_EDGE if u < 0.0 else _ZIG_EDGE - x
+        x = u * _ZIG_X[i]
+        f0 = math.exp(-0.5 * (_ZIG_X[i] * _ZIG_X[i] - x * x))
+        f1 = math.exp(-0.5 * (_ZIG_X[i + 1] * _ZIG_X[i + 1] - x * x))
+        if f1 + _uniform_open(state) * (f0 - f1) < 1.0:
+            return x
+        bits = next_uint64(state)
+        i = np.int64(bits & np.uint64(127))
+        u = (bits >> np.uint64(11)) * _INV_2_52 - 1.0
+        if abs(u) < _ZIG_RATIO[i]:
+            return u * _ZIG_X[i]
+
+
 @njit(cache=True)
 def fill_standard_normal(state, out):
     """Fill the 1-D float64 array ``out`` with standard normals drawn from ``state``.
 
-    Marsaglia's polar method, in pairs: ``(u, v)`` uniform in the square [-1, 1)^2 from the top
-    53 bits of two draws, rejected unless ``0 < s = u^2 + v^2 < 1``, then
-    ``(u, v) sqrt(-2 ln s / s)`` are two independent standard normals. No trigonometry, one log
-    per pair. For odd lengths the last normal of the final pair is dropped.
+    Ziggurat method (Marsaglia & Tsang 2000, in Doornik's 2005 form with 128 layers): one
+    64-bit draw gives both the layer ``i`` (its 7 low bits) and the abscissa ``u`` in [-1, 1)
+    (its 53 high bits); about 98.8% of draws return ``u x_i`` at once. The others finish in
+    :func:`_ziggurat_slow`: the wedges are accepted against ``exp(-x^2/2)``, the tail beyond
+    ``R`` is drawn by Marsaglia's exponential rejection.
     """
-    n = out.shape[0]
-    i = 0
-    while i < n:
-        while True:
-            u = (next_uint64(state) >> np.uint64(11)) * _INV_2_52 - 1.0
-            v = (next_uint64(state) >> np.uint64(11)) * _INV_2_52 - 1.0
-            s = u * u + v * v
-            if 0.0 < s < 1.0:
-                break
-        factor = math.sqrt(-2.0 * math.log(s) / s)
-        out[i] = u * factor
-        if i + 1 < n:
-            out[i + 1] = v * factor
-        i += 2
+    for k in range(out.shape[0]):
+        bits = next_uint64(state)
+        i = np.int64(bits & np.uint64(127))
+        u = (bits >> np.uint64(11)) * _INV_2_52 - 1.0
+        if abs(u) < _ZIG_RATIO[i]:
+            out[k] = u * _ZIG_X[i]
+        else:
+            out[k] = _ziggurat_slow(state, i, u)
 
 
 def seed_states(seed: int, n_systems: int) -> np.ndarray:
