@@ -1,0 +1,58 @@
+"""``cilia-envs sweep CONFIG.yaml``: run (or resume) a parameter sweep; see ``docs/sweeps.md``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` subcommand."""
+    parser = subparsers.add_parser(
+        "sweep",
+        help="run or resume a parameter sweep from a YAML config",
+        description=(
+            "Evaluate a point function over a grid or list of parameters and seeds. Each "
+            "finished point is written to OUT/points/<id>.json at once; rerunning the same "
+            "command resumes a killed sweep without recomputing finished points."
+        ),
+    )
+    parser.add_argument("config", type=Path, help="sweep config (YAML)")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output directory (default: runs/sweeps/<config>)"
+    )
+    parser.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+    )
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS|local",
+        default=None,
+        help="run on a Dask cluster: a scheduler address (tcp://host:8786) or 'local'",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep; return 0 when every point is done, 1 when some failed."""
+    from cilia_envs.sweep import SweepConfig, run_sweep
+
+    config = SweepConfig.from_yaml(args.config)
+    out = args.out if args.out is not None else Path("runs", "sweeps", args.config.stem)
+    report = run_sweep(
+        config, out, workers=args.workers, dask=args.dask, progress=not args.no_progress
+    )
+    print(
+        f"{report.out_dir}: {report.total} points, {report.skipped} already done, "
+        f"{report.completed} computed, {len(report.failed)} failed"
+    )
+    if report.failed:
+        print(
+            f"failed points (tracebacks in {report.out_dir / 'failed'}): "
+            f"{', '.join(report.failed)}; rerun the command to retry them",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
