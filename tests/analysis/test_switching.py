@@ -15,8 +15,8 @@ from cilia_envs.analysis.switching import (
 S, T, CW, CCW, TR = (int(m) for m in Mode)
 
 # sampled every 0.5 T; runs: T x3 | S x2 | CCW x4 | CW x2 | S x6 | T x2 | S x1 | T x3 | CCW x2
-SEQUENCE = np.array([T] * 3 + [S] * 2 + [CCW] * 4 + [CW] * 2 + [S] * 6 + [T] * 2 + [S] + [T] * 3
-                    + [CCW] * 2, dtype=np.int8)  # fmt: skip
+RUNS = [(T, 3), (S, 2), (CCW, 4), (CW, 2), (S, 6), (T, 2), (S, 1), (T, 3), (CCW, 2)]
+SEQUENCE = np.repeat([mode for mode, _ in RUNS], [length for _, length in RUNS]).astype(np.int8)
 TIMES = 0.5 * np.arange(SEQUENCE.size)
 
 
