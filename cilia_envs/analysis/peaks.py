@@ -113,7 +113,8 @@ def smoothed_pdf(
         smoothing_bins: Gaussian filter width in bins (>= 0; 0 for none).
 
     Returns:
-        The raw and filtered densities (steps 1 and 3 of the module docstring).
+        The raw and filtered densities and the counting noise of the filtered one (steps 1
+        and 3 of the module docstring).
 
     Raises:
         ValueError: on invalid samples, bins, range or smoothing width.
@@ -127,7 +128,7 @@ def smoothed_pdf(
     raw = counts / (count * dx)
     if width > 0:
         smoothed = gaussian_filter1d(raw, width, mode="reflect")
-        impulse = np.zeros(2 * int(4 * width + 0.5) + 1)
+        impulse = np.zeros(2 * int(4 * width + 0.5) + 1)  # the filter's support, truncate=4
         impulse[impulse.size // 2] = 1.0
         kernel_sq = float(np.sum(gaussian_filter1d(impulse, width, mode="constant") ** 2))
     else:
