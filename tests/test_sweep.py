@@ -17,7 +17,7 @@ from cilia_envs.errors import DependencyNotInstalled
 from cilia_envs.sweep import SweepConfig, load_results, run_sweep
 
 TESTS = Path(__file__).resolve().parent
-CHEAP = "sweep_points:cheap"  # tests/ is on sys.path (pytest's rootdir insertion)
+CHEAP = "tests.sweep_points:cheap"
 
 
 def grid_config(tmp_path, xs=(1.0, 2.0, 3.0), seeds=(0, 1), **fixed):
@@ -195,7 +195,7 @@ def test_a_killed_sweep_resumes_without_recomputing_or_losing_finished_points(tm
 
 
 def test_a_point_function_must_return_a_dict(tmp_path):
-    config = SweepConfig(function="sweep_points:not_a_dict", seeds=(0,), grid={"x": [1]})
+    config = SweepConfig(function="tests.sweep_points:not_a_dict", seeds=(0,), grid={"x": [1]})
     report = run_sweep(config, tmp_path, workers=1, progress=False)
     assert len(report.failed) == 1
     error = json.loads(next((tmp_path / "failed").glob("*.json")).read_text())["error"]
@@ -203,7 +203,7 @@ def test_a_point_function_must_return_a_dict(tmp_path):
 
 
 def test_an_unimportable_function_fails_before_any_worker_starts(tmp_path):
-    config = SweepConfig(function="sweep_points:missing", seeds=(0,), grid={"x": [1]})
+    config = SweepConfig(function="tests.sweep_points:missing", seeds=(0,), grid={"x": [1]})
     with pytest.raises(ValueError, match="has no callable 'missing'"):
         run_sweep(config, tmp_path, progress=False)
     with pytest.raises(ValueError, match="workers must be an integer >= 1"):

@@ -48,7 +48,9 @@ def next_uint64(state):
     return result
 
 
-def _ziggurat_tables(layers: int = 128, edge: float = 3.442619855899, area: float = 9.91256303526217e-3):
+def _ziggurat_tables(
+    layers: int = 128, edge: float = 3.442619855899, area: float = 9.91256303526217e-3
+):
     """Layer edges ``x_i`` and ratios ``x_{i+1} / x_i`` of the normal ziggurat (Doornik 2005).
 
     ``edge`` is the start ``R`` of the tail and ``area`` the common area ``V`` of the 128 layers

@@ -111,6 +111,8 @@ def test_2d_kernel_matches_numpy_reference(scheme, design, inertia, arena):
     params = ActiveSolidParams(inertia=inertia, tau_n=0.5, noise=0.1, scheme=scheme)
     solid = ActiveSolid(design, params, arena)
     state = solid.initial_state(5, init="aligned")
+    if arena is not None:  # start just within reach of the ring
+        state.y[0, 0] = arena.radius - solid.design.radius - 0.95
     ref = reference_2d(state.y[0], state.rng[0], solid.design, inertia, 0.5, 0.1, 0.01, 300,
                        arena=arena, scheme=scheme)  # fmt: skip
     rec = _run_records(solid, state, 300)

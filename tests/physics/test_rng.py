@@ -13,8 +13,19 @@ def test_normals_are_standard_normal():
     assert abs(out.mean()) < 5 / np.sqrt(n)
     assert abs(out.var() - 1) < 5 * np.sqrt(2 / n)
     assert stats.kstest(out, "norm").pvalue > 1e-4
-    # consecutive pairs are uncorrelated (the polar method produces them together)
-    assert abs(np.corrcoef(out[:-1:2], out[1::2])[0, 1]) < 5 / np.sqrt(n / 2)
+    # consecutive draws are uncorrelated
+    assert abs(np.corrcoef(out[:-1], out[1:])[0, 1]) < 5 / np.sqrt(n)
+
+
+def test_tails_beyond_the_ziggurat_base_have_the_normal_weight():
+    """|z| > 3.44 comes only from the tail algorithm, 2.5 < |z| < 3.44 from the wedges."""
+    state = seed_states(77, 1)[0]
+    out = np.empty(3_000_000)
+    fill_standard_normal(state, out)
+    for lo, hi in ((3.5, np.inf), (2.5, 3.4)):
+        expected = out.size * 2 * (stats.norm.sf(lo) - stats.norm.sf(hi))
+        observed = np.count_nonzero((np.abs(out) > lo) & (np.abs(out) < hi))
+        assert abs(observed - expected) < 5 * np.sqrt(expected)
 
 
 def test_uniform_bits_are_uniform():
