@@ -30,7 +30,7 @@ import numpy as np
 
 from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics import kernels
-from cilia_envs.physics.boundaries import DiskArena, Track
+from cilia_envs.physics.boundaries import DiskArena, Track, WalkerContact
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.integrators import check_step_stability, scheme_code
 from cilia_envs.physics.rng import seed_states, system_generator
@@ -197,9 +197,15 @@ class ActiveSolid:
         params: one :class:`ActiveSolidParams` for all systems, or a sequence of B of them
             (they must share ``dt`` and ``scheme``; ``inertia``, ``tau_n``, ``noise`` may differ).
         boundary: a :class:`Track` (1D), a :class:`DiskArena` or ``None`` (2D, unbounded).
-        n_systems: batch size B (ignored when ``params`` is a sequence).
-        cull: skip wall forces for units that cannot be within ``r_cut`` of the ring. ``False``
-            computes the brute-force 200 x N interaction every step (same results, bit for bit).
+        n_systems: batch size B, the number of independent arenas (ignored when ``params`` is
+            a sequence: then B = len(params) / walkers).
+        cull: skip wall forces for units that cannot be within ``r_cut`` of the ring, and
+            walker pairs whose bounding circles are apart. ``False`` computes the brute-force
+            200 x N (and N x N per walker pair) interactions every step (same results, bit for
+            bit).
+        walkers: walkers W per arena (2D only). The state has B x W rows, walker ``w`` of arena
+            ``b`` in row ``b W + w``; walkers of one arena repel through ``walker_contact``.
+        walker_contact: the walker–walker law (default :class:`WalkerContact`).
 
     Example:
         >>> solid = ActiveSolid("square10", ActiveSolidParams.fig_s9(), DiskArena(30.0))
@@ -217,23 +223,34 @@ class ActiveSolid:
         *,
         n_systems: int = 1,
         cull: bool = True,
+        walkers: int = 1,
+        walker_contact: WalkerContact | None = None,
     ) -> None:
         self.design = get_design(design)
+        if not isinstance(walkers, (int, np.integer)) or walkers < 1:
+            raise ValueError(f"walkers must be a positive integer, got {walkers!r}")
+        if walkers > 1 and isinstance(boundary, Track):
+            raise ValueError("several walkers per scene need a 2D boundary (DiskArena or None)")
         if isinstance(params, ActiveSolidParams):
             if not isinstance(n_systems, (int, np.integer)) or n_systems < 1:
                 raise ValueError(f"n_systems must be a positive integer, got {n_systems!r}")
-            plist = [params] * int(n_systems)
+            plist = [params] * int(n_systems * walkers)
         else:
             plist = list(params)
             if not plist or not all(isinstance(p, ActiveSolidParams) for p in plist):
                 raise ValueError("params must be an ActiveSolidParams or a non-empty sequence")
+            if len(plist) % walkers:
+                raise ValueError(f"{len(plist)} parameter sets do not fill arenas of {walkers}")
             if len({(p.dt, p.scheme) for p in plist}) != 1:
                 raise ValueError("all systems of a batch must share dt and scheme")
         if boundary is not None and not isinstance(boundary, (Track, DiskArena)):
             raise ValueError(f"boundary must be a Track, a DiskArena or None, got {boundary!r}")
         self.params = plist[0]
         self.boundary = boundary
-        self.n_systems = len(plist)
+        self.walkers = int(walkers)
+        self.walker_contact = walker_contact or WalkerContact()
+        self.n_rows = len(plist)
+        self.n_systems = self.n_rows // self.walkers
         self.cull = bool(cull)
         self.dim = 1 if isinstance(boundary, Track) else 2
         self.dt = self.params.dt
@@ -251,7 +268,7 @@ class ActiveSolid:
         axes = d.axis_vectors
         if self.dim == 1:
             return (kinds, np.ascontiguousarray(axes[:, 0]))
-        return (
+        design = (
             np.ascontiguousarray(d.positions[:, 0]),
             np.ascontiguousarray(d.positions[:, 1]),
             kinds,
@@ -260,6 +277,7 @@ class ActiveSolid:
             d.inertia if d.n_units > 1 else 1.0,
             d.radius,
         )
+        return (self.walkers, design)
 
     def _prepare_boundary(self) -> tuple:
         if self.dim == 1:
@@ -270,15 +288,18 @@ class ActiveSolid:
                 else self.boundary.free_half_length(self.design.half_length_x)
             )
             return (limit,)
+        pair = self.walker_contact.kernel_args()
+        pairs = self.walkers > 1
         if isinstance(self.boundary, DiskArena):
             arena = self.boundary
             arena.check_fits(self.design.radius)
-            qx, qy, radius, eps, sigma, r_cut, gradient = arena.kernel_args()
+            ring = arena.kernel_args()
             scale = 1.0 / self.design.n_units if arena.wall_force == "mean" else 1.0
-            escape = radius + self.design.radius + 2.0 * r_cut
-            return (True, qx, qy, radius, eps, sigma, r_cut, gradient, self.cull, scale, escape)
+            escape = arena.radius + self.design.radius + 2.0 * arena.r_cut
+            return (ring, pair, (True, pairs, self.cull, scale), escape)
         empty = np.zeros(1)
-        return (False, empty, empty, 1.0, 1.0, 1.0, 0.0, False, self.cull, 0.0, math.inf)
+        ring = (empty, empty, 1.0, 1.0, 1.0, 0.0, False)
+        return (ring, pair, (False, pairs, self.cull, 1.0 / self.design.n_units), math.inf)
 
     @property
     def state_size(self) -> int:
@@ -296,7 +317,8 @@ class ActiveSolid:
                                       scheme=self.params.scheme), **changes)
             for m, t, d in zip(self.inertia, self.tau_n, self.noise, strict=True)
         ]  # fmt: skip
-        return ActiveSolid(self.design, plist, self.boundary, cull=self.cull)
+        return ActiveSolid(self.design, plist, self.boundary, cull=self.cull,
+                           walkers=self.walkers, walker_contact=self.walker_contact)  # fmt: skip
 
     # -- states --------------------------------------------------------------------------------
     def initial_state(self, seed: int = 0, init: str = "random") -> SolidState:
@@ -315,14 +337,14 @@ class ActiveSolid:
         """
         if init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {init!r}")
-        rng = seed_states(seed, self.n_systems)
-        y = np.zeros((self.n_systems, self.state_size))
+        rng = seed_states(seed, self.n_rows)
+        y = np.zeros((self.n_rows, self.state_size))
         units = y[:, 2:] if self.dim == 1 else y[:, 6:]
         d = self.design
         bistable = d.kinds == UnitKind.BISTABLE
         axes = d.axis_vectors
         if init == "random":
-            for b in range(self.n_systems):
+            for b in range(self.n_rows):
                 gen = system_generator(seed, b)
                 angles = gen.uniform(0.0, 2.0 * math.pi, d.n_units)
                 pol = gen.uniform(-1.0, 1.0, d.n_units)
@@ -335,12 +357,41 @@ class ActiveSolid:
             angles = np.arctan2(perp[:, 1], perp[:, 0])
             pol = np.where(np.sum(axes * perp, axis=1) < 0, -1.0, 1.0)
             units[:] = np.where(bistable, pol, angles)
-        status = np.zeros(self.n_systems, dtype=np.int64)
-        return SolidState(y, rng, status, np.zeros(self.n_systems), self.dim)
+        if self.walkers > 1:
+            y[:, :2] = self._placements(seed)
+        status = np.zeros(self.n_rows, dtype=np.int64)
+        return SolidState(y, rng, status, np.zeros(self.n_rows), self.dim)
+
+    def _placements(self, seed: int) -> np.ndarray:
+        """Non-overlapping centres for the walkers of every arena: ``(B W, 2)``.
+
+        Candidate sites lie on a square lattice of spacing ``2 r_body + r_cut`` (no two walkers
+        within contact range), inside the disk where a walker does not touch the ring; each
+        arena takes ``W`` of them at random.
+        """
+        spacing = 2.0 * self.design.radius + self.walker_contact.r_cut
+        if isinstance(self.boundary, DiskArena):
+            room = self.boundary.radius - self.design.radius - self.boundary.r_cut
+        else:
+            room = spacing * math.ceil(math.sqrt(self.walkers))
+        ticks = np.arange(-math.floor(room / spacing), math.floor(room / spacing) + 1) * spacing
+        gx, gy = np.meshgrid(ticks, ticks)
+        sites = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        sites = sites[np.hypot(sites[:, 0], sites[:, 1]) <= room]
+        if len(sites) < self.walkers:
+            raise ValueError(
+                f"{self.walkers} walkers of radius {self.design.radius:.2f} do not fit in "
+                f"{self.boundary!r}: at most {len(sites)} can be placed apart"
+            )
+        centres = np.empty((self.n_rows, 2))
+        for b in range(self.n_systems):
+            pick = system_generator(seed, b).permutation(len(sites))[: self.walkers]
+            centres[b * self.walkers : (b + 1) * self.walkers] = sites[pick]
+        return centres
 
     # -- stepping ------------------------------------------------------------------------------
     def _controls(self, n_steps, drive, noise, force, torque):
-        b = self.n_systems
+        b = self.n_rows
         drive_arr = np.asarray(drive, dtype=np.float64)
         if drive_arr.ndim <= 1:
             drive_arr = np.broadcast_to(_per_system("drive", drive_arr, b)[:, None], (b, n_steps))
@@ -421,7 +472,7 @@ class ActiveSolid:
         )
         n_rec = n_steps // record_every if record_every else 0
         columns = 3 if self.dim == 1 else 7
-        records = np.full((self.n_systems, max(n_rec, 1), columns), np.nan)
+        records = np.full((self.n_rows, max(n_rec, 1), columns), np.nan)
         already = state.status != 0
         parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
         common = (self.inertia, self.tau_n, noise_arr, drive_arr, force_arr)
@@ -434,6 +485,9 @@ class ActiveSolid:
             kernel = kernels.advance_2d_parallel if parallel else kernels.advance_2d_serial
             kernel(state.y, state.rng, state.status, *self._design_args, *common, torque_arr,
                    *self._boundary_args, *tail)  # fmt: skip
+            if self.walkers > 1:  # a diverged walker freezes its whole arena
+                arena_status = state.status.reshape(self.n_systems, self.walkers).max(axis=1)
+                state.status[:] = np.repeat(arena_status, self.walkers)
         t0 = state.time[0]
         healthy = state.status == 0
         state.time[healthy] += n_steps * self.dt
@@ -458,10 +512,10 @@ class ActiveSolid:
     def _check_state(self, state: SolidState) -> None:
         if not isinstance(state, SolidState):
             raise ValueError(f"state must be a SolidState, got {type(state).__name__}")
-        if state.y.shape != (self.n_systems, self.state_size) or state.dim != self.dim:
+        if state.y.shape != (self.n_rows, self.state_size) or state.dim != self.dim:
             raise ValueError(
                 f"state has shape {state.y.shape} (dim {state.dim}); this simulator needs "
-                f"({self.n_systems}, {self.state_size}) (dim {self.dim})"
+                f"({self.n_rows}, {self.state_size}) (dim {self.dim})"
             )
 
     def describe_system(self, b: int) -> str:

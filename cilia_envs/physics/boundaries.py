@@ -144,8 +144,40 @@ class DiskArena:
         )
 
 
+@dataclass(frozen=True)
+class WalkerContact:
+    """WCA repulsion between the units of different walkers (the law of the arena ring).
+
+    Attributes:
+        epsilon: energy scale ``eps`` (1, as the ring).
+        sigma: length scale (``l0``). By the SI's rule for the ring ("half the stiff particle's
+            diameter plus half the inter-active-particle distance"), two units of different
+            walkers give 0.5 + 0.5 = 1 l0; the paper does not simulate walker pairs.
+        wca_form: ``"as_written"`` or ``"gradient"``, as for :class:`DiskArena`.
+    """
+
+    epsilon: float = 1.0
+    sigma: float = 1.0
+    wca_form: str = "as_written"
+
+    def __post_init__(self) -> None:
+        _require_positive("walker contact epsilon", self.epsilon)
+        _require_positive("walker contact sigma", self.sigma)
+        if self.wca_form not in WCA_FORMS:
+            raise ValueError(f"wca_form must be one of {WCA_FORMS}, got {self.wca_form!r}")
+
+    @property
+    def r_cut(self) -> float:
+        """Cut-off ``2^(1/6) sigma`` (``l0``)."""
+        return 2.0 ** (1.0 / 6.0) * self.sigma
+
+    def kernel_args(self) -> tuple:
+        """Flat arguments for the compiled kernels."""
+        return (float(self.epsilon), float(self.sigma), self.r_cut, self.wca_form == "gradient")
+
+
 @njit(cache=True, inline="always")
-def _wca_pair(dx, dy, r2, epsilon, sigma, gradient):
+def wca_pair(dx, dy, r2, epsilon, sigma, gradient):
     """WCA force on a unit at offset (dx, dy), squared distance r2 < r_cut^2, from one particle."""
     r = math.sqrt(r2)
     sr6 = (sigma * sigma / r2) ** 3
@@ -193,7 +225,7 @@ def ring_force(px, py, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull):
             dy = py - qy[j]
             r2 = dx * dx + dy * dy
             if r2 < rc2:
-                gx, gy = _wca_pair(dx, dy, r2, epsilon, sigma, gradient)
+                gx, gy = wca_pair(dx, dy, r2, epsilon, sigma, gradient)
                 fx += gx
                 fy += gy
     for j in range(lo, min(lo + count, n)):
@@ -201,7 +233,7 @@ def ring_force(px, py, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull):
         dy = py - qy[j]
         r2 = dx * dx + dy * dy
         if r2 < rc2:
-            gx, gy = _wca_pair(dx, dy, r2, epsilon, sigma, gradient)
+            gx, gy = wca_pair(dx, dy, r2, epsilon, sigma, gradient)
             fx += gx
             fy += gy
     return fx, fy

@@ -33,7 +33,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from cilia_envs.physics.boundaries import ring_force
+from cilia_envs.physics.boundaries import ring_force, wca_pair
 from cilia_envs.physics.rng import fill_standard_normal
 
 POLAR = 0
@@ -175,36 +175,24 @@ advance_1d_parallel = njit(cache=True, parallel=True)(_advance_1d_impl)
 
 
 # ----------------------------------------------------------------------------------------------
-# 2D arena
+# 2D arena: W walkers per arena (W = 1 for a single walker), arenas batched
 # ----------------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
-def _drift_2d(
-    y, f, rx, ry, dirx, diry, bx, by, kinds, ax, ay, inv_n, inv_inertia, body_radius,
-    inertia, inv_tau, drive, force, torque,
-    has_arena, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull, wall_scale,
-):  # fmt: skip
-    """Right-hand side of Eqs. (rigid_2D) into ``f``; returns (v_x, v_y, omega, contact)."""
-    n = kinds.shape[0]
-    c = math.cos(y[2])
-    s = math.sin(y[2])
+def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
+    """Lab offsets ``r_i`` and force directions of one walker; returns sum f_i and its torque."""
+    c = math.cos(yw[2])
+    s = math.sin(yw[2])
     px = 0.0
     py = 0.0
     tq = 0.0
-    wx = 0.0
-    wy = 0.0
-    wt = 0.0
-    near = has_arena and (
-        (not cull) or math.sqrt(y[0] * y[0] + y[1] * y[1]) + body_radius >= radius - r_cut
-    )
-    contact = False
-    for i in range(n):
+    for i in range(kinds.shape[0]):
         xi = c * bx[i] - s * by[i]
         yi = s * bx[i] + c * by[i]
         rx[i] = xi
         ry[i] = yi
-        u = y[6 + i]
+        u = yw[6 + i]
         if kinds[i] == POLAR:
             ex = math.cos(u)
             ey = math.sin(u)
@@ -220,129 +208,227 @@ def _drift_2d(
         px += nx
         py += ny
         tq += xi * ny - yi * nx
-        if near:
-            gx, gy = ring_force(
-                y[0] + xi, y[1] + yi, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull
-            )
-            if gx != 0.0 or gy != 0.0:
-                contact = True
-            wx += gx
-            wy += gy
-            wt += xi * gy - yi * gx
-    fx = drive * px * inv_n + wall_scale * wx + force[0]
-    fy = drive * py * inv_n + wall_scale * wy + force[1]
-    w_rhs = (drive * tq + wt + torque) * inv_inertia
+    return px, py, tq
+
+
+@njit(cache=True)
+def _ring_on_walker(yw, rx, ry, body_radius, ring, cull, ext):
+    """Add the pinned ring's force and torque on one walker to ``ext``; True on contact."""
+    qx, qy, radius, epsilon, sigma, r_cut, gradient = ring
+    if cull and math.sqrt(yw[0] * yw[0] + yw[1] * yw[1]) + body_radius < radius - r_cut:
+        return False
+    contact = False
+    for i in range(rx.shape[0]):
+        gx, gy = ring_force(
+            yw[0] + rx[i], yw[1] + ry[i], qx, qy, radius, epsilon, sigma, r_cut, gradient, cull
+        )
+        if gx != 0.0 or gy != 0.0:
+            contact = True
+        ext[0] += gx
+        ext[1] += gy
+        ext[2] += rx[i] * gy - ry[i] * gx
+    return contact
+
+
+@njit(cache=True)
+def _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact):
+    """Add the WCA forces between units of different walkers of one arena to ``ext``.
+
+    Broad phase: walkers whose bounding circles are farther apart than ``r_cut`` are skipped,
+    and so are units of one walker farther than ``body_radius + r_cut`` from the other's
+    centre. Contributions are added in the order of the brute-force loop, so culling changes
+    no bit of the result. Each pair force acts on both walkers with opposite signs.
+    """
+    epsilon, sigma, r_cut, gradient = pair
+    n_walkers = ys.shape[0]
+    n = rxs.shape[1]
+    rc2 = r_cut * r_cut
+    reach = body_radius + r_cut
+    for w1 in range(n_walkers):
+        for w2 in range(w1 + 1, n_walkers):
+            cx = ys[w2, 0] - ys[w1, 0]
+            cy = ys[w2, 1] - ys[w1, 1]
+            if cull and cx * cx + cy * cy >= (body_radius + reach) ** 2:
+                continue
+            for i in range(n):
+                # unit i of w1, relative to the centre of w2
+                ox = rxs[w1, i] - cx
+                oy = rys[w1, i] - cy
+                if cull and ox * ox + oy * oy >= reach * reach:
+                    continue
+                for j in range(n):
+                    dx = ox - rxs[w2, j]
+                    dy = oy - rys[w2, j]
+                    r2 = dx * dx + dy * dy
+                    if r2 < rc2:
+                        gx, gy = wca_pair(dx, dy, r2, epsilon, sigma, gradient)
+                        ext[w1, 0] += gx
+                        ext[w1, 1] += gy
+                        ext[w1, 2] += rxs[w1, i] * gy - rys[w1, i] * gx
+                        ext[w2, 0] -= gx
+                        ext[w2, 1] -= gy
+                        ext[w2, 2] -= rxs[w2, j] * gy - rys[w2, j] * gx
+                        contact[w1] = True
+                        contact[w2] = True
+
+
+@njit(cache=True)
+def _rates_2d(yw, fw, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_rhs):
+    """Body and unit rates of one walker into ``fw``; returns the velocities the units see."""
     if inertia > 0.0:
-        vx = y[3]
-        vy = y[4]
-        w = y[5]
-        f[3] = (fx - vx) / inertia
-        f[4] = (fy - vy) / inertia
-        f[5] = (w_rhs - w) / inertia
+        vx = yw[3]
+        vy = yw[4]
+        w = yw[5]
+        fw[3] = (fx - vx) / inertia
+        fw[4] = (fy - vy) / inertia
+        fw[5] = (w_rhs - w) / inertia
     else:
         vx = fx
         vy = fy
         w = w_rhs
-        f[3] = 0.0
-        f[4] = 0.0
-        f[5] = 0.0
-    f[0] = vx
-    f[1] = vy
-    f[2] = w
-    for i in range(n):
+        fw[3] = 0.0
+        fw[4] = 0.0
+        fw[5] = 0.0
+    fw[0] = vx
+    fw[1] = vy
+    fw[2] = w
+    for i in range(kinds.shape[0]):
         uvx = vx - w * ry[i]
         uvy = vy + w * rx[i]
         if kinds[i] == POLAR:
-            f[6 + i] = inv_tau * (dirx[i] * uvy - diry[i] * uvx)
+            fw[6 + i] = inv_tau * (dirx[i] * uvy - diry[i] * uvx)
         else:
-            u = y[6 + i]
-            f[6 + i] = inv_tau * (dirx[i] * uvx + diry[i] * uvy) * (1.0 - u * u)
-    return vx, vy, w, contact
+            u = yw[6 + i]
+            fw[6 + i] = inv_tau * (dirx[i] * uvx + diry[i] * uvy) * (1.0 - u * u)
+    return vx, vy, w
+
+
+@njit(cache=True)
+def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
+    """Right-hand side of Eqs. (rigid_2D) for every walker of one arena, into ``fs``.
+
+    ``scratch`` = (rx, ry, dirx, diry, ext, active, contact, veff) per walker; ``rows`` the
+    walkers' rows in the batch (for their parameters and controls).
+    """
+    bx, by, kinds, ax, ay, inertia_units, body_radius = design
+    inertia, inv_tau, drive, force, torque = ctrl
+    rxs, rys, dxs, dys, ext, active, contact, veff = scratch
+    has_arena, has_pairs, cull, wall_scale = flags
+    n_walkers = ys.shape[0]
+    inv_n = 1.0 / kinds.shape[0]
+    for w in range(n_walkers):
+        px, py, tq = _frame_2d(ys[w], rxs[w], rys[w], dxs[w], dys[w], bx, by, kinds, ax, ay)
+        active[w, 0] = px
+        active[w, 1] = py
+        active[w, 2] = tq
+        ext[w, 0] = 0.0
+        ext[w, 1] = 0.0
+        ext[w, 2] = 0.0
+        if has_arena and _ring_on_walker(ys[w], rxs[w], rys[w], body_radius, ring, cull, ext[w]):
+            contact[w] = True
+    if has_pairs and n_walkers > 1:
+        _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact)
+    for w in range(n_walkers):
+        r = rows[w]
+        a = drive[r, k]
+        fx = a * active[w, 0] * inv_n + wall_scale * ext[w, 0] + force[r, 0]
+        fy = a * active[w, 1] * inv_n + wall_scale * ext[w, 1] + force[r, 1]
+        w_rhs = (a * active[w, 2] + ext[w, 2] + torque[r]) / inertia_units
+        vx, vy, om = _rates_2d(ys[w], fs[w], rxs[w], rys[w], dxs[w], dys[w], kinds,
+                               inertia[r], inv_tau[r], fx, fy, w_rhs)  # fmt: skip
+        veff[w, 0] = vx
+        veff[w, 1] = vy
+        veff[w, 2] = om
 
 
 def _advance_2d_impl(
-    y, rng, status, bx, by, kinds, ax, ay, inertia_units, body_radius,
-    inertia, tau_n, noise, drive, force, torque,
-    has_arena, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull, wall_scale,
-    escape_radius, dt, scheme, n_steps, record_every, records,
+    y, rng, status, n_walkers, design, inertia, tau_n, noise, drive, force, torque,
+    ring, pair, flags, escape_radius, dt, scheme, n_steps, record_every, records,
 ):  # fmt: skip
-    n_sys = y.shape[0]
+    n_rows = y.shape[0]
     size = y.shape[1]
-    n = kinds.shape[0]
-    inv_n = 1.0 / n
-    inv_i = 1.0 / inertia_units
-    for b in prange(n_sys):
-        if status[b] != 0:
+    n = design[2].shape[0]
+    n_arenas = n_rows // n_walkers
+    inv_tau = 1.0 / tau_n
+    for a in prange(n_arenas):
+        first = a * n_walkers
+        frozen = False
+        for w in range(n_walkers):
+            if status[first + w] != 0:
+                frozen = True
+        if frozen:
             continue
-        yb = y[b]
-        f0 = np.empty(size)
-        f1 = np.empty(size)
-        ystar = np.empty(size)
-        rx = np.empty(n)
-        ry = np.empty(n)
-        dirx = np.empty(n)
-        diry = np.empty(n)
-        xi = np.zeros(n)
-        inv_tau = 1.0 / tau_n[b]
-        amp = math.sqrt(2.0 * noise[b] * dt / tau_n[b])
-        m = inertia[b]
-        contact = False
+        ys = y[first : first + n_walkers]
+        rows = np.arange(first, first + n_walkers)
+        f0 = np.empty((n_walkers, size))
+        f1 = np.empty((n_walkers, size))
+        ystar = np.empty((n_walkers, size))
+        xi = np.zeros((n_walkers, n))
+        amp = np.sqrt(
+            2.0 * noise[first : first + n_walkers] * dt / tau_n[first : first + n_walkers]
+        )
+        scratch = (
+            np.empty((n_walkers, n)), np.empty((n_walkers, n)), np.empty((n_walkers, n)),
+            np.empty((n_walkers, n)), np.zeros((n_walkers, 3)), np.zeros((n_walkers, 3)),
+            np.zeros(n_walkers, dtype=np.bool_), np.zeros((n_walkers, 3)),
+        )  # fmt: skip
+        contact = scratch[6]
+        veff = scratch[7]
+        ctrl = (inertia, inv_tau, drive, force, torque)
         for k in range(n_steps):
-            if amp > 0.0:
-                fill_standard_normal(rng[b], xi)
-            a = drive[b, k]
-            vx0, vy0, w0, c0 = _drift_2d(
-                yb, f0, rx, ry, dirx, diry, bx, by, kinds, ax, ay, inv_n, inv_i, body_radius,
-                m, inv_tau, a, force[b], torque[b],
-                has_arena, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull, wall_scale,
-            )  # fmt: skip
-            contact = contact or c0
+            for w in range(n_walkers):
+                if amp[w] > 0.0:
+                    fill_standard_normal(rng[first + w], xi[w])
+            _drift_arena(ys, f0, scratch, design, rows, ctrl, k, ring, pair, flags)
             if scheme == EULER:
-                for j in range(size):
-                    yb[j] += dt * f0[j]
-                if m == 0.0:
-                    yb[3] = vx0
-                    yb[4] = vy0
-                    yb[5] = w0
+                for w in range(n_walkers):
+                    for j in range(size):
+                        ys[w, j] += dt * f0[w, j]
+                    if inertia[first + w] == 0.0:
+                        for j in range(3):
+                            ys[w, 3 + j] = veff[w, j]
             else:
-                for j in range(size):
-                    ystar[j] = yb[j] + dt * f0[j]
-                for i in range(n):
-                    ystar[6 + i] += amp * xi[i]
-                _reflect_bistable(ystar, 6, kinds)
-                vx1, vy1, w1, c1 = _drift_2d(
-                    ystar, f1, rx, ry, dirx, diry, bx, by, kinds, ax, ay, inv_n, inv_i,
-                    body_radius, m, inv_tau, a, force[b], torque[b],
-                    has_arena, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull, wall_scale,
-                )  # fmt: skip
-                contact = contact or c1
-                for j in range(size):
-                    yb[j] += 0.5 * dt * (f0[j] + f1[j])
-                if m == 0.0:
-                    yb[3] = 0.5 * (vx0 + vx1)
-                    yb[4] = 0.5 * (vy0 + vy1)
-                    yb[5] = 0.5 * (w0 + w1)
-            if amp > 0.0:
-                for i in range(n):
-                    yb[6 + i] += amp * xi[i]
-            _reflect_bistable(yb, 6, kinds)
-            finite = True
-            for j in range(6):
-                if not math.isfinite(yb[j]):
-                    finite = False
-            if (
-                not finite
-                or yb[3] * yb[3] + yb[4] * yb[4] > SPEED_LIMIT * SPEED_LIMIT
-                or yb[0] * yb[0] + yb[1] * yb[1] > escape_radius * escape_radius
-            ):
-                status[b] = k + 1
+                v0 = veff.copy()
+                for w in range(n_walkers):
+                    for j in range(size):
+                        ystar[w, j] = ys[w, j] + dt * f0[w, j]
+                    for i in range(n):
+                        ystar[w, 6 + i] += amp[w] * xi[w, i]
+                    _reflect_bistable(ystar[w], 6, design[2])
+                _drift_arena(ystar, f1, scratch, design, rows, ctrl, k, ring, pair, flags)
+                for w in range(n_walkers):
+                    for j in range(size):
+                        ys[w, j] += 0.5 * dt * (f0[w, j] + f1[w, j])
+                    if inertia[first + w] == 0.0:
+                        for j in range(3):
+                            ys[w, 3 + j] = 0.5 * (v0[w, j] + veff[w, j])
+            diverged = False
+            for w in range(n_walkers):
+                yw = ys[w]
+                if amp[w] > 0.0:
+                    for i in range(n):
+                        yw[6 + i] += amp[w] * xi[w, i]
+                _reflect_bistable(yw, 6, design[2])
+                finite = True
+                for j in range(6):
+                    if not math.isfinite(yw[j]):
+                        finite = False
+                if (
+                    not finite
+                    or yw[3] * yw[3] + yw[4] * yw[4] > SPEED_LIMIT * SPEED_LIMIT
+                    or yw[0] * yw[0] + yw[1] * yw[1] > escape_radius * escape_radius
+                ):
+                    status[first + w] = k + 1
+                    diverged = True
+            if diverged:
                 break
             if record_every > 0 and (k + 1) % record_every == 0:
                 r = (k + 1) // record_every - 1
-                for j in range(6):
-                    records[b, r, j] = yb[j]
-                records[b, r, 6] = 1.0 if contact else 0.0
-                contact = False
+                for w in range(n_walkers):
+                    for j in range(6):
+                        records[first + w, r, j] = ys[w, j]
+                    records[first + w, r, 6] = 1.0 if contact[w] else 0.0
+                    contact[w] = False
 
 
 advance_2d_serial = njit(cache=True)(_advance_2d_impl)

@@ -295,3 +295,50 @@ def test_bad_controls_and_states_are_rejected():
         ActiveSolid("square10", ActiveSolidParams(), Track(length=8.0))
     with pytest.raises(TypeError, match="unknown"):
         solid.with_params(mass=3.0)
+
+
+# --- several walkers per arena ---------------------------------------------------------------
+def test_head_on_collision_is_mirror_symmetric():
+    """Two walkers driven at each other: action = -reaction keeps x_A = -x_B at all times."""
+    solid = ActiveSolid("square5", ActiveSolidParams(inertia=2.0, noise=0.0), None, walkers=2)
+    state = solid.initial_state(0, init="aligned")
+    state.y[0, :2] = (-5.0, 0.0)
+    state.y[1, :2] = (5.0, 0.0)
+    state.y[1, 6:] = math.pi  # walker B pushes towards -x
+    rec = solid.advance(state, 1500, record_every=10)
+    assert rec.contact.any()
+    # to round-off: the pair sums are not accumulated in a mirror-symmetric order
+    np.testing.assert_allclose(rec.x[0], -rec.x[1], atol=1e-8)
+    np.testing.assert_allclose(rec.y, 0.0, atol=1e-8)
+    # the repulsion keeps the facing rows of units apart (they sit 2 l0 from each centre)
+    gap = rec.x[1] - rec.x[0] - 4.0
+    assert gap.min() > 0.5
+
+
+def test_culled_walker_contacts_equal_brute_force_bit_for_bit():
+    params = ActiveSolidParams(inertia=1.0, noise=0.3)
+    kwargs = {"walkers": 4, "n_systems": 2}
+    fast = ActiveSolid("square5", params, DiskArena(radius=16.0), cull=True, **kwargs)
+    slow = ActiveSolid("square5", params, DiskArena(radius=16.0), cull=False, **kwargs)
+    s1, s2 = fast.initial_state(3), slow.initial_state(3)
+    r1 = fast.advance(s1, 3000, record_every=10)
+    slow.advance(s2, 3000)
+    assert r1.contact.mean() > 0.05
+    np.testing.assert_array_equal(s1.y, s2.y)
+
+
+def test_walkers_are_placed_apart_and_overcrowding_is_refused():
+    solid = ActiveSolid("square10", ActiveSolidParams(), DiskArena(radius=30.0), walkers=5,
+                        n_systems=3)  # fmt: skip
+    state = solid.initial_state(1)
+    centres = state.position.reshape(3, 5, 2)
+    for arena in centres:
+        dist = np.linalg.norm(arena[:, None] - arena[None], axis=2)[np.triu_indices(5, 1)]
+        assert dist.min() >= 2 * solid.design.radius
+        assert np.all(np.linalg.norm(arena, axis=1) + solid.design.radius < 30.0)
+    assert not np.array_equal(centres[0], centres[1])
+    with pytest.raises(ValueError, match="do not fit"):
+        ActiveSolid("square10", ActiveSolidParams(), DiskArena(radius=30.0),
+                    walkers=40).initial_state(0)  # fmt: skip
+    with pytest.raises(ValueError, match="2D boundary"):
+        ActiveSolid("square10", ActiveSolidParams(), Track(40.0), walkers=2)
