@@ -16,6 +16,13 @@ The trapped weight (Figs S7H, S8H) is the fraction of samples with ``|V_x| < tra
 |V| and omega (SI 1.D.3; :mod:`cilia_envs.analysis.peaks`), with their half-maximum widths.
 A switch is a change between two locomotion modes (:mod:`cilia_envs.analysis.switching`); its
 rate is counted per 1000 time units over all systems, with the Poisson error sqrt(n).
+
+With ``walkers = n > 1`` each of the ``systems`` arenas holds n walkers that collide through
+:class:`~cilia_envs.physics.boundaries.WalkerContact` (Fig 6); every walker is classified on its
+own and the statistics pool the ``systems x n`` walkers, so rates are *per walker* (per 1000
+time units of one walker's time) and fractions are fractions of walker-time. A contact is a
+wall or walker–walker force at some step since the previous sample; ``contacts_per_1000``
+counts the contacts that begin (a sample with contact after one without) per walker.
 """
 
 from __future__ import annotations
@@ -67,6 +74,8 @@ class SceneConfig:
         sample_every: sampling interval of the pose (``l0 / V0``).
         min_dwell: shortest mode run kept by the classifier (``l0 / V0``).
         trapped_threshold: |V_x| below which a 1D sample counts as trapped (V0).
+        walkers: walkers n per arena (arena scene only; 1 is the single walker). They start
+            apart on a lattice (:meth:`ActiveSolid.initial_state`) and are pooled.
     """
 
     scene: str = "arena"
@@ -88,6 +97,7 @@ class SceneConfig:
     sample_every: float = 0.1
     min_dwell: float = 1.0
     trapped_threshold: float = 0.1
+    walkers: int = 1
 
     def __post_init__(self) -> None:
         if self.scene not in SCENES:
@@ -109,6 +119,10 @@ class SceneConfig:
                 raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
         if not isinstance(self.systems, int) or self.systems < 1:
             raise ValueError(f"systems must be a positive integer, got {self.systems!r}")
+        if not isinstance(self.walkers, int) or self.walkers < 1:
+            raise ValueError(f"walkers must be a positive integer, got {self.walkers!r}")
+        if self.walkers > 1 and self.scene != "arena":
+            raise ValueError(f"walkers > 1 needs scene 'arena', got scene {self.scene!r}")
         if round(self.sample_every / self.dt) < 1:
             raise ValueError(f"sample_every ({self.sample_every}) must be >= dt ({self.dt})")
         self.params()  # validates inertia, noise, tau_n, dt, scheme
@@ -131,11 +145,20 @@ class SceneConfig:
             )
         else:
             boundary = Track(self.track_length)
-        return ActiveSolid(design, self.params(), boundary, n_systems=self.systems)
+        return ActiveSolid(
+            design, self.params(), boundary, n_systems=self.systems, walkers=self.walkers
+        )
+
+    @property
+    def rows(self) -> int:
+        """Simulated walkers in all: ``systems x walkers`` (rows of the records)."""
+        return self.systems * self.walkers
 
 
 def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, float, int]:
-    """Run a scene; return its pooled records after the transient, the kernel seconds, steps.
+    """Run a scene; return its records after the transient, the kernel seconds, walker-steps.
+
+    The records have one row per walker (walker ``w`` of arena ``b`` in row ``b n + w``).
 
     The run is split into calls of at most :data:`CHUNK_TIME` time units; ``progress`` shows a
     tqdm bar over them.
@@ -164,7 +187,7 @@ def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, floa
     merged = Records(
         *(np.concatenate([getattr(p, f.name) for p in pieces], axis=-1) for f in fields(Records))
     )
-    return merged, seconds, (n_transient + n_total) * config.systems
+    return merged, seconds, (n_transient + n_total) * config.rows
 
 
 def _peak_dict(peak) -> dict[str, float]:
@@ -179,8 +202,10 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     (rotational peaks, sorted; empty if none); ``omega_vortex`` (noiseless vortex rate);
     ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its Poisson error;
     ``switch_types`` (counts by ``"from->to"``); ``switches_near_contact`` (fraction within one
-    time unit of a wall contact); ``contact_fraction``; ``integration_steps``; ``wall_seconds``
-    (kernel time only, compilation excluded by a warm-up call).
+    time unit of a contact); ``contact_fraction``; ``contacts_per_1000`` (contacts begun per
+    walker); ``integration_steps`` (walker-steps); ``wall_seconds`` (kernel time only,
+    compilation excluded by a warm-up call). With several walkers every rate and fraction is
+    per walker (see the module docstring).
     """
     allowed = {f.name for f in fields(SceneConfig)}
     unknown = set(options) - allowed
@@ -199,7 +224,7 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
     omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
     dwell = round(config.min_dwell / config.sample_every)
     all_modes, events = [], []
-    for b in range(config.systems):
+    for b in range(config.rows):
         if one_d:
             modes = classify_1d(rec.vx[b], 1.0, min_dwell=dwell)
         else:
@@ -207,7 +232,7 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         all_modes.append(modes)
         events.append((switching_events(modes, t), rec.contact[b]))
     n_switch = sum(len(ev) for ev, _ in events)
-    total_time = config.duration * config.systems
+    total_time = config.duration * config.rows
     types: dict[str, int] = {}
     for ev, _ in events:
         for a, b in zip(ev.from_mode, ev.to_mode, strict=True):
@@ -246,9 +271,18 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "switch_types": types,
         "switches_near_contact": sum(near) / n_switch if n_switch else None,
         "contact_fraction": float(rec.contact.mean()),
+        "contacts_per_1000": 1000.0 * contacts_begun(rec.contact) / total_time,
         "integration_steps": steps,
         "wall_seconds": seconds,
     }
+
+
+def contacts_begun(contact: np.ndarray) -> int:
+    """Contacts that begin in ``contact`` ``(rows, R)``: samples in contact after one without.
+
+    A contact under way at the first sample is not counted (it began before the records).
+    """
+    return int(np.count_nonzero(contact[:, 1:] & ~contact[:, :-1]))
 
 
 def _warm_up(config: SceneConfig) -> None:

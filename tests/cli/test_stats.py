@@ -1,9 +1,13 @@
 import json
 
+import numpy as np
 import pytest
 
+from cilia_envs.analysis.modes import classify_2d, mode_fractions
+from cilia_envs.analysis.switching import switching_events
 from cilia_envs.cli import main
-from cilia_envs.stats import SceneConfig, scene_statistics
+from cilia_envs.physics.active_solid import vortex_rotation_rate
+from cilia_envs.stats import SceneConfig, contacts_begun, scene_statistics, simulate, summarize
 
 
 def test_stats_json_has_the_documented_keys(capsys):
@@ -51,3 +55,45 @@ def test_bad_options_are_reported(capsys):
         scene_statistics(nosie=0.1)
     with pytest.raises(ValueError, match="duration"):
         SceneConfig(duration=0.0)
+
+
+# --- several walkers per arena ----------------------------------------------------------------
+def test_stats_walkers_option_pools_statistics_per_walker(capsys):
+    code = main(["stats", "--design", "square5", "--arena-radius", "14", "--walkers", "3",
+                 "--systems", "2", "--duration", "200", "--transient", "10", "--init", "aligned",
+                 "--json"])  # fmt: skip
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["config"]["walkers"] == 3
+    assert out["integration_steps"] == 2 * 3 * round(210 / 0.01)  # walker-steps
+    # rates are per walker: count / (6 walkers x 200 time units) per 1000
+    assert out["switches_per_1000"] == pytest.approx(1000.0 * out["switches"] / (6 * 200.0))
+    assert out["contacts_per_1000"] > 0  # aligned walkers run into the wall and each other
+
+
+def test_pooled_modes_are_those_of_each_walker_classified_alone():
+    config = SceneConfig(design="square5", arena_radius=14.0, walkers=3, systems=2,
+                         duration=300.0, transient=10.0)  # fmt: skip
+    rec, seconds, steps = simulate(config)
+    assert rec.speed.shape == (6, round(300 / 0.1))
+    out = summarize(config, rec, seconds, steps)
+    omega_ref = vortex_rotation_rate("square5", config.tau_n)
+    per_walker = [classify_2d(rec.speed[r], rec.omega[r], 1.0, omega_ref, min_dwell=10)
+                  for r in range(6)]  # fmt: skip
+    assert out["mode_fractions"] == mode_fractions(np.concatenate(per_walker))
+    assert out["switches"] == sum(len(switching_events(m, rec.t)) for m in per_walker)
+
+
+def test_contacts_begun_counts_rising_edges_only():
+    contact = np.array([[True, True, False, True, True, False, True],
+                        [False, False, False, False, False, False, False]])  # fmt: skip
+    assert contacts_begun(contact) == 2  # the contact under way at the start is not counted
+
+
+def test_walkers_option_is_validated():
+    with pytest.raises(ValueError, match="walkers"):
+        SceneConfig(walkers=0)
+    with pytest.raises(ValueError, match="arena"):
+        SceneConfig(scene="track", walkers=2)
+    with pytest.raises(ValueError, match="do not fit"):
+        scene_statistics(design="square10", arena_radius=15.0, walkers=4, duration=1.0)
