@@ -222,15 +222,11 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
     one_d = config.scene != "arena"
     t = rec.t
     omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
-    dwell = round(config.min_dwell / config.sample_every)
-    all_modes, events = [], []
-    for b in range(config.rows):
-        if one_d:
-            modes = classify_1d(rec.vx[b], 1.0, min_dwell=dwell)
-        else:
-            modes = classify_2d(rec.speed[b], rec.omega[b], 1.0, omega_ref, min_dwell=dwell)
-        all_modes.append(modes)
-        events.append((switching_events(modes, t), rec.contact[b]))
+    all_modes = classify_rows(config, rec)
+    events = [
+        (switching_events(modes, t), contact)
+        for modes, contact in zip(all_modes, rec.contact, strict=True)
+    ]
     n_switch = sum(len(ev) for ev, _ in events)
     total_time = config.duration * config.rows
     types: dict[str, int] = {}
@@ -275,6 +271,22 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "integration_steps": steps,
         "wall_seconds": seconds,
     }
+
+
+def classify_rows(config: SceneConfig, rec: Records) -> list[np.ndarray]:
+    """The mode sequence of every walker (row of ``rec``), as :func:`summarize` classifies it.
+
+    2D: scores ``|V| / 1`` and ``omega / omega_v``; 1D: ``|V_x| / 1``; runs shorter than
+    ``min_dwell`` merged (see the module docstring). Returns one int8 array per row.
+    """
+    dwell = round(config.min_dwell / config.sample_every)
+    if config.scene != "arena":
+        return [classify_1d(vx, 1.0, min_dwell=dwell) for vx in rec.vx]
+    omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
+    return [
+        classify_2d(speed, omega, 1.0, omega_ref, min_dwell=dwell)
+        for speed, omega in zip(rec.speed, rec.omega, strict=True)
+    ]
 
 
 def contacts_begun(contact: np.ndarray) -> int:

@@ -7,7 +7,14 @@ from cilia_envs.analysis.modes import classify_2d, mode_fractions
 from cilia_envs.analysis.switching import switching_events
 from cilia_envs.cli import main
 from cilia_envs.physics.active_solid import vortex_rotation_rate
-from cilia_envs.stats import SceneConfig, contacts_begun, scene_statistics, simulate, summarize
+from cilia_envs.stats import (
+    SceneConfig,
+    classify_rows,
+    contacts_begun,
+    scene_statistics,
+    simulate,
+    summarize,
+)
 
 
 def test_stats_json_has_the_documented_keys(capsys):
@@ -80,6 +87,8 @@ def test_pooled_modes_are_those_of_each_walker_classified_alone():
     omega_ref = vortex_rotation_rate("square5", config.tau_n)
     per_walker = [classify_2d(rec.speed[r], rec.omega[r], 1.0, omega_ref, min_dwell=10)
                   for r in range(6)]  # fmt: skip
+    for mine, theirs in zip(per_walker, classify_rows(config, rec), strict=True):
+        np.testing.assert_array_equal(mine, theirs)
     assert out["mode_fractions"] == mode_fractions(np.concatenate(per_walker))
     assert out["switches"] == sum(len(switching_events(m, rec.t)) for m in per_walker)
 

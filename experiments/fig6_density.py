@@ -1,0 +1,307 @@
+"""Fig 6B/C: how the locomotion modes of isotropic walkers change with their number n.
+
+The paper's scene (main text, "Collective behavior of multiple walkers"): n = 1..10 walkers on
+10x10 arrays of cylindrical cilia in a disk arena 36 cm across at Gamma ~ 1.5; as n grows the
+walkers collide more and spin less. Here every walker is the SI's rigid active solid
+(Eqs. rigid_2D, square10 design) and the walkers repel through the WCA law between units of
+different walkers (:class:`~cilia_envs.physics.boundaries.WalkerContact`).
+
+Model size of the arena: the 10x10 walker has a 27 mm body with 3 mm cilia spacing (SI 1.A),
+so ``l0`` = 3 mm and the 18 cm radius is 60 ``l0`` (the ring of pinned particles; the SI's
+single-walker arena of 3 body lengths is 30 ``l0``). Ten walkers then cover 7% of the disk
+(10 x 27 mm squares in a 36 cm disk: 7% too).
+
+Parameters (paper units, lengths ``l0``, times ``l0 / V0``): Gamma = 1.5 through the isotropic
+vibration map of the envs (``VibrationMap.isotropic()``: ``M = 2 u``, ``D = 0.25 u^0.5`` with
+``u = Gamma - 1``) gives ``M = 1``, ``D = 0.177``, next to Fig S9's ``M = 1, D = 0.2``. Settings
+(:data:`SETTINGS`):
+
+* ``paper``: that point, walkers at rest with random cilia (the SI's start);
+* ``vortex``: the same point, every walker started as a counter-clockwise vortex;
+* ``switching``: ``M = 4``, ``D = 0.3``: a noisier, heavier walker that switches often and
+  spins for long (single walker: about 60% of the time), so the statistics forget the start.
+
+For each setting and n, ``ceil(pool / n)`` independent arenas are run batched (at least
+``pool`` walkers per n) and the statistics are pooled per walker (``cilia_envs.stats``): the
+densities of ``|omega| / omega_v`` and ``|V|`` (Fig 6B), the ``|V|``-``|omega|`` map for the
+smallest and largest n (Fig 6C), the fraction of walker-time spent spinning (with its standard
+error over walkers), switches per walker per 1000 time units split into spin -> translation and
+translation -> spin, and contacts begun per walker. The trend is the weighted least-squares
+slope of the spinning fraction against n.
+
+Usage: ``python experiments/fig6_density.py [--smoke] [--settings paper vortex] [--workers 2]
+[--out results/]``. Writes ``fig6_density.png``, ``.pdf`` and ``.json`` under ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.analysis.pdfs import pdf_1d, pdf_2d
+from cilia_envs.physics.active_solid import vortex_rotation_rate
+from cilia_envs.stats import SceneConfig, classify_rows, simulate, summarize
+
+SPIN_MODES = (Mode.ROTATION_CW, Mode.ROTATION_CCW)
+
+
+def vibration_point(gamma: float) -> tuple[float, float]:
+    """Paper-unit ``(M, D)`` at ``gamma`` by the isotropic vibration map (branch ``envs``).
+
+    ``M = 2 u``, ``D = 0.25 u^0.5``, ``u = max(0, Gamma - 1)``; replace by
+    ``VibrationMap.isotropic().paper_inertia / .paper_noise`` once that map is on main.
+    """
+    u = max(0.0, gamma - 1.0)
+    return 2.0 * u, 0.25 * math.sqrt(u)
+
+
+@dataclasses.dataclass(frozen=True)
+class Setting:
+    """One parameter point of the scene (paper units)."""
+
+    name: str
+    inertia: float
+    noise: float
+    init: str
+    label: str
+
+
+_M, _D = vibration_point(1.5)
+SETTINGS = {
+    "paper": Setting("paper", _M, _D, "random", f"Gamma 1.5: M={_M:g}, D={_D:.3f}, random start"),
+    "vortex": Setting("vortex", _M, _D, "vortex", f"Gamma 1.5: M={_M:g}, D={_D:.3f}, vortex start"),
+    "switching": Setting("switching", 4.0, 0.3, "random", "M=4, D=0.3, random start"),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Experiment settings (lengths ``l0``, times ``l0 / V0``)."""
+
+    settings: tuple[str, ...] = ("paper", "vortex", "switching")
+    walkers: tuple[int, ...] = tuple(range(1, 11))
+    arena_radius: float = 60.0
+    design: str = "square10"
+    duration: float = 3000.0
+    transient: float = 100.0
+    pool: int = 12
+    seed: int = 0
+    bins: int = 40
+    workers: int = 2
+
+    def __post_init__(self) -> None:
+        unknown = set(self.settings) - set(SETTINGS)
+        if unknown:
+            raise ValueError(f"unknown settings {sorted(unknown)}; allowed: {sorted(SETTINGS)}")
+        if not self.walkers or min(self.walkers) < 1:
+            raise ValueError(f"walkers must be positive integers, got {self.walkers!r}")
+        if self.pool < 1 or self.workers < 1:
+            raise ValueError(f"pool and workers must be >= 1, got {self.pool}, {self.workers}")
+
+    @classmethod
+    def smoke(cls) -> Config:
+        """A few seconds in all: two settings, n = 1 and 3, in a small arena."""
+        return cls(settings=("paper", "vortex"), walkers=(1, 3), arena_radius=25.0,
+                   duration=60.0, transient=5.0, pool=2, bins=10, workers=1)  # fmt: skip
+
+    def scene(self, setting: Setting, n: int) -> SceneConfig:
+        """The batched scene of ``n`` walkers per arena for ``setting``."""
+        return SceneConfig(scene="arena", design=self.design, inertia=setting.inertia,
+                           noise=setting.noise, init=setting.init, arena_radius=self.arena_radius,
+                           duration=self.duration, transient=self.transient, seed=self.seed,
+                           walkers=n, systems=math.ceil(self.pool / n))  # fmt: skip
+
+
+def _rate(count: int, walker_time: float) -> float:
+    return 1000.0 * count / walker_time
+
+
+def measure(config: Config, setting: Setting, n: int) -> dict:
+    """Simulate ``n`` walkers per arena at ``setting``; return the per-walker statistics."""
+    scene = config.scene(setting, n)
+    rec, seconds, steps = simulate(scene)
+    summary = summarize(scene, rec, seconds, steps)
+    modes = classify_rows(scene, rec)
+    spinning = np.array([np.isin(m, SPIN_MODES).mean() for m in modes])
+    omega_v = vortex_rotation_rate(config.design, scene.tau_n)
+    spin_score = np.abs(rec.omega).ravel() / omega_v
+    speed = rec.speed.ravel()
+    omega_edges = np.linspace(0.0, 1.5, config.bins + 1)
+    speed_edges = np.linspace(0.0, 1.2, config.bins + 1)
+    _, omega_pdf = pdf_1d(np.clip(spin_score, 0.0, 1.5), omega_edges)
+    _, speed_pdf = pdf_1d(np.clip(speed, 0.0, 1.2), speed_edges)
+    _, _, plane = pdf_2d(np.clip(speed, 0.0, 1.2), np.clip(spin_score, 0.0, 1.5),
+                         (speed_edges, omega_edges))  # fmt: skip
+    types = summary["switch_types"]
+    to_translation = sum(v for k, v in types.items() if k.endswith("->translation"))
+    walker_time = scene.duration * scene.rows
+    return {
+        "n": n,
+        "systems": scene.systems,
+        "walker_time": walker_time,
+        "spin_fraction": float(spinning.mean()),
+        "spin_fraction_err": float(spinning.std(ddof=1) / math.sqrt(len(spinning)))
+        if len(spinning) > 1
+        else None,
+        "mode_fractions": summary["mode_fractions"],
+        "switches_per_1000": summary["switches_per_1000"],
+        "switches_per_1000_err": summary["switches_per_1000_err"],
+        "spin_to_translation_per_1000": _rate(to_translation, walker_time),
+        "translation_to_spin_per_1000": _rate(summary["switches"] - to_translation, walker_time),
+        "switch_types": types,
+        "switches_near_contact": summary["switches_near_contact"],
+        "contacts_per_1000": summary["contacts_per_1000"],
+        "omega_pdf": omega_pdf.tolist(),
+        "speed_pdf": speed_pdf.tolist(),
+        "plane_pdf": plane.tolist(),
+        "wall_seconds": seconds,
+        "walker_steps": steps,
+    }
+
+
+def spin_trend(per_n: list[dict]) -> dict:
+    """Weighted least-squares line ``spin_fraction = a + b n`` (weights 1/err^2); b and its error.
+
+    Points without an error (a single walker) or with zero error get the median weight.
+    """
+    n = np.array([p["n"] for p in per_n], dtype=float)
+    f = np.array([p["spin_fraction"] for p in per_n])
+    err = np.array([p["spin_fraction_err"] or np.nan for p in per_n])
+    valid = np.isfinite(err) & (err > 0)
+    fallback = float(np.median(err[valid])) if valid.any() else 1.0
+    sigma = np.where(valid, err, fallback)
+    if len(n) < 2:
+        return {"slope": None, "slope_err": None}
+    A = np.column_stack([np.ones_like(n), n]) / sigma[:, None]
+    coef, *_ = np.linalg.lstsq(A, f / sigma, rcond=None)
+    cov = np.linalg.inv(A.T @ A)
+    return {"slope": float(coef[1]), "slope_err": float(math.sqrt(cov[1, 1]))}
+
+
+def run(config: Config) -> dict:
+    """Measure every (setting, n); return the results (JSON-able)."""
+    tasks = [(SETTINGS[s], n) for s in config.settings for n in config.walkers]
+    start = time.perf_counter()
+    if config.workers > 1:
+        with ProcessPoolExecutor(config.workers) as pool:
+            futures = [pool.submit(measure, config, s, n) for s, n in tasks]
+            outputs = [f.result() for f in futures]
+    else:
+        outputs = [measure(config, s, n) for s, n in tasks]
+    results: dict = {
+        "config": dataclasses.asdict(config),
+        "omega_vortex": vortex_rotation_rate(config.design, 0.5),
+        "omega_edges": np.linspace(0.0, 1.5, config.bins + 1).tolist(),
+        "speed_edges": np.linspace(0.0, 1.2, config.bins + 1).tolist(),
+        "settings": {},
+        "wall_seconds": time.perf_counter() - start,
+    }
+    for name in config.settings:
+        per_n = [out for (s, _), out in zip(tasks, outputs, strict=True) if s.name == name]
+        results["settings"][name] = {
+            "setting": dataclasses.asdict(SETTINGS[name]),
+            "per_n": per_n,
+            "trend": spin_trend(per_n),
+        }
+    return results
+
+
+def plot(results: dict, out_dir: Path) -> list[Path]:
+    """Draw Fig 6B (densities), 6C (maps at the smallest and largest n) and the trends."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    settings = results["settings"]
+    omega_edges = np.array(results["omega_edges"])
+    speed_edges = np.array(results["speed_edges"])
+    omega_c = 0.5 * (omega_edges[1:] + omega_edges[:-1])
+    speed_c = 0.5 * (speed_edges[1:] + speed_edges[:-1])
+    rows = len(settings)
+    fig, axes = plt.subplots(rows, 5, figsize=(17, 3.2 * rows), squeeze=False)
+    for row, (name, data) in enumerate(settings.items()):
+        per_n = data["per_n"]
+        ns = [p["n"] for p in per_n]
+        colours = plt.cm.Blues(np.linspace(0.3, 1.0, len(ns)))
+        ax_w, ax_v, ax_map0, ax_map1, ax_f = axes[row]
+        for p, c in zip(per_n, colours, strict=True):
+            ax_w.semilogy(omega_c, np.maximum(p["omega_pdf"], 1e-4), color=c, label=f"n={p['n']}")
+            ax_v.semilogy(speed_c, np.maximum(p["speed_pdf"], 1e-4), color=c)
+        ax_w.set_xlabel(r"$|\omega| / \omega_v$")
+        ax_w.set_ylabel(f"{name}\nPDF")
+        ax_v.set_xlabel(r"$|V|$ ($V_0$)")
+        ax_w.set_title("B-i rotation" if row == 0 else "")
+        ax_v.set_title("B-ii translation" if row == 0 else "")
+        if row == 0:
+            ax_w.legend(fontsize=6, ncol=2)
+        for ax, p in ((ax_map0, per_n[0]), (ax_map1, per_n[-1])):
+            plane = np.array(p["plane_pdf"]).T
+            ax.imshow(np.log10(np.maximum(plane, 1e-3)), origin="lower", aspect="auto",
+                      extent=(speed_edges[0], speed_edges[-1], omega_edges[0], omega_edges[-1]),
+                      cmap="Blues", vmin=-3)  # fmt: skip
+            ax.set_title(f"C n={p['n']} (log PDF)")
+            ax.set_xlabel(r"$|V|$")
+            ax.set_ylabel(r"$|\omega| / \omega_v$")
+        spin = np.array([p["spin_fraction"] for p in per_n])
+        err = np.array([p["spin_fraction_err"] or 0.0 for p in per_n])
+        ax_f.errorbar(ns, spin, yerr=err, marker="o", color="tab:blue", label="spinning")
+        ax_f.set_ylim(-0.02, 1.02)
+        ax_f.set_xlabel("walkers n")
+        ax_f.set_ylabel("fraction of time spinning", color="tab:blue")
+        twin = ax_f.twinx()
+        twin.plot(ns, [p["spin_to_translation_per_1000"] for p in per_n], "s--",
+                  color="tab:red", label="spin->transl.")  # fmt: skip
+        twin.plot(ns, [p["translation_to_spin_per_1000"] for p in per_n], "^:",
+                  color="tab:orange", label="transl.->spin")  # fmt: skip
+        twin.set_ylabel("switches / walker / 1000", color="tab:red")
+        twin.legend(fontsize=6, loc="upper right")
+        slope = data["trend"]["slope"]
+        trend = "" if slope is None else f", slope {slope:+.3f}/walker"
+        ax_f.set_title(f"{data['setting']['label']}{trend}", fontsize=8)
+    fig.tight_layout()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ext in ("png", "pdf"):
+        path = out_dir / f"fig6_density.{ext}"
+        fig.savefig(path, dpi=110)
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--smoke", action="store_true", help="tiny sizes, a few seconds")
+    parser.add_argument("--settings", nargs="+", choices=sorted(SETTINGS), default=None)
+    parser.add_argument("--duration", type=float, default=None, help="time per arena (l0/V0)")
+    parser.add_argument("--pool", type=int, default=None, help="walkers pooled per n (at least)")
+    parser.add_argument("--workers", type=int, default=None, help="processes")
+    parser.add_argument("--out", type=Path, default=Path("results"))
+    args = parser.parse_args(argv)
+    config = Config.smoke() if args.smoke else Config()
+    changes = {k: v for k, v in (("settings", tuple(args.settings or ())),
+                                 ("duration", args.duration), ("pool", args.pool),
+                                 ("workers", args.workers)) if v}  # fmt: skip
+    config = dataclasses.replace(config, **changes)
+    results = run(config)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "fig6_density.json").write_text(json.dumps(results, indent=1))
+    for path in plot(results, args.out):
+        print(path)
+    for name, data in results["settings"].items():
+        line = ", ".join(f"n={p['n']}: {p['spin_fraction']:.2f}" for p in data["per_n"])
+        print(f"{name}: spinning fraction {line}; trend {data['trend']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
