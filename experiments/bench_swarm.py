@@ -1,0 +1,157 @@
+"""Benchmark of many walkers in one arena: steps/s against n, culled vs brute force, one run.
+
+Scene: n square10 walkers (paper parameters M = 1, D = 0.2) in one disk arena whose radius grows
+as ``R(n) = 60 sqrt(n / 10)`` l0, so the density stays that of Fig 6 with ten walkers (about 9%
+of the disk covered by the walkers' 10 x 10 l0 bodies): a dilute arena at every n. For each n
+the walkers start apart with random cilia, run 500 steps, and then one state is advanced both
+with the broad phase and unit culling (``cull=True``) and with the brute-force all-pairs sum
+(``cull=False``): medians of repeats of arena-steps per second, walker-steps per second, the
+ratio, and the largest difference between the two trajectories (they must agree bit for bit).
+Beside it, arenas batched (B = 4, the vector form) at n = 10 to show where the cores go: arenas
+are the parallel axis, the walkers of one arena are looped on one core.
+
+Usage::
+
+    python experiments/bench_swarm.py [--quick] [--out results]
+
+Writes ``bench_swarm.json`` and ``.csv`` into ``--out`` with the machine, versions and commit;
+``docs/benchmarks.md`` (section "Swarm") quotes a run of it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_active_solid import median_rate, metadata
+
+from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
+from cilia_envs.physics.boundaries import DiskArena
+
+WALKERS = (1, 2, 5, 10, 20, 30, 40, 50)
+PARAMS = ActiveSolidParams(inertia=1.0, noise=0.2)
+
+
+def arena_radius(n: int) -> float:
+    """Radius (l0) keeping the Fig 6 density of ten walkers in 60 l0."""
+    return 60.0 * math.sqrt(n / 10.0)
+
+
+def _solid(n: int, cull: bool, n_systems: int = 1) -> ActiveSolid:
+    return ActiveSolid("square10", PARAMS, DiskArena(arena_radius(n)), n_systems=n_systems,
+                       walkers=n, cull=cull)  # fmt: skip
+
+
+def _steps_for(solid: ActiveSolid, state, target_s: float) -> int:
+    """Steps that take about ``target_s`` seconds (from a timed probe of 10 steps)."""
+    probe = state.copy()
+    t0 = time.perf_counter()
+    solid.advance(probe, 10)
+    per_step = (time.perf_counter() - t0) / 10
+    return max(10, round(target_s / per_step))
+
+
+def measure(n: int, repeats: int, target_s: float) -> dict:
+    """Rates of the culled and brute-force kernels for ``n`` walkers in one arena."""
+    culled, brute = _solid(n, True), _solid(n, False)
+    start = culled.initial_state(0)
+    culled.advance(start, 500)  # leave the start at rest: walkers translate or spin
+    row: dict = {"n": n, "arena_radius": arena_radius(n)}
+    finals = {}
+    for label, solid in (("culled", culled), ("brute", brute)):
+        solid.advance(start.copy(), 1)  # compile or load outside the timing
+        steps = _steps_for(solid, start, target_s)
+        rate = median_rate(lambda s=solid, k=steps: s.advance(start.copy(), k), steps, repeats)
+        row[f"{label}_steps"] = steps
+        row[f"{label}_arena_steps_per_s"] = rate
+        row[f"{label}_walker_steps_per_s"] = rate * n
+    check = min(row["culled_steps"], row["brute_steps"])
+    for label, solid in (("culled", culled), ("brute", brute)):
+        state = start.copy()
+        rec = solid.advance(state, check, record_every=1)
+        finals[label] = (state.y, rec.contact)
+    row["check_steps"] = check
+    row["max_abs_diff"] = float(np.max(np.abs(finals["culled"][0] - finals["brute"][0])))
+    row["contact_samples"] = int(np.count_nonzero(finals["culled"][1]))
+    row["speedup"] = row["culled_arena_steps_per_s"] / row["brute_arena_steps_per_s"]
+    return row
+
+
+def batched(n: int, n_systems: int, repeats: int, target_s: float) -> float:
+    """Walker-steps per second of ``n_systems`` arenas of ``n`` walkers in one call (culled)."""
+    solid = _solid(n, True, n_systems)
+    state = solid.initial_state(0)
+    solid.advance(state, 500)
+    steps = _steps_for(solid, state, target_s)
+    return median_rate(lambda: solid.advance(state, steps), steps * n * n_systems, repeats)
+
+
+def run(quick: bool = False) -> dict:
+    """Every measurement; returns ``{"rows": [...], "scaling": {...}}``."""
+    repeats = 3 if quick else 5
+    target = 0.1 if quick else 0.4
+    walkers = (1, 5, 20) if quick else WALKERS
+    rows = [measure(n, repeats, target) for n in walkers]
+    first, last = rows[0], rows[-1]
+    # linear cost means constant walker-steps/s; the exponent of arena-step cost ~ n^p
+    exponent = {
+        label: math.log(first[f"{label}_arena_steps_per_s"] / last[f"{label}_arena_steps_per_s"])
+        / math.log(last["n"] / first["n"])
+        for label in ("culled", "brute")
+    }
+    scaling = {
+        "cost_exponent_culled": exponent["culled"],
+        "cost_exponent_brute": exponent["brute"],
+        "walker_steps_per_s_B1_n10": next(
+            (r["culled_walker_steps_per_s"] for r in rows if r["n"] == 10), None
+        ),
+        "walker_steps_per_s_B4_n10": batched(10, 4, repeats, target),
+    }
+    return {"rows": rows, "scaling": scaling}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="three sizes, shorter repeats")
+    parser.add_argument("--out", type=Path, default=Path("results"))
+    args = parser.parse_args(argv)
+    results = run(quick=args.quick)
+    meta = metadata()
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "bench_swarm.json").write_text(json.dumps({"meta": meta, **results}, indent=2))
+    keys = list(results["rows"][0])
+    with open(args.out / "bench_swarm.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(results["rows"])
+    print(" | ".join(f"{k}={v}" for k, v in meta.items()))
+    print("| n | R (l0) | culled arena-steps/s | culled walker-steps/s | brute arena-steps/s "
+          "| speed-up | max diff | contact samples |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
+    for r in results["rows"]:
+        cells = (
+            r["n"],
+            f"{r['arena_radius']:.1f}",
+            f"{r['culled_arena_steps_per_s']:.4g}",
+            f"{r['culled_walker_steps_per_s']:.4g}",
+            f"{r['brute_arena_steps_per_s']:.4g}",
+            f"{r['speedup']:.3g}",
+            f"{r['max_abs_diff']:.1g}",
+            r["contact_samples"],
+        )
+        print("| " + " | ".join(map(str, cells)) + " |")
+    for key, value in results["scaling"].items():
+        print(f"{key}: {value:.4g}" if value is not None else f"{key}: -")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
