@@ -1,0 +1,772 @@
+"""swarm_v0: many ciliary walkers colliding in one vibrated disk arena (PettingZoo, Fig 6).
+
+The scene of the paper's Fig 6 as a multi-agent environment. :class:`SwarmCore` holds B arenas
+of W walkers as the batch of one :class:`~cilia_envs.physics.active_solid.ActiveSolid` (walker
+``w`` of arena ``b`` in row ``b W + w``) and does every per-interval computation on arrays;
+:class:`SwarmParallelEnv` is the PettingZoo ``ParallelEnv`` on one arena (B = 1) and the
+turn-based form is derived from it with ``parallel_to_aec`` (:func:`raw_env`, :func:`env`).
+PettingZoo is imported here only, so ``import cilia_envs`` stays light.
+
+Until the single-walker envs land on main, two pieces they will provide sit behind small
+functions here: the Gamma map (:func:`default_vibration`, to become
+``VibrationMap.isotropic(spacing_cm=0.3)``) and the drawing (:func:`draw_swarm`, a many-walker
+``draw_arena``). The env docstring (:class:`SwarmParallelEnv`) documents the spaces, rewards
+and physics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from numpy.typing import ArrayLike, NDArray
+from pettingzoo import ParallelEnv
+from pettingzoo.utils import parallel_to_aec, wrappers
+
+from cilia_envs.analysis.modes import Mode, classify_2d
+from cilia_envs.physics.active_solid import (
+    INITIAL_CONDITIONS,
+    ActiveSolid,
+    ActiveSolidParams,
+    vortex_rotation_rate,
+)
+from cilia_envs.physics.boundaries import DiskArena, WalkerContact
+from cilia_envs.physics.designs import Design, UnitKind, get_design
+
+#: Distance (``l0``) the body extends beyond its outermost units (half a cilia spacing).
+BODY_MARGIN = 0.5
+#: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
+TASKS = ("none", "mode")
+#: Commanded modes of the "mode" task, in the order of the observation's one-hot.
+TARGET_MODES = ("translation", "rotation")
+#: Classifier scales never fall below this fraction of ``V_ref`` (Gamma near the onset).
+MODE_SCALE_FLOOR = 0.1
+
+
+@dataclass(frozen=True)
+class IsotropicVibration:
+    """The isotropic walkers' Gamma map of the single-walker envs (stand-in until they land).
+
+    Excess ``u = max(0, (Gamma - 1) / (2 - 1))``; engine drive ``a = u`` (cruise speed in
+    ``V_ref``), engine noise ``D_e = a D(Gamma)`` with the paper-unit ``D = 0.25 u^0.5``, engine
+    inertia ``M_e = 2`` (so the paper-unit ``M = 2 u``: ``M = 1``, ``D = 0.177`` at Gamma = 1.5).
+    Units: ``l0`` = 0.3 cm (10x10 walker), ``t0 = l0 / V_ref`` with ``V_ref`` = 1.08 cm/s.
+
+    Attributes:
+        inertia: engine ``M_e`` (``t0``).
+        tau_n: alignment length (``l0``).
+        spacing_cm: ``l0`` (cm).
+        speed_cm_s: ``V_ref`` (cm/s).
+    """
+
+    inertia: float = 2.0
+    tau_n: float = 0.5
+    spacing_cm: float = 0.3
+    speed_cm_s: float = 1.08
+
+    @property
+    def time_unit_s(self) -> float:
+        """``t0`` in seconds."""
+        return self.spacing_cm / self.speed_cm_s
+
+    @property
+    def length_unit_cm(self) -> float:
+        """``l0`` in centimetres."""
+        return self.spacing_cm
+
+    def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Engine ``(drive, noise)`` for peak accelerations ``gamma`` (same shape)."""
+        u = np.maximum(0.0, np.asarray(gamma, dtype=np.float64) - 1.0)
+        return u, u * 0.25 * np.sqrt(u)
+
+
+def default_vibration() -> IsotropicVibration:
+    """The Gamma map of the 10x10 isotropic walker (``VibrationMap.isotropic(0.3)`` on main)."""
+    return IsotropicVibration()
+
+
+@dataclass(frozen=True)
+class SwarmConfig:
+    """Arguments of swarm_v0 (each env kwarg is one field; see :class:`SwarmParallelEnv`).
+
+    Attributes:
+        n_walkers: walkers W in the arena (>= 1).
+        design: named design or :class:`~cilia_envs.physics.designs.Design` (paper:
+            ``"square10"``).
+        arena_radius_cm: radius of the arena's wall (cm; paper 18, a 36 cm disk).
+        gamma_max: Gamma at action 1 (> 0).
+        shared_plate: one plate for all: every walker gets the mean of the agents' Gamma.
+        nudges: add body force (x, y) and torque components to each agent's action.
+        force_max: largest nudge force per component (``gamma V_ref``, > 0).
+        torque_max: largest nudge torque over the moment of inertia (rad per ``t0``, > 0).
+        k_neighbors: nearest walkers in each observation (>= 0; at most W - 1 are used).
+        control_dt: control interval (s, > 0).
+        physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
+        task: ``"mode"`` (cooperative) or ``"none"`` (passive).
+        gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
+        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
+        init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
+        max_cycles: truncation after this many steps (>= 1).
+        trail_length: past centre positions drawn per walker (>= 0).
+        vibration: the Gamma map (``controls(gamma) -> (drive, noise)``, ``inertia``,
+            ``tau_n``, ``time_unit_s``, ``length_unit_cm``); None: :func:`default_vibration`.
+    """
+
+    n_walkers: int = 4
+    design: str | Design = "square10"
+    arena_radius_cm: float = 18.0
+    gamma_max: float = 6.0
+    shared_plate: bool = False
+    nudges: bool = False
+    force_max: float = 0.5
+    torque_max: float = 1.0
+    k_neighbors: int = 3
+    control_dt: float = 0.1
+    physics_dt: float = 0.005
+    task: str = "mode"
+    gamma_cost: float = 0.01
+    nudge_cost: float = 0.05
+    init: str = "random"
+    max_cycles: int = 1000
+    trail_length: int = 50
+    vibration: Any = None
+
+    def __post_init__(self) -> None:
+        get_design(self.design)
+        for name in ("n_walkers", "k_neighbors", "max_cycles", "trail_length"):
+            value = getattr(self, name)
+            least = 1 if name in ("n_walkers", "max_cycles") else 0
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < least:
+                raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
+        for name in ("arena_radius_cm", "gamma_max", "force_max", "torque_max", "control_dt",
+                     "physics_dt", "gamma_cost", "nudge_cost"):  # fmt: skip
+            value = getattr(self, name)
+            zero_ok = name.endswith("_cost")
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not ok or not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok):
+                raise ValueError(f"{name} must be a finite number {'>=' if zero_ok else '>'} 0, "
+                                 f"got {value!r}")  # fmt: skip
+        for name in ("shared_plate", "nudges"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        if self.task not in TASKS:
+            raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
+        if self.init not in INITIAL_CONDITIONS:
+            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
+        ratio = self.control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ValueError(f"control_dt / physics_dt must be a positive integer, got {ratio}")
+        vib = self.vibration
+        if vib is not None and not all(
+            hasattr(vib, a) for a in ("controls", "inertia", "tau_n", "time_unit_s",
+                                      "length_unit_cm")
+        ):  # fmt: skip
+            raise TypeError(f"vibration must be a Gamma map, got {type(vib).__name__}")
+
+    @classmethod
+    def from_kwargs(cls, kwargs: dict[str, Any]) -> SwarmConfig:
+        """The config of env kwargs; an unknown name raises ``TypeError`` listing the allowed."""
+        allowed = {f.name for f in fields(cls)}
+        unknown = sorted(set(kwargs) - allowed)
+        if unknown:
+            raise TypeError(f"unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
+        return cls(**kwargs)
+
+    @property
+    def n_substeps(self) -> int:
+        """Engine steps per control interval."""
+        return round(self.control_dt / self.physics_dt)
+
+    @property
+    def neighbors(self) -> int:
+        """Neighbours actually observed: ``min(k_neighbors, n_walkers - 1)``."""
+        return min(self.k_neighbors, self.n_walkers - 1)
+
+
+class SwarmCore:
+    """B arenas of W walkers advanced together; arrays in, arrays out.
+
+    Attributes (``(B, W, ...)`` arrays unless noted, updated by :meth:`step`):
+        position: centre positions (``l0``); velocity: mean ``V_x, V_y, omega`` over the last
+        interval (``V_ref``, rad per ``t0``); gamma, drive; modes (:class:`Mode` int8);
+        contact (wall or walker force during the interval); diverged ``(B,)``; steps ``(B,)``;
+        target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task).
+    """
+
+    def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
+        self.config = cfg = config
+        self.n_arenas = B = int(n_arenas)
+        self.n_walkers = W = cfg.n_walkers
+        self.design = get_design(cfg.design)
+        self.vibration = cfg.vibration if cfg.vibration is not None else default_vibration()
+        vib = self.vibration
+        self.dt = cfg.physics_dt / vib.time_unit_s
+        sigma = DiskArena().sigma
+        #: ring radius: the body's edge, BODY_MARGIN beyond its units, meets the wall
+        ring = cfg.arena_radius_cm / vib.length_unit_cm + sigma - BODY_MARGIN
+        self.boundary = DiskArena(ring)
+        params = ActiveSolidParams(inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt)
+        self.solid = ActiveSolid(self.design, params, self.boundary, n_systems=B, walkers=W,
+                                 walker_contact=WalkerContact())  # fmt: skip
+        self._template = ActiveSolid(self.design, params, self.boundary, walkers=W,
+                                     walker_contact=WalkerContact())  # fmt: skip
+        self._template.initial_state(0)  # raises now if W walkers cannot be placed apart
+        max_drive = float(np.max(vib.controls(cfg.gamma_max)[0]))
+        torque = cfg.torque_max if cfg.nudges else 0.0
+        #: observed velocities are clipped at twice the largest the controls can sustain
+        self.speed_bound = 2.0 * (max_drive + (cfg.force_max * math.sqrt(2) if cfg.nudges else 0))
+        self.rate_bound = 2.0 * (max_drive * self.design.max_rotation_rate + torque)
+        self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
+        self.n_actions = 4 if cfg.nudges else 1
+        self.n_task_obs = len(TARGET_MODES) if cfg.task == "mode" else 0
+        self._obs_bounds = self.obs_bounds()
+        self._state_bounds = self.state_bounds()
+        self.state = self.solid.initial_state(0, cfg.init)
+        self.position = np.zeros((B, W, 2))
+        self.velocity = np.zeros((B, W, 3))
+        self.gamma = np.zeros((B, W))
+        self.drive = np.zeros((B, W))
+        self.modes = np.full((B, W), Mode.STATIC, dtype=np.int8)
+        self.contact = np.zeros((B, W), dtype=bool)
+        self.diverged = np.zeros(B, dtype=bool)
+        self.steps = np.zeros(B, dtype=np.int64)
+        self.target = np.zeros(B, dtype=np.int64)
+        self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
+        #: ``(B, W, capacity, 2)`` speed and rotation scores of every interval of the episode
+        self._scores = np.zeros((B, W, cfg.max_cycles, 2))
+
+    # -- sizes and bounds ----------------------------------------------------------------------
+    @property
+    def obs_size(self) -> int:
+        """Per-agent observation length: 7 own + 1 wall + 4 per neighbour + task entries."""
+        return 8 + 4 * self.config.neighbors + self.n_task_obs
+
+    @property
+    def state_size(self) -> int:
+        """Global state length: 7 per walker + task entries."""
+        return 7 * self.n_walkers + self.n_task_obs
+
+    def _own_bounds(self) -> tuple[list[float], list[float]]:
+        v, w = self.speed_bound, self.rate_bound
+        return [-1.0] * 4 + [-v, -v, -w], [1.0] * 4 + [v, v, w]
+
+    def obs_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of one agent's observation (velocities clipped at the bounds)."""
+        k, v = self.config.neighbors, self.speed_bound
+        low, high = self._own_bounds()
+        low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k + [0.0] * self.n_task_obs
+        high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k + [1.0] * self.n_task_obs
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+    def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of :meth:`global_state`'s rows."""
+        low, high = self._own_bounds()
+        low = low * self.n_walkers + [0.0] * self.n_task_obs
+        high = high * self.n_walkers + [1.0] * self.n_task_obs
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+    # -- episodes ------------------------------------------------------------------------------
+    def reset_arenas(
+        self, indices: NDArray[np.intp], rngs: list[np.random.Generator], target: str | None
+    ) -> None:
+        """New episodes in ``indices``, each drawing from its generator (placement, noise, task).
+
+        ``target`` fixes the commanded mode (a :data:`TARGET_MODES` name); None draws it.
+        """
+        W = self.n_walkers
+        for b, rng in zip(indices, rngs, strict=True):
+            fresh = self._template.initial_state(int(rng.integers(2**63 - 1)), self.config.init)
+            rows = slice(b * W, (b + 1) * W)
+            self.state.y[rows] = fresh.y
+            self.state.rng[rows] = fresh.rng
+            self.state.status[rows] = 0
+            self.state.time[rows] = 0.0
+            drawn = int(rng.integers(len(TARGET_MODES)))
+            self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
+            self._scores[b] = 0.0
+        pose = self.state.y.reshape(self.n_arenas, W, -1)
+        self.position[indices] = pose[indices, :, :2]
+        for name in ("velocity", "gamma", "drive", "steps"):
+            getattr(self, name)[indices] = 0
+        self.modes[indices] = Mode.STATIC
+        self.contact[indices] = False
+        self.diverged[indices] = False
+        self.trail[indices] = np.nan
+        self.trail[indices, :, -1] = self.position[indices]
+
+    def controls(self, actions: NDArray[np.float64]):
+        """Engine ``(drive, noise, force, torque)`` per row from clipped ``(B, W, A)`` actions.
+
+        ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with ``shared_plate``);
+        ``F = force_max (a_i1, a_i2)``; ``T = torque_max I a_i3``.
+        """
+        cfg = self.config
+        gamma = cfg.gamma_max * 0.5 * (actions[..., 0] + 1.0)
+        if cfg.shared_plate:
+            gamma = np.repeat(gamma.mean(axis=1, keepdims=True), self.n_walkers, axis=1)
+        self.gamma = gamma
+        drive, noise = self.vibration.controls(gamma)
+        self.drive = np.asarray(drive, dtype=np.float64).reshape(gamma.shape)
+        rows = self.n_arenas * self.n_walkers
+        force = np.zeros((rows, 2))
+        torque = np.zeros(rows)
+        if cfg.nudges:
+            force = cfg.force_max * actions[..., 1:3].reshape(rows, 2)
+            torque = cfg.torque_max * self.design.inertia * actions[..., 3].reshape(rows)
+        return self.drive.reshape(rows), np.asarray(noise).reshape(rows), force, torque
+
+    def step(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Advance every arena by one control interval; return ``(B, W)`` rewards."""
+        cfg = self.config
+        B, W = self.n_arenas, self.n_walkers
+        drive, noise, force, torque = self.controls(actions)
+        before = self.state.y[:, :3].copy()
+        rec = self.solid.advance(self.state, cfg.n_substeps, drive=drive, noise=noise,
+                                 force=force, torque=torque, record_every=cfg.n_substeps,
+                                 on_divergence="flag")  # fmt: skip
+        diverged = (self.state.status != 0).reshape(B, W)
+        self.diverged = diverged.any(axis=1)
+        after = np.nan_to_num(self.state.y[:, :3])
+        change = np.where(diverged.reshape(-1, 1), 0.0, after - before).reshape(B, W, 3)
+        self.position = np.where(diverged[..., None], self.position, after[:, :2].reshape(B, W, 2))
+        self.velocity = change / (cfg.n_substeps * self.dt)
+        self.contact = rec.contact[:, -1].reshape(B, W) & ~diverged
+        self.steps = self.steps + 1
+        self.trail = np.roll(self.trail, -1, axis=2)
+        self.trail[:, :, -1] = self.position
+        self._classify()
+        return self.rewards(actions)
+
+    def _classify(self) -> None:
+        """Record this interval's scores and classify each walker's episode so far.
+
+        Scores ``|V| / v_ref`` and ``omega / (v_ref omega_v)`` with ``v_ref = max(a, 0.1)``
+        (the cruise speed and vortex rate at this interval's drive). The statistics' Schmitt
+        trigger (:func:`~cilia_envs.analysis.modes.classify_2d`, default thresholds, no dwell
+        merging) over the whole episode gives the current mode. Its only memory is the current
+        mode and an all-zero sample sends it to the rest mode, the state it starts in, so the
+        W walkers' series joined with a zero sample between them are classified in one call
+        exactly as W separate calls would. The cost per step grows with the episode.
+        """
+        v_ref = np.maximum(self.drive, MODE_SCALE_FLOOR)
+        speed = np.hypot(self.velocity[..., 0], self.velocity[..., 1]) / v_ref
+        omega = self.velocity[..., 2] / (v_ref * self.omega_v)
+        length = int(self.steps.max())
+        if length > self._scores.shape[2]:
+            grown = np.zeros((*self._scores.shape[:2], 2 * length, 2))
+            grown[:, :, : self._scores.shape[2]] = self._scores
+            self._scores = grown
+        W = self.n_walkers
+        for b in range(self.n_arenas):
+            n = int(self.steps[b])
+            self._scores[b, :, n - 1] = np.stack([speed[b], omega[b]], axis=-1)
+            joined = np.zeros((W, n + 1, 2))
+            joined[:, :n] = self._scores[b, :, :n]
+            modes = classify_2d(joined[..., 0].ravel(), joined[..., 1].ravel(), 1.0, 1.0)
+            self.modes[b] = modes.reshape(W, n + 1)[:, n - 1]
+
+    def in_target(self) -> NDArray[np.bool_]:
+        """``(B, W)`` walkers in their arena's commanded mode (rotation: either sense)."""
+        translating = self.modes == Mode.TRANSLATION
+        spinning = (self.modes == Mode.ROTATION_CW) | (self.modes == Mode.ROTATION_CCW)
+        return np.where((self.target == 0)[:, None], translating, spinning)
+
+    def rewards(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(B, W)`` rewards of the task (see the env docstring's Rewards)."""
+        cfg = self.config
+        if cfg.task == "none":
+            return np.zeros((self.n_arenas, self.n_walkers))
+        shared = self.in_target().mean(axis=1, keepdims=True)
+        nudge = np.mean(actions[..., 1:] ** 2, axis=-1) if cfg.nudges else 0.0
+        return shared - cfg.gamma_cost * self.gamma / cfg.gamma_max - cfg.nudge_cost * nudge
+
+    # -- observations --------------------------------------------------------------------------
+    def own(self) -> NDArray[np.float64]:
+        """``(B, W, 7)``: ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega`` (CiliaWalker2D-v0)."""
+        phi = np.nan_to_num(self.state.phi).reshape(self.n_arenas, self.n_walkers)
+        R = self.boundary.radius
+        return np.concatenate([self.position / R, np.cos(phi)[..., None],
+                               np.sin(phi)[..., None], self.velocity], axis=-1)  # fmt: skip
+
+    def task_obs(self) -> NDArray[np.float64]:
+        """``(B, n_task_obs)`` one-hot commanded mode (empty for the passive task)."""
+        return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
+
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, W, obs_size)`` float32: own, wall distance, k nearest walkers, task."""
+        B, W, k = self.n_arenas, self.n_walkers, self.config.neighbors
+        R = self.boundary.radius
+        own = self.own()
+        wall = 1.0 - np.hypot(self.position[..., 0], self.position[..., 1]) / R
+        rel_pos = self.position[:, None, :, :] - self.position[:, :, None, :]  # [b, i, j] = j - i
+        rel_vel = self.velocity[:, None, :, :2] - self.velocity[:, :, None, :2]
+        dist = np.hypot(rel_pos[..., 0], rel_pos[..., 1])
+        dist[:, np.arange(W), np.arange(W)] = np.inf  # a walker is not its own neighbour
+        nearest = np.argsort(dist, axis=-1, kind="stable")[..., :k]
+        take = np.take_along_axis
+        near_pos = take(rel_pos, nearest[..., None], axis=2) / R
+        near_vel = take(rel_vel, nearest[..., None], axis=2)
+        neighbours = np.concatenate([near_pos, near_vel], axis=-1).reshape(B, W, 4 * k)
+        task = np.repeat(self.task_obs()[:, None, :], W, axis=1)
+        obs = np.concatenate([own, wall[..., None], neighbours, task], axis=-1)
+        low, high = self._obs_bounds
+        return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
+
+    def global_state(self) -> NDArray[np.float32]:
+        """``(B, state_size)`` float32: every walker's own entries, then the task's."""
+        flat = self.own().reshape(self.n_arenas, -1)
+        low, high = self._state_bounds
+        state = np.concatenate([flat, self.task_obs()], axis=1)
+        return np.clip(np.nan_to_num(state), low, high).astype(np.float32)
+
+    def unit_forces(self) -> NDArray[np.float64]:
+        """``(B W, N, 2)`` lab-frame active force of every unit (``n_i`` or ``m_i e_i(phi)``)."""
+        units = np.nan_to_num(self.state.units)
+        phi = np.nan_to_num(self.state.phi)[:, None]
+        axes = self.design.axis_vectors
+        ax = np.cos(phi) * axes[:, 0] - np.sin(phi) * axes[:, 1]
+        ay = np.sin(phi) * axes[:, 0] + np.cos(phi) * axes[:, 1]
+        bistable = self.design.kinds == UnitKind.BISTABLE
+        fx = np.where(bistable, units * ax, np.cos(units))
+        fy = np.where(bistable, units * ay, np.sin(units))
+        return np.stack([fx, fy], axis=-1)
+
+    def draw(self, b: int, size: int = 500) -> NDArray[np.uint8]:
+        """RGB frame of arena ``b``: every walker, its cilia arrows and its trail."""
+        W = self.n_walkers
+        rows = slice(b * W, (b + 1) * W)
+        return draw_swarm(self.position[b], np.nan_to_num(self.state.phi[rows]),
+                          self.design.positions, self.unit_forces()[rows], self.boundary.radius,
+                          trails=self.trail[b], size=size)  # fmt: skip
+
+
+def draw_swarm(
+    centres: ArrayLike,
+    phis: ArrayLike,
+    unit_positions: ArrayLike,
+    forces: ArrayLike,
+    arena_radius: float,
+    trails: ArrayLike | None = None,
+    size: int = 500,
+) -> NDArray[np.uint8]:
+    """Top view of W walkers in the disk arena (Fig 6A), as an RGB array.
+
+    Every body is a grey square outline, every cilium an arrow along its active force coloured
+    by the force's orientation on a cyclic map (as the paper's snapshots), with each walker's
+    trail of past centre positions. Matplotlib (Agg canvas) is imported here only.
+
+    Args:
+        centres: ``(W, 2)`` centre positions (``l0``, arena centre at the origin).
+        phis: ``(W,)`` body angles (rad).
+        unit_positions: ``(N, 2)`` body-frame unit positions (``l0``).
+        forces: ``(W, N, 2)`` lab-frame active forces (length <= 1), drawn 0.8 ``l0`` long
+            at length 1.
+        arena_radius: radius of the ring of pinned particles (``l0``).
+        trails: ``(W, T, 2)`` past centre positions (NaN where unfilled) or None.
+        size: image width and height (pixels).
+
+    Returns:
+        ``(size, size, 3)`` uint8 image.
+    """
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import PolyCollection
+    from matplotlib.figure import Figure
+
+    c = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+    phi = np.asarray(phis, dtype=np.float64).reshape(-1)
+    pos = np.asarray(unit_positions, dtype=np.float64)
+    f = np.asarray(forces, dtype=np.float64).reshape(len(c), len(pos), 2)
+    fig = Figure(figsize=(size / 100, size / 100), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    lim = 1.05 * arena_radius
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    t = np.linspace(0.0, 2.0 * math.pi, 200)
+    ax.plot(arena_radius * np.cos(t), arena_radius * np.sin(t), color="0.2", lw=2.0)
+    if trails is not None:
+        for tr in np.asarray(trails, dtype=np.float64):
+            ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=0.8, alpha=0.5)
+    rot = np.stack([np.stack([np.cos(phi), np.sin(phi)], -1),
+                    np.stack([-np.sin(phi), np.cos(phi)], -1)], axis=1)  # fmt: skip
+    half = np.max(np.abs(pos), axis=0) + BODY_MARGIN
+    box = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64) * half
+    bodies = c[:, None, :] + np.einsum("nk,wkj->wnj", box, rot)
+    ax.add_collection(PolyCollection(bodies, facecolors="0.9", edgecolors="0.3", lw=0.8))
+    units = (c[:, None, :] + np.einsum("nk,wkj->wnj", pos, rot)).reshape(-1, 2)
+    arrows = f.reshape(-1, 2)
+    hue = np.mod(np.arctan2(arrows[:, 1], arrows[:, 0]), 2.0 * math.pi) / (2.0 * math.pi)
+    ax.quiver(units[:, 0], units[:, 1], arrows[:, 0], arrows[:, 1], color=colormaps["hsv"](hue),
+              angles="xy", scale_units="xy", scale=1.0 / 0.8, width=0.002)  # fmt: skip
+    fig.canvas.draw()
+    return np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
+
+
+class SwarmParallelEnv(ParallelEnv):
+    """Ciliary walkers that collide in one vibrated disk arena; each walker is an agent.
+
+    ## Description
+    The swarm of the paper's Fig 6 (Mohanty, Baconnier et al., *Multimodal motion and
+    behavior switching of multistable ciliary walkers*): ``n_walkers`` isotropic walkers (27 mm
+    bodies on 10x10 arrays of cylindrical cilia) in a disk arena 36 cm across. Each walker
+    translates or spins and switches mode when it hits the wall or another walker; as the
+    swarm grows, collisions make spinning rarer. Every walker is an agent that sets its own
+    vibration strength Gamma (a per-walker vibration source) and, with ``nudges=True``, a
+    gentle body force and torque. ``shared_plate=True`` is the paper's situation: one plate
+    whose Gamma is the mean of the agents' Gamma actions.
+
+    ## Agents
+    ``walker_0 ... walker_{n-1}``; all act at every step (parallel API). The turn-based form is
+    :func:`env` / :func:`raw_env` (``parallel_to_aec``).
+
+    ## Action Space
+    ``Box(-1, 1, (1,) or (4,), float32)`` per agent, the same object for all; values outside
+    [-1, 1] are clipped, NaN or a wrong shape raise ``ValueError``.
+
+    | Index | Action                   | Mapping                             | Unit               |
+    |-------|--------------------------|-------------------------------------|--------------------|
+    | 0     | vibration strength       | ``Gamma_i = gamma_max (a + 1) / 2`` | -                  |
+    | 1, 2  | body force x, y (nudges) | ``F = force_max a``                 | ``gamma V_ref``    |
+    | 3     | torque (nudges)          | ``T_ext = torque_max I a``          | ``gamma V_ref l0`` |
+
+    ## Observation Space
+    ``Box(float32)`` per agent, the same object for all (k = ``min(k_neighbors, n - 1)``):
+
+    | Index        | Observation                                              | Min  | Max |
+    |--------------|----------------------------------------------------------|------|-----|
+    | 0, 1         | own ``(X, Y) / R`` (R: the arena's ring)                 | -1   | 1   |
+    | 2, 3         | own ``cos phi``, ``sin phi``                             | -1   | 1   |
+    | 4, 5         | own ``V_x, V_y`` over the last interval (``V_ref``)      | -v   | v   |
+    | 6            | own ``omega`` over the last interval (rad per ``t0``)    | -w   | w   |
+    | 7            | wall distance ``1 - |X| / R``                            | 0    | 1   |
+    | 8 + 4j, +1   | j-th nearest walker's ``(X_j - X) / R``, nearest first   | -2   | 2   |
+    | 10 + 4j, +1  | its relative velocity ``V_j - V`` (``V_ref``)            | -2v  | 2v  |
+    | 8 + 4k, +1   | "mode" task: commanded mode one-hot (translation, rotation) | 0 | 1   |
+
+    Indices 0–6 are CiliaWalker2D-v0's layout. Velocities are clipped at twice the largest the
+    controls sustain: ``v = 2 (a(gamma_max) + sqrt(2) force_max)``, ``w = 2 (a(gamma_max)
+    omega_max + torque_max)`` (nudge terms only with ``nudges``; ``omega_max`` the design's
+    fully azimuthal rate). ``state()`` (for centralised critics) is the
+    7 own entries of every walker in agent order followed by the task's one-hot
+    (``state_space``).
+
+    ## Rewards
+    ``task="mode"`` (default, cooperative): a commanded mode (translation, or rotation in
+    either sense) is drawn at reset (``reset(options={"target_mode": "rotation"})`` fixes it);
+    every agent gets the fraction of walkers in that mode (``info["mode"]``, the statistics'
+    classifier on each walker's interval velocities) minus its own costs
+    ``gamma_cost Gamma_i / gamma_max + nudge_cost mean(a_nudge^2)``. ``task="none"``: 0
+    (passive, for statistics).
+
+    ## Starting State
+    Walkers at rest on a lattice of sites ``2 r_body + r_cut`` apart inside the arena, chosen
+    at random, ``phi = 0``, cilia angles uniform in [0, 2 pi) (``init="aligned"`` /
+    ``"vortex"``: all translating / spinning), Gamma = 0. Too many walkers raise ``ValueError``
+    at construction.
+
+    ## Episode End
+    Truncation of every agent after ``max_cycles`` steps (default 1000 = 100 s). Termination of
+    every agent only if the engine detects a numerical divergence (``info["diverged"]``).
+    Agents leave ``agents`` when done.
+
+    ## Arguments
+    ``swarm_v0.parallel_env(**kwargs)``; each kwarg is a field of :class:`SwarmConfig` (an
+    unknown name raises ``TypeError``, an out-of-range value ``ValueError``), plus
+    ``render_mode`` (``"rgb_array"`` or ``"human"``):
+
+    | Argument | Default | Meaning |
+    |----------|---------|---------|
+    | ``n_walkers`` | 4 | walkers (agents) |
+    | ``design`` | ``"square10"`` | walker design |
+    | ``arena_radius_cm`` | 18.0 | arena radius (cm) |
+    | ``gamma_max`` | 6.0 | Gamma at action 1 |
+    | ``shared_plate`` | False | one Gamma (the agents' mean) for all |
+    | ``nudges`` | False | add force and torque actions |
+    | ``force_max`` / ``torque_max`` | 0.5 / 1.0 | nudge bounds |
+    | ``k_neighbors`` | 3 | neighbours observed |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``task`` | ``"mode"`` | ``"mode"`` or ``"none"`` |
+    | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
+    | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
+    | ``max_cycles`` | 1000 | truncation (steps) |
+    | ``trail_length`` | 50 | rendered trail (steps) |
+    | ``vibration`` | :func:`default_vibration` | the Gamma map |
+
+    ``info`` per agent: ``gamma``, ``mode`` (int, a :class:`~cilia_envs.analysis.modes.Mode`),
+    ``contact`` (wall or walker force during the interval), ``time`` (s), ``diverged``.
+
+    ## Physics
+    Each walker obeys Eqs. (rigid_2D) of the SI in the vibration map's fixed units (``l0`` =
+    3 mm, ``t0 = l0 / V_ref``), with the WCA force of the ring's 200 pinned particles and the
+    WCA force between units of different walkers (same law, ``sigma = 1 l0``):
+
+        M V_i' + V_i       = a(Gamma_i) (1/N) sum_u n_u + (1/N) sum_u (F_u^wall + F_u^walkers)
+                             + F_ext
+        I (M w_i' + w_i)   = a(Gamma_i) sum_u r_u^perp . n_u + sum_u r_u^perp . (F_u^wall
+                             + F_u^walkers) + T_ext
+        theta_u'           = (1/tau_n) n_u^perp . (V_i + w_i r_u^perp)
+                             + sqrt(2 D_e(Gamma_i) / tau_n) xi_u
+
+    Euler–Maruyama at ``dt = physics_dt / t0``. The walker-walker forces act on both walkers
+    with opposite signs and are found through a broad phase on bounding circles (equal to
+    the brute-force sum bit for bit). Arenas are the batch axis of the compiled kernel
+    (:class:`SwarmCore` takes B arenas); one env is one arena.
+
+    ## Deviations from the paper
+    - The paper's walkers share one plate; per-walker Gamma (the default) is an RL extension,
+      ``shared_plate=True`` restores one Gamma.
+    - The paper gives no walker-walker law: units of different walkers repel with the ring's
+      WCA law at ``sigma = 1 l0`` (half a unit plus half a unit); bodies are not modelled
+      beyond their units, so corners can overlap by up to about half a spacing.
+    - The Gamma map is the envs' calibrated power law, not a measured one.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array", "human"],
+        "name": "swarm_v0",
+        "is_parallelizable": True,
+        "render_fps": 10,
+    }
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        self.config = SwarmConfig.from_kwargs(kwargs)
+        self.render_mode = render_mode
+        self.max_cycles = self.config.max_cycles
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
+        self._core = SwarmCore(self.config, 1)
+        self.possible_agents = [f"walker_{i}" for i in range(self.config.n_walkers)]
+        self.agents: list[str] = []
+        self._action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self._observation_space = spaces.Box(*self._core.obs_bounds(), dtype=np.float32)
+        self.state_space = spaces.Box(*self._core.state_bounds(), dtype=np.float32)
+        self._np_random, _ = seeding.np_random(None)
+        self._figure = None
+
+    @property
+    def core(self) -> SwarmCore:
+        """The batched core (B = 1): engine state, modes, task."""
+        return self._core
+
+    def observation_space(self, agent: str) -> spaces.Box:
+        """The observation space of ``agent`` (one object shared by all agents)."""
+        return self._observation_space
+
+    def action_space(self, agent: str) -> spaces.Box:
+        """The action space of ``agent`` (one object shared by all agents)."""
+        return self._action_space
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, NDArray[np.float32]], dict[str, dict[str, Any]]]:
+        """Start an episode; ``options["target_mode"]`` fixes the commanded mode."""
+        if seed is not None:
+            self._np_random, _ = seeding.np_random(seed)
+        target = (options or {}).get("target_mode")
+        if target is not None and target not in TARGET_MODES:
+            raise ValueError(f"target_mode must be one of {TARGET_MODES}, got {target!r}")
+        self._core.reset_arenas(np.array([0]), [self._np_random], target)
+        self.agents = self.possible_agents[:]
+        if self.render_mode == "human":
+            self.render()
+        return self._observations(), self._infos()
+
+    def step(self, actions: dict[str, Any]):
+        """Apply every agent's action for one control interval."""
+        act = np.zeros((1, self.config.n_walkers, self._core.n_actions))
+        for i, agent in enumerate(self.possible_agents):
+            if agent not in actions:
+                raise ValueError(f"missing action of {agent}; every live agent acts each step")
+            a = np.asarray(actions[agent], dtype=np.float64)
+            if a.shape != self._action_space.shape or not np.all(np.isfinite(a)):
+                raise ValueError(f"action of {agent} must be finite with shape "
+                                 f"{self._action_space.shape}, got {actions[agent]!r}")  # fmt: skip
+            act[0, i] = np.clip(a, -1.0, 1.0)
+        reward = self._core.step(act)[0]
+        terminated = bool(self._core.diverged[0])
+        truncated = bool(self._core.steps[0] >= self.max_cycles)
+        obs, infos = self._observations(), self._infos()
+        rewards = {a: float(reward[i]) for i, a in enumerate(self.agents)}
+        terminations = dict.fromkeys(self.agents, terminated)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terminations, truncations, infos
+
+    def _observations(self) -> dict[str, NDArray[np.float32]]:
+        obs = self._core.observe()[0]
+        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
+
+    def _infos(self) -> dict[str, dict[str, Any]]:
+        core = self._core
+        time_s = float(core.steps[0]) * self.config.control_dt
+        return {
+            a: {
+                "gamma": float(core.gamma[0, i]),
+                "mode": int(core.modes[0, i]),
+                "contact": bool(core.contact[0, i]),
+                "time": time_s,
+                "diverged": bool(core.diverged[0]),
+            }
+            for i, a in enumerate(self.possible_agents)
+        }
+
+    def state(self) -> NDArray[np.float32]:
+        """Global state for centralised critics (see the Observation Space section)."""
+        return self._core.global_state()[0]
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """RGB frame (``rgb_array``) or draw into a matplotlib window (``human``)."""
+        if self.render_mode is None:
+            return None
+        frame = self._core.draw(0)
+        if self.render_mode == "rgb_array":
+            return frame
+        import matplotlib.pyplot as plt
+
+        if self._figure is None:
+            self._figure = plt.figure("swarm_v0")
+            axes = self._figure.add_axes((0.0, 0.0, 1.0, 1.0))
+            axes.set_axis_off()
+            self._image = axes.imshow(frame)
+        else:
+            self._image.set_data(frame)
+        self._figure.canvas.draw_idle()
+        self._figure.canvas.flush_events()
+        return None
+
+    def close(self) -> None:
+        """Close the ``human`` window, if one was opened."""
+        if self._figure is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+            self._figure = None
+
+
+def parallel_env(**kwargs: Any) -> SwarmParallelEnv:
+    """The parallel env (the primary form): ``SwarmParallelEnv(**kwargs)``."""
+    return SwarmParallelEnv(**kwargs)
+
+
+def raw_env(**kwargs: Any):
+    """The turn-based (AEC) form, derived with ``parallel_to_aec`` from the parallel env."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+def env(**kwargs: Any):
+    """The AEC form with out-of-bounds actions clipped (PettingZoo's Box-action wrapper)."""
+    return wrappers.ClipOutOfBoundsWrapper(raw_env(**kwargs))
