@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from cilia_envs.physics.boundaries import ring_force, wca_pair
+from cilia_envs.physics.fastmath import sincos
 from cilia_envs.physics.rng import fill_standard_normal
 
 POLAR = 0
@@ -67,14 +68,19 @@ def _reflect_bistable(y, offset, kinds):
 
 
 @njit(cache=True)
-def _drift_1d(y, f, kinds, axis_x, inv_n, inertia, inv_tau, drive, force, limit):
-    """Right-hand side of the 1D models into ``f``; returns the velocity used by the units."""
+def _drift_1d(y, f, sines, kinds, axis_x, inv_n, inertia, inv_tau, drive, force, limit):
+    """Right-hand side of the 1D models into ``f``; returns the velocity used by the units.
+
+    ``sines``: scratch of length N for ``sin theta_i``, computed with the cosines.
+    """
     n = kinds.shape[0]
     push = 0.0
     for i in range(n):
         u = y[2 + i]
         if kinds[i] == POLAR:
-            push += math.cos(u)
+            sn, cs = sincos(u)
+            sines[i] = sn
+            push += cs
         else:
             push += u * axis_x[i]
     total = drive * push * inv_n + force
@@ -90,7 +96,7 @@ def _drift_1d(y, f, kinds, axis_x, inv_n, inertia, inv_tau, drive, force, limit)
     for i in range(n):
         u = y[2 + i]
         if kinds[i] == POLAR:
-            f[2 + i] = -inv_tau * v * math.sin(u)
+            f[2 + i] = -inv_tau * v * sines[i]
         else:
             f[2 + i] = inv_tau * v * axis_x[i] * (1.0 - u * u)
     return v
@@ -128,6 +134,7 @@ def _advance_1d_impl(
         f1 = np.empty(size)
         ystar = np.empty(size)
         xi = np.zeros(n)
+        sines = np.empty(n)
         inv_tau = 1.0 / tau_n[b]
         amp = math.sqrt(2.0 * noise[b] * dt / tau_n[b])
         m = inertia[b]
@@ -136,7 +143,7 @@ def _advance_1d_impl(
             if amp > 0.0:
                 fill_standard_normal(rng[b], xi)
             a = drive[b, k]
-            v0 = _drift_1d(yb, f0, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
+            v0 = _drift_1d(yb, f0, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
             if scheme == EULER:
                 for j in range(size):
                     yb[j] += dt * f0[j]
@@ -148,7 +155,9 @@ def _advance_1d_impl(
                 for i in range(n):
                     ystar[2 + i] += amp * xi[i]
                 _reflect_bistable(ystar, 2, kinds)
-                v1 = _drift_1d(ystar, f1, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
+                v1 = _drift_1d(
+                    ystar, f1, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit
+                )
                 for j in range(size):
                     yb[j] += 0.5 * dt * (f0[j] + f1[j])
                 if m == 0.0:
@@ -182,8 +191,7 @@ advance_1d_parallel = njit(cache=True, parallel=True)(_advance_1d_impl)
 @njit(cache=True)
 def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
     """Lab offsets ``r_i`` and force directions of one walker; returns sum f_i and its torque."""
-    c = math.cos(yw[2])
-    s = math.sin(yw[2])
+    s, c = sincos(yw[2])
     px = 0.0
     py = 0.0
     tq = 0.0
@@ -194,8 +202,7 @@ def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
         ry[i] = yi
         u = yw[6 + i]
         if kinds[i] == POLAR:
-            ex = math.cos(u)
-            ey = math.sin(u)
+            ey, ex = sincos(u)
             nx = ex
             ny = ey
         else:
