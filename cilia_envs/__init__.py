@@ -5,8 +5,26 @@ and imports nothing heavy (no numba compilation, no matplotlib). The physics liv
 :mod:`cilia_envs.physics`, the statistics in :mod:`cilia_envs.analysis`.
 """
 
+from gymnasium.envs.registration import register
+
 from cilia_envs.errors import DependencyNotInstalled, SimulationDiverged
 
 __version__ = "0.1.0"
 
-__all__ = ["DependencyNotInstalled", "SimulationDiverged", "__version__"]
+#: Environment ids registered with Gymnasium by importing the package.
+ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0")
+
+register(
+    id="CiliaWalker1D-v0",
+    entry_point="cilia_envs.envs.walker1d:CiliaWalker1DEnv",
+    vector_entry_point="cilia_envs.envs.walker1d:CiliaWalker1DVectorEnv",
+    max_episode_steps=1000,
+)
+register(
+    id="CiliaWalker2D-v0",
+    entry_point="cilia_envs.envs.walker2d:CiliaWalker2DEnv",
+    vector_entry_point="cilia_envs.envs.walker2d:CiliaWalker2DVectorEnv",
+    max_episode_steps=1000,
+)
+
+__all__ = ["ENV_IDS", "DependencyNotInstalled", "SimulationDiverged", "__version__"]

@@ -1,0 +1,9 @@
+"""Gymnasium environments of the ciliary walkers (thin adapters over the batched engine).
+
+* ``CiliaWalker1D-v0`` (:mod:`~cilia_envs.envs.walker1d`): the bidirectional walker on a track.
+* ``CiliaWalker2D-v0`` (:mod:`~cilia_envs.envs.walker2d`): an isotropic walker in the arena.
+
+Both are registered by ``import cilia_envs`` with string entry points, their native vector
+envs as ``vector_entry_point``; :mod:`~cilia_envs.envs.sb3` adapts a vector env to
+Stable-Baselines3.
+"""

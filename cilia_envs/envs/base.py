@@ -1,0 +1,666 @@
+"""Plumbing shared by the walker envs: configuration, a batched core, single and vector envs.
+
+:class:`WalkerCore` holds B walkers of one scene (the 1D track or the 2D arena) and does all the
+per-interval work on arrays: action -> (Gamma, nudges) -> the engine's controls through the
+vibration map -> one compiled :meth:`ActiveSolid.advance` call of ``control_dt / physics_dt``
+steps -> observation, locomotion mode, task reward. The single env (:class:`WalkerEnv`) is the
+B = 1 case of the same core the native vector env (:class:`WalkerVectorEnv`) drives, so they
+cannot drift apart. Scene specifics (boundary, pose observation, mode rule, drawing) are the
+few abstract methods of the core that :mod:`~cilia_envs.envs.walker1d` and
+:mod:`~cilia_envs.envs.walker2d` implement.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from cilia_envs.analysis.modes import Mode, classify_1d, classify_2d
+from cilia_envs.envs.tasks import Task, make_task
+from cilia_envs.physics.active_solid import INITIAL_CONDITIONS, ActiveSolid, ActiveSolidParams
+from cilia_envs.physics.boundaries import DiskArena, Track
+from cilia_envs.physics.designs import Design, UnitKind, get_design
+from cilia_envs.physics.integrators import check_step_stability
+from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map
+from cilia_envs.rendering import HumanViewer
+
+#: Reference scales of the mode classifier never fall below this fraction of ``V_ref``.
+MODE_SCALE_FLOOR = 0.1
+#: Classifier thresholds on the scores ``|V| / a(Gamma)`` and ``omega / (a omega_v)``: the
+#: scales are the noiseless cruise speed and vortex rate, and noise lowers both (a 5x5 walker
+#: at the paper's D = 0.2 cruises at about half its noiseless speed), hence thresholds lower
+#: than the statistics' defaults, which expect measured peak positions as scales.
+MODE_ENTER = 0.3
+MODE_LEAVE = 0.15
+#: Score that primes the classifier into a given mode (see :func:`update_modes`).
+_PRIME = 1.0e6
+
+
+def _positive(name: str, value: float, allow_zero: bool = False) -> None:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or value < 0 or (value == 0 and not allow_zero):
+        relation = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be a finite number {relation}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class WalkerConfig:
+    """Arguments shared by the walker envs (each env kwarg is one field; see the env docs).
+
+    Attributes:
+        design: named design or :class:`~cilia_envs.physics.designs.Design`.
+        gamma_max: largest Gamma an action can apply (> 0, dimensionless).
+        nudges: add body force (and, in 2D, torque) components to the action.
+        force_max: largest nudge force per component, model units (a force of 1 alone drives
+            the body at ``V_ref``; > 0).
+        torque_max: largest nudge torque over the moment of inertia, ``T_ext / I`` (rad per
+            ``t0``, > 0; 2D only).
+        control_dt: control interval (s, > 0).
+        physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
+        observe_cilia: append every unit's active force to the observation.
+        task: ``"default"``, a task name or a :class:`~cilia_envs.envs.tasks.Task`.
+        gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
+        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
+        init: initial cilia state, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
+        vibration: the Gamma map (:class:`~cilia_envs.physics.vibration.GammaMap`); None uses
+            the scene's preset. A vector env also takes one map per sub-env.
+        trail_length: number of past centre positions drawn by ``render`` (>= 0).
+    """
+
+    design: str | Design = "square5"
+    gamma_max: float = 6.0
+    nudges: bool = False
+    force_max: float = 0.5
+    torque_max: float = 1.0
+    control_dt: float = 0.1
+    physics_dt: float = 0.005
+    observe_cilia: bool = False
+    task: str | Task = "default"
+    gamma_cost: float = 0.01
+    nudge_cost: float = 0.05
+    init: str = "random"
+    vibration: GammaMap | Sequence[GammaMap] | None = None
+    trail_length: int = 100
+
+    def __post_init__(self) -> None:
+        get_design(self.design)
+        for name in ("gamma_max", "force_max", "torque_max", "control_dt", "physics_dt"):
+            _positive(name, getattr(self, name))
+        for name in ("gamma_cost", "nudge_cost"):
+            _positive(name, getattr(self, name), allow_zero=True)
+        for name in ("nudges", "observe_cilia"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        if self.init not in INITIAL_CONDITIONS:
+            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
+        if not isinstance(self.trail_length, int) or self.trail_length < 0:
+            raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
+        ratio = self.control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ValueError(
+                f"control_dt / physics_dt must be a positive integer, got "
+                f"{self.control_dt} / {self.physics_dt} = {ratio}"
+            )
+
+    @property
+    def n_substeps(self) -> int:
+        """Engine steps per control interval, ``control_dt / physics_dt``."""
+        return round(self.control_dt / self.physics_dt)
+
+
+def make_config(config_class: type[WalkerConfig], kwargs: dict[str, Any]) -> WalkerConfig:
+    """Build the config from env kwargs; an unknown name raises ``TypeError`` listing them."""
+    allowed = {f.name for f in fields(config_class)}
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise TypeError(f"unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
+    return config_class(**kwargs)
+
+
+def update_modes(
+    previous: NDArray[np.int8],
+    speed_score: NDArray[np.float64],
+    omega_score: NDArray[np.float64] | None,
+) -> NDArray[np.int8]:
+    """Advance the statistics' mode classifier by one sample for each of B walkers.
+
+    :func:`~cilia_envs.analysis.modes.classify_2d` (or ``classify_1d`` when ``omega_score``
+    is None) classifies whole series with a Schmitt trigger whose only memory is the current
+    mode. Feeding it the interleaved series ``[p_0, s_0, p_1, s_1, ...]``, where the priming
+    sample ``p_b`` puts the trigger into walker b's previous mode (a huge score for it, zero for
+    the others; all zero for the rest mode), makes the label of ``s_b`` exactly the one the
+    classifier gives walker b's new sample after its history: one compiled call for the batch.
+
+    Args:
+        previous: ``(B,)`` previous modes (TRANSLATION / ROTATION_* / a rest mode).
+        speed_score: ``(B,)`` ``|V| / v_ref``.
+        omega_score: ``(B,)`` ``omega / omega_ref`` (2D) or None (1D).
+
+    Returns:
+        ``(B,)`` int8 modes; in 1D the rest mode is returned as ``Mode.TRAPPED``.
+    """
+    n = previous.shape[0]
+    speeds = np.zeros(2 * n)
+    speeds[0::2] = np.where(previous == Mode.TRANSLATION, _PRIME, 0.0)
+    speeds[1::2] = speed_score
+    if omega_score is None:
+        return classify_1d(speeds, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
+    omegas = np.zeros(2 * n)
+    omegas[0::2] = np.select(
+        [previous == Mode.ROTATION_CCW, previous == Mode.ROTATION_CW], [_PRIME, -_PRIME], 0.0
+    )
+    omegas[1::2] = omega_score
+    return classify_2d(speeds, omegas, 1.0, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
+
+
+class WalkerCore:
+    """B walkers of one scene advanced together; arrays in, arrays out.
+
+    Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_observation`,
+    :meth:`pose_bounds`, :meth:`classify` and :meth:`draw`.
+
+    Attributes (all ``(B, ...)`` arrays, updated by :meth:`step`):
+        position, displacement: centre position and its change over the last interval (l0).
+        velocity: ``(B, dim + (dim == 2))`` mean velocity over the last interval: ``V_x``
+            (1D) or ``V_x, V_y, omega`` (2D), in ``V_ref`` and rad per ``t0``.
+        gamma, drive, modes, wall_contact, diverged, time_s, steps (control steps).
+    """
+
+    dim: ClassVar[int] = 2
+
+    def __init__(self, config: WalkerConfig, n_envs: int) -> None:
+        if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
+        self.config = config
+        self.n_envs = n = int(n_envs)
+        self.design = get_design(config.design)
+        self.maps = self._resolve_maps(config.vibration, default_map(self.design))
+        self.time_unit_s = self.maps[0].time_unit_s
+        self.dt = config.physics_dt / self.time_unit_s
+        params = [ActiveSolidParams(inertia=m.inertia, tau_n=m.tau_n, noise=0.0, dt=self.dt)
+                  for m in self.maps]  # fmt: skip
+        self._map_groups = self._group_maps()
+        max_drive = max(float(np.max(m.controls(config.gamma_max)[0])) for m in self.maps)
+        max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
+        for p in params:
+            check_step_stability(self.dt, p.inertia, p.tau_n, max_drive + max_force)
+        self.boundary = self.make_boundary()
+        self.solid = ActiveSolid(self.design, params, self.boundary)
+        self._template = ActiveSolid(self.design, params[0], self.boundary)
+        self.state = self.solid.initial_state(0, config.init)
+        self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
+        self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
+        self.n_actions = 1 + self.n_nudges
+        self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
+        self.rotation_rates = np.array([self._vortex_rate(m.tau_n) for m in self.maps])
+        self.position = np.zeros((n, self.dim))
+        self.displacement = np.zeros((n, self.dim))
+        self.velocity = np.zeros((n, 1 if self.dim == 1 else 3))
+        self.gamma = np.zeros(n)
+        self.drive = np.zeros(n)
+        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
+        self.wall_contact = np.zeros(n, dtype=bool)
+        self.diverged = np.zeros(n, dtype=bool)
+        self.time_s = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.trail = np.full((n, config.trail_length, self.dim), np.nan)
+
+    # -- scene hooks ---------------------------------------------------------------------------
+    default_task: ClassVar[str] = "none"
+
+    def make_boundary(self) -> Track | DiskArena:
+        """The engine boundary of the scene, in model units."""
+        raise NotImplementedError
+
+    @property
+    def position_limit(self) -> float:
+        """Largest ``|X|`` (1D) or ``|X|`` radius scale (2D) used to normalise positions (l0)."""
+        raise NotImplementedError
+
+    def pose_observation(self) -> NDArray[np.float64]:
+        """``(B, k)`` pose and velocity entries of the observation."""
+        raise NotImplementedError
+
+    def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(low, high)`` of :meth:`pose_observation`'s entries."""
+        raise NotImplementedError
+
+    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:
+        """``(B,)`` modes after the last interval, from the normalised scores."""
+        raise NotImplementedError
+
+    def draw(self, b: int) -> NDArray[np.uint8]:
+        """RGB frame of sub-env ``b``."""
+        raise NotImplementedError
+
+    # -- set-up helpers ------------------------------------------------------------------------
+    def _resolve_maps(self, spec: Any, default_map: GammaMap) -> list[GammaMap]:
+        if spec is None:
+            maps = [default_map] * self.n_envs
+        elif isinstance(spec, GammaMap):
+            maps = [check_gamma_map(spec)] * self.n_envs
+        elif isinstance(spec, Sequence) and len(spec) == self.n_envs:
+            maps = [check_gamma_map(m) for m in spec]
+        else:
+            raise ValueError(
+                f"vibration must be a GammaMap or a sequence of {self.n_envs} of them, got "
+                f"{type(spec).__name__}" + (f" of length {len(spec)}" if isinstance(spec, Sequence)
+                                            else "")
+            )  # fmt: skip
+        units = {(float(m.time_unit_s), float(m.length_unit_cm)) for m in maps}
+        if len(units) != 1:
+            raise ValueError(
+                "all sub-envs' vibration maps must share time_unit_s and length_unit_cm (they "
+                f"set the engine step and the scene size), got {sorted(units)}"
+            )
+        return maps
+
+    def _group_maps(self) -> list[tuple[GammaMap, NDArray[np.intp]]]:
+        groups: dict[int, tuple[GammaMap, list[int]]] = {}
+        for b, m in enumerate(self.maps):
+            groups.setdefault(id(m), (m, []))[1].append(b)
+        return [(m, np.asarray(idx)) for m, idx in groups.values()]
+
+    def _vortex_rate(self, tau_n: float) -> float:
+        from cilia_envs.physics.active_solid import vortex_rotation_rate
+
+        return vortex_rotation_rate(self.design, tau_n) if self.dim == 2 else 1.0
+
+    # -- spaces --------------------------------------------------------------------------------
+    def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of the full single-env observation."""
+        low, high = self.pose_bounds()
+        t_low, t_high = self.task.obs_bounds()
+        parts_low, parts_high = [low, t_low], [high, t_high]
+        if self.config.observe_cilia:
+            k = self.design.n_units * self.dim
+            parts_low.append(-np.ones(k))
+            parts_high.append(np.ones(k))
+        return (np.concatenate(parts_low).astype(np.float32),
+                np.concatenate(parts_high).astype(np.float32))  # fmt: skip
+
+    # -- episodes ------------------------------------------------------------------------------
+    def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
+        """Start new episodes for the sub-envs ``indices``, drawing from ``rngs`` (one each)."""
+        for b, rng in zip(indices, rngs, strict=True):
+            self.rngs[b] = rng
+            fresh = self._template.initial_state(int(rng.integers(2**63 - 1)), self.config.init)
+            self.state.y[b] = fresh.y[0]
+            self.state.rng[b] = fresh.rng[0]
+            self.state.status[b] = 0
+            self.state.time[b] = 0.0
+            self.task.reset(int(b), rng, self)
+        self.position[indices] = self.state.position[indices]
+        self.displacement[indices] = 0.0
+        self.velocity[indices] = 0.0
+        self.gamma[indices] = 0.0
+        self.drive[indices] = 0.0
+        self.modes[indices] = Mode.STATIC
+        self.wall_contact[indices] = False
+        self.diverged[indices] = False
+        self.time_s[indices] = 0.0
+        self.steps[indices] = 0
+        self.trail[indices] = np.nan
+        self.trail[indices, -1:] = self.position[indices, None]
+
+    def _controls(self, actions: NDArray[np.float64]):
+        cfg = self.config
+        self.gamma = cfg.gamma_max * 0.5 * (actions[:, 0] + 1.0)
+        drive = np.empty(self.n_envs)
+        noise = np.empty(self.n_envs)
+        for gamma_map, idx in self._map_groups:
+            drive[idx], noise[idx] = gamma_map.controls(self.gamma[idx])
+        force = np.zeros((self.n_envs, self.dim))
+        torque = np.zeros(self.n_envs)
+        if cfg.nudges:
+            force = cfg.force_max * actions[:, 1 : 1 + self.dim]
+            if self.dim == 2:
+                torque = cfg.torque_max * self.design.inertia * actions[:, 3]
+        return drive, noise, force, torque
+
+    def step(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Advance every sub-env by one control interval; return rewards and terminations.
+
+        Args:
+            actions: ``(B, n_actions)`` already validated and clipped to [-1, 1].
+            active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
+        """
+        cfg = self.config
+        drive, noise, force, torque = self._controls(actions)
+        self.drive = drive
+        before = self.state.y[:, : 3 if self.dim == 2 else 1].copy()
+        records = self.solid.advance(self.state, cfg.n_substeps, drive=drive, noise=noise,
+                                     force=force, torque=torque, record_every=cfg.n_substeps,
+                                     on_divergence="flag")  # fmt: skip
+        self.diverged = self.state.status != 0
+        after = np.nan_to_num(self.state.y[:, : 3 if self.dim == 2 else 1])
+        span = cfg.n_substeps * self.dt
+        change = np.where(self.diverged[:, None], 0.0, after - before)
+        self.position = np.where(self.diverged[:, None], self.position, after[:, : self.dim])
+        self.displacement = change[:, : self.dim]
+        self.velocity = change / span
+        self.wall_contact = records.contact[:, -1] & ~self.diverged
+        self.steps = self.steps + 1
+        self.time_s = self.steps * cfg.control_dt
+        v_ref = np.maximum(drive, MODE_SCALE_FLOOR)
+        speed_score = np.hypot.reduce(self.velocity[:, : self.dim], axis=1) / v_ref
+        omega_score = self.velocity[:, -1] / (v_ref * self.rotation_rates)
+        self.modes = self.classify(speed_score, omega_score)
+        self.trail = np.roll(self.trail, -1, axis=1)
+        self.trail[:, -1] = self.position
+        reward, terminated = self.task.step(self, active)
+        if self.task.charged:
+            nudge = np.mean(actions[:, 1:] ** 2, axis=1) if self.n_nudges else 0.0
+            reward = reward - cfg.gamma_cost * self.gamma / cfg.gamma_max - cfg.nudge_cost * nudge
+        return np.where(active, reward, 0.0), terminated | self.diverged
+
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, obs_dim)`` float32 observations."""
+        parts = [self.pose_observation(), self.task.observe(self.n_envs)]
+        if self.config.observe_cilia:
+            parts.append(self.unit_forces()[..., : self.dim].reshape(self.n_envs, -1))
+        obs = np.concatenate(parts, axis=1)
+        low, high = self.observation_bounds()
+        return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
+
+    def unit_forces(self) -> NDArray[np.float64]:
+        """``(B, N, 2)`` lab-frame active force of each unit (``n_i`` or ``m_i e_i(phi)``)."""
+        units = np.nan_to_num(self.state.units)
+        phi = np.nan_to_num(self.state.phi)[:, None]
+        axes = self.design.axis_vectors
+        ax = np.cos(phi) * axes[:, 0] - np.sin(phi) * axes[:, 1]
+        ay = np.sin(phi) * axes[:, 0] + np.cos(phi) * axes[:, 1]
+        bistable = self.design.kinds == UnitKind.BISTABLE
+        fx = np.where(bistable, units * ax, np.cos(units))
+        fy = np.where(bistable, units * ay, np.sin(units))
+        if self.dim == 1:
+            fy = np.zeros_like(fy)
+        return np.stack([fx, fy], axis=-1)
+
+    def infos(self) -> dict[str, NDArray[Any]]:
+        """Per-sub-env info arrays (the keys of the single env's ``info``)."""
+        return {
+            "gamma": self.gamma.copy(),
+            "mode": self.modes.astype(np.int64),
+            "time": self.time_s.copy(),
+            "wall_contact": self.wall_contact.copy(),
+            "diverged": self.diverged.copy(),
+            **self.task.info(),
+        }
+
+    def info(self, b: int) -> dict[str, Any]:
+        """Info of sub-env ``b`` with plain Python scalars."""
+        return {k: v[b].item() for k, v in self.infos().items()}
+
+    def trail_of(self, b: int) -> NDArray[np.float64]:
+        """Past centre positions of sub-env ``b`` (oldest first, without the unfilled)."""
+        tr = self.trail[b]
+        return tr[np.all(np.isfinite(tr), axis=1)]
+
+
+class _WalkerMixin:
+    """Action validation and config attributes, shared by the single and the vector env."""
+
+    config_class: ClassVar[type[WalkerConfig]]
+    config: WalkerConfig
+
+    def __getattr__(self, name: str) -> Any:
+        """Config fields read as attributes (``env.unwrapped.gamma_max``, ``control_dt``...)."""
+        if not name.startswith("_") and name in {f.name for f in fields(self.config_class)}:
+            return getattr(self.config, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+        arr = np.asarray(action, dtype=np.float64)
+        if arr.shape != shape:
+            raise ValueError(f"action must have shape {shape}, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"action must be finite, got {action!r}")
+        return np.clip(arr, -1.0, 1.0)
+
+
+class WalkerEnv(_WalkerMixin, gym.Env):
+    """A single walker env: the B = 1 case of :class:`WalkerCore` (see the concrete envs)."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    core_class: ClassVar[type[WalkerCore]]
+    config_class: ClassVar[type[WalkerConfig]]
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        self.config = make_config(self.config_class, kwargs)
+        self.render_mode = render_mode
+        self._core = self.core_class(self.config, 1)
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
+        self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        low, high = self._core.observation_bounds()
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self._viewer: HumanViewer | None = None
+        self._active = np.ones(1, dtype=bool)
+
+    @property
+    def core(self) -> WalkerCore:
+        """The batched core (B = 1): engine state, vibration maps, task."""
+        return self._core
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Start an episode (see the env docstring's Starting State)."""
+        super().reset(seed=seed)
+        self._core.reset_envs(np.array([0]), [self.np_random])
+        if self.render_mode == "human":
+            self.render()
+        return self._core.observe()[0], self._core.info(0)
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Apply ``action`` for one control interval."""
+        act = self._checked(action, self.action_space.shape)
+        reward, terminated = self._core.step(act[None, :], self._active)
+        if self.render_mode == "human":
+            self.render()
+        obs = self._core.observe()[0]
+        return obs, float(reward[0]), bool(terminated[0]), False, self._core.info(0)
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """RGB frame (``rgb_array``) or draw into a window (``human``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        frame = self._core.draw(0)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = HumanViewer(type(self).__name__, self.metadata["render_fps"])
+        self._viewer.show(frame)
+        return None
+
+    def close(self) -> None:
+        """Close the window of ``human`` rendering."""
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+
+class WalkerVectorEnv(_WalkerMixin, VectorEnv):
+    """B walkers in one batched engine call per step (native Gymnasium ``VectorEnv``).
+
+    Args:
+        num_envs: number of sub-envs B.
+        max_episode_steps: truncation after this many steps (None: never).
+        render_mode: ``"rgb_array"`` or None; ``render()`` returns one frame per sub-env.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default, Gymnasium's), ``SAME_STEP``
+            (final observation in ``info["final_obs"]``) or ``DISABLED`` (reset with
+            ``options={"reset_mask": mask}``); strings accepted.
+        **kwargs: the single env's arguments; ``vibration`` may be one map per sub-env.
+
+    Seeding: ``reset(seed=s)`` seeds sub-env b with ``s + b`` (a list gives one seed per
+    sub-env), so sub-env b replays ``gym.make(id).reset(seed=s + b)`` step for step.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+    core_class: ClassVar[type[WalkerCore]]
+    config_class: ClassVar[type[WalkerConfig]]
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        **kwargs: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
+        if max_episode_steps is not None and (
+            not isinstance(max_episode_steps, int) or max_episode_steps < 1
+        ):
+            raise ValueError(f"max_episode_steps must be a positive integer or None, got "
+                             f"{max_episode_steps!r}")  # fmt: skip
+        self.config = make_config(self.config_class, kwargs)
+        self._core = self.core_class(self.config, num_envs)
+        self.num_envs = self._core.n_envs
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = render_mode
+        mode = AutoresetMode(autoreset_mode)
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode,
+                         "render_fps": 1.0 / self.config.control_dt}  # fmt: skip
+        self.single_action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        low, high = self._core.observation_bounds()
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._done = np.zeros(self.num_envs, dtype=bool)
+
+    @property
+    def core(self) -> WalkerCore:
+        """The batched core: engine state, vibration maps, task."""
+        return self._core
+
+    def _reseed(self, seed: int | Sequence[int | None] | None) -> None:
+        if seed is None:
+            seeds: Sequence[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + b for b in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {seed!r}")
+        for b, s in enumerate(seeds):
+            if s is not None or self._rngs[b] is None:
+                self._rngs[b] = seeding.np_random(s)[0]
+
+    def _reset_subset(self, idx: NDArray[np.intp]) -> None:
+        self._core.reset_envs(idx, [self._rngs[b] for b in idx])
+        self._steps[idx] = 0
+        self._done[idx] = False
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset all sub-envs, or those in ``options["reset_mask"]`` (seeding: see the class)."""
+        self._reseed(seed)
+        mask = np.ones(self.num_envs, dtype=bool)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=bool)
+            if mask.shape != (self.num_envs,):
+                raise ValueError(f"reset_mask must have shape ({self.num_envs},)")
+        self._reset_subset(np.flatnonzero(mask))
+        return self._core.observe(), self._vector_infos()
+
+    def _vector_infos(self) -> dict[str, Any]:
+        infos: dict[str, Any] = {}
+        for key, value in self._core.infos().items():
+            infos[key] = value
+            infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
+        return infos
+
+    def step(
+        self, actions: Any
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_],
+               dict[str, Any]]:  # fmt: skip
+        """Step every sub-env (autoreset as ``metadata["autoreset_mode"]``)."""
+        acts = self._checked(actions, self.action_space.shape)
+        mode = self.metadata["autoreset_mode"]
+        pending = (
+            np.flatnonzero(self._done) if mode == AutoresetMode.NEXT_STEP else np.array([], int)
+        )
+        active = np.ones(self.num_envs, dtype=bool)
+        if pending.size:
+            self._reset_subset(pending)
+            active[pending] = False
+            saved = self._core.state.copy()
+        reward, terminated = self._core.step(acts, active)
+        self._steps[active] += 1
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        if self.max_episode_steps is not None:
+            truncated = active & (self._steps >= self.max_episode_steps)
+        terminated = terminated & active
+        if pending.size:
+            self._restore(pending, saved)
+        done = terminated | truncated
+        obs = self._core.observe()
+        infos = self._vector_infos()
+        if mode == AutoresetMode.SAME_STEP and done.any():
+            final = [o if d else None for o, d in zip(obs, done, strict=True)]
+            infos["final_obs"] = np.array(final, dtype=object)
+            infos["_final_obs"] = done.copy()
+            infos["final_info"] = {k: v for k, v in infos.items() if not k.startswith(("final",
+                                   "_final"))}  # fmt: skip
+            infos["_final_info"] = done.copy()
+            self._reset_subset(np.flatnonzero(done))
+            obs = self._core.observe()
+            infos.update(self._vector_infos())
+        self._done = done
+        return obs, reward, terminated, truncated, infos
+
+    def _restore(self, idx: NDArray[np.intp], saved: Any) -> None:
+        """Undo the interval for sub-envs that were just reset (NEXT_STEP semantics)."""
+        core = self._core
+        for name in ("y", "rng", "status", "time"):
+            getattr(core.state, name)[idx] = getattr(saved, name)[idx]
+        core.position[idx] = core.state.position[idx]
+        for name in ("displacement", "velocity", "gamma", "drive", "time_s", "steps"):
+            getattr(core, name)[idx] = 0
+        core.modes[idx] = Mode.STATIC
+        core.wall_contact[idx] = False
+        core.diverged[idx] = False
+        core.trail[idx] = np.nan
+        core.trail[idx, -1] = core.position[idx]
+
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+        """One RGB frame per sub-env (``rgb_array``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        return tuple(self._core.draw(b) for b in range(self.num_envs))
+
+
+def default_map(design: Design) -> VibrationMap:
+    """The vibration preset of a design (10x10 walkers have 3 mm spacing, others 5.4 mm)."""
+    spacing = 0.3 if design.n_units >= 100 else 0.54
+    if np.all(design.kinds == UnitKind.BISTABLE) and np.allclose(design.axes, 0.0):
+        return VibrationMap.bidirectional()
+    return VibrationMap.isotropic(spacing_cm=spacing)

@@ -1,0 +1,196 @@
+"""CiliaWalker1D-v0: the bidirectional ciliary walker of Figs 1–2 on a vibrated 1D track."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.base import (
+    WalkerConfig,
+    WalkerCore,
+    WalkerEnv,
+    WalkerVectorEnv,
+    update_modes,
+)
+from cilia_envs.physics.boundaries import Track
+from cilia_envs.physics.designs import Design
+from cilia_envs.rendering import BODY_MARGIN, draw_track
+
+#: Distance (``l0``) from a wall within which a stopped walker counts as trapped there.
+TRAPPED_DISTANCE = 0.25
+
+
+@dataclass(frozen=True)
+class Walker1DConfig(WalkerConfig):
+    """Arguments of CiliaWalker1D-v0: :class:`WalkerConfig`'s plus the track.
+
+    Attributes:
+        track_length_cm: distance between the track's end walls (cm, paper 15).
+    """
+
+    design: str | Design = "bidirectional5"
+    track_length_cm: float = 15.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (isinstance(self.track_length_cm, (int, float)) and self.track_length_cm > 0):
+            raise ValueError(f"track_length_cm must be > 0, got {self.track_length_cm!r}")
+
+
+class Walker1DCore(WalkerCore):
+    """The track scene, walls where the body meets the track's ends.
+
+    The body reaches half a spacing beyond its units, so the engine's track (whose walls the
+    outermost units touch) is ``L_cm / l0 - 2 * BODY_MARGIN`` spacings long.
+    """
+
+    dim: ClassVar[int] = 1
+    default_task: ClassVar[str] = "shuttle"
+
+    def make_boundary(self) -> Track:  # noqa: D102
+        length = self.config.track_length_cm / self.maps[0].length_unit_cm - 2 * BODY_MARGIN
+        track = Track(length)
+        track.free_half_length(self.design.half_length_x)
+        return track
+
+    @property
+    def position_limit(self) -> float:  # noqa: D102
+        return self.boundary.free_half_length(self.design.half_length_x)
+
+    def pose_observation(self) -> NDArray[np.float64]:  # noqa: D102
+        return np.column_stack([self.position[:, 0] / (0.5 * self.boundary.length),
+                                self.velocity[:, 0]])  # fmt: skip
+
+    def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
+        return np.array([-1.0, -np.inf]), np.array([1.0, np.inf])
+
+    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:
+        """Translation or rest from the classifier; rest is TRAPPED near a wall, else STATIC."""
+        prior = np.where(self.modes == Mode.TRANSLATION, Mode.TRANSLATION, Mode.TRAPPED)
+        modes = update_modes(prior.astype(np.int8), speed_score, None)
+        near_wall = np.abs(self.position[:, 0]) >= self.position_limit - TRAPPED_DISTANCE
+        rest = np.where(near_wall & (self.drive > 0), Mode.TRAPPED, Mode.STATIC)
+        return np.where(modes == Mode.TRANSLATION, modes, rest).astype(np.int8)
+
+    def draw(self, b: int) -> NDArray[np.uint8]:  # noqa: D102
+        return draw_track(float(self.position[b, 0]), self.design.positions,
+                          self.unit_forces()[b], self.boundary.length,
+                          trail=self.trail_of(b)[:, 0])  # fmt: skip
+
+
+class CiliaWalker1DEnv(WalkerEnv):
+    """A bidirectional ciliary walker on a vibrated 1D track; the agent sets the vibration.
+
+    ## Description
+    The walker of Figs 1–2 of Mohanty, Baconnier et al. (*Multimodal motion and behavior
+    switching of multistable ciliary walkers*): a 27 mm body on a 5x5 array of rectangular
+    cilia that buckle along ``+e_par`` or ``-e_par``, confined to a 15 cm track. Shaking the
+    plate makes it walk along its buckling direction; depending on the peak acceleration
+    Gamma it stays static (Gamma < 1), gets trapped at the walls (1–2), reverses at the walls
+    (2–3) or moves erratically with spontaneous reversals (> 3). The agent chooses Gamma every
+    control interval (and, with ``nudges=True``, pushes the body gently along the track).
+
+    ## Action Space
+    ``Box(-1, 1, (1,) or (2,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
+    shape raise ``ValueError``.
+
+    | Index | Action              | Mapping                           | Unit            |
+    |-------|---------------------|-----------------------------------|-----------------|
+    | 0     | vibration strength  | ``Gamma = gamma_max (a + 1) / 2`` | -               |
+    | 1     | body force (nudges) | ``F = force_max a``               | ``gamma V_ref`` |
+
+    ## Observation Space
+    ``Box(float32)``:
+
+    | Index   | Observation                                      | Min  | Max |
+    |---------|--------------------------------------------------|------|-----|
+    | 0       | ``X / (L/2)``, centre over half the track        | -1   | 1   |
+    | 1       | ``V_x`` over the last interval (``V_ref``)        | -inf | inf |
+    | 2       | shuttle task: commanded end ``s`` (+1 right)      | -1   | 1   |
+    | 3..     | ``observe_cilia``: each unit's force ``m_i`` along the track | -1 | 1 |
+
+    ``task="none"`` drops index 2.
+
+    ## Rewards
+    ``task="shuttle"`` (default): ``s dX / X_max`` per interval plus ``arrival_bonus`` (1)
+    when the walker reaches 90% of the way to the commanded end, which then flips; minus
+    ``gamma_cost Gamma / gamma_max + nudge_cost mean(a_nudge^2)``. ``task="none"``: 0.
+
+    ## Starting State
+    At rest at the centre of the track, polarizations ``m_i`` uniform in [-1, 1] (the SI's
+    initial condition; ``init="aligned"`` polarizes them all to +1), Gamma = 0.
+
+    ## Episode End
+    Truncation after 1000 steps (100 s; registered ``max_episode_steps``). Termination only if
+    the engine detects a numerical divergence (``info["diverged"]``); the shuttle task itself
+    never ends.
+
+    ## Arguments
+    ``gym.make("CiliaWalker1D-v0", **kwargs)``; each kwarg is a field of
+    :class:`Walker1DConfig`, an unknown name raises ``TypeError`` and an out-of-range value
+    ``ValueError``:
+
+    | Argument | Default | Meaning |
+    |----------|---------|---------|
+    | ``design`` | ``"bidirectional5"`` | any design of :mod:`cilia_envs.physics.designs` |
+    | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
+    | ``nudges`` | False | add the body-force action |
+    | ``force_max`` | 0.5 | nudge force bound (``gamma V_ref``) |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``observe_cilia`` | False | append the units' forces |
+    | ``task`` | ``"default"`` (shuttle) | ``"shuttle"``, ``"none"`` or a Task |
+    | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
+    | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
+    | ``vibration`` | ``VibrationMap.bidirectional()`` | the Gamma map |
+    | ``track_length_cm`` | 15.0 | track length |
+    | ``trail_length`` | 100 | rendered trail (steps) |
+
+    ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`: TRANSLATION,
+    TRAPPED at a wall, STATIC elsewhere), ``time`` (s), ``wall_contact``, ``diverged``,
+    ``target_end`` (shuttle).
+
+    ## Vectorized environment
+    ``gym.make_vec("CiliaWalker1D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
+    gives :class:`CiliaWalker1DVectorEnv`: all sub-envs advance in one compiled engine call;
+    autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
+    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
+
+    ## Physics
+    Eqs. (rigid_1D_bidirectional) of the SI with the vibration map's controls (model units
+    ``l0`` = 5.4 mm, ``t0 = l0 / V_ref`` = 0.5 s):
+
+        M V' + V = a(Gamma) (1/N) sum_i m_i + F_ext
+        m_i'     = (1/tau_n) V (1 - m_i^2) + sqrt(2 D_e(Gamma) / tau_n) xi_i
+
+    with elastic walls (``V -> -V``) where the body meets the track's ends, Euler–Maruyama at
+    ``dt = physics_dt / t0`` (0.01 by default, the SI's). ``a(Gamma)``, ``D_e(Gamma)`` and
+    ``M`` come from :class:`~cilia_envs.physics.vibration.VibrationMap`: in the paper's units
+    ``M(Gamma) = 2 (Gamma - 1)`` and ``D(Gamma) = 0.05 (Gamma - 1)^2``, which puts the
+    trapped/reversing transition near Gamma = 2 and spontaneous reversals above 3
+    (``docs/envs/vibration.md``).
+
+    ## Deviations from the paper
+    - The paper has no map from Gamma to the model; ours is a calibrated power law.
+    - The walker is the rigid active solid of the SI, not the single-cilium chain; its
+      trapped state is the model's (polarization frozen towards the wall), the experiment's is
+      a stick-slip cilium pinned at the wall.
+    - Body-force nudges have no experimental counterpart beyond the paper's "gentle nudges" by
+      hand.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    core_class = Walker1DCore
+    config_class = Walker1DConfig
+
+
+class CiliaWalker1DVectorEnv(WalkerVectorEnv):
+    """Native vector version of :class:`CiliaWalker1DEnv` (see its docstring)."""
+
+    core_class = Walker1DCore
+    config_class = Walker1DConfig

@@ -1,0 +1,192 @@
+"""CiliaWalker2D-v0: an isotropic ciliary walker (Figs 3–4) in a vibrated disk arena."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cilia_envs.envs.base import (
+    WalkerConfig,
+    WalkerCore,
+    WalkerEnv,
+    WalkerVectorEnv,
+    update_modes,
+)
+from cilia_envs.physics.boundaries import DiskArena
+from cilia_envs.rendering import BODY_MARGIN, draw_arena
+
+
+@dataclass(frozen=True)
+class Walker2DConfig(WalkerConfig):
+    """Arguments of CiliaWalker2D-v0: :class:`WalkerConfig`'s plus the arena.
+
+    Attributes:
+        arena_radius_cm: radius of the arena's wall (cm, paper 8: a 16 cm disk).
+    """
+
+    arena_radius_cm: float = 8.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (isinstance(self.arena_radius_cm, (int, float)) and self.arena_radius_cm > 0):
+            raise ValueError(f"arena_radius_cm must be > 0, got {self.arena_radius_cm!r}")
+
+
+class Walker2DCore(WalkerCore):
+    """The arena scene: the SI's ring of 200 pinned WCA particles.
+
+    A unit stops about ``sigma`` (0.9 l0) from the pinned particles while the body reaches
+    half a spacing beyond its units, so the ring sits at ``R_cm / l0 + sigma - BODY_MARGIN``
+    for the body to meet the wall at ``R_cm``.
+    """
+
+    dim: ClassVar[int] = 2
+    default_task: ClassVar[str] = "modes"
+
+    def make_boundary(self) -> DiskArena:  # noqa: D102
+        sigma = DiskArena().sigma
+        radius = self.config.arena_radius_cm / self.maps[0].length_unit_cm + sigma - BODY_MARGIN
+        arena = DiskArena(radius)
+        arena.check_fits(self.design.radius)
+        return arena
+
+    @property
+    def position_limit(self) -> float:  # noqa: D102
+        return self.boundary.radius
+
+    def pose_observation(self) -> NDArray[np.float64]:  # noqa: D102
+        phi = np.nan_to_num(self.state.phi)
+        return np.column_stack([self.position / self.boundary.radius, np.cos(phi), np.sin(phi),
+                                self.velocity])  # fmt: skip
+
+    def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
+        return np.array([-1.0] * 4 + [-np.inf] * 3), np.array([1.0] * 4 + [np.inf] * 3)
+
+    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:  # noqa: D102
+        return update_modes(self.modes, speed_score, omega_score)
+
+    def draw(self, b: int) -> NDArray[np.uint8]:  # noqa: D102
+        return draw_arena(self.position[b], float(np.nan_to_num(self.state.phi[b])),
+                          self.design.positions, self.unit_forces()[b], self.boundary.radius,
+                          trail=self.trail_of(b))  # fmt: skip
+
+
+class CiliaWalker2DEnv(WalkerEnv):
+    """An isotropic ciliary walker in a vibrated disk arena; the agent switches its mode.
+
+    ## Description
+    The walker of Figs 3–4 of Mohanty, Baconnier et al. (*Multimodal motion and behavior
+    switching of multistable ciliary walkers*): a 27 mm body on a 5x5 array of cylindrical
+    cilia that can buckle in any direction, in a 16 cm disk arena. On the vibrated plate it
+    translates or spins clockwise or counter-clockwise, and switches between these modes
+    mostly when it hits the wall. The agent sets the vibration strength Gamma every control
+    interval (and, with ``nudges=True``, a gentle body force and torque, the paper's "imposed
+    twist") to make the walker adopt a commanded mode. ``design=`` selects any design of
+    :mod:`cilia_envs.physics.designs`: ``"square5"`` (default), ``"square10"``,
+    ``"bidirectional5"``, ``"ring16"`` or a custom :class:`~cilia_envs.physics.designs.Design`.
+
+    ## Action Space
+    ``Box(-1, 1, (1,) or (4,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
+    shape raise ``ValueError``.
+
+    | Index | Action                  | Mapping                               | Unit             |
+    |-------|-------------------------|---------------------------------------|------------------|
+    | 0     | vibration strength      | ``Gamma = gamma_max (a + 1) / 2``     | -                |
+    | 1, 2  | body force x, y (nudges)| ``F = force_max a``                   | ``gamma V_ref``  |
+    | 3     | torque (nudges)         | ``T_ext = torque_max I a``            | ``gamma V_ref l0`` |
+
+    ## Observation Space
+    ``Box(float32)``:
+
+    | Index | Observation                                         | Min  | Max |
+    |-------|-----------------------------------------------------|------|-----|
+    | 0, 1  | ``(X, Y) / R`` (R: the arena's wall ring)           | -1   | 1   |
+    | 2, 3  | ``cos phi``, ``sin phi`` (body orientation)          | -1   | 1   |
+    | 4, 5  | ``V_x, V_y`` over the last interval (``V_ref``)      | -inf | inf |
+    | 6     | ``omega`` over the last interval (rad per ``t0``)    | -inf | inf |
+    | 7..9  | modes task: commanded mode one-hot (translate, cw, ccw) | 0 | 1   |
+    | ..    | ``observe_cilia``: each unit's lab-frame force ``(f_x, f_y)`` | -1 | 1 |
+
+    ``task="none"`` drops indices 7–9.
+
+    ## Rewards
+    ``task="modes"`` (default): 1 per interval while ``info["mode"]`` equals the commanded
+    mode, which changes to another mode after 20–40 s; minus
+    ``gamma_cost Gamma / gamma_max + nudge_cost mean(a_nudge^2)``. ``task="none"``: 0.
+
+    ## Starting State
+    At rest at the centre, ``phi = 0``, cilia angles uniform in [0, 2 pi) (the SI's initial
+    condition; ``init="aligned"`` or ``"vortex"`` start translating or spinning), Gamma = 0.
+
+    ## Episode End
+    Truncation after 1000 steps (100 s; registered ``max_episode_steps``). Termination only if
+    the engine detects a numerical divergence (``info["diverged"]``).
+
+    ## Arguments
+    ``gym.make("CiliaWalker2D-v0", **kwargs)``; each kwarg is a field of
+    :class:`Walker2DConfig`, an unknown name raises ``TypeError`` and an out-of-range value
+    ``ValueError``:
+
+    | Argument | Default | Meaning |
+    |----------|---------|---------|
+    | ``design`` | ``"square5"`` | walker design |
+    | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
+    | ``nudges`` | False | add force and torque actions |
+    | ``force_max`` | 0.5 | nudge force bound (``gamma V_ref``) |
+    | ``torque_max`` | 1.0 | nudge torque bound, ``T/I`` (rad per ``t0``) |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``observe_cilia`` | False | append the units' forces |
+    | ``task`` | ``"default"`` (modes) | ``"modes"``, ``"none"`` or a Task |
+    | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
+    | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
+    | ``vibration`` | ``VibrationMap.isotropic()`` | the Gamma map |
+    | ``arena_radius_cm`` | 8.0 | arena radius |
+    | ``trail_length`` | 100 | rendered trail (steps) |
+
+    ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`), ``time``
+    (s), ``wall_contact``, ``diverged``, ``commanded_mode`` (modes task).
+
+    ## Vectorized environment
+    ``gym.make_vec("CiliaWalker2D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
+    gives :class:`CiliaWalker2DVectorEnv`: all sub-envs advance in one compiled engine call;
+    autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
+    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
+
+    ## Physics
+    Eqs. (rigid_2D) of the SI with the vibration map's controls (model units ``l0`` = 5.4 mm,
+    3 mm for 10x10 walkers, ``t0 = l0 / V_ref`` = 0.5 s):
+
+        M V' + V          = a(Gamma) (1/N) sum_i n_i + (1/N) sum_i F_i^wall + F_ext
+        I (M w' + w)      = a(Gamma) sum_i r_i^perp . n_i + sum_i r_i^perp . F_i^wall + T_ext
+        theta_i'          = (1/tau_n) n_i^perp . (V + w r_i^perp) + sqrt(2 D_e(Gamma) / tau_n) xi_i
+
+    with the arena's 200 pinned WCA particles, Euler–Maruyama at ``dt = physics_dt / t0``.
+    In the paper's units ``M(Gamma) = 2 (Gamma - 1)`` and ``D(Gamma) = 0.25 (Gamma - 1)^0.5``.
+    The mode is the statistics' classifier
+    (:func:`~cilia_envs.analysis.modes.classify_2d`, hysteresis included) applied to the
+    interval's mean velocity, with scales the cruise speed ``a(Gamma)`` and the vortex rate
+    ``a(Gamma) omega_v`` (floored at 10% of ``V_ref``).
+
+    ## Deviations from the paper
+    - The paper has no map from Gamma to the model; ours is a calibrated power law, and the
+      measured 2D statistics of the model are weaker than the experiment's: rotations are rare
+      and switching needs the noisy, high-Gamma regime (``docs/envs/vibration.md``).
+    - Bistable designs (``bidirectional5``, ``ring16``) in 2D extend the SI's polar model.
+    - The nudge force and torque stand for the paper's hand "nudges" and "imposed twist".
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    core_class = Walker2DCore
+    config_class = Walker2DConfig
+
+
+class CiliaWalker2DVectorEnv(WalkerVectorEnv):
+    """Native vector version of :class:`CiliaWalker2DEnv` (see its docstring)."""
+
+    core_class = Walker2DCore
+    config_class = Walker2DConfig

@@ -1,0 +1,235 @@
+"""How the plate's vibration strength Gamma sets the active solid's controls, and physical units.
+
+The rigid active-solid model (:mod:`cilia_envs.physics.active_solid`) is dimensionless: lengths
+in inter-cilia spacings ``l0``, times in ``l0 / V0``, with three parameters ``M``, ``tau_n``,
+``D``. The experiments control the peak plate acceleration ``Gamma = A (2 pi f)^2 / g`` (main
+text; ``f = 40`` Hz in Figs 1–4B). The paper gives no formula linking the two; this module is
+the package's documented, swappable one (``docs/envs/vibration.md`` shows its calibration).
+
+## The map
+Every walker is simulated in *fixed* units: ``l0`` and ``t0 = l0 / V_ref``, with ``V_ref`` the
+cruise speed at a reference acceleration ``Gamma_ref``. With the excess acceleration
+
+    u(Gamma) = max(0, (Gamma - Gamma_c) / (Gamma_ref - Gamma_c)),
+
+the cruise speed is ``V0(Gamma) = V_ref u^p`` (zero below the onset ``Gamma_c``: cilia that do
+not leave the plate do not walk) and the engine's controls for one control interval are
+
+    drive      a(Gamma)   = V0 / V_ref = u^p                 (multiplies the active forces)
+    engine M   M_e        = m V_ref / (gamma l0) = inertia    (constant: m and gamma are fixed)
+    engine D   D_e(Gamma) = D_theta l_a / V_ref = a D(Gamma)  (noise amplitude per t0)
+
+In the paper's own units (time ``l0 / V0(Gamma)``) the same dynamics has
+
+    M(Gamma) = m V0 / (gamma l0) = inertia * a(Gamma)        (grows with Gamma, as the issue asks)
+    D(Gamma) = D_theta l_a / V0 = noise * u^q                (mechanical noise, q = noise_exponent)
+
+(rescale ``V = a U``, ``t = s / a`` in ``M_e V' + V = a P``: ``(M_e a) U' + U = P``, and the
+noise variance ``2 D_e dt / tau_n = 2 (D_e / a) ds / tau_n``). So ``inertia`` and ``noise`` are
+the paper's ``M`` and ``D`` at ``Gamma_ref``, and one field per effect moves them with Gamma.
+Below the onset the drive and the noise are zero: the walker is static.
+
+Which regime a walker is in follows from the paper-unit ``M(Gamma)`` and ``D(Gamma)``: on a
+track, small ``M`` traps the walker at the walls and larger ``M`` makes it reverse (SI Figs S7H,
+S8H), while ``D`` near the order/disorder threshold lets it reverse spontaneously (erratic); in
+2D, larger ``M`` favours rotation and larger ``D`` (below disorder) translation. The presets
+:meth:`VibrationMap.bidirectional` and :meth:`VibrationMap.isotropic` are calibrated on those
+measurements (``experiments/calibrate_vibration.py``).
+
+## Physical units
+``length_unit_cm = spacing_cm`` (``l0``) and ``time_unit_s = spacing_cm / speed_cm_s``
+(``t0``). The 5x5 walkers have a 27 mm body with 5 cilia per side, ``l0 = 5.4`` mm; the 10x10
+walker has 3 mm spacing (SI section 1.A). The frequency ``f`` enters only the plate amplitude
+:meth:`VibrationMap.plate_amplitude_mm`: the paper calibrates locomotion at 40 Hz and gives no
+frequency dependence of ``V0`` to model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Standard gravity (m s^-2), as in the paper's Gamma = A (2 pi f)^2 / g.
+GRAVITY = 9.81
+
+
+@runtime_checkable
+class GammaMap(Protocol):
+    """What an environment needs from a Gamma map (implement it to pass your own map).
+
+    Attributes:
+        inertia: engine ``M_e`` (constant over an episode), in ``t0``.
+        tau_n: alignment length ``tau_n`` (``l0``).
+        time_unit_s: ``t0`` in seconds.
+        length_unit_cm: ``l0`` in centimetres.
+    """
+
+    inertia: float
+    tau_n: float
+
+    @property
+    def time_unit_s(self) -> float:
+        """Seconds per model time unit ``t0``."""
+        ...
+
+    @property
+    def length_unit_cm(self) -> float:
+        """Centimetres per model length unit ``l0``."""
+        ...
+
+    def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Engine ``(drive, noise)`` arrays for peak accelerations ``gamma`` (same shape)."""
+        ...
+
+
+def _require(name: str, value: float, lower: float, strict: bool, upper: float = math.inf) -> None:
+    ok = math.isfinite(value) and (value > lower if strict else value >= lower) and value < upper
+    if not ok:
+        relation = ">" if strict else ">="
+        bound = "" if math.isinf(upper) else f" and < {upper}"
+        raise ValueError(f"{name} must be finite and {relation} {lower}{bound}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class VibrationMap:
+    """Power-law map from the peak plate acceleration Gamma to the engine's controls.
+
+    Attributes:
+        gamma_onset: ``Gamma_c``, onset of motion (dimensionless; paper: static for
+            Gamma < 1).
+        gamma_ref: ``Gamma_ref`` > ``Gamma_c``, where the cruise speed is ``speed_cm_s`` and the
+            paper-unit ``M``, ``D`` equal ``inertia``, ``noise``.
+        speed_exponent: ``p`` in ``V0 = V_ref u^p`` (> 0).
+        inertia: ``M`` at ``Gamma_ref`` = the engine's constant ``M_e`` (>= 0, ``t0``).
+        noise: paper-unit ``D`` at ``Gamma_ref`` (>= 0).
+        noise_exponent: ``q`` in ``D(Gamma) = noise u^q`` (>= 0).
+        tau_n: alignment length ``tau_n`` (> 0, ``l0``; paper 0.5).
+        speed_cm_s: ``V_ref``, cruise speed at ``Gamma_ref`` (cm/s, > 0; paper: order cm/s).
+        spacing_cm: ``l0``, inter-cilia spacing (cm, > 0; 0.54 for the 5x5 walkers).
+        frequency_hz: plate frequency ``f`` (Hz, > 0; paper 40).
+    """
+
+    gamma_onset: float = 1.0
+    gamma_ref: float = 2.0
+    speed_exponent: float = 1.0
+    inertia: float = 2.0
+    noise: float = 0.05
+    noise_exponent: float = 2.0
+    tau_n: float = 0.5
+    speed_cm_s: float = 1.08
+    spacing_cm: float = 0.54
+    frequency_hz: float = 40.0
+
+    def __post_init__(self) -> None:
+        _require("gamma_onset", self.gamma_onset, 0.0, strict=False)
+        _require("gamma_ref", self.gamma_ref, self.gamma_onset, strict=True)
+        _require("speed_exponent", self.speed_exponent, 0.0, strict=True)
+        _require("inertia", self.inertia, 0.0, strict=False)
+        _require("noise", self.noise, 0.0, strict=False)
+        _require("noise_exponent", self.noise_exponent, 0.0, strict=False)
+        _require("tau_n", self.tau_n, 0.0, strict=True)
+        _require("speed_cm_s", self.speed_cm_s, 0.0, strict=True)
+        _require("spacing_cm", self.spacing_cm, 0.0, strict=True)
+        _require("frequency_hz", self.frequency_hz, 0.0, strict=True)
+
+    @classmethod
+    def bidirectional(cls) -> VibrationMap:
+        """The 1D bidirectional 5x5 walker (Figs 1–2): trapped, reversing, erratic regimes.
+
+        ``M(Gamma) = 2 u`` crosses the trapped/reversing transition of the bidirectional
+        track (near ``M = 2`` for ``D`` of a few 1e-2) at ``Gamma = 2``, and
+        ``D(Gamma) = 0.05 u^2`` reaches the onset of spontaneous reversals (``D`` about 0.2)
+        at ``Gamma = 3``.
+        """
+        return cls()
+
+    @classmethod
+    def isotropic(cls, spacing_cm: float = 0.54) -> VibrationMap:
+        """The isotropic walkers (Figs 3–5) in the disk arena.
+
+        ``M(Gamma) = 2 u``, ``D(Gamma) = 0.25 u^0.5``: at ``Gamma = 2`` the paper's Fig 4C
+        neighbourhood (``D`` = 0.25), rising towards the switching regime (``D`` about 0.4)
+        at ``Gamma = 6``, where noise lets the walker leave rotations more easily than
+        translations. Use ``spacing_cm=0.3`` for the 10x10 walker.
+        """
+        return cls(inertia=2.0, noise=0.25, noise_exponent=0.5, spacing_cm=spacing_cm)
+
+    # -- Gamma -> controls ---------------------------------------------------------------------
+    def excess(self, gamma: ArrayLike) -> NDArray[np.float64]:
+        """``u(Gamma) = max(0, (Gamma - Gamma_c) / (Gamma_ref - Gamma_c))`` (dimensionless)."""
+        g = np.asarray(gamma, dtype=np.float64)
+        if not np.all(np.isfinite(g)) or np.any(g < 0):
+            raise ValueError(f"gamma must be finite and >= 0, got {gamma!r}")
+        return np.maximum(0.0, (g - self.gamma_onset) / (self.gamma_ref - self.gamma_onset))
+
+    def drive(self, gamma: ArrayLike) -> NDArray[np.float64]:
+        """Drive amplitude ``a = u^p`` (the engine's ``drive``; cruise speed in ``V_ref``)."""
+        return self.excess(gamma) ** self.speed_exponent
+
+    def paper_inertia(self, gamma: ArrayLike) -> NDArray[np.float64]:
+        """The paper's ``M = m V0(Gamma) / (gamma l0) = inertia * a(Gamma)``."""
+        return self.inertia * self.drive(gamma)
+
+    def paper_noise(self, gamma: ArrayLike) -> NDArray[np.float64]:
+        """The paper's ``D = D_theta l_a / V0(Gamma) = noise * u^q`` (zero below onset)."""
+        u = self.excess(gamma)
+        return np.where(u > 0, self.noise * u**self.noise_exponent, 0.0)
+
+    def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Engine ``(drive a, noise D_e = a D)`` for peak accelerations ``gamma``."""
+        a = self.drive(gamma)
+        return a, a * self.paper_noise(gamma)
+
+    # -- units ---------------------------------------------------------------------------------
+    @property
+    def length_unit_cm(self) -> float:
+        """``l0`` in cm."""
+        return self.spacing_cm
+
+    @property
+    def time_unit_s(self) -> float:
+        """``t0 = l0 / V_ref`` in seconds."""
+        return self.spacing_cm / self.speed_cm_s
+
+    def to_cm(self, length: ArrayLike) -> NDArray[np.float64]:
+        """Model lengths (``l0``) to centimetres."""
+        return np.asarray(length, dtype=np.float64) * self.spacing_cm
+
+    def from_cm(self, length_cm: ArrayLike) -> NDArray[np.float64]:
+        """Centimetres to model lengths (``l0``)."""
+        return np.asarray(length_cm, dtype=np.float64) / self.spacing_cm
+
+    def to_seconds(self, time: ArrayLike) -> NDArray[np.float64]:
+        """Model times (``t0``) to seconds."""
+        return np.asarray(time, dtype=np.float64) * self.time_unit_s
+
+    def from_seconds(self, time_s: ArrayLike) -> NDArray[np.float64]:
+        """Seconds to model times (``t0``)."""
+        return np.asarray(time_s, dtype=np.float64) / self.time_unit_s
+
+    def to_cm_per_s(self, speed: ArrayLike) -> NDArray[np.float64]:
+        """Model speeds (``V_ref = l0 / t0``) to cm/s."""
+        return np.asarray(speed, dtype=np.float64) * self.speed_cm_s
+
+    def plate_amplitude_mm(self, gamma: ArrayLike) -> NDArray[np.float64]:
+        """Plate amplitude ``A = Gamma g / (2 pi f)^2`` in millimetres."""
+        g = np.asarray(gamma, dtype=np.float64)
+        return 1e3 * g * GRAVITY / (2.0 * math.pi * self.frequency_hz) ** 2
+
+
+def check_gamma_map(gamma_map: object) -> GammaMap:
+    """Return ``gamma_map`` if it implements :class:`GammaMap`, else raise ``TypeError``."""
+    if not isinstance(gamma_map, GammaMap):
+        raise TypeError(
+            "vibration must implement cilia_envs.physics.vibration.GammaMap (inertia, tau_n, "
+            f"time_unit_s, length_unit_cm, controls(gamma)); got {type(gamma_map).__name__}"
+        )
+    _require("vibration.inertia", float(gamma_map.inertia), 0.0, strict=False)
+    _require("vibration.tau_n", float(gamma_map.tau_n), 0.0, strict=True)
+    _require("vibration.time_unit_s", float(gamma_map.time_unit_s), 0.0, strict=True)
+    _require("vibration.length_unit_cm", float(gamma_map.length_unit_cm), 0.0, strict=True)
+    return gamma_map

@@ -1,0 +1,185 @@
+"""Drawing walkers: pure functions from state arrays to RGB images, shared by every env.
+
+Each ``draw_*`` function takes plain arrays in model units (lengths in ``l0``) and returns an
+``(H, W, 3)`` ``uint8`` image; nothing here keeps state or imports a GUI. Matplotlib (Agg
+canvas, no pyplot) is imported inside the functions so that importing the package stays cheap.
+Every cilium is drawn as an arrow along its active force, coloured by the force's orientation
+on a cyclic colour map (as the paper's Fig 4C and S9 snapshots), over the body outline, the
+track or arena, and a short trail of past centre positions. :class:`HumanViewer` shows frames
+in a matplotlib window for ``render_mode="human"``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Distance (``l0``) the body extends beyond its outermost units (half a cilia spacing).
+BODY_MARGIN = 0.5
+
+
+def _figure(width: int, height: int):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    dpi = 100
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    return fig, ax
+
+
+def _to_rgb(fig) -> NDArray[np.uint8]:
+    fig.canvas.draw()
+    rgba = np.asarray(fig.canvas.buffer_rgba())
+    return np.ascontiguousarray(rgba[..., :3])
+
+
+def _body_corners(centre: NDArray, phi: float, unit_positions: NDArray) -> NDArray:
+    half = np.max(np.abs(unit_positions), axis=0) + BODY_MARGIN
+    box = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64) * half
+    c, s = math.cos(phi), math.sin(phi)
+    return centre + box @ np.array([[c, s], [-s, c]])
+
+
+def _draw_units(ax, centre, phi, unit_positions, forces, scale: float) -> None:
+    from matplotlib import colormaps
+
+    c, s = math.cos(phi), math.sin(phi)
+    lab = centre + unit_positions @ np.array([[c, s], [-s, c]])
+    angle = np.mod(np.arctan2(forces[:, 1], forces[:, 0]), 2.0 * math.pi) / (2.0 * math.pi)
+    colours = colormaps["hsv"](angle)
+    ax.scatter(lab[:, 0], lab[:, 1], s=6, color="0.3", zorder=3)
+    ax.quiver(lab[:, 0], lab[:, 1], forces[:, 0], forces[:, 1], color=colours, angles="xy",
+              scale_units="xy", scale=1.0 / scale, width=0.006, zorder=4)  # fmt: skip
+
+
+def _check_common(unit_positions: ArrayLike, forces: ArrayLike, trail: ArrayLike | None):
+    pos = np.asarray(unit_positions, dtype=np.float64)
+    f = np.asarray(forces, dtype=np.float64)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"unit_positions must have shape (N, 2), got {pos.shape}")
+    if f.shape != pos.shape:
+        raise ValueError(f"forces must have shape {pos.shape} like unit_positions, got {f.shape}")
+    tr = None if trail is None else np.asarray(trail, dtype=np.float64).reshape(-1, 2)
+    return pos, f, tr
+
+
+def draw_arena(
+    centre: ArrayLike,
+    phi: float,
+    unit_positions: ArrayLike,
+    forces: ArrayLike,
+    arena_radius: float,
+    trail: ArrayLike | None = None,
+    size: int = 400,
+) -> NDArray[np.uint8]:
+    """Top view of a walker in the disk arena.
+
+    Args:
+        centre: ``(2,)`` centre of the body (``l0``, arena centre at the origin).
+        phi: body angle (rad).
+        unit_positions: ``(N, 2)`` body-frame unit positions ``r_i`` (``l0``).
+        forces: ``(N, 2)`` lab-frame active force of each unit (``n_i`` or ``m_i e_i``,
+            length <= 1); arrows are drawn 0.8 ``l0`` long for a force of length 1.
+        arena_radius: radius of the ring of pinned particles (``l0``).
+        trail: ``(T, 2)`` past centre positions, oldest first, or None.
+        size: image width and height in pixels.
+
+    Returns:
+        ``(size, size, 3)`` uint8 RGB image.
+    """
+    pos, f, tr = _check_common(unit_positions, forces, trail)
+    centre_arr = np.asarray(centre, dtype=np.float64).reshape(2)
+    from matplotlib.patches import Circle, Polygon
+
+    fig, ax = _figure(size, size)
+    lim = 1.05 * arena_radius
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.add_patch(Circle((0.0, 0.0), arena_radius, fill=False, lw=2.0, color="0.2"))
+    if tr is not None and len(tr) > 1:
+        ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=1.0, alpha=0.6)
+    corners = _body_corners(centre_arr, phi, pos)
+    ax.add_patch(Polygon(corners, closed=True, fc="0.85", ec="0.3", lw=1.0, zorder=2))
+    _draw_units(ax, centre_arr, phi, pos, f, scale=0.8)
+    return _to_rgb(fig)
+
+
+def draw_track(
+    x: float,
+    unit_positions: ArrayLike,
+    forces: ArrayLike,
+    track_length: float,
+    trail: ArrayLike | None = None,
+    width: int = 600,
+    height: int = 200,
+) -> NDArray[np.uint8]:
+    """Top view of a walker on a 1D track (walls at ``+-track_length / 2``).
+
+    Args:
+        x: centre position along the track (``l0``).
+        unit_positions: ``(N, 2)`` body-frame unit positions (``l0``); the body is drawn
+            unrotated (the track fixes ``phi = 0``).
+        forces: ``(N, 2)`` active forces (on a track ``(f_x, 0)``), drawn as for
+            :func:`draw_arena`.
+        track_length: distance between the walls (``l0``).
+        trail: ``(T,)`` past centre positions, or None; drawn along the track's axis.
+        width: image width in pixels.
+        height: image height in pixels.
+
+    Returns:
+        ``(height, width, 3)`` uint8 RGB image.
+    """
+    traj = None if trail is None else np.column_stack([np.ravel(trail), np.zeros(np.size(trail))])
+    pos, f, tr = _check_common(unit_positions, forces, traj)
+    from matplotlib.patches import Polygon
+
+    fig, ax = _figure(width, height)
+    half = 0.5 * track_length
+    y_half = half * height / width
+    ax.set_xlim(-1.03 * half, 1.03 * half)
+    ax.set_ylim(-1.03 * y_half, 1.03 * y_half)
+    for side in (-half, half):
+        ax.plot([side, side], [-y_half, y_half], color="0.2", lw=3.0)
+    ax.plot([-half, half], [0.0, 0.0], color="0.8", lw=0.8, zorder=1)
+    if tr is not None and len(tr) > 1:
+        ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=2.0, alpha=0.6)
+    centre = np.array([float(x), 0.0])
+    ax.add_patch(Polygon(_body_corners(centre, 0.0, pos), fc="0.85", ec="0.3", zorder=2))
+    _draw_units(ax, centre, 0.0, pos, f, scale=0.8)
+    return _to_rgb(fig)
+
+
+class HumanViewer:
+    """A matplotlib window that shows RGB frames (``render_mode="human"``)."""
+
+    def __init__(self, title: str, fps: float) -> None:
+        self.title = title
+        self.fps = fps
+        self._image = None
+        self._plt = None
+
+    def show(self, frame: NDArray[np.uint8]) -> None:
+        """Display ``frame`` (``(H, W, 3)`` uint8) and pause ``1 / fps`` seconds."""
+        if self._plt is None:
+            import matplotlib.pyplot as plt
+
+            self._plt = plt
+            fig = plt.figure(self.title)
+            ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+            ax.set_axis_off()
+            self._image = ax.imshow(frame)
+        else:
+            self._image.set_data(frame)
+        self._plt.pause(1.0 / self.fps)
+
+    def close(self) -> None:
+        """Close the window, if one was opened."""
+        if self._plt is not None:
+            self._plt.close(self.title)
+            self._plt = None
