@@ -194,6 +194,10 @@ class WalkerCore:
         max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
         for p in params:
             check_step_stability(self.dt, p.inertia, p.tau_n, max_drive + max_force)
+        torque = config.torque_max if config.nudges else 0.0
+        #: Observed velocities are clipped at twice the largest the controls can sustain.
+        self.speed_bound = 2.0 * (max_drive + max_force)
+        self.rate_bound = 2.0 * (max_drive * self.design.max_rotation_rate + torque)
         self.boundary = self.make_boundary()
         self.solid = ActiveSolid(self.design, params, self.boundary)
         self._template = ActiveSolid(self.design, params[0], self.boundary)

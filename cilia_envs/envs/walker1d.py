@@ -66,7 +66,7 @@ class Walker1DCore(WalkerCore):
                                 self.velocity[:, 0]])  # fmt: skip
 
     def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
-        return np.array([-1.0, -np.inf]), np.array([1.0, np.inf])
+        return np.array([-1.0, -self.speed_bound]), np.array([1.0, self.speed_bound])
 
     def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:
         """Translation or rest from the classifier; rest is TRAPPED near a wall, else STATIC."""
@@ -109,11 +109,13 @@ class CiliaWalker1DEnv(WalkerEnv):
     | Index   | Observation                                      | Min  | Max |
     |---------|--------------------------------------------------|------|-----|
     | 0       | ``X / (L/2)``, centre over half the track        | -1   | 1   |
-    | 1       | ``V_x`` over the last interval (``V_ref``)        | -inf | inf |
+    | 1       | ``V_x`` over the last interval (``V_ref``)        | -v_b | v_b |
     | 2       | shuttle task: commanded end ``s`` (+1 right)      | -1   | 1   |
     | 3..     | ``observe_cilia``: each unit's force ``m_i`` along the track | -1 | 1 |
 
-    ``task="none"`` drops index 2.
+    ``task="none"`` drops index 2. ``v_b = 2 (a(gamma_max) + force_max)`` (``force_max`` only
+    with nudges), twice the largest speed the controls sustain; observations are clipped to
+    the bounds.
 
     ## Rewards
     ``task="shuttle"`` (default): ``s dX / X_max`` per interval plus ``arrival_bonus`` (1)

@@ -63,7 +63,8 @@ class Walker2DCore(WalkerCore):
                                 self.velocity])  # fmt: skip
 
     def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
-        return np.array([-1.0] * 4 + [-np.inf] * 3), np.array([1.0] * 4 + [np.inf] * 3)
+        v, w = self.speed_bound, self.rate_bound
+        return np.array([-1.0] * 4 + [-v, -v, -w]), np.array([1.0] * 4 + [v, v, w])
 
     def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:  # noqa: D102
         return update_modes(self.modes, speed_score, omega_score)
@@ -105,12 +106,15 @@ class CiliaWalker2DEnv(WalkerEnv):
     |-------|-----------------------------------------------------|------|-----|
     | 0, 1  | ``(X, Y) / R`` (R: the arena's wall ring)           | -1   | 1   |
     | 2, 3  | ``cos phi``, ``sin phi`` (body orientation)          | -1   | 1   |
-    | 4, 5  | ``V_x, V_y`` over the last interval (``V_ref``)      | -inf | inf |
-    | 6     | ``omega`` over the last interval (rad per ``t0``)    | -inf | inf |
+    | 4, 5  | ``V_x, V_y`` over the last interval (``V_ref``)      | -v_b | v_b |
+    | 6     | ``omega`` over the last interval (rad per ``t0``)    | -w_b | w_b |
     | 7..9  | modes task: commanded mode one-hot (translate, cw, ccw) | 0 | 1   |
     | ..    | ``observe_cilia``: each unit's lab-frame force ``(f_x, f_y)`` | -1 | 1 |
 
-    ``task="none"`` drops indices 7–9.
+    ``task="none"`` drops indices 7–9. The bounds are twice the largest the controls sustain,
+    ``v_b = 2 (a(gamma_max) + sqrt(2) force_max)``, ``w_b = 2 (a(gamma_max) omega_max +
+    torque_max)`` (nudge terms only with nudges; ``omega_max = sum_i |r_i| / I``);
+    observations are clipped to them.
 
     ## Rewards
     ``task="modes"`` (default): 1 per interval while ``info["mode"]`` equals the commanded

@@ -22,12 +22,14 @@ not leave the plate do not walk) and the engine's controls for one control inter
 In the paper's own units (time ``l0 / V0(Gamma)``) the same dynamics has
 
     M(Gamma) = m V0 / (gamma l0) = inertia * a(Gamma)        (grows with Gamma, as the issue asks)
-    D(Gamma) = D_theta l_a / V0 = noise * u^q                (mechanical noise, q = noise_exponent)
+    D(Gamma) = D_theta l_a / V0 = min(noise u^q, noise_max)  (mechanical noise, q = noise_exponent)
 
 (rescale ``V = a U``, ``t = s / a`` in ``M_e V' + V = a P``: ``(M_e a) U' + U = P``, and the
 noise variance ``2 D_e dt / tau_n = 2 (D_e / a) ds / tau_n``). So ``inertia`` and ``noise`` are
 the paper's ``M`` and ``D`` at ``Gamma_ref``, and one field per effect moves them with Gamma.
-Below the onset the drive and the noise are zero: the walker is static.
+Below the onset the drive and the noise are zero: the walker is static. ``noise_max`` caps the
+paper-unit noise below the order/disorder threshold (``D* = 0.5``): past it the model's walker
+only jitters, while the paper's keeps walking, erratically, up to the largest Gamma.
 
 Which regime a walker is in follows from the paper-unit ``M(Gamma)`` and ``D(Gamma)``: on a
 track, small ``M`` traps the walker at the walls and larger ``M`` makes it reverse (SI Figs S7H,
@@ -106,7 +108,8 @@ class VibrationMap:
         speed_exponent: ``p`` in ``V0 = V_ref u^p`` (> 0).
         inertia: ``M`` at ``Gamma_ref`` = the engine's constant ``M_e`` (>= 0, ``t0``).
         noise: paper-unit ``D`` at ``Gamma_ref`` (>= 0).
-        noise_exponent: ``q`` in ``D(Gamma) = noise u^q`` (>= 0).
+        noise_exponent: ``q`` in ``D(Gamma) = min(noise u^q, noise_max)`` (>= 0).
+        noise_max: cap of the paper-unit ``D`` (>= 0).
         tau_n: alignment length ``tau_n`` (> 0, ``l0``; paper 0.5).
         speed_cm_s: ``V_ref``, cruise speed at ``Gamma_ref`` (cm/s, > 0; paper: order cm/s).
         spacing_cm: ``l0``, inter-cilia spacing (cm, > 0; 0.54 for the 5x5 walkers).
@@ -117,8 +120,9 @@ class VibrationMap:
     gamma_ref: float = 2.0
     speed_exponent: float = 1.0
     inertia: float = 2.0
-    noise: float = 0.05
-    noise_exponent: float = 2.0
+    noise: float = 0.025
+    noise_exponent: float = 3.0
+    noise_max: float = 0.27
     tau_n: float = 0.5
     speed_cm_s: float = 1.08
     spacing_cm: float = 0.54
@@ -131,6 +135,7 @@ class VibrationMap:
         _require("inertia", self.inertia, 0.0, strict=False)
         _require("noise", self.noise, 0.0, strict=False)
         _require("noise_exponent", self.noise_exponent, 0.0, strict=False)
+        _require("noise_max", self.noise_max, 0.0, strict=False)
         _require("tau_n", self.tau_n, 0.0, strict=True)
         _require("speed_cm_s", self.speed_cm_s, 0.0, strict=True)
         _require("spacing_cm", self.spacing_cm, 0.0, strict=True)
@@ -142,8 +147,8 @@ class VibrationMap:
 
         ``M(Gamma) = 2 u`` crosses the trapped/reversing transition of the bidirectional
         track (near ``M = 2`` for ``D`` of a few 1e-2) at ``Gamma = 2``, and
-        ``D(Gamma) = 0.05 u^2`` reaches the onset of spontaneous reversals (``D`` about 0.2)
-        at ``Gamma = 3``.
+        ``D(Gamma) = min(0.025 u^3, 0.27)`` reaches the onset of spontaneous reversals (``D``
+        about 0.2–0.25) at ``Gamma = 3``.
         """
         return cls()
 
@@ -151,12 +156,14 @@ class VibrationMap:
     def isotropic(cls, spacing_cm: float = 0.54) -> VibrationMap:
         """The isotropic walkers (Figs 3–5) in the disk arena.
 
-        ``M(Gamma) = 2 u``, ``D(Gamma) = 0.25 u^0.5``: at ``Gamma = 2`` the paper's Fig 4C
-        neighbourhood (``D`` = 0.25), rising towards the switching regime (``D`` about 0.4)
-        at ``Gamma = 6``, where noise lets the walker leave rotations more easily than
-        translations. Use ``spacing_cm=0.3`` for the 10x10 walker.
+        Larger ``M`` favours rotation and larger ``D`` (below disorder) translation, so the
+        speed grows slowly, ``V0 = V_ref u^0.5`` (``M(Gamma) = 4 u^0.5``), while
+        ``D(Gamma) = min(0.1 u, 0.35)`` rises into the switching regime: rotations are most
+        frequent near Gamma = 2 and give way to translation at larger Gamma. Use
+        ``spacing_cm=0.3`` for the 10x10 walker.
         """
-        return cls(inertia=2.0, noise=0.25, noise_exponent=0.5, spacing_cm=spacing_cm)
+        return cls(inertia=4.0, speed_exponent=0.5, noise=0.1, noise_exponent=1.0,
+                   noise_max=0.35, spacing_cm=spacing_cm)  # fmt: skip
 
     # -- Gamma -> controls ---------------------------------------------------------------------
     def excess(self, gamma: ArrayLike) -> NDArray[np.float64]:
@@ -175,9 +182,9 @@ class VibrationMap:
         return self.inertia * self.drive(gamma)
 
     def paper_noise(self, gamma: ArrayLike) -> NDArray[np.float64]:
-        """The paper's ``D = D_theta l_a / V0(Gamma) = noise * u^q`` (zero below onset)."""
+        """The paper's ``D = D_theta l_a / V0 = min(noise u^q, noise_max)`` (0 below onset)."""
         u = self.excess(gamma)
-        return np.where(u > 0, self.noise * u**self.noise_exponent, 0.0)
+        return np.where(u > 0, np.minimum(self.noise * u**self.noise_exponent, self.noise_max), 0)
 
     def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Engine ``(drive a, noise D_e = a D)`` for peak accelerations ``gamma``."""

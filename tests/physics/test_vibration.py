@@ -1,0 +1,81 @@
+import math
+
+import numpy as np
+import pytest
+
+from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
+from cilia_envs.physics.boundaries import Track
+from cilia_envs.physics.vibration import GRAVITY, VibrationMap, check_gamma_map
+
+
+@pytest.mark.parametrize("preset", [VibrationMap.bidirectional(), VibrationMap.isotropic()])
+def test_map_is_static_below_onset_and_grows_above(preset):
+    gamma = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 6.0])
+    drive, noise = preset.controls(gamma)
+    np.testing.assert_array_equal(drive[:3], 0.0)
+    np.testing.assert_array_equal(noise[:3], 0.0)
+    assert np.all(np.diff(drive[2:]) > 0)
+    assert drive[4] == pytest.approx(1.0)  # Gamma_ref
+    assert np.all(np.diff(preset.paper_inertia(gamma)[2:]) > 0)  # M grows with Gamma
+
+
+def test_paper_unit_identities():
+    vmap = VibrationMap(noise=0.1, noise_exponent=1.5, noise_max=10.0, speed_exponent=0.7)
+    gamma = np.linspace(1.1, 6.0, 9)
+    drive, noise = vmap.controls(gamma)
+    u = (gamma - 1.0) / 1.0
+    np.testing.assert_allclose(drive, u**0.7)
+    np.testing.assert_allclose(vmap.paper_inertia(gamma), vmap.inertia * drive)
+    np.testing.assert_allclose(vmap.paper_noise(gamma), 0.1 * u**1.5)
+    np.testing.assert_allclose(noise, drive * vmap.paper_noise(gamma))
+
+
+def test_noise_cap():
+    vmap = VibrationMap(noise=0.1, noise_exponent=2.0, noise_max=0.3)
+    assert float(vmap.paper_noise(6.0)) == pytest.approx(0.3)
+    assert float(vmap.paper_noise(2.0)) == pytest.approx(0.1)
+
+
+def test_fixed_units_run_equals_paper_units_run():
+    """Engine (drive a, M_e, dt) and paper units (drive 1, M = a M_e, dt a) give one path."""
+    a, m_e, dt = 2.0, 1.5, 0.01
+    engine = ActiveSolid(
+        "bidirectional5", ActiveSolidParams(m_e, noise=0.0, dt=dt), Track(math.inf)
+    )
+    paper = ActiveSolid("bidirectional5", ActiveSolidParams(a * m_e, noise=0.0, dt=a * dt),
+                        Track(math.inf))  # fmt: skip
+    s_e, s_p = engine.initial_state(3), paper.initial_state(3)
+    r_e = engine.advance(s_e, 400, drive=a, record_every=10)
+    r_p = paper.advance(s_p, 400, drive=1.0, record_every=10)
+    np.testing.assert_allclose(r_e.x, r_p.x, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(r_e.vx, a * r_p.vx, rtol=1e-10, atol=1e-12)
+
+
+def test_units():
+    vmap = VibrationMap(spacing_cm=0.5, speed_cm_s=2.0)
+    assert vmap.time_unit_s == pytest.approx(0.25)
+    assert float(vmap.to_cm(3.0)) == pytest.approx(1.5)
+    assert float(vmap.from_cm(vmap.to_cm(7.0))) == pytest.approx(7.0)
+    assert float(vmap.from_seconds(vmap.to_seconds(4.0))) == pytest.approx(4.0)
+    assert float(vmap.to_cm_per_s(1.0)) == pytest.approx(2.0)
+    amplitude_mm = 1e3 * 2.0 * GRAVITY / (2 * math.pi * 40.0) ** 2
+    assert float(vmap.plate_amplitude_mm(2.0)) == pytest.approx(amplitude_mm)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("gamma_ref", 1.0), ("gamma_onset", -1.0), ("inertia", -1.0), ("noise", math.nan),
+     ("tau_n", 0.0), ("speed_cm_s", 0.0), ("spacing_cm", -0.1), ("speed_exponent", 0.0),
+     ("noise_max", -1.0), ("frequency_hz", math.inf)],
+)  # fmt: skip
+def test_bad_fields_name_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        VibrationMap(**{field: value})
+
+
+def test_bad_gamma_and_bad_maps():
+    with pytest.raises(ValueError, match="gamma"):
+        VibrationMap().controls(-1.0)
+    with pytest.raises(TypeError, match="GammaMap"):
+        check_gamma_map(object())
+    assert check_gamma_map(VibrationMap()) is not None
