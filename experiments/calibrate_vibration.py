@@ -178,9 +178,11 @@ def run(cfg: CalibrationConfig) -> Results:
         res.translation.append(s2["translation"])
         res.rotation.append(s2["rotation"])
         res.switches.append(s2["switches"])
-        print(f"Gamma {gamma:4.2f}  1D {s1['regime']:9s} trapped {s1['trapped_fraction']:.2f} "
-              f"spont {s1['spontaneous_reversals']:6.2f}/100s  2D trans {s2['translation']:.2f}"
-              f" rot {s2['rotation']:.2f} switches {s2['switches']:.2f}/100s", flush=True)  # fmt: skip
+        line_1d = (f"1D {s1['regime']:9s} trapped {s1['trapped_fraction']:.2f} "
+                   f"spont {s1['spontaneous_reversals']:6.2f}/100s")  # fmt: skip
+        line_2d = (f"2D trans {s2['translation']:.2f} rot {s2['rotation']:.2f} "
+                   f"switches {s2['switches']:.2f}/100s")  # fmt: skip
+        print(f"Gamma {gamma:4.2f}  {line_1d}  {line_2d}", flush=True)
     res.wall_seconds = time.perf_counter() - start
     return res
 

@@ -170,13 +170,15 @@ def test_render_shapes(env_id, shape):
     env.reset(seed=0)
     env.step(np.array([0.5], np.float32))
     frame = env.render()
-    assert frame.shape == shape and frame.dtype == np.uint8
+    assert frame.shape == shape
+    assert frame.dtype == np.uint8
     assert frame.std() > 0
     vec = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point",
                        render_mode="rgb_array")  # fmt: skip
     vec.reset(seed=0)
     frames = vec.render()
-    assert len(frames) == 2 and frames[0].shape == shape
+    assert len(frames) == 2
+    assert frames[0].shape == shape
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -184,10 +186,13 @@ def test_info_types_and_time(env_id):
     env = gym.make(env_id)
     _, info = env.reset(seed=0)
     for _ in range(3):
-        _, reward, terminated, truncated, info = env.step(np.array([0.0], np.float32))
-    assert isinstance(reward, float) and isinstance(terminated, bool)
-    assert isinstance(info["gamma"], float) and info["gamma"] == pytest.approx(3.0)
-    assert isinstance(info["mode"], int) and isinstance(info["wall_contact"], bool)
+        _, reward, terminated, _truncated, info = env.step(np.array([0.0], np.float32))
+    assert isinstance(reward, float)
+    assert isinstance(terminated, bool)
+    assert isinstance(info["gamma"], float)
+    assert info["gamma"] == pytest.approx(3.0)
+    assert isinstance(info["mode"], int)
+    assert isinstance(info["wall_contact"], bool)
     assert info["time"] == pytest.approx(3 * env.unwrapped.control_dt)
     assert gym.spec(env_id).max_episode_steps == 1000
 
@@ -199,7 +204,9 @@ def test_divergence_terminates_with_flag(env_id):
     core = env.unwrapped.core
     core.state.y[0, 1 if core.dim == 1 else 3] = 1e9  # a blown-up speed
     obs, _, terminated, truncated, info = env.step(np.array([0.0], np.float32))
-    assert terminated and not truncated and info["diverged"]
+    assert terminated
+    assert not truncated
+    assert info["diverged"]
     assert np.all(np.isfinite(obs))
 
 
@@ -293,5 +300,6 @@ def test_partial_reset_with_mask_in_disabled_mode():
     for _ in range(5):
         obs, *_ = vec.step(np.ones((2, 1), np.float32))
     obs2, info = vec.reset(options={"reset_mask": np.array([True, False])})
-    assert info["time"][0] == 0.0 and info["time"][1] == pytest.approx(0.5)
+    assert info["time"][0] == 0.0
+    assert info["time"][1] == pytest.approx(0.5)
     np.testing.assert_array_equal(obs2[1], obs[1])

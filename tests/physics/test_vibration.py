@@ -79,3 +79,49 @@ def test_bad_gamma_and_bad_maps():
     with pytest.raises(TypeError, match="GammaMap"):
         check_gamma_map(object())
     assert check_gamma_map(VibrationMap()) is not None
+
+
+# --- the paper's regimes, measured with the engine through the map (Fig 2, Fig 4B) -----------
+def _calibration():
+    return pytest.importorskip("experiments.calibrate_vibration")
+
+
+@pytest.mark.parametrize(
+    ("gamma", "regime"), [(0.8, "static"), (1.5, "trapped"), (2.5, "reversing"), (3.5, "erratic")]
+)
+def test_track_regimes_quick(gamma, regime):
+    cal = _calibration()
+    cfg = cal.CalibrationConfig(systems_1d=4, duration_s=200.0, seed=1)
+    assert cal.track_statistics(gamma, cfg)["regime"] == regime
+
+
+@pytest.mark.slow
+def test_track_regimes_over_the_gamma_range():
+    """Static < 1, trapped 1-2, reversing 2-3, erratic > 3 (grid points off the boundaries)."""
+    cal = _calibration()
+    cfg = cal.CalibrationConfig(systems_1d=16, duration_s=500.0, seed=2)
+    expected = [(g, "static") for g in (0.5, 0.75)] + [(g, "trapped") for g in (1.25, 1.5, 1.75)]
+    expected += [(g, "reversing") for g in (2.25, 2.5, 2.75)]
+    expected += [(g, "erratic") for g in (3.5, 4.5, 6.0)]
+    got = [(g, cal.track_statistics(g, cfg)["regime"]) for g, _ in expected]
+    assert got == expected
+
+
+@pytest.mark.slow
+def test_arena_translation_gains_on_rotation_with_gamma():
+    """Rotation's share falls from Gamma 1.5 to 4.5 by more than 3 standard errors.
+
+    The systems are independent, so the standard error of each mean fraction is the spread
+    over systems divided by sqrt(B).
+    """
+    cal = _calibration()
+    cfg = cal.CalibrationConfig(systems_2d=1, duration_s=500.0)
+    shares = {}
+    for gamma in (1.5, 4.5):
+        per_system = []
+        for seed in range(16):
+            s = cal.arena_statistics(gamma, cal.CalibrationConfig(**{**cfg.__dict__, "seed": seed}))
+            per_system.append(s["rotation"] / max(s["rotation"] + s["translation"], 1e-12))
+        shares[gamma] = (np.mean(per_system), np.std(per_system, ddof=1) / np.sqrt(16))
+    (low_mean, low_se), (high_mean, high_se) = shares[1.5], shares[4.5]
+    assert low_mean - high_mean > 3 * math.hypot(low_se, high_se)
