@@ -218,6 +218,7 @@ class WalkerCore:
         self.time_s = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
         self.trail = np.full((n, config.trail_length, self.dim), np.nan)
+        self._bounds: tuple[NDArray[np.float32], NDArray[np.float32]] | None = None
 
     # -- scene hooks ---------------------------------------------------------------------------
     default_task: ClassVar[str] = "none"
@@ -376,8 +377,9 @@ class WalkerCore:
         if self.config.observe_cilia:
             parts.append(self.unit_forces()[..., : self.dim].reshape(self.n_envs, -1))
         obs = np.concatenate(parts, axis=1)
-        low, high = self.observation_bounds()
-        return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
+        if self._bounds is None:
+            self._bounds = self.observation_bounds()
+        return np.clip(np.nan_to_num(obs), *self._bounds).astype(np.float32)
 
     def unit_forces(self) -> NDArray[np.float64]:
         """``(B, N, 2)`` lab-frame active force of each unit (``n_i`` or ``m_i e_i(phi)``)."""
