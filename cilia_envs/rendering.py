@@ -46,16 +46,21 @@ def _body_corners(centre: NDArray, phi: float, unit_positions: NDArray) -> NDArr
     return centre + box @ np.array([[c, s], [-s, c]])
 
 
-def _draw_units(ax, centre, phi, unit_positions, forces, scale: float) -> None:
+def _draw_arrows(ax, lab, forces, scale: float, width: float, dot: float) -> None:
+    """Unit dots at lab positions ``(K, 2)`` and force arrows coloured by orientation."""
     from matplotlib import colormaps
 
-    c, s = math.cos(phi), math.sin(phi)
-    lab = centre + unit_positions @ np.array([[c, s], [-s, c]])
     angle = np.mod(np.arctan2(forces[:, 1], forces[:, 0]), 2.0 * math.pi) / (2.0 * math.pi)
     colours = colormaps["hsv"](angle)
-    ax.scatter(lab[:, 0], lab[:, 1], s=6, color="0.3", zorder=3)
+    ax.scatter(lab[:, 0], lab[:, 1], s=dot, color="0.3", zorder=3)
     ax.quiver(lab[:, 0], lab[:, 1], forces[:, 0], forces[:, 1], color=colours, angles="xy",
-              scale_units="xy", scale=1.0 / scale, width=0.006, zorder=4)  # fmt: skip
+              scale_units="xy", scale=1.0 / scale, width=width, zorder=4)  # fmt: skip
+
+
+def _draw_units(ax, centre, phi, unit_positions, forces, scale: float) -> None:
+    c, s = math.cos(phi), math.sin(phi)
+    lab = centre + unit_positions @ np.array([[c, s], [-s, c]])
+    _draw_arrows(ax, lab, forces, scale, width=0.006, dot=6)
 
 
 def _check_common(unit_positions: ArrayLike, forces: ArrayLike, trail: ArrayLike | None):
@@ -107,6 +112,57 @@ def draw_arena(
     corners = _body_corners(centre_arr, phi, pos)
     ax.add_patch(Polygon(corners, closed=True, fc="0.85", ec="0.3", lw=1.0, zorder=2))
     _draw_units(ax, centre_arr, phi, pos, f, scale=0.8)
+    return _to_rgb(fig)
+
+
+def draw_swarm(
+    centres: ArrayLike,
+    phis: ArrayLike,
+    unit_positions: ArrayLike,
+    forces: ArrayLike,
+    arena_radius: float,
+    trails: ArrayLike | None = None,
+    size: int = 500,
+) -> NDArray[np.uint8]:
+    """Top view of W walkers in the disk arena (the paper's Fig 6A), as :func:`draw_arena`.
+
+    Args:
+        centres: ``(W, 2)`` centre positions (``l0``, arena centre at the origin).
+        phis: ``(W,)`` body angles (rad).
+        unit_positions: ``(N, 2)`` body-frame unit positions (``l0``), shared by the walkers.
+        forces: ``(W, N, 2)`` lab-frame active forces (length <= 1), drawn 0.8 ``l0`` long at
+            length 1.
+        arena_radius: radius of the ring of pinned particles (``l0``).
+        trails: ``(W, T, 2)`` past centre positions, oldest first (NaN where unfilled), or
+            None.
+        size: image width and height in pixels.
+
+    Returns:
+        ``(size, size, 3)`` uint8 RGB image.
+    """
+    c = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+    phi = np.asarray(phis, dtype=np.float64).reshape(-1)
+    pos = np.asarray(unit_positions, dtype=np.float64)
+    f = np.asarray(forces, dtype=np.float64)
+    if phi.shape != (len(c),) or f.shape != (len(c), *pos.shape):
+        raise ValueError(f"phis must have shape ({len(c)},) and forces ({len(c)}, N, 2) for "
+                         f"{len(c)} centres, got {phi.shape} and {f.shape}")  # fmt: skip
+    from matplotlib.collections import PolyCollection
+    from matplotlib.patches import Circle
+
+    fig, ax = _figure(size, size)
+    lim = 1.05 * arena_radius
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.add_patch(Circle((0.0, 0.0), arena_radius, fill=False, lw=2.0, color="0.2"))
+    for tr in [] if trails is None else np.asarray(trails, dtype=np.float64):
+        ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=0.8, alpha=0.5)
+    bodies = [_body_corners(cw, pw, pos) for cw, pw in zip(c, phi, strict=True)]
+    ax.add_collection(PolyCollection(bodies, fc="0.85", ec="0.3", lw=0.8, zorder=2))
+    cos, sin = np.cos(phi)[:, None], np.sin(phi)[:, None]
+    lab = np.stack([c[:, :1] + cos * pos[:, 0] - sin * pos[:, 1],
+                    c[:, 1:] + sin * pos[:, 0] + cos * pos[:, 1]], axis=-1)  # fmt: skip
+    _draw_arrows(ax, lab.reshape(-1, 2), f.reshape(-1, 2), 0.8, width=0.002, dot=1)
     return _to_rgb(fig)
 
 

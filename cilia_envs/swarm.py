@@ -7,86 +7,49 @@ of W walkers as the batch of one :class:`~cilia_envs.physics.active_solid.Active
 turn-based form is derived from it with ``parallel_to_aec`` (:func:`raw_env`, :func:`env`).
 PettingZoo is imported here only, so ``import cilia_envs`` stays light.
 
-Until the single-walker envs land on main, two pieces they will provide sit behind small
-functions here: the Gamma map (:func:`default_vibration`, to become
-``VibrationMap.isotropic(spacing_cm=0.3)``) and the drawing (:func:`draw_swarm`, a many-walker
-``draw_arena``). The env docstring (:class:`SwarmParallelEnv`) documents the spaces, rewards
-and physics.
+It reuses the single-walker envs' pieces: the Gamma map (the 10x10 walker's
+``VibrationMap.isotropic(spacing_cm=0.3)`` by default), the step-by-step mode classifier
+(:func:`~cilia_envs.envs.base.update_modes`), the unit forces and the drawing
+(:func:`~cilia_envs.rendering.draw_swarm`). The env docstring (:class:`SwarmParallelEnv`)
+documents the spaces, rewards and physics.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 from pettingzoo.utils import parallel_to_aec, wrappers
 
-from cilia_envs.analysis.modes import Mode, classify_2d
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.base import (
+    MODE_SCALE_FLOOR,
+    default_map,
+    make_config,
+    unit_forces,
+    update_modes,
+)
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
     ActiveSolid,
     ActiveSolidParams,
     vortex_rotation_rate,
 )
-from cilia_envs.physics.boundaries import DiskArena, WalkerContact
-from cilia_envs.physics.designs import Design, UnitKind, get_design
+from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
+from cilia_envs.physics.designs import Design, get_design
+from cilia_envs.physics.vibration import GammaMap, check_gamma_map
+from cilia_envs.rendering import BODY_MARGIN, HumanViewer, draw_swarm
 
-#: Distance (``l0``) the body extends beyond its outermost units (half a cilia spacing).
-BODY_MARGIN = 0.5
 #: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
 TASKS = ("none", "mode")
 #: Commanded modes of the "mode" task, in the order of the observation's one-hot.
 TARGET_MODES = ("translation", "rotation")
-#: Classifier scales never fall below this fraction of ``V_ref`` (Gamma near the onset).
-MODE_SCALE_FLOOR = 0.1
-
-
-@dataclass(frozen=True)
-class IsotropicVibration:
-    """The isotropic walkers' Gamma map of the single-walker envs (stand-in until they land).
-
-    Excess ``u = max(0, (Gamma - 1) / (2 - 1))``; engine drive ``a = u`` (cruise speed in
-    ``V_ref``), engine noise ``D_e = a D(Gamma)`` with the paper-unit ``D = 0.25 u^0.5``, engine
-    inertia ``M_e = 2`` (so the paper-unit ``M = 2 u``: ``M = 1``, ``D = 0.177`` at Gamma = 1.5).
-    Units: ``l0`` = 0.3 cm (10x10 walker), ``t0 = l0 / V_ref`` with ``V_ref`` = 1.08 cm/s.
-
-    Attributes:
-        inertia: engine ``M_e`` (``t0``).
-        tau_n: alignment length (``l0``).
-        spacing_cm: ``l0`` (cm).
-        speed_cm_s: ``V_ref`` (cm/s).
-    """
-
-    inertia: float = 2.0
-    tau_n: float = 0.5
-    spacing_cm: float = 0.3
-    speed_cm_s: float = 1.08
-
-    @property
-    def time_unit_s(self) -> float:
-        """``t0`` in seconds."""
-        return self.spacing_cm / self.speed_cm_s
-
-    @property
-    def length_unit_cm(self) -> float:
-        """``l0`` in centimetres."""
-        return self.spacing_cm
-
-    def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Engine ``(drive, noise)`` for peak accelerations ``gamma`` (same shape)."""
-        u = np.maximum(0.0, np.asarray(gamma, dtype=np.float64) - 1.0)
-        return u, u * 0.25 * np.sqrt(u)
-
-
-def default_vibration() -> IsotropicVibration:
-    """The Gamma map of the 10x10 isotropic walker (``VibrationMap.isotropic(0.3)`` on main)."""
-    return IsotropicVibration()
 
 
 @dataclass(frozen=True)
@@ -112,8 +75,8 @@ class SwarmConfig:
         init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
         max_cycles: truncation after this many steps (>= 1).
         trail_length: past centre positions drawn per walker (>= 0).
-        vibration: the Gamma map (``controls(gamma) -> (drive, noise)``, ``inertia``,
-            ``tau_n``, ``time_unit_s``, ``length_unit_cm``); None: :func:`default_vibration`.
+        vibration: the Gamma map (a :class:`~cilia_envs.physics.vibration.GammaMap`); None:
+            the design's preset (``VibrationMap.isotropic(spacing_cm=0.3)`` for square10).
     """
 
     n_walkers: int = 4
@@ -133,7 +96,7 @@ class SwarmConfig:
     init: str = "random"
     max_cycles: int = 1000
     trail_length: int = 50
-    vibration: Any = None
+    vibration: GammaMap | None = None
 
     def __post_init__(self) -> None:
         get_design(self.design)
@@ -160,21 +123,8 @@ class SwarmConfig:
         ratio = self.control_dt / self.physics_dt
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise ValueError(f"control_dt / physics_dt must be a positive integer, got {ratio}")
-        vib = self.vibration
-        if vib is not None and not all(
-            hasattr(vib, a) for a in ("controls", "inertia", "tau_n", "time_unit_s",
-                                      "length_unit_cm")
-        ):  # fmt: skip
-            raise TypeError(f"vibration must be a Gamma map, got {type(vib).__name__}")
-
-    @classmethod
-    def from_kwargs(cls, kwargs: dict[str, Any]) -> SwarmConfig:
-        """The config of env kwargs; an unknown name raises ``TypeError`` listing the allowed."""
-        allowed = {f.name for f in fields(cls)}
-        unknown = sorted(set(kwargs) - allowed)
-        if unknown:
-            raise TypeError(f"unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
-        return cls(**kwargs)
+        if self.vibration is not None:
+            check_gamma_map(self.vibration)
 
     @property
     def n_substeps(self) -> int:
@@ -202,13 +152,13 @@ class SwarmCore:
         self.n_arenas = B = int(n_arenas)
         self.n_walkers = W = cfg.n_walkers
         self.design = get_design(cfg.design)
-        self.vibration = cfg.vibration if cfg.vibration is not None else default_vibration()
+        self.vibration = cfg.vibration if cfg.vibration is not None else default_map(self.design)
         vib = self.vibration
         self.dt = cfg.physics_dt / vib.time_unit_s
         sigma = DiskArena().sigma
         #: ring radius: the body's edge, BODY_MARGIN beyond its units, meets the wall
         ring = cfg.arena_radius_cm / vib.length_unit_cm + sigma - BODY_MARGIN
-        self.boundary = DiskArena(ring)
+        self.boundary = DiskArena(ring, n_pinned=si_pinned_count(ring))
         params = ActiveSolidParams(inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt)
         self.solid = ActiveSolid(self.design, params, self.boundary, n_systems=B, walkers=W,
                                  walker_contact=WalkerContact())  # fmt: skip
@@ -236,8 +186,6 @@ class SwarmCore:
         self.steps = np.zeros(B, dtype=np.int64)
         self.target = np.zeros(B, dtype=np.int64)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
-        #: ``(B, W, capacity, 2)`` speed and rotation scores of every interval of the episode
-        self._scores = np.zeros((B, W, cfg.max_cycles, 2))
 
     # -- sizes and bounds ----------------------------------------------------------------------
     @property
@@ -287,7 +235,6 @@ class SwarmCore:
             self.state.time[rows] = 0.0
             drawn = int(rng.integers(len(TARGET_MODES)))
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
-            self._scores[b] = 0.0
         pose = self.state.y.reshape(self.n_arenas, W, -1)
         self.position[indices] = pose[indices, :, :2]
         for name in ("velocity", "gamma", "drive", "steps"):
@@ -342,32 +289,17 @@ class SwarmCore:
         return self.rewards(actions)
 
     def _classify(self) -> None:
-        """Record this interval's scores and classify each walker's episode so far.
+        """Advance every walker's mode by this interval, as CiliaWalker2D-v0 classifies.
 
         Scores ``|V| / v_ref`` and ``omega / (v_ref omega_v)`` with ``v_ref = max(a, 0.1)``
-        (the cruise speed and vortex rate at this interval's drive). The statistics' Schmitt
-        trigger (:func:`~cilia_envs.analysis.modes.classify_2d`, default thresholds, no dwell
-        merging) over the whole episode gives the current mode. Its only memory is the current
-        mode and an all-zero sample sends it to the rest mode, the state it starts in, so the
-        W walkers' series joined with a zero sample between them are classified in one call
-        exactly as W separate calls would. The cost per step grows with the episode.
+        (the cruise speed and vortex rate at this interval's drive) into the statistics'
+        Schmitt trigger stepped one sample (:func:`~cilia_envs.envs.base.update_modes`).
         """
         v_ref = np.maximum(self.drive, MODE_SCALE_FLOOR)
         speed = np.hypot(self.velocity[..., 0], self.velocity[..., 1]) / v_ref
         omega = self.velocity[..., 2] / (v_ref * self.omega_v)
-        length = int(self.steps.max())
-        if length > self._scores.shape[2]:
-            grown = np.zeros((*self._scores.shape[:2], 2 * length, 2))
-            grown[:, :, : self._scores.shape[2]] = self._scores
-            self._scores = grown
-        W = self.n_walkers
-        for b in range(self.n_arenas):
-            n = int(self.steps[b])
-            self._scores[b, :, n - 1] = np.stack([speed[b], omega[b]], axis=-1)
-            joined = np.zeros((W, n + 1, 2))
-            joined[:, :n] = self._scores[b, :, :n]
-            modes = classify_2d(joined[..., 0].ravel(), joined[..., 1].ravel(), 1.0, 1.0)
-            self.modes[b] = modes.reshape(W, n + 1)[:, n - 1]
+        modes = update_modes(self.modes.ravel(), speed.ravel(), omega.ravel())
+        self.modes = modes.reshape(self.n_arenas, self.n_walkers)
 
     def in_target(self) -> NDArray[np.bool_]:
         """``(B, W)`` walkers in their arena's commanded mode (rotation: either sense)."""
@@ -423,90 +355,14 @@ class SwarmCore:
         state = np.concatenate([flat, self.task_obs()], axis=1)
         return np.clip(np.nan_to_num(state), low, high).astype(np.float32)
 
-    def unit_forces(self) -> NDArray[np.float64]:
-        """``(B W, N, 2)`` lab-frame active force of every unit (``n_i`` or ``m_i e_i(phi)``)."""
-        units = np.nan_to_num(self.state.units)
-        phi = np.nan_to_num(self.state.phi)[:, None]
-        axes = self.design.axis_vectors
-        ax = np.cos(phi) * axes[:, 0] - np.sin(phi) * axes[:, 1]
-        ay = np.sin(phi) * axes[:, 0] + np.cos(phi) * axes[:, 1]
-        bistable = self.design.kinds == UnitKind.BISTABLE
-        fx = np.where(bistable, units * ax, np.cos(units))
-        fy = np.where(bistable, units * ay, np.sin(units))
-        return np.stack([fx, fy], axis=-1)
-
     def draw(self, b: int, size: int = 500) -> NDArray[np.uint8]:
         """RGB frame of arena ``b``: every walker, its cilia arrows and its trail."""
         W = self.n_walkers
         rows = slice(b * W, (b + 1) * W)
+        forces = unit_forces(self.design, self.state)[rows]
         return draw_swarm(self.position[b], np.nan_to_num(self.state.phi[rows]),
-                          self.design.positions, self.unit_forces()[rows], self.boundary.radius,
+                          self.design.positions, forces, self.boundary.radius,
                           trails=self.trail[b], size=size)  # fmt: skip
-
-
-def draw_swarm(
-    centres: ArrayLike,
-    phis: ArrayLike,
-    unit_positions: ArrayLike,
-    forces: ArrayLike,
-    arena_radius: float,
-    trails: ArrayLike | None = None,
-    size: int = 500,
-) -> NDArray[np.uint8]:
-    """Top view of W walkers in the disk arena (Fig 6A), as an RGB array.
-
-    Every body is a grey square outline, every cilium an arrow along its active force coloured
-    by the force's orientation on a cyclic map (as the paper's snapshots), with each walker's
-    trail of past centre positions. Matplotlib (Agg canvas) is imported here only.
-
-    Args:
-        centres: ``(W, 2)`` centre positions (``l0``, arena centre at the origin).
-        phis: ``(W,)`` body angles (rad).
-        unit_positions: ``(N, 2)`` body-frame unit positions (``l0``).
-        forces: ``(W, N, 2)`` lab-frame active forces (length <= 1), drawn 0.8 ``l0`` long
-            at length 1.
-        arena_radius: radius of the ring of pinned particles (``l0``).
-        trails: ``(W, T, 2)`` past centre positions (NaN where unfilled) or None.
-        size: image width and height (pixels).
-
-    Returns:
-        ``(size, size, 3)`` uint8 image.
-    """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import PolyCollection
-    from matplotlib.figure import Figure
-
-    c = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
-    phi = np.asarray(phis, dtype=np.float64).reshape(-1)
-    pos = np.asarray(unit_positions, dtype=np.float64)
-    f = np.asarray(forces, dtype=np.float64).reshape(len(c), len(pos), 2)
-    fig = Figure(figsize=(size / 100, size / 100), dpi=100)
-    FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
-    ax.set_axis_off()
-    ax.set_aspect("equal")
-    lim = 1.05 * arena_radius
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    t = np.linspace(0.0, 2.0 * math.pi, 200)
-    ax.plot(arena_radius * np.cos(t), arena_radius * np.sin(t), color="0.2", lw=2.0)
-    if trails is not None:
-        for tr in np.asarray(trails, dtype=np.float64):
-            ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=0.8, alpha=0.5)
-    rot = np.stack([np.stack([np.cos(phi), np.sin(phi)], -1),
-                    np.stack([-np.sin(phi), np.cos(phi)], -1)], axis=1)  # fmt: skip
-    half = np.max(np.abs(pos), axis=0) + BODY_MARGIN
-    box = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64) * half
-    bodies = c[:, None, :] + np.einsum("nk,wkj->wnj", box, rot)
-    ax.add_collection(PolyCollection(bodies, facecolors="0.9", edgecolors="0.3", lw=0.8))
-    units = (c[:, None, :] + np.einsum("nk,wkj->wnj", pos, rot)).reshape(-1, 2)
-    arrows = f.reshape(-1, 2)
-    hue = np.mod(np.arctan2(arrows[:, 1], arrows[:, 0]), 2.0 * math.pi) / (2.0 * math.pi)
-    ax.quiver(units[:, 0], units[:, 1], arrows[:, 0], arrows[:, 1], color=colormaps["hsv"](hue),
-              angles="xy", scale_units="xy", scale=1.0 / 0.8, width=0.002)  # fmt: skip
-    fig.canvas.draw()
-    return np.ascontiguousarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
 
 
 class SwarmParallelEnv(ParallelEnv):
@@ -560,7 +416,7 @@ class SwarmParallelEnv(ParallelEnv):
     ## Rewards
     ``task="mode"`` (default, cooperative): a commanded mode (translation, or rotation in
     either sense) is drawn at reset (``reset(options={"target_mode": "rotation"})`` fixes it);
-    every agent gets the fraction of walkers in that mode (``info["mode"]``, the statistics'
+    every agent gets the fraction of walkers in that mode (``info["mode"]``: CiliaWalker2D-v0's
     classifier on each walker's interval velocities) minus its own costs
     ``gamma_cost Gamma_i / gamma_max + nudge_cost mean(a_nudge^2)``. ``task="none"``: 0
     (passive, for statistics).
@@ -597,7 +453,7 @@ class SwarmParallelEnv(ParallelEnv):
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
     | ``max_cycles`` | 1000 | truncation (steps) |
     | ``trail_length`` | 50 | rendered trail (steps) |
-    | ``vibration`` | :func:`default_vibration` | the Gamma map |
+    | ``vibration`` | ``VibrationMap.isotropic(0.3)`` | the Gamma map |
 
     ``info`` per agent: ``gamma``, ``mode`` (int, a :class:`~cilia_envs.analysis.modes.Mode`),
     ``contact`` (wall or walker force during the interval), ``time`` (s), ``diverged``.
@@ -614,9 +470,12 @@ class SwarmParallelEnv(ParallelEnv):
         theta_u'           = (1/tau_n) n_u^perp . (V_i + w_i r_u^perp)
                              + sqrt(2 D_e(Gamma_i) / tau_n) xi_u
 
-    Euler–Maruyama at ``dt = physics_dt / t0``. The walker-walker forces act on both walkers
-    with opposite signs and are found through a broad phase on bounding circles (equal to
-    the brute-force sum bit for bit). Arenas are the batch axis of the compiled kernel
+    Euler–Maruyama at ``dt = physics_dt / t0``; ``M = M_e`` = 4 and, by the isotropic
+    Gamma map, ``a(Gamma) = u^0.5`` and ``D_e = a min(0.1 u, 0.35)`` with ``u = Gamma - 1``,
+    i.e. in the paper's units ``M(Gamma) = 4 u^0.5`` and ``D(Gamma) = min(0.1 u, 0.35)``
+    (``M = 2.83``, ``D = 0.05`` at the paper's Gamma = 1.5). The walker-walker forces act on
+    both walkers with opposite signs and are found through a broad phase on bounding circles
+    (equal to the brute-force sum bit for bit). Arenas are the batch axis of the compiled kernel
     (:class:`SwarmCore` takes B arenas); one env is one arena.
 
     ## Deviations from the paper
@@ -641,7 +500,7 @@ class SwarmParallelEnv(ParallelEnv):
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
-        self.config = SwarmConfig.from_kwargs(kwargs)
+        self.config = make_config(SwarmConfig, kwargs)
         self.render_mode = render_mode
         self.max_cycles = self.config.max_cycles
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
@@ -652,7 +511,7 @@ class SwarmParallelEnv(ParallelEnv):
         self._observation_space = spaces.Box(*self._core.obs_bounds(), dtype=np.float32)
         self.state_space = spaces.Box(*self._core.state_bounds(), dtype=np.float32)
         self._np_random, _ = seeding.np_random(None)
-        self._figure = None
+        self._viewer: HumanViewer | None = None
 
     @property
     def core(self) -> SwarmCore:
@@ -735,26 +594,16 @@ class SwarmParallelEnv(ParallelEnv):
         frame = self._core.draw(0)
         if self.render_mode == "rgb_array":
             return frame
-        import matplotlib.pyplot as plt
-
-        if self._figure is None:
-            self._figure = plt.figure("swarm_v0")
-            axes = self._figure.add_axes((0.0, 0.0, 1.0, 1.0))
-            axes.set_axis_off()
-            self._image = axes.imshow(frame)
-        else:
-            self._image.set_data(frame)
-        self._figure.canvas.draw_idle()
-        self._figure.canvas.flush_events()
+        if self._viewer is None:
+            self._viewer = HumanViewer("swarm_v0", self.metadata["render_fps"])
+        self._viewer.show(frame)
         return None
 
     def close(self) -> None:
         """Close the ``human`` window, if one was opened."""
-        if self._figure is not None:
-            import matplotlib.pyplot as plt
-
-            plt.close(self._figure)
-            self._figure = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
 
 
 def parallel_env(**kwargs: Any) -> SwarmParallelEnv:

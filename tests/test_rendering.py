@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from cilia_envs.physics.designs import get_design
-from cilia_envs.rendering import draw_arena, draw_track
+from cilia_envs.rendering import draw_arena, draw_swarm, draw_track
 
 
 def test_draw_arena_shape_and_content():
@@ -43,3 +43,18 @@ def test_record_video_wrapper_accepts_the_env(tmp_path):
         env.step(env.action_space.sample())
     env.close()
     assert list(tmp_path.glob("*.mp4"))
+
+
+def test_draw_swarm_draws_every_walker_and_checks_shapes():
+    d = get_design("square5")
+    centres = np.array([[-6.0, 0.0], [6.0, 2.0], [0.0, -7.0]])
+    forces = np.stack([np.column_stack([np.cos(k + np.arange(25)), np.sin(k + np.arange(25))])
+                       for k in range(3)])  # fmt: skip
+    frame = draw_swarm(centres, [0.0, 0.5, 1.0], d.positions, forces, 15.0,
+                       trails=centres[:, None, :] + np.zeros((3, 4, 2)), size=240)  # fmt: skip
+    empty = draw_swarm(np.zeros((0, 2)), [], d.positions, np.zeros((0, 25, 2)), 15.0, size=240)
+    assert frame.shape == empty.shape == (240, 240, 3)
+    # three bodies of 5 x 5 l0 (out of a 31.5 l0 wide view) cover well over 1000 pixels
+    assert np.count_nonzero(np.any(frame != empty, axis=-1)) > 1000
+    with pytest.raises(ValueError, match="forces"):
+        draw_swarm(centres, [0.0, 0.5, 1.0], d.positions, forces[:2], 15.0)

@@ -7,7 +7,10 @@ from pettingzoo.test import api_test, parallel_api_test, render_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode, classify_2d
-from cilia_envs.swarm import SwarmConfig, SwarmCore, default_vibration, draw_swarm
+from cilia_envs.envs.base import MODE_ENTER, MODE_LEAVE
+from cilia_envs.physics.vibration import VibrationMap
+from cilia_envs.rendering import draw_swarm
+from cilia_envs.swarm import SwarmConfig, SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6
@@ -144,7 +147,8 @@ def test_modes_are_the_classifier_on_each_walkers_own_series():
     speeds, omegas = np.array(speeds), np.array(omegas)
     for b in range(2):
         for w in range(3):
-            alone = classify_2d(speeds[:, b, w], omegas[:, b, w], 1.0, 1.0)
+            alone = classify_2d(speeds[:, b, w], omegas[:, b, w], 1.0, 1.0,
+                                enter=MODE_ENTER, leave=MODE_LEAVE)  # fmt: skip
             assert core.modes[b, w] == alone[-1]
 
 
@@ -185,12 +189,14 @@ def test_cooperative_reward_is_the_fraction_in_the_commanded_mode():
     assert passive.observation_space("walker_0").shape == (7 + 1 + 8,)
 
 
-def test_gamma_map_gives_the_paper_point_at_gamma_1_5():
-    drive, noise = default_vibration().controls(np.array([0.5, 1.5]))
-    np.testing.assert_allclose(drive, [0.0, 0.5])
-    # paper units: M = M_e a = 1 and D = D_e / a = 0.25 sqrt(0.5)
-    assert default_vibration().inertia * drive[1] == pytest.approx(1.0)
-    assert noise[1] / drive[1] == pytest.approx(0.25 * np.sqrt(0.5))
+def test_default_gamma_map_is_the_10x10_walkers_isotropic_map():
+    env = swarm_v0.parallel_env(**SMALL)
+    assert env.core.vibration == VibrationMap.isotropic(spacing_cm=0.3)
+    assert env.core.dt == pytest.approx(0.005 / (0.3 / 1.08))  # physics_dt / t0
+    # the ring sits where the body's edge meets the 8 cm wall: 8 / 0.3 + sigma - margin
+    assert env.core.boundary.radius == pytest.approx(8.0 / 0.3 + 0.9 - 0.5)
+    with pytest.raises(TypeError, match="GammaMap"):
+        swarm_v0.parallel_env(vibration="isotropic")
 
 
 def test_draw_swarm_draws_every_walker():

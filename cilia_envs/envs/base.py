@@ -27,7 +27,12 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode, classify_1d, classify_2d
 from cilia_envs.envs.tasks import Task, make_task
-from cilia_envs.physics.active_solid import INITIAL_CONDITIONS, ActiveSolid, ActiveSolidParams
+from cilia_envs.physics.active_solid import (
+    INITIAL_CONDITIONS,
+    ActiveSolid,
+    ActiveSolidParams,
+    SolidState,
+)
 from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.integrators import check_step_stability
@@ -161,6 +166,24 @@ def update_modes(
     )
     omegas[1::2] = omega_score
     return classify_2d(speeds, omegas, 1.0, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
+
+
+def unit_forces(design: Design, state: SolidState) -> NDArray[np.float64]:
+    """``(B, N, 2)`` lab-frame active force of every unit of ``state``'s B rows.
+
+    Polar units push along ``n_i = (cos theta_i, sin theta_i)``, bistable ones along
+    ``m_i e_i(phi)`` (their body-frame axis turned by the body angle; ``phi = 0`` in 1D).
+    Non-finite entries (a diverged system) count as zero.
+    """
+    units = np.nan_to_num(state.units)
+    phi = np.nan_to_num(state.phi)[:, None]
+    axes = design.axis_vectors
+    ax = np.cos(phi) * axes[:, 0] - np.sin(phi) * axes[:, 1]
+    ay = np.sin(phi) * axes[:, 0] + np.cos(phi) * axes[:, 1]
+    bistable = design.kinds == UnitKind.BISTABLE
+    fx = np.where(bistable, units * ax, np.cos(units))
+    fy = np.where(bistable, units * ay, np.sin(units))
+    return np.stack([fx, fy], axis=-1)
 
 
 class WalkerCore:
@@ -383,17 +406,10 @@ class WalkerCore:
 
     def unit_forces(self) -> NDArray[np.float64]:
         """``(B, N, 2)`` lab-frame active force of each unit (``n_i`` or ``m_i e_i(phi)``)."""
-        units = np.nan_to_num(self.state.units)
-        phi = np.nan_to_num(self.state.phi)[:, None]
-        axes = self.design.axis_vectors
-        ax = np.cos(phi) * axes[:, 0] - np.sin(phi) * axes[:, 1]
-        ay = np.sin(phi) * axes[:, 0] + np.cos(phi) * axes[:, 1]
-        bistable = self.design.kinds == UnitKind.BISTABLE
-        fx = np.where(bistable, units * ax, np.cos(units))
-        fy = np.where(bistable, units * ay, np.sin(units))
+        forces = unit_forces(self.design, self.state)
         if self.dim == 1:
-            fy = np.zeros_like(fy)
-        return np.stack([fx, fy], axis=-1)
+            forces[..., 1] = 0.0
+        return forces
 
     def infos(self) -> dict[str, NDArray[Any]]:
         """Per-sub-env info arrays (the keys of the single env's ``info``)."""
