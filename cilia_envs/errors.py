@@ -21,6 +21,10 @@ class SimulationDiverged(RuntimeError):
             "Reduce dt, or check the parameters and controls of that system."
         )
 
+    def __reduce__(self):
+        """Pickle with the constructor's arguments (a worker process can raise it)."""
+        return type(self), (self.system, self.step, self.details)
+
 
 class DependencyNotInstalled(ImportError):
     """An optional dependency is missing; the message names the extra that installs it."""
@@ -31,3 +35,7 @@ class DependencyNotInstalled(ImportError):
         super().__init__(
             f'{package} is not installed; install it with: pip install "cilia-envs[{extra}]"'
         )
+
+    def __reduce__(self):
+        """Pickle with the constructor's arguments."""
+        return type(self), (self.package, self.extra)
