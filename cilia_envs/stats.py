@@ -44,7 +44,13 @@ from cilia_envs.physics.active_solid import (
     Records,
     vortex_rotation_rate,
 )
-from cilia_envs.physics.boundaries import WALL_FORCE_READINGS, WCA_FORMS, DiskArena, Track
+from cilia_envs.physics.boundaries import (
+    WALL_FORCE_READINGS,
+    WCA_FORMS,
+    DiskArena,
+    Track,
+    si_pinned_count,
+)
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 
 #: Scene names and the unit kinds they simulate.
@@ -69,6 +75,8 @@ class SceneConfig:
         init: ``random`` (paper), ``aligned`` or ``vortex``.
         track_length: ``L_track`` (``l0``), 1D scenes.
         arena_radius: ``R_arena`` (``l0``), arena scene.
+        n_pinned: pinned particles of the arena's ring; 0 (default) keeps the SI's spacing
+            (:func:`~cilia_envs.physics.boundaries.si_pinned_count`: 200 up to 30 l0).
         wall_force, wca_form: readings of the SI (:class:`DiskArena`).
         systems: independent systems B, run batched and pooled.
         sample_every: sampling interval of the pose (``l0 / V0``).
@@ -91,6 +99,7 @@ class SceneConfig:
     init: str = "random"
     track_length: float = 40.0
     arena_radius: float = 30.0
+    n_pinned: int = 0
     wall_force: str = "mean"
     wca_form: str = "as_written"
     systems: int = 1
@@ -119,6 +128,9 @@ class SceneConfig:
                 raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
         if not isinstance(self.systems, int) or self.systems < 1:
             raise ValueError(f"systems must be a positive integer, got {self.systems!r}")
+        if not isinstance(self.n_pinned, int) or not (self.n_pinned == 0 or self.n_pinned >= 3):
+            raise ValueError(f"n_pinned must be 0 (SI spacing) or an integer >= 3, got "
+                             f"{self.n_pinned!r}")  # fmt: skip
         if not isinstance(self.walkers, int) or self.walkers < 1:
             raise ValueError(f"walkers must be a positive integer, got {self.walkers!r}")
         if self.walkers > 1 and self.scene != "arena":
@@ -141,7 +153,10 @@ class SceneConfig:
             design = Design(design.name, design.positions, kinds, np.zeros(design.n_units))
         if self.scene == "arena":
             boundary: Track | DiskArena = DiskArena(
-                self.arena_radius, wall_force=self.wall_force, wca_form=self.wca_form
+                self.arena_radius,
+                n_pinned=self.n_pinned or si_pinned_count(self.arena_radius),
+                wall_force=self.wall_force,
+                wca_form=self.wca_form,
             )
         else:
             boundary = Track(self.track_length)

@@ -18,6 +18,7 @@ _HELP = {
     "duration": "simulated time per system after the transient (l0/V0)",
     "init": "random (paper), aligned (translating) or vortex (rotating)",
     "systems": "independent systems run batched and pooled",
+    "n_pinned": "pinned particles of the arena ring (0: the SI's spacing, 200 up to R = 30)",
     "walkers": "walkers per arena (arena scene; statistics pooled per walker)",
 }
 

@@ -144,6 +144,18 @@ class DiskArena:
         )
 
 
+def si_pinned_count(radius: float) -> int:
+    """Pinned particles that keep the SI's spacing on a ring of ``radius`` (``l0``).
+
+    The SI puts 200 particles on a ring of about 30 l0 (3 L_solid), 0.94 l0 apart, closer than
+    the WCA range ``2 r_cut`` = 2.02 l0 so no unit slips between two of them. A larger ring
+    with 200 particles opens gaps (1.9 l0 apart at 60 l0) through which a walker pushed by
+    others can squeeze; this count, ``max(200, ceil(200 radius / 30))``, keeps the spacing.
+    """
+    _require_positive("arena radius", radius)
+    return max(200, math.ceil(200.0 * radius / 30.0 - 1e-9))
+
+
 @dataclass(frozen=True)
 class WalkerContact:
     """WCA repulsion between the units of different walkers (the law of the arena ring).

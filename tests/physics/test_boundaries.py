@@ -1,7 +1,9 @@
+import math
+
 import numpy as np
 import pytest
 
-from cilia_envs.physics.boundaries import DiskArena, Track, ring_force
+from cilia_envs.physics.boundaries import DiskArena, Track, ring_force, si_pinned_count
 from tests.physics.reference import wca_ring_forces
 
 
@@ -64,3 +66,12 @@ def test_track_free_length_and_validation():
 def test_bad_arena_parameters(kwargs, message):
     with pytest.raises(ValueError, match=message):
         DiskArena(**kwargs)
+
+
+def test_si_pinned_count_keeps_the_rings_spacing_below_the_wca_range():
+    assert si_pinned_count(10.0) == si_pinned_count(30.0) == 200  # the SI's ring
+    assert si_pinned_count(60.0) == 400
+    for radius in (30.0, 45.0, 60.4, 134.0):
+        spacing = 2.0 * math.pi * radius / si_pinned_count(radius)
+        assert spacing <= 2.0 * math.pi * 30.0 / 200.0 + 1e-12
+        assert spacing < 2.0 * DiskArena().r_cut  # no gap a unit can pass untouched
