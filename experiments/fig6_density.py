@@ -11,15 +11,22 @@ so ``l0`` = 3 mm and the 18 cm radius is 60 ``l0`` (the ring of pinned particles
 single-walker arena of 3 body lengths is 30 ``l0``). Ten walkers then cover 7% of the disk
 (10 x 27 mm squares in a 36 cm disk: 7% too).
 
-Parameters (paper units, lengths ``l0``, times ``l0 / V0``): Gamma = 1.5 through the isotropic
-vibration map of the envs (``VibrationMap.isotropic()``: ``M = 2 u``, ``D = 0.25 u^0.5`` with
-``u = Gamma - 1``) gives ``M = 1``, ``D = 0.177``, next to Fig S9's ``M = 1, D = 0.2``. Settings
+Parameters (paper units, lengths ``l0``, times ``l0 / V0``). Gamma = 1.5 through the envs'
+isotropic Gamma map (``VibrationMap.isotropic(spacing_cm=0.3)``: ``M = 4 u^0.5``,
+``D = min(0.1 u, 0.35)``, ``u = Gamma - 1``) is ``M = 2.83``, ``D = 0.05``. Settings
 (:data:`SETTINGS`):
 
 * ``paper``: that point, walkers at rest with random cilia (the SI's start);
 * ``vortex``: the same point, every walker started as a counter-clockwise vortex;
+* ``fig_s9``: the SI's own 2D point ``M = 1``, ``D = 0.2``, random start;
 * ``switching``: ``M = 4``, ``D = 0.3``: a noisier, heavier walker that switches often and
-  spins for long (single walker: about 60% of the time), so the statistics forget the start.
+  still spins for long (a single walker about 60% of the time), so the statistics forget the
+  start.
+
+Time step 0.005 (half the SI's): at ``M = 2.83`` two walkers meeting corner to corner at
+full speed push one unit pair deep into the steep WCA core, and Euler steps of 0.01 then blow up
+(seen within 2000 time units at n = 10); 0.005 keeps every run finite. The ring keeps the
+SI's pinned spacing (400 particles at 60 ``l0``, :func:`si_pinned_count`).
 
 For each setting and n, ``ceil(pool / n)`` independent arenas are run batched (at least
 ``pool`` walkers per n) and the statistics are pooled per walker (``cilia_envs.stats``): the
@@ -48,19 +55,10 @@ import numpy as np
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.analysis.pdfs import pdf_1d, pdf_2d
 from cilia_envs.physics.active_solid import vortex_rotation_rate
+from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.stats import SceneConfig, classify_rows, simulate, summarize
 
 SPIN_MODES = (Mode.ROTATION_CW, Mode.ROTATION_CCW)
-
-
-def vibration_point(gamma: float) -> tuple[float, float]:
-    """Paper-unit ``(M, D)`` at ``gamma`` by the isotropic vibration map (branch ``envs``).
-
-    ``M = 2 u``, ``D = 0.25 u^0.5``, ``u = max(0, Gamma - 1)``; replace by
-    ``VibrationMap.isotropic().paper_inertia / .paper_noise`` once that map is on main.
-    """
-    u = max(0.0, gamma - 1.0)
-    return 2.0 * u, 0.25 * math.sqrt(u)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,11 +72,14 @@ class Setting:
     label: str
 
 
-_M, _D = vibration_point(1.5)
+#: The envs' Gamma map of the 10x10 isotropic walker, in the paper's units at Gamma = 1.5.
+_MAP = VibrationMap.isotropic(spacing_cm=0.3)
+_M, _D = float(_MAP.paper_inertia(1.5)), float(_MAP.paper_noise(1.5))
 SETTINGS = {
-    "paper": Setting("paper", _M, _D, "random", f"Gamma 1.5: M={_M:g}, D={_D:.3f}, random start"),
-    "vortex": Setting("vortex", _M, _D, "vortex", f"Gamma 1.5: M={_M:g}, D={_D:.3f}, vortex start"),
-    "switching": Setting("switching", 4.0, 0.3, "random", "M=4, D=0.3, random start"),
+    "paper": Setting("paper", _M, _D, "random", f"Gamma 1.5: M={_M:.2f}, D={_D:.2f}, random"),
+    "vortex": Setting("vortex", _M, _D, "vortex", f"Gamma 1.5: M={_M:.2f}, D={_D:.2f}, vortex"),
+    "fig_s9": Setting("fig_s9", 1.0, 0.2, "random", "Fig S9 point: M=1, D=0.2, random"),
+    "switching": Setting("switching", 4.0, 0.3, "random", "M=4, D=0.3, random"),
 }
 
 
@@ -86,13 +87,14 @@ SETTINGS = {
 class Config:
     """Experiment settings (lengths ``l0``, times ``l0 / V0``)."""
 
-    settings: tuple[str, ...] = ("paper", "vortex", "switching")
+    settings: tuple[str, ...] = ("paper", "vortex", "fig_s9", "switching")
     walkers: tuple[int, ...] = tuple(range(1, 11))
     arena_radius: float = 60.0
     design: str = "square10"
-    duration: float = 3000.0
+    dt: float = 0.005
+    duration: float = 2000.0
     transient: float = 100.0
-    pool: int = 12
+    pool: int = 8
     seed: int = 0
     bins: int = 40
     workers: int = 2
@@ -114,7 +116,7 @@ class Config:
 
     def scene(self, setting: Setting, n: int) -> SceneConfig:
         """The batched scene of ``n`` walkers per arena for ``setting``."""
-        return SceneConfig(scene="arena", design=self.design, inertia=setting.inertia,
+        return SceneConfig(scene="arena", design=self.design, inertia=setting.inertia, dt=self.dt,
                            noise=setting.noise, init=setting.init, arena_radius=self.arena_radius,
                            duration=self.duration, transient=self.transient, seed=self.seed,
                            walkers=n, systems=math.ceil(self.pool / n))  # fmt: skip
