@@ -257,6 +257,10 @@ class ActiveSolid:
         self._scheme = scheme_code(self.params.scheme)
         self.inertia = np.array([p.inertia for p in plist])
         self.tau_n = np.array([p.tau_n for p in plist])
+        # the binding systems of the stability limits: smallest positive M, smallest tau_n
+        positive = self.inertia[self.inertia > 0]
+        self._min_inertia = float(positive.min()) if positive.size else 0.0
+        self._min_tau = float(self.tau_n.min())
         self.noise = np.array([p.noise for p in plist])
         self._design_args = self._prepare_design()
         self._boundary_args = self._prepare_boundary()
@@ -393,9 +397,9 @@ class ActiveSolid:
     def _controls(self, n_steps, drive, noise, force, torque):
         b = self.n_rows
         drive_arr = np.asarray(drive, dtype=np.float64)
-        if drive_arr.ndim <= 1:
-            drive_arr = np.broadcast_to(_per_system("drive", drive_arr, b)[:, None], (b, n_steps))
-        if drive_arr.shape != (b, n_steps):
+        if drive_arr.ndim <= 1:  # constant over the call: one column, read at every step
+            drive_arr = _per_system("drive", drive_arr, b)[:, None]
+        elif drive_arr.shape != (b, n_steps):
             raise ValueError(
                 f"drive must be a scalar, shape ({b},) or ({b}, {n_steps}), got {drive_arr.shape}"
             )
@@ -420,8 +424,7 @@ class ActiveSolid:
         max_speed = float(np.max(drive_arr, initial=0.0)) + float(
             np.max(np.hypot.reduce(force_arr, axis=1) if self.dim == 2 else np.abs(force_arr))
         )
-        for m, t in zip(self.inertia, self.tau_n, strict=True):
-            check_step_stability(self.dt, m, t, max_speed)
+        check_step_stability(self.dt, self._min_inertia, self._min_tau, max_speed)
         return (
             np.ascontiguousarray(drive_arr),
             np.ascontiguousarray(noise_arr),

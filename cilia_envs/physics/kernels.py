@@ -126,6 +126,7 @@ def _advance_1d_impl(
     size = y.shape[1]
     n = kinds.shape[0]
     inv_n = 1.0 / n
+    per_step = drive.shape[1] > 1
     for b in prange(n_sys):
         if status[b] != 0:
             continue
@@ -142,7 +143,7 @@ def _advance_1d_impl(
         for k in range(n_steps):
             if amp > 0.0:
                 fill_standard_normal(rng[b], xi)
-            a = drive[b, k]
+            a = drive[b, k if per_step else 0]
             v0 = _drift_1d(yb, f0, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
             if scheme == EULER:
                 for j in range(size):
@@ -357,6 +358,7 @@ def _advance_2d_impl(
     n = design[2].shape[0]
     n_arenas = n_rows // n_walkers
     inv_tau = 1.0 / tau_n
+    per_step = drive.shape[1] > 1
     for a in prange(n_arenas):
         first = a * n_walkers
         frozen = False
@@ -383,10 +385,11 @@ def _advance_2d_impl(
         veff = scratch[7]
         ctrl = (inertia, inv_tau, drive, force, torque)
         for k in range(n_steps):
+            kd = k if per_step else 0
             for w in range(n_walkers):
                 if amp[w] > 0.0:
                     fill_standard_normal(rng[first + w], xi[w])
-            _drift_arena(ys, f0, scratch, design, rows, ctrl, k, ring, pair, flags)
+            _drift_arena(ys, f0, scratch, design, rows, ctrl, kd, ring, pair, flags)
             if scheme == EULER:
                 for w in range(n_walkers):
                     for j in range(size):
@@ -402,7 +405,7 @@ def _advance_2d_impl(
                     for i in range(n):
                         ystar[w, 6 + i] += amp[w] * xi[w, i]
                     _reflect_bistable(ystar[w], 6, design[2])
-                _drift_arena(ystar, f1, scratch, design, rows, ctrl, k, ring, pair, flags)
+                _drift_arena(ystar, f1, scratch, design, rows, ctrl, kd, ring, pair, flags)
                 for w in range(n_walkers):
                     for j in range(size):
                         ys[w, j] += 0.5 * dt * (f0[w, j] + f1[w, j])
