@@ -2,11 +2,17 @@
 
 Scene: n square10 walkers (paper parameters M = 1, D = 0.2) in one disk arena whose radius grows
 as ``R(n) = 60 sqrt(n / 10)`` l0, so the density stays that of Fig 6 with ten walkers (about 9%
-of the disk covered by the walkers' 10 x 10 l0 bodies): a dilute arena at every n. For each n
-the walkers start apart with random cilia, run 500 steps, and then one state is advanced both
-with the broad phase and unit culling (``cull=True``) and with the brute-force all-pairs sum
-(``cull=False``): medians of repeats of arena-steps per second, walker-steps per second, the
-ratio, and the largest difference between the two trajectories (they must agree bit for bit).
+of the disk covered by the walkers' 10 x 10 l0 bodies): a dilute arena at every n. The ring
+keeps the SI's pinned spacing (:func:`si_pinned_count`). For each n the walkers start apart
+with random cilia, run 500 steps, and then one state is advanced both with the broad phase and
+culling (``cull=True``) and with no culling at all (``cull=False``: every walker pair's N x N
+unit pairs and every unit against every pinned particle): medians of repeats of arena-steps per
+second, walker-steps per second and their ratio.
+
+Reference check in the same run: the dilute scene rarely has a walker-walker contact, so the two
+kernels are also compared in a crowded arena (the smallest radius the n walkers fit in, started
+aligned so the walkers pile up against the wall and each other): the largest difference of
+the states after 100 steps (they must agree bit for bit) and the number of contact samples.
 Beside it, arenas batched (B = 4, the vector form) at n = 10 to show where the cores go: arenas
 are the parallel axis, the walkers of one arena are looped on one core.
 
@@ -34,7 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_active_solid import median_rate, metadata
 
 from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
-from cilia_envs.physics.boundaries import DiskArena
+from cilia_envs.physics.boundaries import DiskArena, si_pinned_count
 
 WALKERS = (1, 2, 5, 10, 20, 30, 40, 50)
 PARAMS = ActiveSolidParams(inertia=1.0, noise=0.2)
@@ -45,9 +51,40 @@ def arena_radius(n: int) -> float:
     return 60.0 * math.sqrt(n / 10.0)
 
 
-def _solid(n: int, cull: bool, n_systems: int = 1) -> ActiveSolid:
-    return ActiveSolid("square10", PARAMS, DiskArena(arena_radius(n)), n_systems=n_systems,
-                       walkers=n, cull=cull)  # fmt: skip
+def _solid(n: int, cull: bool, n_systems: int = 1, radius: float | None = None) -> ActiveSolid:
+    radius = arena_radius(n) if radius is None else radius
+    arena = DiskArena(radius, n_pinned=si_pinned_count(radius))
+    return ActiveSolid("square10", PARAMS, arena, n_systems=n_systems, walkers=n, cull=cull)
+
+
+def crowded_radius(n: int) -> float:
+    """Smallest radius (in steps of 1 l0) where ``n`` walkers can be placed apart."""
+    radius = 10.0
+    while True:
+        try:
+            _solid(n, True, radius=radius).initial_state(0)
+            return radius
+        except ValueError:
+            radius += 1.0
+
+
+def crowded_check(n: int, check: int = 100) -> dict:
+    """Culled vs brute force over ``check`` steps of a crowded arena (see the module doc)."""
+    radius = crowded_radius(n)
+    culled, brute = _solid(n, True, radius=radius), _solid(n, False, radius=radius)
+    start = culled.initial_state(0, init="aligned")
+    culled.advance(start, 300)
+    finals = []
+    for solid in (culled, brute):
+        state = start.copy()
+        rec = solid.advance(state, check, record_every=1)
+        finals.append((state.y, rec.contact))
+    return {
+        "crowded_radius": radius,
+        "check_steps": check,
+        "max_abs_diff": float(np.max(np.abs(finals[0][0] - finals[1][0]))),
+        "contact_samples": int(np.count_nonzero(finals[0][1])),
+    }
 
 
 def _steps_for(solid: ActiveSolid, state, target_s: float) -> int:
@@ -65,7 +102,6 @@ def measure(n: int, repeats: int, target_s: float) -> dict:
     start = culled.initial_state(0)
     culled.advance(start, 500)  # leave the start at rest: walkers translate or spin
     row: dict = {"n": n, "arena_radius": arena_radius(n)}
-    finals = {}
     for label, solid in (("culled", culled), ("brute", brute)):
         solid.advance(start.copy(), 1)  # compile or load outside the timing
         steps = _steps_for(solid, start, target_s)
@@ -73,14 +109,7 @@ def measure(n: int, repeats: int, target_s: float) -> dict:
         row[f"{label}_steps"] = steps
         row[f"{label}_arena_steps_per_s"] = rate
         row[f"{label}_walker_steps_per_s"] = rate * n
-    check = min(row["culled_steps"], row["brute_steps"])
-    for label, solid in (("culled", culled), ("brute", brute)):
-        state = start.copy()
-        rec = solid.advance(state, check, record_every=1)
-        finals[label] = (state.y, rec.contact)
-    row["check_steps"] = check
-    row["max_abs_diff"] = float(np.max(np.abs(finals["culled"][0] - finals["brute"][0])))
-    row["contact_samples"] = int(np.count_nonzero(finals["culled"][1]))
+    row.update(crowded_check(n))
     row["speedup"] = row["culled_arena_steps_per_s"] / row["brute_arena_steps_per_s"]
     return row
 
