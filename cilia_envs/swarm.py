@@ -188,16 +188,6 @@ class SwarmCore:
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
 
     # -- sizes and bounds ----------------------------------------------------------------------
-    @property
-    def obs_size(self) -> int:
-        """Per-agent observation length: 7 own + 1 wall + 4 per neighbour + task entries."""
-        return 8 + 4 * self.config.neighbors + self.n_task_obs
-
-    @property
-    def state_size(self) -> int:
-        """Global state length: 7 per walker + task entries."""
-        return 7 * self.n_walkers + self.n_task_obs
-
     def _own_bounds(self) -> tuple[list[float], list[float]]:
         v, w = self.speed_bound, self.rate_bound
         return [-1.0] * 4 + [-v, -v, -w], [1.0] * 4 + [v, v, w]
@@ -245,7 +235,7 @@ class SwarmCore:
         self.trail[indices] = np.nan
         self.trail[indices, :, -1] = self.position[indices]
 
-    def controls(self, actions: NDArray[np.float64]):
+    def controls(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Engine ``(drive, noise, force, torque)`` per row from clipped ``(B, W, A)`` actions.
 
         ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with ``shared_plate``);
@@ -329,7 +319,7 @@ class SwarmCore:
         return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
 
     def observe(self) -> NDArray[np.float32]:
-        """``(B, W, obs_size)`` float32: own, wall distance, k nearest walkers, task."""
+        """``(B, W, 8 + 4 k + task)`` float32: own, wall distance, k nearest walkers, task."""
         B, W, k = self.n_arenas, self.n_walkers, self.config.neighbors
         R = self.boundary.radius
         own = self.own()
@@ -349,7 +339,7 @@ class SwarmCore:
         return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
 
     def global_state(self) -> NDArray[np.float32]:
-        """``(B, state_size)`` float32: every walker's own entries, then the task's."""
+        """``(B, 7 W + task)`` float32: every walker's own entries, then the task's."""
         flat = self.own().reshape(self.n_arenas, -1)
         low, high = self._state_bounds
         state = np.concatenate([flat, self.task_obs()], axis=1)
@@ -460,7 +450,8 @@ class SwarmParallelEnv(ParallelEnv):
 
     ## Physics
     Each walker obeys Eqs. (rigid_2D) of the SI in the vibration map's fixed units (``l0`` =
-    3 mm, ``t0 = l0 / V_ref``), with the WCA force of the ring's 200 pinned particles and the
+    3 mm, ``t0 = l0 / V_ref``), with the WCA force of the ring's pinned particles (the SI's
+    spacing of 0.94 ``l0``: 403 particles on the 60.4 ``l0`` ring of the 36 cm disk) and the
     WCA force between units of different walkers (same law, ``sigma = 1 l0``):
 
         M V_i' + V_i       = a(Gamma_i) (1/N) sum_u n_u + (1/N) sum_u (F_u^wall + F_u^walkers)
@@ -541,7 +532,7 @@ class SwarmParallelEnv(ParallelEnv):
             self.render()
         return self._observations(), self._infos()
 
-    def step(self, actions: dict[str, Any]):
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """Apply every agent's action for one control interval."""
         act = np.zeros((1, self.config.n_walkers, self._core.n_actions))
         for i, agent in enumerate(self.possible_agents):
