@@ -69,6 +69,8 @@ class SwarmConfig:
         k_neighbors: nearest walkers in each observation (>= 0; at most W - 1 are used).
         control_dt: control interval (s, > 0).
         physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
+            Default 1 ms (``dt = 0.0036 t0``), five times finer than the single-walker envs':
+            walkers meeting corner to corner at Gamma >= 4 diverge at 2–5 ms.
         task: ``"mode"`` (cooperative) or ``"none"`` (passive).
         gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
@@ -89,7 +91,7 @@ class SwarmConfig:
     torque_max: float = 1.0
     k_neighbors: int = 3
     control_dt: float = 0.1
-    physics_dt: float = 0.005
+    physics_dt: float = 0.001
     task: str = "mode"
     gamma_cost: float = 0.01
     nudge_cost: float = 0.05
@@ -437,7 +439,7 @@ class SwarmParallelEnv(ParallelEnv):
     | ``nudges`` | False | add force and torque actions |
     | ``force_max`` / ``torque_max`` | 0.5 / 1.0 | nudge bounds |
     | ``k_neighbors`` | 3 | neighbours observed |
-    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.001 s | control interval / engine step |
     | ``task`` | ``"mode"`` | ``"mode"`` or ``"none"`` |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
@@ -461,13 +463,16 @@ class SwarmParallelEnv(ParallelEnv):
         theta_u'           = (1/tau_n) n_u^perp . (V_i + w_i r_u^perp)
                              + sqrt(2 D_e(Gamma_i) / tau_n) xi_u
 
-    Euler–Maruyama at ``dt = physics_dt / t0``; ``M = M_e`` = 4 and, by the isotropic
-    Gamma map, ``a(Gamma) = u^0.5`` and ``D_e = a min(0.1 u, 0.35)`` with ``u = Gamma - 1``,
-    i.e. in the paper's units ``M(Gamma) = 4 u^0.5`` and ``D(Gamma) = min(0.1 u, 0.35)``
-    (``M = 2.83``, ``D = 0.05`` at the paper's Gamma = 1.5). The walker-walker forces act on
-    both walkers with opposite signs and are found through a broad phase on bounding circles
-    (equal to the brute-force sum bit for bit). Arenas are the batch axis of the compiled kernel
-    (:class:`SwarmCore` takes B arenas); one env is one arena.
+    Euler–Maruyama at ``dt = physics_dt / t0`` (0.0036 by default: the WCA core between two
+    walkers' units is far stiffer than the ring's averaged push, and with ``M_e = 4`` a
+    collision at Gamma = 4–6 blew up steps of 0.007–0.018 within 20–100 s). ``M = M_e = 4``
+    and, by the isotropic Gamma map, ``a(Gamma) = u^0.5``, ``D_e = a min(0.1 u, 0.35)``,
+    ``u = Gamma - 1``: in the paper's units ``M(Gamma) = 4 u^0.5`` and
+    ``D(Gamma) = min(0.1 u, 0.35)`` (``M = 2.83``, ``D = 0.05`` at the paper's Gamma = 1.5).
+    The walker-walker forces act on both walkers with opposite signs and are found through a
+    broad phase on bounding circles (equal to the brute-force sum bit for bit). Arenas are the
+    batch axis of the compiled kernel (:class:`SwarmCore` takes B arenas); one env is one
+    arena.
 
     ## Deviations from the paper
     - The paper's walkers share one plate; per-walker Gamma (the default) is an RL extension,

@@ -192,7 +192,7 @@ def test_cooperative_reward_is_the_fraction_in_the_commanded_mode():
 def test_default_gamma_map_is_the_10x10_walkers_isotropic_map():
     env = swarm_v0.parallel_env(**SMALL)
     assert env.core.vibration == VibrationMap.isotropic(spacing_cm=0.3)
-    assert env.core.dt == pytest.approx(0.005 / (0.3 / 1.08))  # physics_dt / t0
+    assert env.core.dt == pytest.approx(0.001 / (0.3 / 1.08))  # physics_dt / t0
     # the ring sits where the body's edge meets the 8 cm wall: 8 / 0.3 + sigma - margin
     assert env.core.boundary.radius == pytest.approx(8.0 / 0.3 + 0.9 - 0.5)
     with pytest.raises(TypeError, match="GammaMap"):
@@ -209,3 +209,16 @@ def test_draw_swarm_draws_every_walker():
                        np.zeros((0, 100, 2)), env.core.boundary.radius)  # fmt: skip
     # the walkers' bodies and arrows cover pixels the empty arena leaves white
     assert np.count_nonzero(np.any(frame != empty, axis=-1)) > 6 * 300
+
+
+@pytest.mark.slow
+def test_default_step_survives_strong_vibration_collisions():
+    # 10 aligned walkers at Gamma = 6 collide hard; 2-5 ms steps diverged within 20-100 s
+    env = swarm_v0.parallel_env(n_walkers=10, init="aligned", task="none", max_cycles=1000)
+    env.reset(seed=0)
+    full = {a: np.ones(1, dtype=np.float32) for a in env.agents}
+    while env.agents:
+        _, _, terminations, _, infos = env.step(full)
+    assert not any(terminations.values())
+    assert not any(info["diverged"] for info in infos.values())
+    assert infos["walker_0"]["time"] == pytest.approx(100.0)  # ended by truncation
