@@ -33,8 +33,8 @@ For each setting and n, ``ceil(pool / n)`` independent arenas are run batched (a
 densities of ``|omega| / omega_v`` and ``|V|`` (Fig 6B), the ``|V|``-``|omega|`` map for the
 smallest and largest n (Fig 6C), the fraction of walker-time spent spinning (with its standard
 error over walkers), switches per walker per 1000 time units split into spin -> translation and
-translation -> spin, and contacts begun per walker. The trend is the weighted least-squares
-slope of the spinning fraction against n.
+translation -> spin, and contacts begun per walker. The trend is the least-squares
+slope of the spinning fraction against n (error from the scatter about the line).
 
 Usage: ``python experiments/fig6_density.py [--smoke] [--settings paper vortex] [--workers 2]
 [--out results/]``. Writes ``fig6_density.png``, ``.pdf`` and ``.json`` under ``--out``.
@@ -170,22 +170,21 @@ def measure(config: Config, setting: Setting, n: int) -> dict:
 
 
 def spin_trend(per_n: list[dict]) -> dict:
-    """Weighted least-squares line ``spin_fraction = a + b n`` (weights 1/err^2); b and its error.
+    """Least-squares line ``spin_fraction = a + b n``: slope b and its standard error.
 
-    Points without an error (a single walker) or with zero error get the median weight.
+    Unweighted, with the error from the scatter of the points about the line (the per-n
+    errors over walkers understate the spread: the walkers of one arena are correlated, and a
+    fraction of 0 or 1 has no spread at all). None with fewer than three points.
     """
     n = np.array([p["n"] for p in per_n], dtype=float)
     f = np.array([p["spin_fraction"] for p in per_n])
-    err = np.array([p["spin_fraction_err"] or np.nan for p in per_n])
-    valid = np.isfinite(err) & (err > 0)
-    fallback = float(np.median(err[valid])) if valid.any() else 1.0
-    sigma = np.where(valid, err, fallback)
-    if len(n) < 2:
+    if len(n) < 3:
         return {"slope": None, "slope_err": None}
-    A = np.column_stack([np.ones_like(n), n]) / sigma[:, None]
-    coef, *_ = np.linalg.lstsq(A, f / sigma, rcond=None)
-    cov = np.linalg.inv(A.T @ A)
-    return {"slope": float(coef[1]), "slope_err": float(math.sqrt(cov[1, 1]))}
+    slope, intercept = np.polyfit(n, f, 1)
+    residual = f - (intercept + slope * n)
+    sxx = float(np.sum((n - n.mean()) ** 2))
+    err = math.sqrt(float(np.sum(residual**2)) / (len(n) - 2) / sxx)
+    return {"slope": float(slope), "slope_err": err}
 
 
 def run(config: Config) -> dict:
@@ -266,8 +265,8 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
                   color="tab:orange", label="transl.->spin")  # fmt: skip
         twin.set_ylabel("switches / walker / 1000", color="tab:red")
         twin.legend(fontsize=6, loc="upper right")
-        slope = data["trend"]["slope"]
-        trend = "" if slope is None else f", slope {slope:+.3f}/walker"
+        slope, err = data["trend"]["slope"], data["trend"]["slope_err"]
+        trend = "" if slope is None else f"\nslope {slope:+.3f} +- {err:.3f} per walker"
         ax_f.set_title(f"{data['setting']['label']}{trend}", fontsize=8)
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -288,16 +287,26 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pool", type=int, default=None, help="walkers pooled per n (at least)")
     parser.add_argument("--workers", type=int, default=None, help="processes")
     parser.add_argument("--out", type=Path, default=Path("results"))
+    parser.add_argument("--from-json", type=Path, default=None,
+                        help="redraw (and re-fit the trends of) a saved results file")  # fmt: skip
     args = parser.parse_args(argv)
+    if args.from_json is not None:
+        results = json.loads(args.from_json.read_text())
+        for data in results["settings"].values():
+            data["trend"] = spin_trend(data["per_n"])
+        return _write(results, args.out)
     config = Config.smoke() if args.smoke else Config()
     changes = {k: v for k, v in (("settings", tuple(args.settings or ())),
                                  ("duration", args.duration), ("pool", args.pool),
                                  ("workers", args.workers)) if v}  # fmt: skip
     config = dataclasses.replace(config, **changes)
-    results = run(config)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "fig6_density.json").write_text(json.dumps(results, indent=1))
-    for path in plot(results, args.out):
+    return _write(run(config), args.out)
+
+
+def _write(results: dict, out: Path) -> int:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "fig6_density.json").write_text(json.dumps(results, indent=1))
+    for path in plot(results, out):
         print(path)
     for name, data in results["settings"].items():
         line = ", ".join(f"n={p['n']}: {p['spin_fraction']:.2f}" for p in data["per_n"])

@@ -33,12 +33,15 @@ def test_smoke_run_writes_the_figure_and_the_results(tmp_path):
         assert sum(p["speed_pdf"]) * 1.2 / len(p["speed_pdf"]) == pytest.approx(1.0)
 
 
-def test_trend_is_the_weighted_slope():
-    per_n = [{"n": n, "spin_fraction": 0.9 - 0.05 * n, "spin_fraction_err": 0.01}
-             for n in range(1, 6)]  # fmt: skip
+def test_trend_is_the_least_squares_slope_with_its_error():
+    # 0.85 - 0.06 n plus residuals e = (0.01, -0.02, 0, 0.02, -0.01): sum e = sum n e = 0
+    fractions = [0.80, 0.71, 0.67, 0.63, 0.54]
+    per_n = [{"n": n, "spin_fraction": f} for n, f in enumerate(fractions, start=1)]
     trend = fig6.spin_trend(per_n)
-    assert trend["slope"] == pytest.approx(-0.05)
-    assert trend["slope_err"] == pytest.approx(0.01 / 10**0.5)  # sigma / sqrt(sum (n - mean)^2)
+    assert trend["slope"] == pytest.approx(-0.06)
+    # sqrt(SSR / (5 - 2) / sum (n - 3)^2) with SSR = sum e^2 = 0.001
+    assert trend["slope_err"] == pytest.approx((0.001 / 3 / 10) ** 0.5, rel=1e-6)
+    assert fig6.spin_trend(per_n[:2]) == {"slope": None, "slope_err": None}
 
 
 def test_unknown_setting_is_refused():
