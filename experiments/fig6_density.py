@@ -19,9 +19,9 @@ isotropic Gamma map (``VibrationMap.isotropic(spacing_cm=0.3)``: ``M = 4 u^0.5``
 * ``paper``: that point, walkers at rest with random cilia (the SI's start);
 * ``vortex``: the same point, every walker started as a counter-clockwise vortex;
 * ``fig_s9``: the SI's own 2D point ``M = 1``, ``D = 0.2``, random start;
-* ``switching``: ``M = 4``, ``D = 0.3``: a noisier, heavier walker that switches often and
-  still spins for long (a single walker about 60% of the time), so the statistics forget the
-  start.
+* ``switching``: ``M = 4``, ``D = 0.3``: a noisier, heavier walker that switches more often
+  (about 1 switch per 1000 time units alone, 2-10 in company) and still spins for long (a
+  single walker 37% of the time), so the statistics depend less on the start.
 
 Time step 0.005 (half the SI's): at ``M = 2.83`` two walkers meeting corner to corner at
 full speed push one unit pair deep into the steep WCA core, and Euler steps of 0.01 then blow up
