@@ -13,6 +13,8 @@ from cilia_envs.rendering import draw_swarm
 from cilia_envs.swarm import SwarmConfig, SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
+#: the API and seeding checks do not need the 1 ms step of hard collisions
+FAST = {**SMALL, "physics_dt": 0.005}
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6
 PAPER_ACTION = np.array([2 * 1.5 / 6.0 - 1.0], dtype=np.float32)
 
@@ -23,20 +25,20 @@ def _paper_actions(env):
 
 # --- PettingZoo's own checks ------------------------------------------------------------------
 def test_parallel_api():
-    parallel_api_test(swarm_v0.parallel_env(**SMALL, max_cycles=40), num_cycles=40)
+    parallel_api_test(swarm_v0.parallel_env(**FAST, max_cycles=40), num_cycles=40)
 
 
 def test_aec_api_of_the_derived_turn_based_form():
-    api_test(swarm_v0.env(**SMALL, max_cycles=40), num_cycles=40)
+    api_test(swarm_v0.env(**FAST, max_cycles=40), num_cycles=40)
 
 
 def test_render_rgb_and_human():
-    render_test(lambda render_mode=None: swarm_v0.env(**SMALL, render_mode=render_mode))
+    render_test(lambda render_mode=None: swarm_v0.env(**FAST, render_mode=render_mode))
 
 
 # --- seeding ----------------------------------------------------------------------------------
 def _rollout(seed: int, steps: int):
-    env = swarm_v0.parallel_env(**SMALL, nudges=True, max_cycles=steps)
+    env = swarm_v0.parallel_env(**FAST, nudges=True, max_cycles=steps)
     env.reset(seed=seed)
     for i, agent in enumerate(env.possible_agents):
         env.action_space(agent).seed(seed + i)
