@@ -56,10 +56,11 @@ def _reflect_unit_interval(m):
 
 
 @njit(cache=True)
-def _reflect_bistable(y, offset, kinds):
+def _reflect_bistable(y, row, offset, kinds):
+    """Reflect the bistable polarizations of ``y[row]`` (units from ``offset``) into [-1, 1]."""
     for i in range(kinds.shape[0]):
         if kinds[i] == BISTABLE:
-            y[offset + i] = _reflect_unit_interval(y[offset + i])
+            y[row, offset + i] = _reflect_unit_interval(y[row, offset + i])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -133,7 +134,7 @@ def _advance_1d_impl(
         yb = y[b]
         f0 = np.empty(size)
         f1 = np.empty(size)
-        ystar = np.empty(size)
+        ystar = np.empty((1, size))
         xi = np.zeros(n)
         sines = np.empty(n)
         inv_tau = 1.0 / tau_n[b]
@@ -152,12 +153,12 @@ def _advance_1d_impl(
                     yb[1] = v0
             else:
                 for j in range(size):
-                    ystar[j] = yb[j] + dt * f0[j]
+                    ystar[0, j] = yb[j] + dt * f0[j]
                 for i in range(n):
-                    ystar[2 + i] += amp * xi[i]
-                _reflect_bistable(ystar, 2, kinds)
+                    ystar[0, 2 + i] += amp * xi[i]
+                _reflect_bistable(ystar, 0, 2, kinds)
                 v1 = _drift_1d(
-                    ystar, f1, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit
+                    ystar[0], f1, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit
                 )
                 for j in range(size):
                     yb[j] += 0.5 * dt * (f0[j] + f1[j])
@@ -166,7 +167,7 @@ def _advance_1d_impl(
             if amp > 0.0:
                 for i in range(n):
                     yb[2 + i] += amp * xi[i]
-            _reflect_bistable(yb, 2, kinds)
+            _reflect_bistable(y, b, 2, kinds)
             if _walls_1d(yb, limit, m):
                 contact = True
             if not (math.isfinite(yb[0]) and math.isfinite(yb[1])) or abs(yb[1]) > SPEED_LIMIT:
@@ -190,18 +191,22 @@ advance_1d_parallel = njit(cache=True, parallel=True)(_advance_1d_impl)
 
 
 @njit(cache=True)
-def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
-    """Lab offsets ``r_i`` and force directions of one walker; returns sum f_i and its torque."""
-    s, c = sincos(yw[2])
+def _frame_2d(ys, w, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
+    """Lab offsets ``r_i`` and force directions of walker ``w``; returns sum f_i and its torque.
+
+    (Helpers take the walker's index into 2D arrays rather than row views: a view per helper
+    call and step cost as much as the arithmetic for small walkers.)
+    """
+    s, c = sincos(ys[w, 2])
     px = 0.0
     py = 0.0
     tq = 0.0
     for i in range(kinds.shape[0]):
         xi = c * bx[i] - s * by[i]
         yi = s * bx[i] + c * by[i]
-        rx[i] = xi
-        ry[i] = yi
-        u = yw[6 + i]
+        rx[w, i] = xi
+        ry[w, i] = yi
+        u = ys[w, 6 + i]
         if kinds[i] == POLAR:
             ey, ex = sincos(u)
             nx = ex
@@ -211,8 +216,8 @@ def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
             ey = s * ax[i] + c * ay[i]
             nx = u * ex
             ny = u * ey
-        dirx[i] = ex
-        diry[i] = ey
+        dirx[w, i] = ex
+        diry[w, i] = ey
         px += nx
         py += ny
         tq += xi * ny - yi * nx
@@ -220,21 +225,23 @@ def _frame_2d(yw, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
 
 
 @njit(cache=True)
-def _ring_on_walker(yw, rx, ry, body_radius, ring, cull, ext):
-    """Add the pinned ring's force and torque on one walker to ``ext``; True on contact."""
+def _ring_on_walker(ys, w, rx, ry, body_radius, ring, cull, ext):
+    """Add the pinned ring's force and torque on walker ``w`` to ``ext[w]``; True on contact."""
     qx, qy, radius, epsilon, sigma, r_cut, gradient = ring
-    if cull and math.sqrt(yw[0] * yw[0] + yw[1] * yw[1]) + body_radius < radius - r_cut:
+    x0 = ys[w, 0]
+    y0 = ys[w, 1]
+    if cull and math.sqrt(x0 * x0 + y0 * y0) + body_radius < radius - r_cut:
         return False
     contact = False
-    for i in range(rx.shape[0]):
+    for i in range(rx.shape[1]):
         gx, gy = ring_force(
-            yw[0] + rx[i], yw[1] + ry[i], qx, qy, radius, epsilon, sigma, r_cut, gradient, cull
+            x0 + rx[w, i], y0 + ry[w, i], qx, qy, radius, epsilon, sigma, r_cut, gradient, cull
         )
         if gx != 0.0 or gy != 0.0:
             contact = True
-        ext[0] += gx
-        ext[1] += gy
-        ext[2] += rx[i] * gy - ry[i] * gx
+        ext[w, 0] += gx
+        ext[w, 1] += gy
+        ext[w, 2] += rx[w, i] * gy - ry[w, i] * gx
     return contact
 
 
@@ -281,34 +288,34 @@ def _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact):
 
 
 @njit(cache=True)
-def _rates_2d(yw, fw, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_rhs):
-    """Body and unit rates of one walker into ``fw``; returns the velocities the units see."""
+def _rates_2d(ys, fs, w, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_rhs):
+    """Body and unit rates of walker ``w`` into ``fs[w]``; returns the velocities it uses."""
     if inertia > 0.0:
-        vx = yw[3]
-        vy = yw[4]
-        w = yw[5]
-        fw[3] = (fx - vx) / inertia
-        fw[4] = (fy - vy) / inertia
-        fw[5] = (w_rhs - w) / inertia
+        vx = ys[w, 3]
+        vy = ys[w, 4]
+        om = ys[w, 5]
+        fs[w, 3] = (fx - vx) / inertia
+        fs[w, 4] = (fy - vy) / inertia
+        fs[w, 5] = (w_rhs - om) / inertia
     else:
         vx = fx
         vy = fy
-        w = w_rhs
-        fw[3] = 0.0
-        fw[4] = 0.0
-        fw[5] = 0.0
-    fw[0] = vx
-    fw[1] = vy
-    fw[2] = w
+        om = w_rhs
+        fs[w, 3] = 0.0
+        fs[w, 4] = 0.0
+        fs[w, 5] = 0.0
+    fs[w, 0] = vx
+    fs[w, 1] = vy
+    fs[w, 2] = om
     for i in range(kinds.shape[0]):
-        uvx = vx - w * ry[i]
-        uvy = vy + w * rx[i]
+        uvx = vx - om * ry[w, i]
+        uvy = vy + om * rx[w, i]
         if kinds[i] == POLAR:
-            fw[6 + i] = inv_tau * (dirx[i] * uvy - diry[i] * uvx)
+            fs[w, 6 + i] = inv_tau * (dirx[w, i] * uvy - diry[w, i] * uvx)
         else:
-            u = yw[6 + i]
-            fw[6 + i] = inv_tau * (dirx[i] * uvx + diry[i] * uvy) * (1.0 - u * u)
-    return vx, vy, w
+            u = ys[w, 6 + i]
+            fs[w, 6 + i] = inv_tau * (dirx[w, i] * uvx + diry[w, i] * uvy) * (1.0 - u * u)
+    return vx, vy, om
 
 
 @njit(cache=True)
@@ -325,14 +332,14 @@ def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
     n_walkers = ys.shape[0]
     inv_n = 1.0 / kinds.shape[0]
     for w in range(n_walkers):
-        px, py, tq = _frame_2d(ys[w], rxs[w], rys[w], dxs[w], dys[w], bx, by, kinds, ax, ay)
+        px, py, tq = _frame_2d(ys, w, rxs, rys, dxs, dys, bx, by, kinds, ax, ay)
         active[w, 0] = px
         active[w, 1] = py
         active[w, 2] = tq
         ext[w, 0] = 0.0
         ext[w, 1] = 0.0
         ext[w, 2] = 0.0
-        if has_arena and _ring_on_walker(ys[w], rxs[w], rys[w], body_radius, ring, cull, ext[w]):
+        if has_arena and _ring_on_walker(ys, w, rxs, rys, body_radius, ring, cull, ext):
             contact[w] = True
     if has_pairs and n_walkers > 1:
         _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact)
@@ -342,8 +349,8 @@ def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
         fx = a * active[w, 0] * inv_n + wall_scale * ext[w, 0] + force[r, 0]
         fy = a * active[w, 1] * inv_n + wall_scale * ext[w, 1] + force[r, 1]
         w_rhs = (a * active[w, 2] + ext[w, 2] + torque[r]) / inertia_units
-        vx, vy, om = _rates_2d(ys[w], fs[w], rxs[w], rys[w], dxs[w], dys[w], kinds,
-                               inertia[r], inv_tau[r], fx, fy, w_rhs)  # fmt: skip
+        vx, vy, om = _rates_2d(ys, fs, w, rxs, rys, dxs, dys, kinds, inertia[r], inv_tau[r],
+                               fx, fy, w_rhs)  # fmt: skip
         veff[w, 0] = vx
         veff[w, 1] = vy
         veff[w, 2] = om
@@ -383,6 +390,7 @@ def _advance_2d_impl(
         )  # fmt: skip
         contact = scratch[6]
         veff = scratch[7]
+        v0 = np.empty((n_walkers, 3))
         ctrl = (inertia, inv_tau, drive, force, torque)
         for k in range(n_steps):
             kd = k if per_step else 0
@@ -398,13 +406,13 @@ def _advance_2d_impl(
                         for j in range(3):
                             ys[w, 3 + j] = veff[w, j]
             else:
-                v0 = veff.copy()
+                v0[:] = veff
                 for w in range(n_walkers):
                     for j in range(size):
                         ystar[w, j] = ys[w, j] + dt * f0[w, j]
                     for i in range(n):
                         ystar[w, 6 + i] += amp[w] * xi[w, i]
-                    _reflect_bistable(ystar[w], 6, design[2])
+                    _reflect_bistable(ystar, w, 6, design[2])
                 _drift_arena(ystar, f1, scratch, design, rows, ctrl, kd, ring, pair, flags)
                 for w in range(n_walkers):
                     for j in range(size):
@@ -414,20 +422,17 @@ def _advance_2d_impl(
                             ys[w, 3 + j] = 0.5 * (v0[w, j] + veff[w, j])
             diverged = False
             for w in range(n_walkers):
-                yw = ys[w]
                 if amp[w] > 0.0:
                     for i in range(n):
-                        yw[6 + i] += amp[w] * xi[w, i]
-                _reflect_bistable(yw, 6, design[2])
+                        ys[w, 6 + i] += amp[w] * xi[w, i]
+                _reflect_bistable(ys, w, 6, design[2])
                 finite = True
                 for j in range(6):
-                    if not math.isfinite(yw[j]):
+                    if not math.isfinite(ys[w, j]):
                         finite = False
-                if (
-                    not finite
-                    or yw[3] * yw[3] + yw[4] * yw[4] > SPEED_LIMIT * SPEED_LIMIT
-                    or yw[0] * yw[0] + yw[1] * yw[1] > escape_radius * escape_radius
-                ):
+                speed2 = ys[w, 3] * ys[w, 3] + ys[w, 4] * ys[w, 4]
+                dist2 = ys[w, 0] * ys[w, 0] + ys[w, 1] * ys[w, 1]
+                if not finite or speed2 > SPEED_LIMIT**2 or dist2 > escape_radius**2:
                     status[first + w] = k + 1
                     diverged = True
             if diverged:
