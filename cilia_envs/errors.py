@@ -29,5 +29,5 @@ class DependencyNotInstalled(ImportError):
         self.package = package
         self.extra = extra
         super().__init__(
-            f"{package} is not installed; install it with: pip install \"cilia-envs[{extra}]\""
+            f'{package} is not installed; install it with: pip install "cilia-envs[{extra}]"'
         )

@@ -1,0 +1,1 @@
+"""Pure, batch-first physics models of vibrated ciliary walkers (no Gymnasium imports)."""
