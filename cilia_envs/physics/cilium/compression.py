@@ -110,7 +110,11 @@ def _relax(q: CiliumParams, X: np.ndarray, free: slice) -> np.ndarray:
         return ref.potential_energy(q, 0.0, 0.0, Y) / scale, -F[free].ravel() * seg / scale
 
     res = scipy.optimize.minimize(
-        fun, X[free].ravel() / seg, jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": 5000}
+        fun,
+        X[free].ravel() / seg,
+        jac=True,
+        method="BFGS",
+        options={"gtol": 1e-10, "maxiter": 5000},
     )
     Y = X.copy()
     Y[free] = res.x.reshape(-1, 2) * seg

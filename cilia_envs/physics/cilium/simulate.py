@@ -165,6 +165,7 @@ def advance(
         raise ValueError(f"stride={stride!r} is invalid: must be >= 1")
     B = state.batch
     g = _gammas(gamma, B)
+    _check_finite(state)
     n_rec = n_steps // stride
     top = np.zeros((B, n_rec, 4))
     chain = np.zeros((B, n_rec if record_chain else 0, p.n_nodes, 2))
@@ -186,7 +187,15 @@ def advance(
     return top, (chain if record_chain else None)
 
 
+def _check_finite(state: CiliumState) -> None:
+    for name in ("X", "V", "t"):
+        if not np.all(np.isfinite(getattr(state, name))):
+            raise ValueError(f"state={name} is invalid: must be finite")
+
+
 def _record_stride(record_dt: float, dt: float) -> int:
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt={dt!r} is invalid: must be finite and > 0")
     stride = round(record_dt / dt)
     if stride < 1 or abs(stride * dt - record_dt) > 1e-9 * record_dt:
         raise ValueError(f"record_dt={record_dt!r} is invalid: must be a multiple of dt={dt!r}")
@@ -263,6 +272,7 @@ def _prepare(p, gamma, duration, record_dt, state, rng):
         B = np.asarray(gamma).size
         state = initial_state(p, B, rng=rng)
     else:
+        _check_finite(state)
         state = state.copy()
     g = _gammas(gamma, state.batch)
     return state, g, record_dt, round(duration / record_dt)
