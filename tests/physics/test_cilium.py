@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -12,10 +13,10 @@ from cilia_envs.physics.cilium import (
     CiliumParams,
     advance,
     initial_state,
+    kernels,
     simulate,
     simulate_ivp,
 )
-from cilia_envs.physics.cilium import kernels
 from cilia_envs.physics.cilium import reference as ref
 from cilia_envs.physics.cilium.simulate import _numba_rhs
 
@@ -165,8 +166,11 @@ def test_compiled_rhs_matches_numpy_rhs(gamma: float) -> None:
 
 # ---------------------------------------------------------------------- limits and energies
 def test_free_fall_is_exact_for_symplectic_euler() -> None:
-    """Far above the plate with no damping and the load carried as a mass, every node falls
-    freely, and symplectic Euler gives z_n = z_0 - g dt^2 n (n + 1) / 2 exactly."""
+    """Free fall is exact: symplectic Euler gives z_n = z_0 - g dt^2 n (n + 1) / 2.
+
+    Far above the plate, with no damping and the load carried as a mass, every node falls
+    freely and the chain stays undeformed.
+    """
     p = CiliumParams(c_damp=0.0, load_mass=1e-3, load_force=0.0, walls=False)
     st = initial_state(p, 2, bow=0.0)
     st.X[:, :, 1] += 1.0
@@ -197,8 +201,10 @@ def _energy_drift(tr, p: CiliumParams) -> float:
 
 
 def test_conservative_chain_conserves_energy() -> None:
-    """No friction, damping or vibration: RK45 at tight tolerance conserves the energy, and the
-    fast scheme's energy error is small and shrinks with the step."""
+    """No friction, damping or vibration: the energy is conserved.
+
+    RK45 at tight tolerance conserves it; the fast scheme's error is small, shrinking with dt.
+    """
     p = CiliumParams(mu_g=0.0, c_damp=0.0, walls=False)
     st = initial_state(p, 1, bow=0.03)
     st.X[:, :, 1] += 2e-4  # drop it from 0.2 mm: it buckles, lands and rings
@@ -221,7 +227,7 @@ def test_fast_scheme_converges_to_reference_at_first_order() -> None:
         for dt in (2e-5, 1e-5, 5e-6)
     ]
     assert err[0] < 2e-5  # m, against motions of millimetres
-    for coarse, fine in zip(err, err[1:], strict=False):
+    for coarse, fine in itertools.pairwise(err):
         assert 1.6 < coarse / fine < 2.5
 
 
@@ -250,7 +256,8 @@ def test_same_seed_same_trajectory_and_batch_independence() -> None:
 
 def test_initial_state_is_straight_at_rest_on_the_plate() -> None:
     st = initial_state(P, 4, rng=np.random.default_rng(1))
-    assert np.all(st.V == 0) and np.all(st.t == 0)
+    assert np.all(st.V == 0)
+    assert np.all(st.t == 0)
     np.testing.assert_allclose(st.X[:, -1, 1], P.z0)
     np.testing.assert_allclose(st.X[:, 0] - st.X[:, 1], [[0.0, P.segment_length]] * 4)
     assert np.abs(st.X[..., 0]).max() <= 1e-3 * P.length
@@ -279,12 +286,20 @@ def test_too_large_step_raises_with_the_system() -> None:
 @pytest.mark.parametrize("dt", [5e-5, 1e-4, 3e-4])
 def test_no_silent_nan_at_large_steps(dt: float) -> None:
     st = initial_state(P, 1, rng=np.random.default_rng(0))
+    outcome = _advance_or_error(st, dt)
+    if isinstance(outcome, SimulationDiverged):
+        assert outcome.step > 0
+    else:
+        assert np.all(np.isfinite(outcome))
+        assert np.all(np.isfinite(st.X))
+
+
+def _advance_or_error(st, dt: float) -> np.ndarray | SimulationDiverged:
     try:
         top, _ = advance(P, st, 4.0, round(0.05 / dt), dt, stride=5)
     except SimulationDiverged as exc:
-        assert exc.step > 0
-    else:
-        assert np.all(np.isfinite(top)) and np.all(np.isfinite(st.X))
+        return exc
+    return top
 
 
 def test_reference_divergence_is_reported() -> None:
@@ -298,9 +313,9 @@ def test_reference_divergence_is_reported() -> None:
 def test_non_finite_state_is_rejected() -> None:
     st = initial_state(P, 1)
     st.X[0, 5, 0] = np.nan
-    with pytest.raises(ValueError, match="^state=X"):
+    with pytest.raises(ValueError, match=r"^state=X"):
         simulate(P, 1.0, 0.01, state=st)
-    with pytest.raises(ValueError, match="^state=X"):
+    with pytest.raises(ValueError, match=r"^state=X"):
         advance(P, st, 1.0, 10)
 
 

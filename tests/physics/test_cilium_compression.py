@@ -29,7 +29,8 @@ def test_stiff_softening_restiffening(curve) -> None:
     after = curve.force[k + 1 :]
     low = int(after.argmin())
     assert after[low] < 0.5 * f_peak  # softening after the buckling peak
-    assert after[-1] > after[low] and np.all(np.diff(after[low:]) > -1e-9)  # re-stiffening
+    assert after[-1] > after[low]
+    assert np.all(np.diff(after[low:]) > -1e-9)
 
 
 def test_buckled_shape_lies_on_the_plate(curve) -> None:

@@ -34,14 +34,16 @@ def test_period_velocity_needs_whole_periods() -> None:
 def test_static() -> None:
     t, x = track((5.0, 1e-4))
     res = analyse(t, x, F, H)
-    assert res.regime == "static" and res.wall_contacts == 0
+    assert res.regime == "static"
+    assert res.wall_contacts == 0
 
 
 def test_trapped_at_the_first_wall() -> None:
     t, x = track((20.0, 0.02))
     res = analyse(t, x, F, H)
     assert res.regime == "trapped"
-    assert res.wall_contacts == 1 and res.reversals == 0
+    assert res.wall_contacts == 1
+    assert res.reversals == 0
     assert res.cruise_speed == pytest.approx(0.02)
 
 
@@ -49,14 +51,16 @@ def test_reversing_between_walls() -> None:
     t, x = track((3.0, 0.04), (6.0, -0.04), (6.0, 0.04))
     res = analyse(t, x, F, H)
     assert res.regime == "reversing"
-    assert res.wall_contacts == 3 and res.reversals == 2
+    assert res.wall_contacts == 3
+    assert res.reversals == 2
     assert res.vx2 == pytest.approx(np.mean(period_velocity(t, x, F) ** 2))
 
 
 def test_spontaneous_reversal_is_erratic() -> None:
     t, x = track((1.0, 0.03), (2.0, -0.03), (1.0, 0.03))
     res = analyse(t, x, F, H)
-    assert res.regime == "erratic" and res.interior_reversals == 2
+    assert res.regime == "erratic"
+    assert res.interior_reversals == 2
 
 
 def test_moving_without_reaching_a_wall_is_cruising() -> None:

@@ -61,7 +61,7 @@ class CompressionTest:
 
 @dataclasses.dataclass(frozen=True)
 class CompressionResult:
-    """Force-displacement curve: ``displacement`` (n,) m, ``force`` (n,) N, ``shapes`` (n, N, 2) m."""
+    """Force-displacement curve: ``displacement`` (n,) m, ``force`` (n,) N, ``shapes`` (n, N, 2)."""
 
     displacement: np.ndarray
     force: np.ndarray
