@@ -143,6 +143,32 @@ class CiliumParams:
         """W_body = 8.2e-3 N of weight, carried as the mass 8.2e-3 N / g (inertia included)."""
         return cls(load_mass=8.2e-3 / 9.8, load_force=0.0)
 
+    @classmethod
+    def readings(cls) -> dict[str, CiliumParams]:
+        """The named readings of the paper's ambiguous load, for the CLI and the regime study."""
+        return {
+            "paper": cls.paper(),
+            "load-as-mass": cls.load_as_mass(),
+            "body-share": cls.load_as_body_share(),
+        }
+
+    def with_overrides(self, assignments: list[str]) -> CiliumParams:
+        """A copy with ``"field=value"`` assignments applied (values parsed as numbers or bools).
+
+        Raises:
+            ValueError: malformed assignment, unknown field, or a value out of range.
+        """
+        names = {f.name: f for f in dataclasses.fields(self)}
+        changes: dict[str, object] = {}
+        for item in assignments:
+            name, sep, text = item.partition("=")
+            if not sep or name not in names:
+                raise ValueError(
+                    f"{item!r} is invalid: must be FIELD=VALUE with FIELD one of {', '.join(names)}"
+                )
+            changes[name] = _parse(text, type(getattr(self, name)))
+        return dataclasses.replace(self, **changes)
+
     def scaled(self, factor: float) -> CiliumParams:
         """The same cilium with every length multiplied by ``factor`` (mass by ``factor**3``).
 
@@ -228,6 +254,19 @@ class CiliumParams:
     def amplitude(self, gamma: float | np.ndarray) -> float | np.ndarray:
         """A = Gamma g / (2 pi f)^2, m: plate amplitude for peak acceleration ``gamma`` (in g)."""
         return np.asarray(gamma) * self.g / (2.0 * math.pi * self.frequency) ** 2
+
+
+def _parse(text: str, kind: type) -> object:
+    """``text`` as a value of the field's type (bool from true/false, int, float or str)."""
+    if kind is bool:
+        if text.lower() not in ("true", "false"):
+            raise ValueError(f"{text!r} is invalid: must be true or false")
+        return text.lower() == "true"
+    if kind is int:
+        return int(text)
+    if kind is float:
+        return float(text)
+    return text
 
 
 def _finite(value: object) -> bool:

@@ -124,7 +124,7 @@ def _gammas(gamma: float | np.ndarray, batch: int) -> np.ndarray:
     g = np.broadcast_to(np.asarray(gamma, dtype=float), (batch,)).copy()
     bad = ~np.isfinite(g) | (g < 0)
     if bad.any():
-        raise ValueError(f"gamma={g[bad][0]!r} is invalid: must be finite and >= 0")
+        raise ValueError(f"gamma={float(g[bad][0])!r} is invalid: must be finite and >= 0")
     return g
 
 

@@ -1,0 +1,88 @@
+"""``cilia-envs cilium``: simulate one vibrated cilium on the track and classify its motion."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+#: The reading used unless ``--reading`` says otherwise (see docs/cilium.md).
+DEFAULT_READING = "paper"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``cilium`` subcommand."""
+    parser = subparsers.add_parser(
+        "cilium",
+        help="simulate a single vibrated cilium (SI section 2) and report its regime",
+        description="Simulate a single vibrated cilium on the 20 cm track (SI section 2) and "
+        "report its locomotion regime, cruise speed and <V_x^2>.",
+    )
+    parser.add_argument("--gamma", type=float, default=2.4, help="peak plate acceleration, in g")
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated time, s")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the initial bow")
+    parser.add_argument(
+        "--method",
+        choices=("semi-implicit", "rk45-paper"),
+        default="semi-implicit",
+        help="integrator (rk45-paper is ~500x slower)",
+    )
+    parser.add_argument("--dt", type=float, default=None, help="step of the fast scheme, s")
+    parser.add_argument(
+        "--reading",
+        default=DEFAULT_READING,
+        choices=("paper", "load-as-mass", "body-share"),
+        help="reading of the paper's load W_body",
+    )
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="override a CiliumParams field (repeatable)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate and print the observables."""
+    import numpy as np
+
+    from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, simulate
+    from cilia_envs.physics.cilium.regimes import analyse
+
+    p = CiliumParams.readings()[args.reading].with_overrides(args.overrides)
+    dt = DEFAULT_DT if args.dt is None else args.dt
+    tr = simulate(
+        p,
+        args.gamma,
+        args.duration,
+        method=args.method,
+        dt=dt,
+        rng=np.random.default_rng(args.seed),
+    )
+    res = analyse(tr.t, tr.top[0, :, 0], p.frequency, 0.5 * p.track_length)
+    out = {
+        "gamma": args.gamma,
+        "duration_s": args.duration,
+        "seed": args.seed,
+        "reading": args.reading,
+        "method": tr.method,
+        "dt_s": tr.dt,
+        "regime": res.regime,
+        "cruise_speed_cm_s": 100 * res.cruise_speed,
+        "vx2_cm2_s2": 1e4 * res.vx2,
+        "wall_contacts": res.wall_contacts,
+        "reversals": res.reversals,
+        "interior_reversals": res.interior_reversals,
+        "final_x_cm": 100 * float(tr.top[0, -1, 0]),
+        "integration_steps": int(tr.steps[0]),
+        "wall_seconds": tr.wall_seconds,
+    }
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for key, value in out.items():
+            print(f"{key:20s} {value}")
+    return 0
