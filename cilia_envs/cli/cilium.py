@@ -30,7 +30,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--reading",
         default=DEFAULT_READING,
-        choices=("paper", "load-as-mass", "body-share"),
+        choices=("paper", "load-as-weight", "load-as-mass"),
         help="reading of the paper's load W_body",
     )
     parser.add_argument(

@@ -39,7 +39,16 @@ def test_cilium_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_cilium_is_deterministic(capsys: pytest.CaptureFixture[str]) -> None:
-    argv = ["cilium", "--gamma", "1.8", "--duration", "0.3", "--json", "--reading", "body-share"]
+    argv = [
+        "cilium",
+        "--gamma",
+        "1.8",
+        "--duration",
+        "0.3",
+        "--json",
+        "--reading",
+        "load-as-weight",
+    ]
     a, b = run_json(capsys, argv), run_json(capsys, argv)
     assert a.pop("wall_seconds") >= 0
     b.pop("wall_seconds")

@@ -49,7 +49,7 @@ def test_trapped_at_the_first_wall() -> None:
 
 def test_reversing_between_walls() -> None:
     t, x = track((3.0, 0.04), (6.0, -0.04), (6.0, 0.04))
-    res = analyse(t, x, F, H)
+    res = analyse(t, x, F, H, transient=0.0)
     assert res.regime == "reversing"
     assert res.wall_contacts == 3
     assert res.reversals == 2
@@ -57,7 +57,7 @@ def test_reversing_between_walls() -> None:
 
 
 def test_spontaneous_reversal_is_erratic() -> None:
-    t, x = track((1.0, 0.03), (2.0, -0.03), (1.0, 0.03))
+    t, x = track((1.0, 0.03), (2.0, -0.03), (1.0, 0.03), (1.0, 0.0))
     res = analyse(t, x, F, H)
     assert res.regime == "erratic"
     assert res.interior_reversals == 2

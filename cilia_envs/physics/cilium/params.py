@@ -61,10 +61,12 @@ class CiliumParams:
             (paper: 10, units implied by SI velocities).
         c_damp: kg/s, viscous damping -c_damp u' on every node in the lab frame (paper: 1e-3,
             units not given).
-        load_mass: kg, mass carried by the top body: adds inertia and the weight load_mass g
-            (0 in the default reading; 8.2e-3 in the "W_body is a mass" reading).
-        load_force: N, extra downward force on the top body without inertia (default 8.2e-3: the
-            table's W_body = 8.2e-3 "kg" read as a weight; equal to (9 g + 12 g) g / 25 cilia).
+        load_mass: kg, mass carried by the top body: adds inertia and the weight load_mass g.
+            Default 8.2e-3 N / g = 8.37e-4 kg: the table's W_body = 8.2e-3 "kg" read as a weight
+            in N, which is one cilium's share of the walker, (9 g + 12 g) / 25 = 0.84 g, and so
+            carries that share's inertia. Other readings: 8.2e-3 kg (the table literally).
+        load_force: N, extra downward force on the top body without inertia (default 0; the
+            "weight without inertia" reading puts 8.2e-3 here and load_mass = 0).
         k_W: N/m, wall penalty stiffness acting on node 1 (paper: 150).
         track_length: L_track, m, distance between the walls at x = +-L_track/2 (paper: 0.2).
         walls: whether the walls act (paper's flag: True).
@@ -86,8 +88,8 @@ class CiliumParams:
     mu_g: float = 5.0
     friction_reg: float = 10.0
     c_damp: float = 1.0e-3
-    load_mass: float = 0.0
-    load_force: float = 8.2e-3
+    load_mass: float = 8.2e-3 / 9.8
+    load_force: float = 0.0
     k_W: float = 150.0  # noqa: N815 (the paper's symbol)
     track_length: float = 0.2
     walls: bool = True
@@ -130,7 +132,7 @@ class CiliumParams:
     # ----------------------------------------------------------------------------- presets
     @classmethod
     def paper(cls) -> CiliumParams:
-        """The default reading of the paper (W_body as a weight of 8.2e-3 N, no added inertia)."""
+        """The default reading: W_body = 8.2e-3 N, the mass 0.84 g of one cilium's body share."""
         return cls()
 
     @classmethod
@@ -139,17 +141,17 @@ class CiliumParams:
         return cls(load_mass=8.2e-3, load_force=0.0)
 
     @classmethod
-    def load_as_body_share(cls) -> CiliumParams:
-        """W_body = 8.2e-3 N of weight, carried as the mass 8.2e-3 N / g (inertia included)."""
-        return cls(load_mass=8.2e-3 / 9.8, load_force=0.0)
+    def load_as_weight(cls) -> CiliumParams:
+        """W_body = 8.2e-3 N as a force on the top body without any inertia."""
+        return cls(load_mass=0.0, load_force=8.2e-3)
 
     @classmethod
     def readings(cls) -> dict[str, CiliumParams]:
         """The named readings of the paper's ambiguous load, for the CLI and the regime study."""
         return {
             "paper": cls.paper(),
+            "load-as-weight": cls.load_as_weight(),
             "load-as-mass": cls.load_as_mass(),
-            "body-share": cls.load_as_body_share(),
         }
 
     def with_overrides(self, assignments: list[str]) -> CiliumParams:

@@ -9,12 +9,14 @@ definitions used here (all thresholds are keyword arguments) are:
   a new episode starts only after it has left that wall by more than ``leave`` (default 1 cm).
 * reversal: after an episode, the top body travels ``depart`` (default 2 cm) back from that wall.
 * interior reversal: the direction of the 0.25 s running mean of V_x flips (with hysteresis
-  ``v_flip``, the larger of 0.05 cm/s and a quarter of the cruise speed) while farther than
-  ``leave`` from both walls, i.e. a spontaneous change of buckling direction.
+  ``v_flip``, the larger of 0.05 cm/s and a quarter of the cruise speed) while the window stays
+  farther than ``leave`` from both walls, i.e. a spontaneous change of buckling direction.
+* the first ``transient`` = 0.5 s, the initial buckling of the straight cilium, is left out.
 * regime, first that applies: ``static`` (cruise speed below ``v_static``, default 0.05 cm/s),
   ``erratic`` (an interior reversal), ``reversing`` (a reversal), ``trapped`` (an episode and no
   reversal), ``cruising`` (moving, no wall reached in the run: the run was too short to tell).
-* cruise speed: median |V_x| over the periods spent farther than ``leave`` from both walls.
+* cruise speed: median of |running mean of V_x over ``smooth`` = 0.25 s| over the windows spent
+  farther than ``leave`` from both walls (directed motion, not the jitter of V_x).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ class Locomotion:
     Attributes:
         regime: one of :data:`REGIMES`.
         vx: (n_periods,) period-averaged velocity V_x, m/s.
-        cruise_speed: median |V_x| away from the walls, m/s.
+        cruise_speed: median |0.25 s running mean of V_x| away from the walls, m/s.
         vx2: <V_x^2> over the run, m^2/s^2.
         wall_contacts: number of wall episodes.
         reversals: episodes followed by a departure of ``depart`` from that wall.
@@ -72,10 +74,16 @@ def analyse(
     depart: float = 0.02,
     v_static: float = 5e-4,
     smooth: float = 0.25,
+    transient: float = 0.5,
 ) -> Locomotion:
-    """Classify one top-body track ``x(t)`` (m, s) on a track with walls at +-``half_track``."""
-    vx = period_velocity(t, x, frequency)
+    """Classify one top-body track ``x(t)`` (m, s) on a track with walls at +-``half_track``.
+
+    The first ``transient`` seconds (the initial buckling) are left out of every observable.
+    """
     per = round(1.0 / (frequency * (t[1] - t[0])))
+    skip = per * min(round(transient * frequency), (t.size - 1) // per - 1)
+    t, x = t[skip:], x[skip:]
+    vx = period_velocity(t, x, frequency)
     xp = x[::per][: vx.size + 1]
     side = np.where(xp > half_track, 1, np.where(xp < -half_track, -1, 0))
     episodes: list[tuple[int, int]] = []  # (side, index where it began)
@@ -93,8 +101,9 @@ def analyse(
             reversals += 1
             departed = True
     away = np.abs(xp[:-1]) < half_track - leave
-    cruise = float(np.median(np.abs(vx[away]))) if away.any() else 0.0
-    interior = _interior_reversals(vx, away, frequency, smooth, max(5e-4, 0.25 * cruise))
+    vs, ok = _running_mean(vx, away, frequency, smooth)
+    cruise = float(np.median(np.abs(vs[ok]))) if ok.any() else 0.0
+    interior = _interior_reversals(vs, ok, max(5e-4, 0.25 * cruise))
     vx2 = float(np.mean(vx**2))
     if cruise < v_static:
         regime = "static"
@@ -109,15 +118,18 @@ def analyse(
     return Locomotion(regime, vx, cruise, vx2, len(episodes), reversals, interior)
 
 
-def _interior_reversals(
-    vx: np.ndarray, away: np.ndarray, frequency: float, smooth: float, v_flip: float
-) -> int:
-    """Flips of the running mean of V_x between > v_flip and < -v_flip, away from the walls."""
-    w = max(1, round(smooth * frequency))
-    if vx.size < w:
-        return 0
+def _running_mean(
+    vx: np.ndarray, away: np.ndarray, frequency: float, smooth: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Running mean of V_x over ``smooth`` seconds, and whether the whole window was away."""
+    w = min(max(1, round(smooth * frequency)), vx.size)
     vs = np.convolve(vx, np.ones(w) / w, mode="valid")
-    ok = away[w - 1 :][: vs.size]
+    ok = np.convolve(away.astype(float), np.ones(w), mode="valid") == w
+    return vs, ok
+
+
+def _interior_reversals(vs: np.ndarray, ok: np.ndarray, v_flip: float) -> int:
+    """Flips of the running mean ``vs`` between > v_flip and < -v_flip, away from the walls."""
     count, sign = 0, 0
     for v, a in zip(vs, ok, strict=True):
         s = 1 if v > v_flip else (-1 if v < -v_flip else 0)
