@@ -7,7 +7,8 @@ buckling side. ``run`` returns the regime table and the period-averaged V_x of e
 regime, and (S5) the top-body tracks x(t) at ``pdf_gammas``.
 
 Usage: ``python experiments/fig2fgh_cilium_regimes.py [--smoke] [--reading paper] [--out results/]
-[--set FIELD=VALUE ...]``. Writes ``fig2fgh_<reading>.png/.pdf`` and ``.json`` under ``--out``.
+[--set FIELD=VALUE ...] [--tag NAME]``. Writes ``fig2fgh_<tag or reading>.png/.pdf/.json`` under
+``--out``.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ class Config:
 
     reading: str = "paper"
     overrides: tuple[str, ...] = ()
+    tag: str = ""
     gammas: tuple[float, ...] = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8, 2.1, 2.4, 2.7, 3.0, 3.5, 4.0)
     pdf_gammas: tuple[float, ...] = (1.8, 2.4, 3.0)
     seeds: int = 4
@@ -40,6 +42,11 @@ class Config:
     def smoke(cls) -> Config:
         """A few seconds in all."""
         return cls(gammas=(1.0, 2.4), pdf_gammas=(2.4,), seeds=1, duration=0.5)
+
+    @property
+    def name(self) -> str:
+        """Stem of the output files."""
+        return f"fig2fgh_{self.tag or self.reading}"
 
     @property
     def params(self) -> CiliumParams:
@@ -145,7 +152,7 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
     )
     fig.tight_layout()
     out_dir.mkdir(parents=True, exist_ok=True)
-    stem = out_dir / f"fig2fgh_{cfg['reading']}"
+    stem = out_dir / Config(**{k: v for k, v in cfg.items() if k in ("reading", "tag")}).name
     paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
     for path in paths:
         fig.savefig(path, dpi=110)
@@ -159,11 +166,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reading", default="paper", choices=tuple(CiliumParams.readings()))
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     parser.add_argument("--seeds", type=int, default=None)
+    parser.add_argument("--tag", default="", help="output name (default: the reading)")
     parser.add_argument("--out", type=Path, default=Path("results"))
     args = parser.parse_args(argv)
     cfg = Config.smoke() if args.smoke else Config()
     cfg = dataclasses.replace(
-        cfg, reading=args.reading, overrides=tuple(args.overrides), seeds=args.seeds or cfg.seeds
+        cfg,
+        reading=args.reading,
+        overrides=tuple(args.overrides),
+        seeds=args.seeds or cfg.seeds,
+        tag=args.tag,
     )
     results = run(cfg)
     results["table"] = regime_table(results)
@@ -172,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     slim["runs"] = [
         {k: v for k, v in r.items() if k not in ("vx_cm_s", "x_cm")} for r in results["runs"]
     ]
-    (args.out / f"fig2fgh_{cfg.reading}.json").write_text(json.dumps(slim, indent=1))
+    (args.out / f"{cfg.name}.json").write_text(json.dumps(slim, indent=1))
     for row in results["table"]:
         print(
             f"Gamma={row['gamma']:<4g} {row['regimes']}  v0={row['cruise_speed_cm_s']:.2f} "
