@@ -5,7 +5,8 @@ definitions used here (all thresholds are keyword arguments) are:
 
 * ``V_x``: the top body's mean velocity over each plate period, (x(t + T) - x(t)) / T, T = 1/f,
   which removes the 40 Hz stick-slip oscillation (the experiments smooth their tracks too).
-* wall episode: the top body beyond a wall (x_1 penetrating it, where the wall force acts);
+* wall episode: the top body beyond a wall at any record (x_1 penetrating it, where the wall
+  force acts; a bounce can be shorter than a plate period);
   a new episode starts only after it has left that wall by more than ``leave`` (default 1 cm).
 * reversal: after an episode, the top body travels ``depart`` (default 2 cm) back from that wall.
 * interior reversal: the direction of the 0.25 s running mean of V_x flips (with hysteresis
@@ -85,12 +86,12 @@ def analyse(
     t, x = t[skip:], x[skip:]
     vx = period_velocity(t, x, frequency)
     xp = x[::per][: vx.size + 1]
-    side = np.where(xp > half_track, 1, np.where(xp < -half_track, -1, 0))
-    episodes: list[tuple[int, int]] = []  # (side, index where it began)
+    side = np.where(x > half_track, 1, np.where(x < -half_track, -1, 0))  # every record: a
+    episodes: list[tuple[int, int]] = []  # bounce can be shorter than a plate period
     current = 0
     reversals = 0
     departed = False
-    for k, (s, xk) in enumerate(zip(side, xp, strict=True)):
+    for k, (s, xk) in enumerate(zip(side, x, strict=True)):
         if current and current * xk < half_track - leave:
             current = 0
         if s and s != current:
@@ -100,7 +101,8 @@ def analyse(
         if episodes and not departed and episodes[-1][0] * xk < half_track - depart:
             reversals += 1
             departed = True
-    away = np.abs(xp[:-1]) < half_track - leave
+    far = np.abs(x[: (xp.size - 1) * per]).reshape(-1, per).max(axis=1)
+    away = far < half_track - leave  # the whole period away from both walls
     vs, ok = _running_mean(vx, away, frequency, smooth)
     cruise = float(np.median(np.abs(vs[ok]))) if ok.any() else 0.0
     interior = _interior_reversals(vs, ok, max(5e-4, 0.25 * cruise))
