@@ -39,7 +39,15 @@ import numba
 import numpy as np
 import scipy
 
-from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, simulate, simulate_ivp
+from cilia_envs.errors import SimulationDiverged
+from cilia_envs.physics.cilium import (
+    DEFAULT_DT,
+    CiliumParams,
+    advance,
+    initial_state,
+    simulate,
+    simulate_ivp,
+)
 from cilia_envs.physics.cilium.regimes import analyse
 
 
@@ -59,6 +67,11 @@ class BenchConfig:
     long_dts: tuple[float, ...] = (DEFAULT_DT, 1e-5)
     repeats: int = 5
     seed: int = 0
+    stress_dts: tuple[float, ...] = (1e-5, 2e-5, 4e-5, 6e-5, 8e-5, 1.2e-4)
+    stress_gammas: tuple[float, ...] = (2.4, 4.0, 6.0)
+    stress_k_N: tuple[float, ...] = (200.0, 1e3, 1e4, 1e5)  # noqa: N815 (the paper's symbol)
+    stress_loads: tuple[str, ...] = ("paper", "load-as-weight", "load-as-mass")
+    stress_duration: float = 1.0
 
     @classmethod
     def smoke(cls) -> BenchConfig:
@@ -100,6 +113,34 @@ def cold_compile_seconds() -> float:
             [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
         )
     return float(res.stdout.strip())
+
+
+def stress(cfg: BenchConfig) -> list[dict]:
+    """Run every (load, k_N, Gamma, dt) from the straight start: bounded, or a clear error."""
+    rows = []
+    for load in cfg.stress_loads:
+        for k_N in cfg.stress_k_N:
+            p = dataclasses.replace(CiliumParams.readings()[load], k_N=k_N)
+            for gamma in cfg.stress_gammas:
+                for dt in cfg.stress_dts:
+                    st = initial_state(p, 1, rng=np.random.default_rng(cfg.seed))
+                    n = round(cfg.stress_duration / dt)
+                    row = {
+                        "part": "stress",
+                        "reading": load,
+                        "k_N": k_N,
+                        "gamma": gamma,
+                        "dt": dt,
+                        "outcome": "bounded",
+                        "step": n,
+                    }
+                    try:
+                        top, _ = advance(p, st, gamma, n, dt, stride=max(1, n // 100))
+                        row["max_speed_m_s"] = float(np.abs(top[0, :, 2:]).max())
+                    except SimulationDiverged as exc:
+                        row.update(outcome="diverged", step=exc.step, message=exc.details)
+                    rows.append(row)
+    return rows
 
 
 def run(cfg: BenchConfig) -> dict:
@@ -202,6 +243,7 @@ def run(cfg: BenchConfig) -> dict:
         "cold_compile_s": cold_compile_seconds(),
         "window": rows,
         "long": long_rows,
+        "stress": stress(cfg),
         "paper_wall_s_per_sim_s": paper["wall_s_per_sim_s"],
         "fast_wall_s_per_sim_s": fast_rate,
         "speedup_vs_paper": paper["wall_s_per_sim_s"] / fast_rate,
@@ -219,7 +261,7 @@ def write(results: dict, out_dir: Path) -> None:
     """Write the JSON and a CSV of all rows; print a summary."""
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "bench_cilium.json").write_text(json.dumps(results, indent=2))
-    rows = results["window"] + results["long"]
+    rows = results["window"] + results["long"] + results["stress"]
     keys = sorted({k for r in rows for k in r})
     with open(out_dir / "bench_cilium.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)

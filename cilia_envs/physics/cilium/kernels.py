@@ -13,7 +13,9 @@ with node 0 slaved to node 1 (x_0 = x_1, z_0 = z_1 + L_seg, r_0' = r_1'): the pa
 translating top body of mass m_0 + m_1 + m_load under the sum of their forces and the load
 -(m_load g + F_load) e_z. The kernels below hold the conservative part (shared by the ODE
 right-hand side and the time stepper), the explicit right-hand side for ``solve_ivp``, and the
-fixed-step semi-implicit scheme.
+fixed-step semi-implicit scheme. They use numba's ``error_model="numpy"``: a division by zero
+(two nodes on top of each other) gives inf or NaN, which the divergence check reports, instead
+of an exception from inside the kernel.
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ def chain_consts(p: CiliumParams) -> ChainConsts:
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def conservative_forces(X, t, amp, c, F, FN):  # noqa: D417 (numba kernel, Args below)
     """Forces of one system that depend on positions only; writes ``F`` (N, 2) and ``FN`` (N,).
 
@@ -144,7 +146,7 @@ def conservative_forces(X, t, amp, c, F, FN):  # noqa: D417 (numba kernel, Args 
             F[1, 0] -= c.k_W * (x1 - c.half_track)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _friction(v, fn, c):
     """Regularised Coulomb friction -mu_g F_N (1 - exp(-beta |v|)) sgn(v), N."""
     if v == 0.0 or fn == 0.0:
@@ -153,7 +155,7 @@ def _friction(v, fn, c):
     return -mag if v > 0.0 else mag
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def rhs(y, t, amp, c, X, F, FN, dy):  # noqa: D417 (numba kernel, Args below)
     """Explicit right-hand side dy/dt of one system in reduced coordinates (writes ``dy``).
 
@@ -195,7 +197,7 @@ def rhs(y, t, amp, c, X, F, FN, dy):  # noqa: D417 (numba kernel, Args below)
         dy[2 * nf + 2 * k + 1] = fz / m
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _implicit_friction_velocity(p, a, d, beta):
     """Solve a v + d (1 - exp(-beta |v|)) sgn(v) = p for v (backward-Euler friction and damping).
 
@@ -218,7 +220,7 @@ def _implicit_friction_velocity(p, a, d, beta):
     return u if p > 0.0 else -u
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def check_state(X, V, seg):
     """0 when the state is finite with every segment within the stretch bounds, else a code."""
     n = X.shape[0]
@@ -235,7 +237,7 @@ def check_state(X, V, seg):
     return 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def advance(X, V, t, amp, c, dt, n_steps, stride, rec_top, rec_chain, status, steps_done):
     """Advance B systems by ``n_steps`` fixed steps of the semi-implicit scheme, in place.
 
