@@ -33,7 +33,7 @@ class Config:
     overrides: tuple[str, ...] = ()
     tag: str = ""
     gammas: tuple[float, ...] = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8, 2.1, 2.4, 2.7, 3.0, 3.5, 4.0)
-    pdf_gammas: tuple[float, ...] = (1.8, 2.4, 3.0)
+    pdf_gammas: tuple[float, ...] = (1.2, 1.8, 2.4, 3.0)
     seeds: int = 4
     duration: float = 20.0
     dt: float = DEFAULT_DT
