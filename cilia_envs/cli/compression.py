@@ -18,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--compression", type=float, default=0.6, help="final displacement / sample length"
     )
-    parser.add_argument("--points", type=int, default=121, help="equilibria along the curve")
+    parser.add_argument("--points", type=int, default=61, help="equilibria along the curve")
     parser.add_argument(
         "--set",
         dest="overrides",

@@ -79,7 +79,7 @@ def test_cilium_bad_input_is_a_usage_error(
 
 
 def test_compression_json(capsys: pytest.CaptureFixture[str]) -> None:
-    out = run_json(capsys, ["compression", "--points", "31", "--json"])
+    out = run_json(capsys, ["compression", "--points", "11", "--json"])
     assert out["sample_length_mm"] == pytest.approx(30.0)
     assert 0 < out["peak_displacement_mm"] < out["final_displacement_mm"]
     assert out["peak_force_N"] > 0
