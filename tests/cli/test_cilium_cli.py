@@ -7,6 +7,7 @@ import json
 import pytest
 
 import cilia_envs.cli
+from cilia_envs.physics.cilium import DEFAULT_DT
 
 
 @pytest.fixture(autouse=True)
@@ -34,7 +35,7 @@ def test_cilium_json(capsys: pytest.CaptureFixture[str]) -> None:
     ):
         assert key in out
     assert out["regime"] in ("static", "trapped", "reversing", "erratic", "cruising")
-    assert out["integration_steps"] == round(0.5 / 2e-5)
+    assert out["integration_steps"] == round(0.5 / DEFAULT_DT)
     assert out["vx2_cm2_s2"] >= 0
 
 

@@ -30,7 +30,7 @@ from cilia_envs.physics.cilium.reference import full_positions, make_rhs
 
 Method = Literal["semi-implicit", "rk45-paper"]
 #: Default step of the fast scheme, s (see docs/cilium.md for the work-precision study).
-DEFAULT_DT = 2.0e-5
+DEFAULT_DT = 1.25e-5
 
 _SOLVERS = {
     "RK45": scipy.integrate.RK45,
