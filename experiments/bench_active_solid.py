@@ -83,14 +83,27 @@ def numpy_baseline(y0: np.ndarray, rng: np.ndarray, n_steps: int, noise: float) 
     return y
 
 
-def median_rate(fn, work: float, repeats: int) -> float:
-    """Median of ``work / seconds`` over ``repeats`` calls of ``fn`` (after one warm-up call)."""
+#: CPU-time rates of the last :func:`median_rate` call (work per CPU-second, all threads).
+CPU_RATES: dict[str, float] = {}
+
+
+def median_rate(fn, work: float, repeats: int, label: str = "") -> float:
+    """Median of ``work / seconds`` over ``repeats`` calls of ``fn`` (after one warm-up call).
+
+    The wall-clock rate is returned; the rate per CPU-second of this process (summed over its
+    threads) is stored in :data:`CPU_RATES` under ``label``. On a machine shared with other
+    jobs the wall rate falls with the load while the CPU rate does not: it is what the engine
+    reaches per core it actually gets.
+    """
     fn()
-    rates = []
+    rates, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
         rates.append(work / (time.perf_counter() - t0))
+        cpu.append(work / max(time.process_time() - c0, 1e-9))
+    if label:
+        CPU_RATES[label] = float(np.median(cpu))
     return float(np.median(rates))
 
 
@@ -102,7 +115,8 @@ def engine_rate(dim: int, n_systems: int, n_steps: int, repeats: int, *, noise: 
     solid = ActiveSolid("square10", params, boundary, n_systems=n_systems, cull=cull)
     state = solid.initial_state(0, init=init)
     solid.advance(state, 2000)  # leave the start-up transient
-    return median_rate(lambda: solid.advance(state, n_steps), n_steps * n_systems, repeats)
+    label = f"{dim}d_B{n_systems}_noise{noise}_cull{cull}_{init}"
+    return median_rate(lambda: solid.advance(state, n_steps), n_steps * n_systems, repeats, label)
 
 
 def compile_times() -> dict[str, float]:
@@ -140,7 +154,7 @@ def run(quick: bool = False) -> dict:
     y0, rng0 = state.y[0].copy(), state.rng[0].copy()
     n_base = 100 if quick else 300
     res["numpy_baseline_steps_per_s"] = median_rate(
-        lambda: numpy_baseline(y0, rng0, n_base, 0.2), n_base, reps
+        lambda: numpy_baseline(y0, rng0, n_base, 0.2), n_base, reps, "numpy_baseline"
     )
     check = state.copy()
     solid.advance(check, n_base)
@@ -148,7 +162,7 @@ def run(quick: bool = False) -> dict:
         np.max(np.abs(check.y[0, :6] - numpy_baseline(y0, rng0, n_base, 0.2)[:6]))
     )
     res["engine_2d_B1_wall_steps_per_s"] = median_rate(
-        lambda: solid.advance(state.copy(), 20 * n_base), 20 * n_base, reps
+        lambda: solid.advance(state.copy(), 20 * n_base), 20 * n_base, reps, "2d_B1_wall"
     )
     res["speedup_2d_B1_vs_numpy"] = (
         res["engine_2d_B1_wall_steps_per_s"] / res["numpy_baseline_steps_per_s"]
@@ -174,6 +188,8 @@ def run(quick: bool = False) -> dict:
     # threads: the same seed on 1 and 2 threads gives the same trajectories
     res["same_trajectories_1_vs_2_threads"] = float(_thread_independent())
     res.update(compile_times())
+    res.update({f"cpu_rate_{k}_per_cpu_s": v for k, v in CPU_RATES.items()})
+    res["load_average_1min"] = os.getloadavg()[0]
     return res
 
 

@@ -5,6 +5,7 @@ Prints the numbers quoted in ``docs/physics.md`` and draws its figures:
 * ``trapped``: statistical weight of the trapped state |V_x| < 0.1 against M for the four noise
   levels of Figs S7H (polar track) and S8H (bidirectional track), 10x10, tau_n = 0.5;
 * ``track_length``: how the S7H curve at D = 1e-3 moves with L_track;
+* ``step_size``: switching rates at D = 0.3 and 0.4 for dt = 1e-2, 5e-3, 2.5e-3;
 * ``arena``: Fig S9 / 4C (10x10, D = 0.2, M = 1, tau_n = 0.5, R = 30): peaks, mode fractions
   and switching rates with Poisson errors, for each reading of the SI's ambiguous points (wall
   force normalisation, WCA 1/r), the step size (dt = 1e-2 vs 2.5e-3), the scheme, and noise.
@@ -34,6 +35,7 @@ from cilia_envs.physics.designs import Design, UnitKind, square
 from cilia_envs.stats import SceneConfig, scene_statistics, simulate
 
 TRAPPED_THRESHOLD = 0.1
+PARTS = ("trapped", "track_length", "arena", "step_size")
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,9 @@ class ValidationConfig:
     track_duration: float = 2000.0
     arena_duration: float = 5000.0
     arena_systems: int = 16
+    step_sizes: tuple[float, ...] = (1e-2, 5e-3, 2.5e-3)
+    step_noises: tuple[float, ...] = (0.3, 0.4)
+    step_duration: float = 2500.0
     arena_variants: dict = field(
         default_factory=lambda: {
             "paper (mean wall force, as written)": {},
@@ -65,6 +70,7 @@ class ValidationConfig:
         """A run of a minute or so with the same code path."""
         return cls(inertias=(2, 8), noises=(1e-3,), seeds=2, track_lengths=(40.0,),
                    track_duration=200.0, arena_duration=200.0, arena_systems=2,
+                   step_sizes=(1e-2, 5e-3), step_noises=(0.4,), step_duration=100.0,
                    arena_variants={"paper (mean wall force, as written)": {}})  # fmt: skip
 
 
@@ -97,7 +103,7 @@ def trapped_weights(bidirectional: bool, inertias, noises, seeds: int, length: f
 
 
 def run(config: ValidationConfig, parts: set[str]) -> dict:
-    """Run the selected parts (``trapped``, ``track_length``, ``arena``) of the validation."""
+    """Run the selected parts (see :data:`PARTS`) of the validation."""
     results: dict = {"config": asdict(config)}
     if "trapped" in parts:
         for name, bidirectional in (("S7H_polar", False), ("S8H_bidirectional", True)):
@@ -124,6 +130,16 @@ def run(config: ValidationConfig, parts: set[str]) -> dict:
             results["arena"][label] = stats
             print(f"{label}: {summary_line(stats)}", flush=True)
         results["arena_map_config"] = base
+    if "step_size" in parts:
+        # switching is frequent at D = 0.3-0.4, so its rate can be compared across dt
+        results["step_size"] = {}
+        for noise, dt in itertools.product(config.step_noises, config.step_sizes):
+            stats = scene_statistics(scene="arena", design="square10", inertia=1.0, noise=noise,
+                                     dt=dt, duration=config.step_duration,
+                                     systems=config.arena_systems, seed=3)  # fmt: skip
+            stats.pop("config")
+            results["step_size"][f"D={noise} dt={dt}"] = stats
+            print(f"D = {noise}, dt = {dt}: {summary_line(stats)}", flush=True)
     return results
 
 
@@ -186,18 +202,18 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes, same code path")
-    parser.add_argument("--only", default="trapped,track_length,arena",
-                        help="comma-separated parts: trapped, track_length, arena")  # fmt: skip
+    parser.add_argument("--only", default=",".join(PARTS),
+                        help="comma-separated parts: " + ", ".join(PARTS))  # fmt: skip
     parser.add_argument("--out", type=Path, default=Path("results"))
     args = parser.parse_args(argv)
     config = ValidationConfig.quick() if args.quick else ValidationConfig()
     parts = set(args.only.split(","))
-    unknown = parts - {"trapped", "track_length", "arena"}
+    unknown = parts - set(PARTS)
     if unknown:
         parser.error(f"unknown parts {sorted(unknown)}")
     results = run(config, parts)
     args.out.mkdir(parents=True, exist_ok=True)
-    name = "validate_active_solid" + ("" if parts == {"trapped", "track_length", "arena"}
+    name = "validate_active_solid" + ("" if parts == set(PARTS)
                                       else "_" + "_".join(sorted(parts)))  # fmt: skip
     (args.out / f"{name}.json").write_text(json.dumps(results, indent=1))
     for path in plot(results, args.out):
