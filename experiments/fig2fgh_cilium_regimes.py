@@ -71,12 +71,7 @@ def run(cfg: Config) -> dict:
             {
                 "gamma": float(g),
                 "seed": int(s),
-                "regime": res.regime,
-                "cruise_speed_cm_s": 100 * res.cruise_speed,
-                "vx2_cm2_s2": 1e4 * res.vx2,
-                "wall_contacts": res.wall_contacts,
-                "reversals": res.reversals,
-                "interior_reversals": res.interior_reversals,
+                **res.summary(),
                 "vx_cm_s": (100 * res.vx).tolist(),
                 "x_cm": (100 * tr.top[b, ::per, 0]).tolist(),
             }

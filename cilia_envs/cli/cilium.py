@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from cilia_envs.cli._cilium_options import add_cilium_options
+
 #: The reading used unless ``--reading`` says otherwise (see docs/cilium.md).
 DEFAULT_READING = "paper"
 
@@ -33,15 +35,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=("paper", "load-as-weight", "load-as-mass"),
         help="reading of the paper's load W_body",
     )
-    parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="override a CiliumParams field (repeatable)",
-    )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_cilium_options(parser)
     parser.set_defaults(func=run)
 
 
@@ -70,12 +64,7 @@ def run(args: argparse.Namespace) -> int:
         "reading": args.reading,
         "method": tr.method,
         "dt_s": tr.dt,
-        "regime": res.regime,
-        "cruise_speed_cm_s": 100 * res.cruise_speed,
-        "vx2_cm2_s2": 1e4 * res.vx2,
-        "wall_contacts": res.wall_contacts,
-        "reversals": res.reversals,
-        "interior_reversals": res.interior_reversals,
+        **res.summary(),
         "final_x_cm": 100 * float(tr.top[0, -1, 0]),
         "integration_steps": int(tr.steps[0]),
         "wall_seconds": tr.wall_seconds,

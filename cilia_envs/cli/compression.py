@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from cilia_envs.cli._cilium_options import add_cilium_options
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``compression`` subcommand."""
@@ -19,15 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--compression", type=float, default=0.6, help="final displacement / sample length"
     )
     parser.add_argument("--points", type=int, default=61, help="equilibria along the curve")
-    parser.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="override a CiliumParams field (repeatable)",
-    )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_cilium_options(parser)
     parser.set_defaults(func=run)
 
 

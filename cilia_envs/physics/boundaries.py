@@ -197,8 +197,6 @@ def ring_force(px, py, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull):
     """
     n = qx.shape[0]
     rc2 = r_cut * r_cut
-    fx = 0.0
-    fy = 0.0
     lo = 0
     count = n
     if cull:
@@ -218,17 +216,16 @@ def ring_force(px, py, qx, qy, radius, epsilon, sigma, r_cut, gradient, cull):
         count = min(hi - lo + 1, n)
         lo = lo % n
     # Visit indices lo .. lo+count-1 (mod n) in ascending order: wrapped part first.
-    wrapped = lo + count - n
-    if wrapped > 0:
-        for j in range(wrapped):
-            dx = px - qx[j]
-            dy = py - qy[j]
-            r2 = dx * dx + dy * dy
-            if r2 < rc2:
-                gx, gy = wca_pair(dx, dy, r2, epsilon, sigma, gradient)
-                fx += gx
-                fy += gy
-    for j in range(lo, min(lo + count, n)):
+    wrapped = max(lo + count - n, 0)
+    fx, fy = _ring_range(px, py, qx, qy, 0, wrapped, 0.0, 0.0, rc2, epsilon, sigma, gradient)
+    return _ring_range(px, py, qx, qy, lo, min(lo + count, n), fx, fy, rc2, epsilon, sigma,
+                       gradient)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _ring_range(px, py, qx, qy, start, stop, fx, fy, rc2, epsilon, sigma, gradient):
+    """Add the WCA forces of pinned particles ``start .. stop-1`` to ``(fx, fy)``."""
+    for j in range(start, stop):
         dx = px - qx[j]
         dy = py - qy[j]
         r2 = dx * dx + dy * dy

@@ -51,6 +51,17 @@ class Locomotion:
     reversals: int
     interior_reversals: int
 
+    def summary(self) -> dict[str, float | int | str]:
+        """The scalar observables in the CLI's units (cm, s), for JSON output."""
+        return {
+            "regime": self.regime,
+            "cruise_speed_cm_s": 100 * self.cruise_speed,
+            "vx2_cm2_s2": 1e4 * self.vx2,
+            "wall_contacts": self.wall_contacts,
+            "reversals": self.reversals,
+            "interior_reversals": self.interior_reversals,
+        }
+
 
 def period_velocity(t: np.ndarray, x: np.ndarray, frequency: float) -> np.ndarray:
     """(n_periods,) m/s: V_x = (x(t + T) - x(t)) / T for consecutive plate periods T = 1/f.
