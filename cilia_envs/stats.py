@@ -15,7 +15,7 @@ The trapped weight (Figs S7H, S8H) is the fraction of samples with ``|V_x| < tra
 (default 0.1 V0). ``v0`` and ``omega0`` are the peaks of the Gaussian-filtered histograms of
 |V| and omega (SI 1.D.3; :mod:`cilia_envs.analysis.peaks`), with their half-maximum widths.
 A switch is a change between two locomotion modes (:mod:`cilia_envs.analysis.switching`); its
-rate is counted per 1000 time units over all systems, with the Poisson error sqrt(n).
+rate is counted per 1000 time units over all systems, with the standard error over systems.
 """
 
 from __future__ import annotations
@@ -177,7 +177,10 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     Keys: ``config``; ``trapped_fraction`` and ``vx2`` (1D, else None); ``v0`` (translational
     peak of |V|, None if none) and ``v0_peak`` (with its half-maximum crossings); ``omega0``
     (rotational peaks, sorted; empty if none); ``omega_vortex`` (noiseless vortex rate);
-    ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its Poisson error;
+    ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its error
+    ``switches_per_1000_err`` (the standard error of the per-system rates when ``systems > 1``,
+    which also counts that switches cluster in some systems; the Poisson ``sqrt(n)`` error of a
+    single system otherwise — it underestimates the run-to-run spread);
     ``switch_types`` (counts by ``"from->to"``); ``switches_near_contact`` (fraction within one
     time unit of a wall contact); ``contact_fraction``; ``integration_steps``; ``wall_seconds``
     (kernel time only, compilation excluded by a warm-up call).
@@ -242,13 +245,22 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "mode_fractions": mode_fractions(np.concatenate(all_modes)),
         "switches": n_switch,
         "switches_per_1000": 1000.0 * n_switch / total_time,
-        "switches_per_1000_err": 1000.0 * math.sqrt(n_switch) / total_time,
+        "switches_per_1000_err": _rate_error(events, config.duration),
         "switch_types": types,
         "switches_near_contact": sum(near) / n_switch if n_switch else None,
         "contact_fraction": float(rec.contact.mean()),
         "integration_steps": steps,
         "wall_seconds": seconds,
     }
+
+
+def _rate_error(events: list, duration: float) -> float:
+    """Standard error of the switching rate per 1000 time units (see :func:`summarize`)."""
+    counts = np.array([len(ev) for ev, _ in events], dtype=float)
+    if counts.size == 1:
+        return 1000.0 * math.sqrt(counts[0]) / duration
+    rates = 1000.0 * counts / duration
+    return float(rates.std(ddof=1) / math.sqrt(counts.size))
 
 
 def _warm_up(config: SceneConfig) -> None:
