@@ -12,7 +12,7 @@ import importlib
 from collections.abc import Sequence
 
 #: Subcommand modules, in the order ``--help`` lists them.
-COMMANDS: tuple[str, ...] = ("demo", "stats", "sweep")
+COMMANDS: tuple[str, ...] = ("demo", "stats", "sweep", "figure")
 
 
 def build_parser() -> argparse.ArgumentParser:

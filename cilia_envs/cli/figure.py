@@ -1,0 +1,56 @@
+"""``cilia-envs figure``: list the paper-figure reproductions, or run one.
+
+``cilia-envs figure --list`` prints one line per figure, its name first. ``cilia-envs figure
+NAME [--smoke] [--out DIR]`` runs the figure's script from the repository's ``experiments/``
+folder (found as :func:`cilia_envs.figures.experiments_dir` says: ``--experiments``, then
+``$CILIA_ENVS_EXPERIMENTS``, then the nearest ``experiments/`` at or above the current folder,
+then the one beside the package's source) and writes ``NAME.json`` and the figure's PNG and PDF
+files into ``DIR`` (default ``results/NAME``). ``--from-json FILE`` redraws the figure from a
+previous run's JSON without simulating. See ``docs/reproducing.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``figure`` subcommand."""
+    parser = subparsers.add_parser(
+        "figure", help="list or run the paper-figure reproductions", description=__doc__
+    )
+    parser.add_argument("name", nargs="?", help="figure to run (see --list)")
+    parser.add_argument("--list", action="store_true", help="list the figures, one per line")
+    parser.add_argument("--smoke", action="store_true", help="a few seconds, same code path")
+    parser.add_argument("--out", type=Path, default=None, help="output folder [results/NAME]")
+    parser.add_argument("--experiments", type=Path, default=None, help="folder of the scripts")
+    parser.add_argument("--from-json", type=Path, default=None, help="redraw from this JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """List the figures, or run (or redraw) the one named."""
+    try:
+        return _run(args)
+    except FileNotFoundError as exc:  # no experiments folder: a one-line error, not a trace
+        raise ValueError(str(exc)) from exc
+
+
+def _run(args: argparse.Namespace) -> int:
+    from cilia_envs.figures import discover, get_figure, replot, report, run_figure
+
+    if args.list:
+        for entry in discover(args.experiments).values():
+            print(entry.describe())
+        return 0
+    if not args.name:
+        raise ValueError("give a figure NAME or --list")
+    entry = get_figure(args.name, args.experiments)
+    out = args.out or Path("results") / entry.name
+    if args.from_json:
+        for path in replot(entry, args.from_json, out):
+            print(f"wrote {path}")
+        return 0
+    report(run_figure(entry, out, smoke=args.smoke))
+    return 0
