@@ -47,9 +47,15 @@ from cilia_envs.analysis.peaks import (
     rotation_peaks,
     smoothed_pdf,
 )
-from cilia_envs.physics.active_solid import ActiveSolid, Records, vortex_rotation_rate
+from cilia_envs.physics.active_solid import (
+    ActiveSolid,
+    ActiveSolidParams,
+    Records,
+    vortex_rotation_rate,
+)
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.vibration import VibrationMap
+from cilia_envs.stats import SceneConfig
 
 #: Scenes of :func:`run_walkers`.
 WALKER_SCENES = ("track", "arena")
@@ -242,6 +248,52 @@ def mode_peaks(
         "speed_range": [0.0, top],
         "omega_range": [-spin, spin],
     }
+
+
+def peaks_vs_gamma(runs: WalkerRuns, gammas: Sequence[float]) -> list[dict[str, Any]]:
+    """Per Gamma, the peaks of Figs 4B and S11 and what goes with them.
+
+    Each row holds the paper-unit M and D, v0 and omega0+- (:func:`mode_peaks`, cm/s and
+    rad/s), and the rotational weight: the fraction of samples turning faster than half the
+    noiseless vortex rate.
+    """
+    rows = []
+    for g in gammas:
+        v = runs.velocities(g)
+        v_scale, omega_scale = runs.scales(g)
+        peaks = mode_peaks(v.speed, v.omega, v_scale, omega_scale) if v_scale > 0 else None
+        rows.append(
+            {
+                "gamma": float(g),
+                "paper_inertia": float(runs.vibration.paper_inertia(g)),
+                "paper_noise": float(runs.vibration.paper_noise(g)),
+                "v0": peaks["v0"] if peaks else None,
+                "omega0": peaks["omega0"] if peaks else [],
+                "rotation_weight": float(np.mean(np.abs(v.omega) > 0.5 * omega_scale))
+                if peaks
+                else 0.0,
+            }
+        )
+    return rows
+
+
+def rigid_solid_scene(duration: float, systems: int, seed: int = 1) -> SceneConfig:
+    """The SI's 2D scene of Figs 4C and S9, the paper reading of ``validate_active_solid.py``.
+
+    The 10x10 solid with ``D = 0.2``, ``M = 1``, ``tau_n = 0.5`` in a disk of radius 30 ``l0``.
+    """
+    p = ActiveSolidParams.fig_s9()
+    return SceneConfig(
+        scene="arena",
+        design="square10",
+        inertia=p.inertia,
+        noise=p.noise,
+        tau_n=p.tau_n,
+        arena_radius=30.0,
+        duration=duration,
+        systems=systems,
+        seed=seed,
+    )
 
 
 def smoothed_record(samples: ArrayLike, range: Sequence[float]) -> dict[str, list]:
