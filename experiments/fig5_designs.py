@@ -49,7 +49,7 @@ class Config:
     designs: tuple[tuple[str, str, float], ...] = (("A", "bidirectional5", 2.45),
                                                    ("B", "ring16", 2.45),
                                                    ("C", "square10", 1.49))  # fmt: skip
-    systems: int = 8
+    systems: int = 16
     duration_s: float = 1000.0
     transient_s: float = 20.0
     bins: int = 80
