@@ -254,8 +254,8 @@ def peaks_vs_gamma(runs: WalkerRuns, gammas: Sequence[float]) -> list[dict[str, 
     """Per Gamma, the peaks of Figs 4B and S11 and what goes with them.
 
     Each row holds the paper-unit M and D, v0 and omega0+- (:func:`mode_peaks`, cm/s and
-    rad/s), and the rotational weight: the fraction of samples turning faster than half the
-    noiseless vortex rate.
+    rad/s), the rotational weight (the fraction of samples turning faster than half the
+    noiseless vortex rate) and the fraction of samples touching the wall.
     """
     rows = []
     for g in gammas:
@@ -272,6 +272,7 @@ def peaks_vs_gamma(runs: WalkerRuns, gammas: Sequence[float]) -> list[dict[str, 
                 "rotation_weight": float(np.mean(np.abs(v.omega) > 0.5 * omega_scale))
                 if peaks
                 else 0.0,
+                "wall_contact": float(np.mean(runs.records.contact[runs.rows(g)])),
             }
         )
     return rows
