@@ -7,7 +7,8 @@ centre, pooled; model units (lengths l0, times l0/V0).
 
 Panels: (B) |V| and |omega| around the first switch from translation to rotation, (C) around
 the first switch from rotation to translation (modes and switches as ``cilia-envs stats``
-defines them; wall contacts marked), (D) the |V|-omega PDF, (E) the V_par-V_perp PDF. The
+defines them; the first switch with no other switch, nor the run's start or end, within half
+a window of it; wall contacts marked), (D) the |V|-omega PDF, (E) the V_par-V_perp PDF. The
 statistics are ``cilia-envs stats``'s, printed by ``validate_active_solid.summary_line``.
 Panels A and F (force-field snapshots) are not drawn: the engine records the body's pose, not
 the units' angles.
@@ -85,9 +86,10 @@ def run(config: Config) -> dict:
     for b in range(scene.systems):
         modes = classify_2d(rec.speed[b], rec.omega[b], 1.0, stats["omega_vortex"], min_dwell=dwell)
         events = switching_events(modes, rec.t)
-        inside = (events.time - rec.t[0] > 0.5 * config.window) & (
-            rec.t[-1] - events.time > 0.5 * config.window
-        )
+        # a switch is shown when nothing else happens within half a window of it
+        half = 0.5 * config.window
+        edges = np.concatenate(([rec.t[0]], events.time, [rec.t[-1]]))
+        inside = (np.diff(edges)[:-1] > half) & (np.diff(edges)[1:] > half)
         for key, before, after in SWITCHES:
             hits = np.flatnonzero(
                 np.isin(events.from_mode, before) & np.isin(events.to_mode, after) & inside
@@ -123,7 +125,7 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
         ax.set_title(f"system {s['system']}: {what}", fontsize=9)
         ax.set_xlabel("t - t_switch (l0/V0)")
         ax.set_ylabel("|V| (V0), |omega| (V0/l0)")
-        ax.legend(frameon=False, fontsize=7, loc="upper right")
+        ax.legend(frameon=False, fontsize=7, loc="best")
         panel_label(ax, key)
     ax_d, ax_e = bottom.subplots(1, 2)
     mesh = draw_pdf_2d(ax_d, results["maps"]["speed_omega"], "|V| (V0)", "omega (V0/l0)")
