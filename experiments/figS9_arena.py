@@ -7,8 +7,8 @@ centre, pooled; model units (lengths l0, times l0/V0).
 
 Panels: (B) |V| and |omega| around the first switch from translation to rotation, (C) around
 the first switch from rotation to translation (modes and switches as ``cilia-envs stats``
-defines them; the first switch with no other switch, nor the run's start or end, within half
-a window of it; wall contacts marked), (D) the |V|-omega PDF, (E) the V_par-V_perp PDF. The
+defines them; of each kind, the switch farthest from any other switch and from the run's
+start and end; wall contacts marked), (D) the |V|-omega PDF, (E) the V_par-V_perp PDF. The
 statistics are ``cilia-envs stats``'s, printed by ``validate_active_solid.summary_line``.
 Panels A and F (force-field snapshots) are not drawn: the engine records the body's pose, not
 the units' angles.
@@ -82,20 +82,19 @@ def run(config: Config) -> dict:
     rec, seconds, steps = simulate(scene)
     stats = summarize(scene, rec, seconds, steps)
     dwell = round(scene.min_dwell / scene.sample_every)
-    found: dict[str, tuple[int, float | None]] = {}
+    best: dict[str, tuple[float, int, float]] = {}  # key -> (isolation, system, time)
     for b in range(scene.systems):
         modes = classify_2d(rec.speed[b], rec.omega[b], 1.0, stats["omega_vortex"], min_dwell=dwell)
         events = switching_events(modes, rec.t)
-        # a switch is shown when nothing else happens within half a window of it
-        half = 0.5 * config.window
+        # isolation: time to the nearest other switch, or to the run's start or end
         edges = np.concatenate(([rec.t[0]], events.time, [rec.t[-1]]))
-        inside = (np.diff(edges)[:-1] > half) & (np.diff(edges)[1:] > half)
+        isolation = np.minimum(np.diff(edges)[:-1], np.diff(edges)[1:])
         for key, before, after in SWITCHES:
-            hits = np.flatnonzero(
-                np.isin(events.from_mode, before) & np.isin(events.to_mode, after) & inside
-            )
-            if key not in found and hits.size:
-                found[key] = (b, float(events.time[hits[0]]))
+            kind = np.isin(events.from_mode, before) & np.isin(events.to_mode, after)
+            for k in np.flatnonzero(kind):
+                if isolation[k] > best.get(key, (-1.0,))[0]:
+                    best[key] = (float(isolation[k]), b, float(events.time[k]))
+    found = {key: (b, t) for key, (_, b, t) in best.items()}
     series = {
         key: _series(rec, *found.get(key, (0, None)), config.window) for key, _, _ in SWITCHES
     }
