@@ -1,13 +1,16 @@
-"""Plumbing shared by the walker envs: configuration, a batched core, single and vector envs.
+"""Plumbing shared by the envs: configuration, a batched core, single and vector envs.
 
-:class:`WalkerCore` holds B walkers of one scene (the 1D track or the 2D arena) and does all the
-per-interval work on arrays: action -> (Gamma, nudges) -> the engine's controls through the
-vibration map -> one compiled :meth:`ActiveSolid.advance` call of ``control_dt / physics_dt``
-steps -> observation, locomotion mode, task reward. The single env (:class:`WalkerEnv`) is the
-B = 1 case of the same core the native vector env (:class:`WalkerVectorEnv`) drives, so they
-cannot drift apart. Scene specifics (boundary, pose observation, mode rule, drawing) are the
-few abstract methods of the core that :mod:`~cilia_envs.envs.walker1d` and
-:mod:`~cilia_envs.envs.walker2d` implement.
+:class:`EnvCore` is what the single env (:class:`WalkerEnv`) and the native vector env
+(:class:`WalkerVectorEnv`) need from a batched core of B systems. :class:`WalkerCore` holds B
+walkers of one scene (the 1D track or the 2D arena) and does all the per-interval work on
+arrays: action -> (Gamma, nudges) -> the engine's controls through the vibration map -> one
+compiled :meth:`ActiveSolid.advance` call of ``control_dt / physics_dt`` steps ->
+observation, locomotion mode, task reward. The single env is the B = 1 case of the same core
+the native vector env drives, so they cannot drift apart. Scene specifics (boundary, pose
+observation, mode rule, drawing) are the few abstract methods of the core that
+:mod:`~cilia_envs.envs.walker1d` and :mod:`~cilia_envs.envs.walker2d` implement.
+:mod:`~cilia_envs.envs.cilium` implements :class:`EnvCore` over the single-cilium kernel and
+reuses both envs as they are.
 """
 
 from __future__ import annotations
@@ -46,7 +49,8 @@ MODE_LEAVE = 0.15
 _PRIME = 1.0e6
 
 
-def _positive(name: str, value: float, allow_zero: bool = False) -> None:
+def check_positive(name: str, value: float, allow_zero: bool = False) -> None:
+    """Raise ``ValueError`` naming ``name`` unless ``value`` is a finite number > 0 (or >= 0)."""
     ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
     if not ok or value < 0 or (value == 0 and not allow_zero):
         relation = ">= 0" if allow_zero else "> 0"
@@ -95,9 +99,9 @@ class WalkerConfig:
     def __post_init__(self) -> None:
         get_design(self.design)
         for name in ("gamma_max", "force_max", "torque_max", "control_dt", "physics_dt"):
-            _positive(name, getattr(self, name))
+            check_positive(name, getattr(self, name))
         for name in ("gamma_cost", "nudge_cost"):
-            _positive(name, getattr(self, name), allow_zero=True)
+            check_positive(name, getattr(self, name), allow_zero=True)
         for name in ("nudges", "observe_cilia"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -118,7 +122,7 @@ class WalkerConfig:
         return round(self.control_dt / self.physics_dt)
 
 
-def make_config(config_class: type[WalkerConfig], kwargs: dict[str, Any]) -> WalkerConfig:
+def make_config(config_class: type[Any], kwargs: dict[str, Any]) -> Any:
     """Build the config from env kwargs; an unknown name raises ``TypeError`` listing them."""
     allowed = {f.name for f in fields(config_class)}
     unknown = sorted(set(kwargs) - allowed)
@@ -163,7 +167,87 @@ def update_modes(
     return classify_2d(speeds, omegas, 1.0, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
 
 
-class WalkerCore:
+class EnvCore:
+    """B systems advanced together: the interface the single and the vector env drive.
+
+    A core owns the physics state, the task and the per-sub-env outputs of the last control
+    interval. The tasks of :mod:`~cilia_envs.envs.tasks` read ``position``, ``displacement``,
+    ``modes``, ``time_s``, ``rngs``, ``config.control_dt`` and :attr:`position_limit`.
+
+    Attributes:
+        config: the env's frozen config dataclass.
+        n_envs: number of sub-envs B.
+        n_actions: size of one sub-env's action.
+        task: the :class:`~cilia_envs.envs.tasks.Task`, spawned for B sub-envs.
+        position, displacement: ``(B, dim)`` position and its change over the last interval.
+        modes: ``(B,)`` int8 locomotion modes; time_s: ``(B,)`` episode time (s).
+        rngs: one generator per sub-env (the one its last reset drew from).
+    """
+
+    config: Any
+    n_envs: int
+    n_actions: int
+    task: Task
+    position: NDArray[np.float64]
+    displacement: NDArray[np.float64]
+    modes: NDArray[np.int8]
+    time_s: NDArray[np.float64]
+    rngs: list[np.random.Generator]
+
+    @property
+    def position_limit(self) -> float:
+        """Largest ``|position|`` a task normalises by (scene units)."""
+        raise NotImplementedError
+
+    def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of one sub-env's observation."""
+        raise NotImplementedError
+
+    def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
+        """Start new episodes for the sub-envs ``indices``, drawing from ``rngs`` (one each)."""
+        raise NotImplementedError
+
+    def step(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Advance every sub-env by one control interval; return rewards and terminations.
+
+        Args:
+            actions: ``(B, n_actions)`` already validated and clipped to [-1, 1].
+            active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
+        """
+        raise NotImplementedError
+
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, obs_dim)`` float32 observations."""
+        raise NotImplementedError
+
+    def infos(self) -> dict[str, NDArray[Any]]:
+        """Per-sub-env info arrays (the keys of the single env's ``info``)."""
+        raise NotImplementedError
+
+    def info(self, b: int) -> dict[str, Any]:
+        """Info of sub-env ``b`` with plain Python scalars."""
+        return {k: v[b].item() for k, v in self.infos().items()}
+
+    def draw(self, b: int) -> NDArray[np.uint8]:
+        """RGB frame of sub-env ``b``."""
+        raise NotImplementedError
+
+    def snapshot(self) -> Any:
+        """A copy of the physics state, for :meth:`restore`."""
+        raise NotImplementedError
+
+    def restore(self, indices: NDArray[np.intp], saved: Any) -> None:
+        """Put sub-envs ``indices`` back to ``saved`` as just reset (undo one interval).
+
+        The vector env's next-step autoreset resets finished sub-envs, steps the whole batch
+        in one call, then undoes that interval for the sub-envs it has just reset.
+        """
+        raise NotImplementedError
+
+
+class WalkerCore(EnvCore):
     """B walkers of one scene advanced together; arrays in, arrays out.
 
     Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_observation`,
@@ -406,9 +490,20 @@ class WalkerCore:
             **self.task.info(),
         }
 
-    def info(self, b: int) -> dict[str, Any]:
-        """Info of sub-env ``b`` with plain Python scalars."""
-        return {k: v[b].item() for k, v in self.infos().items()}
+    def snapshot(self) -> Any:  # noqa: D102
+        return self.state.copy()
+
+    def restore(self, indices: NDArray[np.intp], saved: Any) -> None:  # noqa: D102
+        for name in ("y", "rng", "status", "time"):
+            getattr(self.state, name)[indices] = getattr(saved, name)[indices]
+        self.position[indices] = self.state.position[indices]
+        for name in ("displacement", "velocity", "gamma", "drive", "time_s", "steps"):
+            getattr(self, name)[indices] = 0
+        self.modes[indices] = Mode.STATIC
+        self.wall_contact[indices] = False
+        self.diverged[indices] = False
+        self.trail[indices] = np.nan
+        self.trail[indices, -1] = self.position[indices]
 
     def trail_of(self, b: int) -> NDArray[np.float64]:
         """Past centre positions of sub-env ``b`` (oldest first, without the unfilled)."""
@@ -419,8 +514,8 @@ class WalkerCore:
 class _WalkerMixin:
     """Action validation and config attributes, shared by the single and the vector env."""
 
-    config_class: ClassVar[type[WalkerConfig]]
-    config: WalkerConfig
+    config_class: ClassVar[type[Any]]
+    config: Any
 
     def __getattr__(self, name: str) -> Any:
         """Config fields read as attributes (``env.unwrapped.gamma_max``, ``control_dt``...)."""
@@ -438,11 +533,11 @@ class _WalkerMixin:
 
 
 class WalkerEnv(_WalkerMixin, gym.Env):
-    """A single walker env: the B = 1 case of :class:`WalkerCore` (see the concrete envs)."""
+    """A single env: the B = 1 case of its :class:`EnvCore` (see the concrete envs)."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
-    core_class: ClassVar[type[WalkerCore]]
-    config_class: ClassVar[type[WalkerConfig]]
+    core_class: ClassVar[type[EnvCore]]
+    config_class: ClassVar[type[Any]]
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -458,7 +553,7 @@ class WalkerEnv(_WalkerMixin, gym.Env):
         self._active = np.ones(1, dtype=bool)
 
     @property
-    def core(self) -> WalkerCore:
+    def core(self) -> EnvCore:
         """The batched core (B = 1): engine state, vibration maps, task."""
         return self._core
 
@@ -502,7 +597,7 @@ class WalkerEnv(_WalkerMixin, gym.Env):
 
 
 class WalkerVectorEnv(_WalkerMixin, VectorEnv):
-    """B walkers in one batched engine call per step (native Gymnasium ``VectorEnv``).
+    """B systems in one batched engine call per step (native Gymnasium ``VectorEnv``).
 
     Args:
         num_envs: number of sub-envs B.
@@ -522,8 +617,8 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
         "render_fps": 10,
         "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
-    core_class: ClassVar[type[WalkerCore]]
-    config_class: ClassVar[type[WalkerConfig]]
+    core_class: ClassVar[type[EnvCore]]
+    config_class: ClassVar[type[Any]]
 
     def __init__(
         self,
@@ -558,7 +653,7 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
         self._done = np.zeros(self.num_envs, dtype=bool)
 
     @property
-    def core(self) -> WalkerCore:
+    def core(self) -> EnvCore:
         """The batched core: engine state, vibration maps, task."""
         return self._core
 
@@ -617,7 +712,7 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
         if pending.size:
             self._reset_subset(pending)
             active[pending] = False
-            saved = self._core.state.copy()
+            saved = self._core.snapshot()
         reward, terminated = self._core.step(acts, active)
         self._steps[active] += 1
         truncated = np.zeros(self.num_envs, dtype=bool)
@@ -625,7 +720,7 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
             truncated = active & (self._steps >= self.max_episode_steps)
         terminated = terminated & active
         if pending.size:
-            self._restore(pending, saved)
+            self._core.restore(pending, saved)
         done = terminated | truncated
         obs = self._core.observe()
         infos = self._vector_infos()
@@ -641,20 +736,6 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
             infos.update(self._vector_infos())
         self._done = done
         return obs, reward, terminated, truncated, infos
-
-    def _restore(self, idx: NDArray[np.intp], saved: Any) -> None:
-        """Undo the interval for sub-envs that were just reset (NEXT_STEP semantics)."""
-        core = self._core
-        for name in ("y", "rng", "status", "time"):
-            getattr(core.state, name)[idx] = getattr(saved, name)[idx]
-        core.position[idx] = core.state.position[idx]
-        for name in ("displacement", "velocity", "gamma", "drive", "time_s", "steps"):
-            getattr(core, name)[idx] = 0
-        core.modes[idx] = Mode.STATIC
-        core.wall_contact[idx] = False
-        core.diverged[idx] = False
-        core.trail[idx] = np.nan
-        core.trail[idx, -1] = core.position[idx]
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         """One RGB frame per sub-env (``rgb_array``)."""
