@@ -283,6 +283,19 @@ def test_too_large_step_raises_with_the_system() -> None:
     assert 0 < info.value.step <= 2000
 
 
+def test_divergence_is_flagged_per_system_when_status_is_given() -> None:
+    st = initial_state(P, 2, rng=np.random.default_rng(0))
+    st.V[1, 5, 0] = 1e9  # system 1 blows up, system 0 is fine
+    status = np.full(2, -1, dtype=np.int64)
+    advance(P, st, [2.0, 2.0], 400, stride=100, status=status)
+    assert status[0] == 0
+    assert status[1] == kernels.DIVERGED_STRETCH
+    assert st.t[0] == pytest.approx(400 * 1.25e-5)
+    assert st.t[1] == pytest.approx(100 * 1.25e-5)  # stopped at the first check
+    with pytest.raises(ValueError, match="status"):
+        advance(P, st, 2.0, 10, status=np.zeros(3, dtype=np.int64))
+
+
 @pytest.mark.parametrize("dt", [5e-5, 1e-4, 3e-4])
 def test_no_silent_nan_at_large_steps(dt: float) -> None:
     st = initial_state(P, 1, rng=np.random.default_rng(0))

@@ -137,6 +137,7 @@ def advance(
     *,
     stride: int | None = None,
     record_chain: bool = False,
+    status: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Advance ``state`` in place by ``n_steps`` steps of the semi-implicit scheme.
 
@@ -148,13 +149,17 @@ def advance(
         dt: step, s.
         stride: record every ``stride`` steps (default: only the end).
         record_chain: also record every node's position.
+        status: (B,) int64 array that receives each system's divergence code (0: fine, else
+            ``kernels.DIVERGED_*``); when given, divergence is reported there instead of
+            raised (batched callers such as the envs flag it per system).
 
     Returns:
         (top, chain): (B, n_steps // stride, 4) top-body x, z, v_x, v_z, and
-        (B, n_steps // stride, N, 2) positions or None.
+        (B, n_steps // stride, N, 2) positions or None. A diverged system stops where it was
+        detected; its later records stay zero.
 
     Raises:
-        SimulationDiverged: a system became non-finite or over-stretched.
+        SimulationDiverged: a system became non-finite or over-stretched (``status`` None).
     """
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt={dt!r} is invalid: must be finite and > 0")
@@ -169,14 +174,18 @@ def advance(
     n_rec = n_steps // stride
     top = np.zeros((B, n_rec, 4))
     chain = np.zeros((B, n_rec if record_chain else 0, p.n_nodes, 2))
-    status = np.zeros(B, dtype=np.int64)
+    flag = status is not None
+    if status is None:
+        status = np.zeros(B, dtype=np.int64)
+    elif status.shape != (B,) or status.dtype != np.int64:
+        raise ValueError(f"status={status.shape} {status.dtype} is invalid: must be ({B},) int64")
     done = np.zeros(B, dtype=np.int64)
     c = kernels.chain_consts(p)
     kernels.advance(
         state.X, state.V, state.t, p.amplitude(g), c, dt, n_steps, stride, top, chain, status, done
     )
     bad = np.flatnonzero(status)
-    if bad.size:
+    if bad.size and not flag:
         b = int(bad[0])
         raise SimulationDiverged(
             b,
