@@ -12,7 +12,7 @@ from cilia_envs.errors import DependencyNotInstalled, SimulationDiverged
 __version__ = "0.1.0"
 
 #: Environment ids registered with Gymnasium by importing the package.
-ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0")
+ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0")
 
 register(
     id="CiliaWalker1D-v0",
@@ -24,6 +24,12 @@ register(
     id="CiliaWalker2D-v0",
     entry_point="cilia_envs.envs.walker2d:CiliaWalker2DEnv",
     vector_entry_point="cilia_envs.envs.walker2d:CiliaWalker2DVectorEnv",
+    max_episode_steps=1000,
+)
+register(
+    id="CiliaSingleCilium-v0",
+    entry_point="cilia_envs.envs.cilium:CiliaSingleCiliumEnv",
+    vector_entry_point="cilia_envs.envs.cilium:CiliaSingleCiliumVectorEnv",
     max_episode_steps=1000,
 )
 

@@ -5,8 +5,9 @@ Each ``draw_*`` function takes plain arrays in model units (lengths in ``l0``) a
 canvas, no pyplot) is imported inside the functions so that importing the package stays cheap.
 Every cilium is drawn as an arrow along its active force, coloured by the force's orientation
 on a cyclic colour map (as the paper's Fig 4C and S9 snapshots), over the body outline, the
-track or arena, and a short trail of past centre positions. :class:`HumanViewer` shows frames
-in a matplotlib window for ``render_mode="human"``.
+track or arena, and a short trail of past centre positions. :func:`draw_cilium` takes the
+single-cilium chain in metres instead and draws it side on over the plate.
+:class:`HumanViewer` shows frames in a matplotlib window for ``render_mode="human"``.
 """
 
 from __future__ import annotations
@@ -152,6 +153,77 @@ def draw_track(
     centre = np.array([float(x), 0.0])
     ax.add_patch(Polygon(_body_corners(centre, 0.0, pos), fc="0.85", ec="0.3", zorder=2))
     _draw_units(ax, centre, 0.0, pos, f, scale=0.8)
+    return _to_rgb(fig)
+
+
+def draw_cilium(
+    chain: ArrayLike,
+    plate_z: float,
+    track_length: float,
+    trail: ArrayLike | None = None,
+    label: str = "",
+    z0: float = 0.0,
+    width: int = 600,
+    height: int = 300,
+) -> NDArray[np.uint8]:
+    """A single cilium: the whole track from above, and the chain side on over the plate.
+
+    The upper strip shows the track between its walls, the top body's position and a trail;
+    the lower panel is a close-up, to scale, of the chain (nodes in the x-z plane, the top body
+    as a block) centred on the top body, over the plate at its current height.
+
+    Args:
+        chain: ``(N, 2)`` node positions ``(x, z)`` (m), node 0 the top body, N-1 the tip.
+        plate_z: current plate height ``z_g`` (m).
+        track_length: distance between the walls at ``+-track_length / 2`` (m).
+        trail: ``(T,)`` past top-body ``x`` (m), oldest first, or None.
+        label: text written in the close-up's corner (e.g. Gamma and time).
+        z0: plate height at rest (m): the close-up's vertical frame is fixed around it.
+        width: image width in pixels.
+        height: image height in pixels.
+
+    Returns:
+        ``(height, width, 3)`` uint8 RGB image.
+    """
+    from matplotlib.patches import Rectangle
+
+    nodes = np.asarray(chain, dtype=np.float64) * 1e3  # mm
+    if nodes.ndim != 2 or nodes.shape[1] != 2 or nodes.shape[0] < 2:
+        raise ValueError(f"chain must have shape (N, 2) with N >= 2, got {nodes.shape}")
+    half = 0.5e3 * float(track_length)
+    length = float(np.sum(np.hypot(*np.diff(nodes, axis=0).T)))
+    fig, strip = _figure(width, height)
+    strip.set_position((0.0, 0.8, 1.0, 0.2))
+    strip.set_aspect("auto")
+    strip.set_xlim(-1.03 * half, 1.03 * half)
+    strip.set_ylim(-1.0, 1.0)
+    for side in (-half, half):
+        strip.plot([side, side], [-0.8, 0.8], color="0.2", lw=3.0)
+    strip.plot([-half, half], [0.0, 0.0], color="0.8", lw=0.8)
+    if trail is not None and np.size(trail) > 1:
+        strip.plot(np.ravel(trail) * 1e3, np.zeros(np.size(trail)), color="tab:blue", lw=3.0,
+                   alpha=0.6)  # fmt: skip
+    strip.plot([nodes[0, 0]], [0.0], "s", color="0.3", ms=8)
+    side_ax = fig.add_axes((0.0, 0.0, 1.0, 0.78))
+    side_ax.set_axis_off()
+    side_ax.set_aspect("equal")
+    bottom, top = 1e3 * z0 - 0.35 * length, 1e3 * z0 + 1.25 * length
+    span = (top - bottom) * width / (0.78 * height)
+    centre = nodes[0, 0]
+    side_ax.set_xlim(centre - 0.5 * span, centre + 0.5 * span)
+    side_ax.set_ylim(bottom, top)
+    side_ax.add_patch(Rectangle((centre - span, bottom - length), 2 * span,
+                                1e3 * plate_z - bottom + length, fc="0.75", ec="0.4"))  # fmt: skip
+    for wall in (-half, half):
+        if abs(wall - centre) < span:
+            side_ax.plot([wall, wall], [bottom, top], color="0.2", lw=3.0)
+    side_ax.plot(nodes[:, 0], nodes[:, 1], color="tab:orange", lw=2.0, zorder=3)
+    side_ax.scatter(nodes[1:, 0], nodes[1:, 1], s=10, color="0.2", zorder=4)
+    block = 0.25 * length
+    side_ax.add_patch(Rectangle((nodes[0, 0] - block, nodes[0, 1]), 2 * block, 0.5 * block,
+                                fc="0.85", ec="0.3", zorder=4))  # fmt: skip
+    if label:
+        side_ax.text(0.01, 0.97, label, transform=side_ax.transAxes, va="top", fontsize=9)
     return _to_rgb(fig)
 
 

@@ -2,8 +2,9 @@
 
 * ``CiliaWalker1D-v0`` (:mod:`~cilia_envs.envs.walker1d`): the bidirectional walker on a track.
 * ``CiliaWalker2D-v0`` (:mod:`~cilia_envs.envs.walker2d`): an isotropic walker in the arena.
+* ``CiliaSingleCilium-v0`` (:mod:`~cilia_envs.envs.cilium`): one vibrated cilium on a track.
 
-Both are registered by ``import cilia_envs`` with string entry points, their native vector
+All are registered by ``import cilia_envs`` with string entry points, their native vector
 envs as ``vector_entry_point``; :mod:`~cilia_envs.envs.sb3` adapts a vector env to
 Stable-Baselines3.
 """

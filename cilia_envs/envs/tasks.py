@@ -7,7 +7,8 @@ sub-env's generator passed to them (``env.np_random`` for the single env), so a 
 replays exactly and sub-env ``b`` of a vector env replays the single env with seed ``seed + b``.
 
 * :class:`NoTask` (``task="none"``): zero reward, never terminates; for statistics.
-* :class:`ShuttleTask` (1D default, ``task="shuttle"``): go to the commanded end of the track.
+* :class:`ShuttleTask` (1D default, ``task="shuttle"``): go to the commanded end of the track
+  (and, with ``dwell_s``, stay there a while: the single-cilium env's default).
 * :class:`ModeSwitchTask` (2D default, ``task="modes"``): be in the commanded locomotion mode.
 
 The costs on Gamma and nudges (``gamma_cost``, ``nudge_cost``) are charged by the env for every
@@ -27,7 +28,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 
 if TYPE_CHECKING:
-    from cilia_envs.envs.base import WalkerCore
+    from cilia_envs.envs.base import EnvCore
 
 
 @dataclass
@@ -59,11 +60,11 @@ class Task:
         """``(low, high)`` of the appended observation entries, shape ``(n_obs,)`` each."""
         return np.zeros(0), np.zeros(0)
 
-    def reset(self, b: int, rng: np.random.Generator, core: WalkerCore) -> None:
+    def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:
         """Start a new episode of sub-env ``b`` (override when there is state)."""
 
     def step(
-        self, core: WalkerCore, active: NDArray[np.bool_]
+        self, core: EnvCore, active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Rewards and terminations ``(B,)`` of the interval just simulated."""
         n = active.shape[0]
@@ -85,16 +86,19 @@ class NoTask(Task):
 
 @dataclass
 class ShuttleTask(Task):
-    """Reach the commanded end of the track; the command flips on arrival (1D).
+    """Reach the commanded end of the track (and stay ``dwell_s``); then the command flips (1D).
 
     Reward per interval: the progress towards the commanded end, ``s dX / X_max`` (``s`` = +1
-    for the right end, -1 for the left; ``X_max`` the largest centre position before the
-    body touches a wall), plus ``arrival_bonus`` when ``s X >= reach X_max``, at which point
-    ``s`` flips. A full crossing is worth about ``2 + arrival_bonus``. Observation: ``s``.
+    for the right end, -1 for the left; ``X_max`` the largest position before the walker
+    touches a wall), plus ``arrival_bonus`` once ``s X >= reach X_max`` has held for
+    ``dwell_s`` seconds without a break, at which point ``s`` flips. With ``dwell_s = 0``
+    (default) that is on arrival. A full crossing is worth about ``2 + arrival_bonus``.
+    Observation: ``s``.
 
     Attributes:
         reach: fraction of ``X_max`` that counts as arrived (0 < reach <= 1).
-        arrival_bonus: reward on arrival (>= 0).
+        arrival_bonus: reward when the command is met (>= 0).
+        dwell_s: time to stay at the commanded end before it counts (s, >= 0).
     """
 
     name: ClassVar[str] = "shuttle"
@@ -104,32 +108,43 @@ class ShuttleTask(Task):
 
     reach: float = 0.9
     arrival_bonus: float = 1.0
+    dwell_s: float = 0.0
     target: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
+    dwelt_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def __post_init__(self) -> None:
         if not (0.0 < self.reach <= 1.0):
             raise ValueError(f"reach must be in (0, 1], got {self.reach!r}")
         if not (math.isfinite(self.arrival_bonus) and self.arrival_bonus >= 0):
             raise ValueError(f"arrival_bonus must be finite and >= 0, got {self.arrival_bonus!r}")
+        if not (math.isfinite(self.dwell_s) and self.dwell_s >= 0):
+            raise ValueError(f"dwell_s must be finite and >= 0, got {self.dwell_s!r}")
 
     def allocate(self, n_envs: int) -> None:  # noqa: D102
         self.target = np.ones(n_envs)
+        self.dwelt_s = np.zeros(n_envs)
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
         return np.array([-1.0]), np.array([1.0])
 
-    def reset(self, b: int, rng: np.random.Generator, core: WalkerCore) -> None:  # noqa: D102
+    def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:  # noqa: D102
         self.target[b] = 1.0 if rng.random() < 0.5 else -1.0
+        self.dwelt_s[b] = 0.0
 
     def step(
-        self, core: WalkerCore, active: NDArray[np.bool_]
+        self, core: EnvCore, active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Progress reward, arrival bonus, and the command flip on arrival."""
+        """Progress reward, arrival bonus, and the command flip once the dwell is over."""
         x_max = core.position_limit
         reward = self.target * core.displacement[:, 0] / x_max
-        arrived = active & (self.target * core.position[:, 0] >= self.reach * x_max)
-        reward = np.where(arrived, reward + self.arrival_bonus, reward)
-        self.target = np.where(arrived, -self.target, self.target)
+        there = self.target * core.position[:, 0] >= self.reach * x_max
+        dwelt = np.where(there, self.dwelt_s + core.config.control_dt, 0.0)
+        self.dwelt_s = np.where(active, dwelt, self.dwelt_s)
+        # An interval spent there counts in full, so a dwell of k intervals needs k of them.
+        met = active & there & (self.dwelt_s >= self.dwell_s - 1e-9 * core.config.control_dt)
+        reward = np.where(met, reward + self.arrival_bonus, reward)
+        self.target = np.where(met, -self.target, self.target)
+        self.dwelt_s = np.where(met, 0.0, self.dwelt_s)
         return np.where(active, reward, 0.0), np.zeros(active.shape[0], dtype=bool)
 
     def observe(self, n_envs: int) -> NDArray[np.float64]:  # noqa: D102
@@ -185,12 +200,12 @@ class ModeSwitchTask(Task):
     def _hold(self, rng: np.random.Generator) -> float:
         return float(rng.uniform(self.hold_min_s, self.hold_max_s))
 
-    def reset(self, b: int, rng: np.random.Generator, core: WalkerCore) -> None:  # noqa: D102
+    def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:  # noqa: D102
         self.command[b] = int(rng.integers(len(COMMANDABLE_MODES)))
         self.next_change_s[b] = self._hold(rng)
 
     def step(
-        self, core: WalkerCore, active: NDArray[np.bool_]
+        self, core: EnvCore, active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Reward 1 in the commanded mode; change the command when its hold time is over."""
         commanded = np.asarray(COMMANDABLE_MODES, dtype=np.int64)[self.command]
@@ -211,8 +226,10 @@ class ModeSwitchTask(Task):
 TASKS: dict[str, type[Task]] = {t.name: t for t in (NoTask, ShuttleTask, ModeSwitchTask)}
 
 
-def make_task(spec: str | Task, dim: int, default: str) -> Task:
+def make_task(spec: str | Task, dim: int, default: str | Task) -> Task:
     """The task for ``task=spec`` in a scene of dimension ``dim`` (``"default"``: ``default``)."""
+    if spec == "default" and isinstance(default, Task):
+        spec = default
     if isinstance(spec, Task):
         task = spec
     elif isinstance(spec, str):

@@ -1,0 +1,416 @@
+"""CiliaSingleCilium-v0: one vibrated cilium carrying its share of the walker (SI section 2)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.base import (
+    EnvCore,
+    WalkerEnv,
+    WalkerVectorEnv,
+    check_positive,
+    update_modes,
+)
+from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
+from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, CiliumState, advance, initial_state
+from cilia_envs.rendering import draw_cilium
+
+#: Velocities are observed in units of this speed (m/s; the regime table's fastest cruise).
+SPEED_SCALE = 0.1
+#: Observed velocities are clipped to +- this many ``SPEED_SCALE``.
+VELOCITY_BOUND = 5.0
+#: The observed top-body height ``(z - z0) / L`` is clipped to [0, this].
+HEIGHT_BOUND = 2.0
+#: The mode classifier sees the top body's mean speed over this window (s).
+MODE_WINDOW_S = 0.5
+#: Reference speed of the mode classifier (m/s): translation starts above ``MODE_ENTER`` and
+#: ends below ``MODE_LEAVE`` times it (0.6 and 0.3 cm/s); a cilium trapped at a wall jitters
+#: by about a millimetre, under 0.2 cm/s over the window, and the slowest creep is 0.7 cm/s.
+MODE_SPEED = 0.02
+#: A resting top body this close to a wall (m) is TRAPPED there (the regimes' ``leave``).
+WALL_ZONE = 0.01
+#: Wall contact is checked this many times per plate period (a bounce is shorter than one).
+WALL_CHECKS_PER_PERIOD = 20
+#: Dwell at the commanded end of the default task (s).
+DWELL_S = 2.0
+INITIAL_CONDITIONS = ("random", "aligned")
+
+
+@dataclass(frozen=True)
+class CiliumConfig:
+    """Arguments of CiliaSingleCilium-v0 (each env kwarg is one field; see the env docs).
+
+    Attributes:
+        params: the model (:class:`~cilia_envs.physics.cilium.CiliumParams`, its default
+            reading or e.g. ``CiliumParams.load_as_mass()``); one for all sub-envs.
+        gamma_max: largest Gamma an action can apply (> 0, in g).
+        control_dt: control interval (s): a positive whole number of half plate periods
+            ``1 / (2 f)``, so Gamma changes only where the plate crosses zero.
+        physics_dt: step of the semi-implicit scheme (s, > 0); ``control_dt / physics_dt``
+            must be an integer.
+        task: ``"default"`` (shuttle with a ``DWELL_S`` dwell), ``"shuttle"``, ``"none"`` or a
+            :class:`~cilia_envs.envs.tasks.Task`.
+        gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
+        init: initial bow, ``"random"`` (sign and size from the seed) or ``"aligned"`` (the
+            same bow every episode).
+        trail_length: number of past top-body positions drawn by ``render`` (>= 0).
+    """
+
+    params: CiliumParams = field(default_factory=CiliumParams)
+    gamma_max: float = 6.0
+    control_dt: float = 0.025
+    physics_dt: float = DEFAULT_DT
+    task: str | Task = "default"
+    gamma_cost: float = 0.0025
+    init: str = "random"
+    trail_length: int = 400
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.params, CiliumParams):
+            raise ValueError(f"params must be a CiliumParams, got {type(self.params).__name__}")
+        for name in ("gamma_max", "control_dt", "physics_dt"):
+            check_positive(name, getattr(self, name))
+        check_positive("gamma_cost", self.gamma_cost, allow_zero=True)
+        if self.init not in INITIAL_CONDITIONS:
+            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
+        if not isinstance(self.trail_length, int) or self.trail_length < 0:
+            raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
+        half_period = 0.5 / self.params.frequency
+        for name, unit in (("half plate period", half_period), ("physics_dt", self.physics_dt)):
+            ratio = self.control_dt / unit
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                raise ValueError(
+                    f"control_dt must be a positive whole multiple of the {name} ({unit:g} s), "
+                    f"got control_dt / {unit:g} = {ratio}"
+                )
+
+    @property
+    def n_substeps(self) -> int:
+        """Kernel steps per control interval, ``control_dt / physics_dt``."""
+        return round(self.control_dt / self.physics_dt)
+
+    @property
+    def wall_stride(self) -> int:
+        """Kernel steps between two wall-contact checks (about 1/20 of a plate period)."""
+        per_period = 1.0 / (self.params.frequency * self.physics_dt)
+        stride = max(1, round(per_period / WALL_CHECKS_PER_PERIOD))
+        return min(stride, self.n_substeps)
+
+
+class CiliumCore(EnvCore):
+    """B cilia advanced together by one compiled kernel call per control interval.
+
+    Positions are the top body's ``x`` in metres (the track's centre at 0); the tasks read
+    :attr:`position` and :attr:`displacement` as ``(B, 1)`` arrays and normalise them by
+    :attr:`position_limit`, the half track.
+
+    Attributes (``(B, ...)`` arrays, updated by :meth:`step`):
+        state: the :class:`~cilia_envs.physics.cilium.CiliumState` of the B chains.
+        position, displacement: top-body ``x`` and its change over the last interval (m).
+        velocity: mean ``V_x`` over the last interval (m/s).
+        gamma, modes, wall_contact, diverged, time_s, steps (control steps).
+    """
+
+    def __init__(self, config: CiliumConfig, n_envs: int) -> None:
+        if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
+        self.config = config
+        self.params = p = config.params
+        self.n_envs = n = int(n_envs)
+        self.n_actions = 1
+        self.state = initial_state(p, n)
+        self.task = make_task(config.task, 1, ShuttleTask(dwell_s=DWELL_S)).spawn(n)
+        self.rngs = [np.random.default_rng(0)] * n
+        self.window_steps = max(1, round(MODE_WINDOW_S / config.control_dt))
+        self.position = np.zeros((n, 1))
+        self.displacement = np.zeros((n, 1))
+        self.velocity = np.zeros(n)
+        self.gamma = np.zeros(n)
+        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
+        self.wall_contact = np.zeros(n, dtype=bool)
+        self.diverged = np.zeros(n, dtype=bool)
+        self.time_s = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.window = np.zeros((n, self.window_steps + 1))
+        self.trail = np.full((n, config.trail_length), np.nan)
+        self._bounds = self._observation_bounds()
+
+    @property
+    def position_limit(self) -> float:
+        """Half the track (m): where the top body meets a wall."""
+        return 0.5 * self.params.track_length
+
+    def _observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        v = VELOCITY_BOUND
+        t_low, t_high = self.task.obs_bounds()
+        low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
+        high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
+        return low.astype(np.float32), high.astype(np.float32)
+
+    def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:  # noqa: D102
+        return self._bounds
+
+    # -- episodes ------------------------------------------------------------------------------
+    def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
+        """Start new episodes (see the env's Starting State), drawing from ``rngs``."""
+        for b, rng in zip(indices, rngs, strict=True):
+            self.rngs[b] = rng
+            fresh = initial_state(self.params, 1, rng=rng if self.config.init == "random" else None)
+            self.state.X[b] = fresh.X[0]
+            self.state.V[b] = fresh.V[0]
+            self.state.t[b] = 0.0
+            self.task.reset(int(b), rng, self)
+        self._clear(np.asarray(indices, dtype=np.intp))
+
+    def _clear(self, indices: NDArray[np.intp]) -> None:
+        """Per-interval outputs of ``indices`` as at the start of an episode."""
+        x = self.state.X[indices, 1, 0]
+        self.position[indices, 0] = x
+        self.displacement[indices] = 0.0
+        for name in ("velocity", "gamma", "time_s", "steps"):
+            getattr(self, name)[indices] = 0
+        self.modes[indices] = Mode.STATIC
+        self.wall_contact[indices] = False
+        self.diverged[indices] = False
+        self.window[indices] = x[:, None]
+        self.trail[indices] = np.nan
+        if self.config.trail_length:
+            self.trail[indices, -1] = x
+
+    def snapshot(self) -> CiliumState:  # noqa: D102
+        return self.state.copy()
+
+    def restore(self, indices: NDArray[np.intp], saved: CiliumState) -> None:  # noqa: D102
+        self.restore_chains(indices, saved)
+        self._clear(indices)
+
+    # -- one control interval ------------------------------------------------------------------
+    def step(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Advance every cilium by one control interval; return rewards and terminations.
+
+        A cilium whose chain diverges (non-finite or over-stretched) is put back to its state
+        at the start of the interval, flagged in :attr:`diverged`, and terminates.
+        """
+        cfg, p = self.config, self.params
+        self.gamma = cfg.gamma_max * 0.5 * (actions[:, 0] + 1.0)
+        before = self.state.copy()
+        status = np.zeros(self.n_envs, dtype=np.int64)
+        top, _ = advance(p, self.state, self.gamma, cfg.n_substeps, cfg.physics_dt,
+                         stride=cfg.wall_stride, status=status)  # fmt: skip
+        self.diverged = status != 0
+        if self.diverged.any():
+            self.restore_chains(np.flatnonzero(self.diverged), before)
+        x = self.state.X[:, 1, 0]
+        self.displacement = x[:, None] - self.position
+        self.position = x[:, None].copy()
+        self.velocity = self.displacement[:, 0] / cfg.control_dt
+        beyond = np.abs(top[:, :, 0]).max(axis=1, initial=0.0) > self.position_limit
+        self.wall_contact = p.walls & ~self.diverged & (beyond | (np.abs(x) > self.position_limit))
+        self.steps = self.steps + 1
+        self.time_s = self.steps * cfg.control_dt
+        self.modes = self._classify()
+        if cfg.trail_length:
+            self.trail = np.roll(self.trail, -1, axis=1)
+            self.trail[:, -1] = x
+        reward, terminated = self.task.step(self, active)
+        if self.task.charged:
+            reward = reward - cfg.gamma_cost * self.gamma / cfg.gamma_max
+        return np.where(active, reward, 0.0), terminated | self.diverged
+
+    def restore_chains(self, indices: NDArray[np.intp], saved: CiliumState) -> None:
+        """Put the chains of ``indices`` back to ``saved`` (a diverged interval is undone)."""
+        for name in ("X", "V", "t"):
+            getattr(self.state, name)[indices] = getattr(saved, name)[indices]
+
+    def _classify(self) -> NDArray[np.int8]:
+        """TRANSLATION from the mean speed over the window, else TRAPPED at a wall or STATIC.
+
+        The statistics' Schmitt trigger (:func:`~cilia_envs.envs.base.update_modes`) on
+        ``|x(t) - x(t - w)| / (w MODE_SPEED)``, ``w`` the last ``MODE_WINDOW_S`` (or the
+        episode so far when shorter); a resting top body within ``WALL_ZONE`` of a wall while
+        the plate shakes is TRAPPED there.
+        """
+        self.window = np.roll(self.window, -1, axis=1)
+        self.window[:, -1] = self.position[:, 0]
+        lag = np.minimum(self.steps, self.window_steps)
+        rows = np.arange(self.n_envs)
+        speed = np.abs(self.window[:, -1] - self.window[rows, -1 - lag]) / (
+            lag * self.config.control_dt
+        )
+        prior = np.where(self.modes == Mode.TRANSLATION, Mode.TRANSLATION, Mode.TRAPPED)
+        modes = update_modes(prior.astype(np.int8), speed / MODE_SPEED, None)
+        near_wall = np.abs(self.position[:, 0]) >= self.position_limit - WALL_ZONE
+        rest = np.where(near_wall & (self.gamma > 0), Mode.TRAPPED, Mode.STATIC)
+        return np.where(modes == Mode.TRANSLATION, modes, rest).astype(np.int8)
+
+    # -- outputs -------------------------------------------------------------------------------
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, obs_dim)`` float32 observations (see the env's Observation Space)."""
+        p = self.params
+        phase = 2.0 * math.pi * p.frequency * self.state.t
+        top_v = self.state.V[:, 1, :] / SPEED_SCALE
+        pose = np.column_stack([
+            self.position[:, 0] / self.position_limit,
+            (self.state.X[:, 1, 1] - p.z0) / p.length,
+            self.velocity / SPEED_SCALE,
+            top_v,
+            np.cos(phase),
+            np.sin(phase),
+        ])  # fmt: skip
+        obs = np.concatenate([pose, self.task.observe(self.n_envs)], axis=1)
+        return np.clip(obs, *self._bounds).astype(np.float32)
+
+    def infos(self) -> dict[str, NDArray[Any]]:  # noqa: D102
+        return {
+            "gamma": self.gamma.copy(),
+            "mode": self.modes.astype(np.int64),
+            "time": self.time_s.copy(),
+            "wall_contact": self.wall_contact.copy(),
+            "diverged": self.diverged.copy(),
+            **self.task.info(),
+        }
+
+    def draw(self, b: int) -> NDArray[np.uint8]:  # noqa: D102
+        p = self.params
+        t = float(self.state.t[b])
+        plate = float(p.amplitude(self.gamma[b])) * math.sin(2.0 * math.pi * p.frequency * t)
+        trail = self.trail[b]
+        label = f"Gamma = {self.gamma[b]:.2f}   t = {self.time_s[b]:.2f} s"
+        return draw_cilium(self.state.X[b], plate + p.z0, p.track_length,
+                           trail=trail[np.isfinite(trail)], label=label, z0=p.z0)  # fmt: skip
+
+
+class CiliaSingleCiliumEnv(WalkerEnv):
+    """One vibrated cilium between two walls; the agent sets the plate's vibration.
+
+    ## Description
+    The second model of Mohanty, Baconnier et al. (*Multimodal motion and behavior switching
+    of multistable ciliary walkers*, SI section 2): a single 6 mm tapered cilium, a chain of 12
+    nodes joined by axial and torsional springs, stands on a plate vibrating at f = 40 Hz and
+    carries on its vertical top segment one cilium's share of the walker (0.84 g). Shaking
+    buckles it and it walks along its buckling direction at cm/s between two walls 20 cm
+    apart; depending on Gamma it is trapped at a wall, reverses at the walls or moves
+    erratically (regime table in ``docs/cilium.md``). Every control interval the agent chooses
+    the peak plate acceleration Gamma for the next interval.
+
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong shape
+    raise ``ValueError``.
+
+    | Index | Action             | Mapping                           | Unit |
+    |-------|--------------------|-----------------------------------|------|
+    | 0     | vibration strength | ``Gamma = gamma_max (a + 1) / 2`` | g    |
+
+    Gamma holds for one control interval, a whole number of half plate periods starting at
+    ``t = 0``: it changes only where the plate ``z_g = A sin(2 pi f t) + z0`` crosses ``z0``,
+    so the plate never jumps (its velocity does, as in any amplitude change).
+
+    ## Observation Space
+    ``Box(float32)``, all entries clipped to the bounds:
+
+    | Index | Observation                                                   | Min | Max |
+    |-------|---------------------------------------------------------------|-----|-----|
+    | 0     | ``x / (L_track / 2)``, top body (walker) along the track       | -1  | 1   |
+    | 1     | ``(z - z0) / L``, top-body height over the cilium length       | 0   | 2   |
+    | 2     | mean ``V_x`` over the last interval / ``SPEED_SCALE``          | -5  | 5   |
+    | 3, 4  | top-body ``v_x``, ``v_z`` now / ``SPEED_SCALE``                | -5  | 5   |
+    | 5, 6  | plate phase ``cos``, ``sin`` of ``2 pi f t``                   | -1  | 1   |
+    | 7     | shuttle task: commanded end ``s`` (+1 right)                   | -1  | 1   |
+
+    ``SPEED_SCALE`` = 10 cm/s (the fastest cruise in the regime table). ``task="none"`` drops
+    index 7. With whole-period intervals (the default) the observation is stroboscopic: the
+    phase is always (1, 0); with odd half periods it alternates between (1, 0) and (-1, 0).
+
+    ## Rewards
+    Default task, ``ShuttleTask(dwell_s=2.0)``: ``s dx / (L_track / 2)`` per interval plus
+    ``arrival_bonus`` (1) once the top body has stayed beyond 90% of the way to the commanded
+    end for 2 s, after which the command flips; minus ``gamma_cost Gamma / gamma_max``. The
+    cilium walks wherever it buckled, so the agent has to steer the regime: reach the end,
+    lower Gamma to stay trapped there through the dwell, raise it to reverse. ``task="shuttle"``
+    flips on arrival (no dwell); ``task="none"``: 0.
+
+    ## Starting State
+    Straight and at rest in the middle of the track, tip on the plate (SI S5), with the small
+    bow ``x_i = 1e-3 L u sin(pi s_i / L)`` that lets it buckle: ``u`` uniform in [-1, 1] from
+    the seed (``init="random"``) or ``u = 1`` (``init="aligned"``). ``t = 0``, Gamma = 0; the
+    commanded end is drawn from the seed.
+
+    ## Episode End
+    Truncation after 1000 steps (25 s; registered ``max_episode_steps``). Termination only if
+    the chain diverges (a non-finite value or a segment outside [1/20, 20] rest lengths): the
+    interval is undone, ``info["diverged"]`` is True and the episode ends; the task never ends
+    an episode.
+
+    ## Arguments
+    ``gym.make("CiliaSingleCilium-v0", **kwargs)``; each kwarg is a field of
+    :class:`CiliumConfig`, an unknown name raises ``TypeError`` and an out-of-range value
+    ``ValueError``:
+
+    | Argument | Default | Meaning |
+    |----------|---------|---------|
+    | ``params`` | ``CiliumParams()`` | the model and its reading of the paper |
+    | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
+    | ``control_dt`` | 0.025 s | control interval, whole half periods (one period) |
+    | ``physics_dt`` | 1.25e-5 s | step of the semi-implicit scheme (2000 per interval) |
+    | ``task`` | ``"default"`` | shuttle with a 2 s dwell, ``"shuttle"``, ``"none"`` or a Task |
+    | ``gamma_cost`` | 0.0025 | reward cost per interval at ``gamma_max`` (0.1 per second) |
+    | ``init`` | ``"random"`` | ``"random"`` or ``"aligned"`` initial bow |
+    | ``trail_length`` | 400 | rendered trail (steps) |
+
+    ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`: TRANSLATION,
+    TRAPPED at a wall, STATIC elsewhere; from the statistics' Schmitt trigger on the mean
+    speed over the last 0.5 s, entering at 0.6 cm/s and leaving at 0.3 cm/s), ``time`` (s),
+    ``wall_contact`` (the top body beyond a wall at any of 20 checks per period),
+    ``diverged``, ``target_end`` (shuttle).
+
+    ## Vectorized environment
+    ``gym.make_vec("CiliaSingleCilium-v0", num_envs=64, vectorization_mode="vector_entry_point")``
+    gives :class:`CiliaSingleCiliumVectorEnv`: all cilia advance in one compiled kernel call
+    per step; autoreset modes next-step (default), same-step and disabled; one ``params`` for
+    all sub-envs. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
+
+    ## Physics
+    SI Eq. (motion) for every node, with the top segment kept vertical (nodes 0 and 1 move as
+    one top body of mass ``m_0 + m_1 + m_load``):
+
+        m_i r_i'' = F_lin,i + F_tor,i + F_ground,i + F_wall,i - m_i g e_z - c_damp r_i'
+        z_g(t) = A sin(2 pi f t) + z0,   A = Gamma g / (2 pi f)^2
+
+    axial springs ``k_s = E A / L_seg``, torsional springs ``k_b = E I / L_seg`` (exact
+    gradient of the bending energy), penalty ground ``k_N`` with regularised Coulomb friction,
+    penalty walls on the top body at ``+-L_track / 2``, integrated by the compiled
+    semi-implicit scheme of :func:`cilia_envs.physics.cilium.advance` (symplectic Euler,
+    backward-Euler friction and damping; within 0.3% of the paper's RK45 on ``<V_x^2>``).
+    Every reading, its evidence and the regime table are in ``docs/cilium.md``.
+
+    ## Deviations from the paper
+    - The load W_body = 8.2e-3 is read as a weight in N carried with its mass (0.84 g); other
+      readings are ``params=CiliumParams.load_as_mass()`` / ``load_as_weight()``.
+    - With that reading the trapped-to-reversing threshold lies between Gamma 1.2 and 1.5,
+      not between 1.8 and 2.4, and the cilium creeps (0.7 cm/s) below Gamma = 1 instead of
+      standing still (``docs/cilium.md``).
+    - The paper's cilium is simulated at a constant Gamma; switching Gamma during a run is
+      this env's addition, done at the plate's zero crossings.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    core_class = CiliumCore
+    config_class = CiliumConfig
+
+
+class CiliaSingleCiliumVectorEnv(WalkerVectorEnv):
+    """Native vector version of :class:`CiliaSingleCiliumEnv` (see its docstring)."""
+
+    core_class = CiliumCore
+    config_class = CiliumConfig
