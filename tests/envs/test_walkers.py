@@ -12,7 +12,10 @@ from cilia_envs.envs.base import MODE_ENTER, MODE_LEAVE, update_modes
 from cilia_envs.envs.tasks import ModeSwitchTask
 from cilia_envs.physics.vibration import VibrationMap
 
+#: The env-generic contract tests run over every registered id (the single-cilium env's own
+#: tests are in test_cilium_env.py); the walker-specific ones over WALKER_IDS.
 IDS = cilia_envs.ENV_IDS
+WALKER_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0")
 VARIANTS = [{}, {"nudges": True, "observe_cilia": True}, {"task": "none"}]
 
 
@@ -31,7 +34,7 @@ def _rollout(env, seed, n, action_seed=1):
     return np.array(out), np.array(rewards)
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", WALKER_IDS)
 @pytest.mark.parametrize("kwargs", VARIANTS)
 def test_gymnasium_check_env(env_id, kwargs):
     env = gym.make(env_id, render_mode="rgb_array", **kwargs)
@@ -40,7 +43,7 @@ def test_gymnasium_check_env(env_id, kwargs):
         check_env(env.unwrapped, skip_render_check=False)
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", WALKER_IDS)
 def test_sb3_check_env(env_id):
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
     with warnings.catch_warnings():
@@ -48,7 +51,7 @@ def test_sb3_check_env(env_id):
         sb3_checker.check_env(gym.make(env_id, nudges=True))
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", WALKER_IDS)
 def test_seeded_determinism_500_steps(env_id):
     a_obs, a_rew = _rollout(gym.make(env_id, nudges=True), 7, 500)
     b_obs, b_rew = _rollout(gym.make(env_id, nudges=True), 7, 500)
@@ -144,7 +147,7 @@ def test_out_of_range_actions_are_clipped(env_id):
     assert outs[1][4]["gamma"] == env.unwrapped.gamma_max
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", WALKER_IDS)
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [({"gamm_max": 3.0}, TypeError, "gamm_max"), ({"gamma_max": -1.0}, ValueError, "gamma_max"),
@@ -197,7 +200,7 @@ def test_info_types_and_time(env_id):
     assert gym.spec(env_id).max_episode_steps == 1000
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", WALKER_IDS)
 def test_divergence_terminates_with_flag(env_id):
     env = gym.make(env_id)
     env.reset(seed=0)
