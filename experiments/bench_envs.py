@@ -1,11 +1,12 @@
 """Env steps per second: gym.make, the native vector env, the raw engine and CartPole-v1.
 
-All in one run, on one machine state: for each walker id,
+All in one run, on one machine state: for each registered id,
 
 * ``gym.make(id)`` (TimeLimit, OrderEnforcing, PassiveEnvChecker included), one step = one
   control interval of ``control_dt / physics_dt`` engine steps;
 * the raw engine doing the same physics per step (``ActiveSolid.advance`` with the same
-  controls, records and batch size), which the env's overhead is measured against;
+  controls, records and batch size; for the single cilium its ``advance`` with the env's
+  steps and wall-check records), which the env's overhead is measured against;
 * the native vector env at B = 1, 16, 256 (env-steps/s = B x calls/s) beside the raw engine
   at the same B;
 * ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step.
@@ -33,6 +34,7 @@ import numpy as np
 
 import cilia_envs
 from cilia_envs.physics.active_solid import ActiveSolid
+from cilia_envs.physics.cilium import advance, initial_state
 
 
 def _median_rate(fn, n_calls: int, repeats: int, per_call: int = 1) -> float:
@@ -101,6 +103,25 @@ def bench_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
     return _median_rate(run, n, repeats, per_call=num_envs)
 
 
+def bench_cilium_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
+    """The same physics as one single-cilium env step: ``advance`` at Gamma = 3."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    cfg = vec.unwrapped.config
+    state = initial_state(cfg.params, num_envs)
+    status = np.zeros(num_envs, dtype=np.int64)
+
+    def run(k):
+        for _ in range(k):
+            advance(cfg.params, state, 3.0, cfg.n_substeps, cfg.physics_dt,
+                    stride=cfg.wall_stride, status=status)  # fmt: skip
+
+    return _median_rate(run, n, repeats, per_call=num_envs)
+
+
+#: The raw-engine benchmark of each id (the walkers share the active-solid engine).
+ENGINES = {"CiliaSingleCilium-v0": bench_cilium_engine}
+
+
 def _commit() -> str:
     try:
         return subprocess.check_output(["git", "rev-parse", "--short", "HEAD"], text=True).strip()
@@ -114,8 +135,9 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
     cartpole = bench_cartpole(20 * n, repeats)
     rows.append({"what": "CartPole-v1 gym.make", "env": "CartPole-v1", "B": 1, "rate": cartpole})
     for env_id in cilia_envs.ENV_IDS:
+        engine = ENGINES.get(env_id, bench_engine)
         single = bench_single(env_id, n, repeats)
-        engine1 = bench_engine(env_id, 1, n, repeats)
+        engine1 = engine(env_id, 1, n, repeats)
         rows.append({"what": "gym.make", "env": env_id, "B": 1, "rate": single})
         rows.append({"what": "raw engine", "env": env_id, "B": 1, "rate": engine1})
         for b in sizes:
@@ -123,7 +145,7 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
             rows.append({"what": "vector env", "env": env_id, "B": b,
                          "rate": bench_vector(env_id, b, calls, repeats)})  # fmt: skip
             rows.append({"what": "raw engine", "env": env_id, "B": b,
-                         "rate": bench_engine(env_id, b, calls, repeats)})  # fmt: skip
+                         "rate": engine(env_id, b, calls, repeats)})  # fmt: skip
     return {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(),
                     "load_average": os.getloadavg(), "python": platform.python_version(),
