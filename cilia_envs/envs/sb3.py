@@ -36,10 +36,10 @@ def _vec_env_base() -> type:
 
 
 def make_sb3_vec_env(env_id: str, num_envs: int = 1, seed: int | None = None, **kwargs: Any):
-    """An SB3 ``VecEnv`` of ``num_envs`` walkers of ``env_id`` (a registered walker id).
+    """An SB3 ``VecEnv`` of ``num_envs`` sub-envs of ``env_id`` (any id in ``ENV_IDS``).
 
     Args:
-        env_id: ``"CiliaWalker1D-v0"`` or ``"CiliaWalker2D-v0"``.
+        env_id: ``"CiliaWalker1D-v0"``, ``"CiliaWalker2D-v0"`` or ``"CiliaSingleCilium-v0"``.
         num_envs: number of sub-envs.
         seed: seed of the first ``reset`` (sub-env b gets ``seed + b``); None: entropy.
         **kwargs: env arguments (see the env docstrings).
