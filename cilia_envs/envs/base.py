@@ -328,10 +328,6 @@ class WalkerCore(EnvCore):
         """``(B,)`` modes after the last interval, from the normalised scores."""
         raise NotImplementedError
 
-    def draw(self, b: int) -> NDArray[np.uint8]:
-        """RGB frame of sub-env ``b``."""
-        raise NotImplementedError
-
     # -- set-up helpers ------------------------------------------------------------------------
     def _resolve_maps(self, spec: Any, default_map: GammaMap) -> list[GammaMap]:
         if spec is None:
