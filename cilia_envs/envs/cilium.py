@@ -140,19 +140,15 @@ class CiliumCore(EnvCore):
         self.steps = np.zeros(n, dtype=np.int64)
         self.window = np.zeros((n, self.window_steps + 1))
         self.trail = np.full((n, config.trail_length), np.nan)
-        self._bounds = self._observation_bounds()
+        v, (t_low, t_high) = VELOCITY_BOUND, self.task.obs_bounds()
+        low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
+        high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
+        self._bounds = (low.astype(np.float32), high.astype(np.float32))
 
     @property
     def position_limit(self) -> float:
         """Half the track (m): where the top body meets a wall."""
         return 0.5 * self.params.track_length
-
-    def _observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-        v = VELOCITY_BOUND
-        t_low, t_high = self.task.obs_bounds()
-        low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
-        high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
-        return low.astype(np.float32), high.astype(np.float32)
 
     def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:  # noqa: D102
         return self._bounds
