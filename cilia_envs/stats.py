@@ -56,6 +56,10 @@ class SceneConfig:
         design: a named design (``square10``, ``square5``, ``bidirectional5``, ``ring16``). On a
             bidirectional track every unit is made bistable along x, whatever the design.
         inertia, noise, tau_n, dt, scheme: :class:`ActiveSolidParams` fields (M, D, tau_n).
+            The scheme defaults to ``"heun"``, not the SI's Euler–Maruyama: at ``dt = 1e-2``
+            Euler's switching rates depend on the step (``docs/physics.md``, "Step size"),
+            Heun's at the same step agree with Euler at ``dt = 2.5e-3``; peaks agree either
+            way. :meth:`fig_s9` is the SI's exact setting.
         duration: simulated time per system (``l0 / V0``), after the transient.
         transient: time discarded at the start (``l0 / V0``).
         seed: seed of the batch.
@@ -75,7 +79,7 @@ class SceneConfig:
     noise: float = 0.2
     tau_n: float = 0.5
     dt: float = 0.01
-    scheme: str = "euler"
+    scheme: str = "heun"
     duration: float = 2000.0
     transient: float = 50.0
     seed: int = 0
@@ -113,6 +117,20 @@ class SceneConfig:
             raise ValueError(f"sample_every ({self.sample_every}) must be >= dt ({self.dt})")
         self.params()  # validates inertia, noise, tau_n, dt, scheme
         get_design(self.design)
+
+    @classmethod
+    def fig_s9(cls, **changes: object) -> SceneConfig:
+        """The SI's 2D scene of Figs 4C / S9, as simulated there (Euler–Maruyama, dt = 1e-2).
+
+        The 10x10 solid, ``D = 0.2``, ``M = 1``, ``tau_n = 0.5``, in a disk of radius 30 ``l0``;
+        ``changes`` override any field.
+        """
+        p = ActiveSolidParams.fig_s9()
+        paper = {
+            "scene": "arena", "design": "square10", "inertia": p.inertia, "noise": p.noise,
+            "tau_n": p.tau_n, "dt": p.dt, "scheme": p.scheme, "arena_radius": 30.0,
+        }  # fmt: skip
+        return cls(**{**paper, **changes})  # type: ignore[arg-type]
 
     def params(self) -> ActiveSolidParams:
         """The model parameters of this scene."""

@@ -120,9 +120,8 @@ def run(config: ValidationConfig, parts: set[str]) -> dict:
             for length in config.track_lengths
         }
     if "arena" in parts:
-        base = {"scene": "arena", "design": "square10", "inertia": 1.0, "noise": 0.2,
-                "tau_n": 0.5, "arena_radius": 30.0, "duration": config.arena_duration,
-                "systems": config.arena_systems, "seed": 1}  # fmt: skip
+        base = asdict(SceneConfig.fig_s9(duration=config.arena_duration,
+                                         systems=config.arena_systems, seed=1))  # fmt: skip
         results["arena"] = {}
         for label, change in config.arena_variants.items():
             stats = scene_statistics(**{**base, **change})
@@ -134,9 +133,9 @@ def run(config: ValidationConfig, parts: set[str]) -> dict:
         # switching is frequent at D = 0.3-0.4, so its rate can be compared across dt
         results["step_size"] = {}
         for noise, dt in itertools.product(config.step_noises, config.step_sizes):
-            stats = scene_statistics(scene="arena", design="square10", inertia=1.0, noise=noise,
-                                     dt=dt, duration=config.step_duration,
-                                     systems=config.arena_systems, seed=3)  # fmt: skip
+            stats = scene_statistics(**asdict(SceneConfig.fig_s9(
+                noise=noise, dt=dt, duration=config.step_duration,
+                systems=config.arena_systems, seed=3)))  # fmt: skip
             stats.pop("config")
             results["step_size"][f"D={noise} dt={dt}"] = stats
             print(f"D = {noise}, dt = {dt}: {summary_line(stats)}", flush=True)

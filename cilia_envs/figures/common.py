@@ -49,7 +49,6 @@ from cilia_envs.analysis.peaks import (
 )
 from cilia_envs.physics.active_solid import (
     ActiveSolid,
-    ActiveSolidParams,
     Records,
     vortex_rotation_rate,
 )
@@ -283,18 +282,7 @@ def rigid_solid_scene(duration: float, systems: int, seed: int = 1) -> SceneConf
 
     The 10x10 solid with ``D = 0.2``, ``M = 1``, ``tau_n = 0.5`` in a disk of radius 30 ``l0``.
     """
-    p = ActiveSolidParams.fig_s9()
-    return SceneConfig(
-        scene="arena",
-        design="square10",
-        inertia=p.inertia,
-        noise=p.noise,
-        tau_n=p.tau_n,
-        arena_radius=30.0,
-        duration=duration,
-        systems=systems,
-        seed=seed,
-    )
+    return SceneConfig.fig_s9(duration=duration, systems=systems, seed=seed)
 
 
 def smoothed_record(samples: ArrayLike, range: Sequence[float]) -> dict[str, list]:

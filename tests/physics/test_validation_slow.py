@@ -5,14 +5,16 @@ weight is an average of 8 nearly binary outcomes (each solid ends trapped or rev
 margin of 0.2 around the extremes is several standard errors.
 """
 
+from dataclasses import asdict
+
 import pytest
 
-from cilia_envs.stats import scene_statistics
+from cilia_envs.stats import SceneConfig, scene_statistics
 
 pytestmark = pytest.mark.slow
 
 TRACK = {"design": "square10", "tau_n": 0.5, "track_length": 40.0, "duration": 2000.0,
-         "systems": 8, "seed": 2}  # fmt: skip
+         "systems": 8, "seed": 2, "scheme": "euler"}  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -37,9 +39,7 @@ def test_trapped_to_reversing_transition_moves_to_lower_inertia_with_noise():
 
 @pytest.fixture(scope="module")
 def arena_stats():
-    return scene_statistics(scene="arena", design="square10", inertia=1.0, noise=0.2,
-                            tau_n=0.5, arena_radius=30.0, duration=2000.0, systems=16,
-                            seed=5)  # fmt: skip
+    return scene_statistics(**asdict(SceneConfig.fig_s9(duration=2000.0, systems=16, seed=5)))
 
 
 def test_arena_has_a_translational_and_two_rotational_lobes(arena_stats):
@@ -57,7 +57,8 @@ def test_arena_has_a_translational_and_two_rotational_lobes(arena_stats):
 @pytest.mark.parametrize("init", ["aligned", "vortex"])
 def test_mode_peaks_at_the_paper_step_agree_with_a_four_times_finer_step(init):
     """D = 0.2: the peaks of v0 / omega0 at dt = 1e-2 match dt = 2.5e-3 within 2%."""
-    base = {"scene": "arena", "noise": 0.2, "duration": 1000.0, "systems": 4, "init": init}
+    base = {"scene": "arena", "noise": 0.2, "duration": 1000.0, "systems": 4, "init": init,
+            "scheme": "euler"}  # fmt: skip
     coarse = scene_statistics(dt=1e-2, **base)
     fine = scene_statistics(dt=2.5e-3, **base)
     key = "v0" if init == "aligned" else "omega0"
