@@ -15,14 +15,15 @@ The trapped weight (Figs S7H, S8H) is the fraction of samples with ``|V_x| < tra
 (default 0.1 V0). ``v0`` and ``omega0`` are the peaks of the Gaussian-filtered histograms of
 |V| and omega (SI 1.D.3; :mod:`cilia_envs.analysis.peaks`), with their half-maximum widths.
 A switch is a change between two locomotion modes (:mod:`cilia_envs.analysis.switching`); its
-rate is counted per 1000 time units over all systems, with the Poisson error sqrt(n).
+rate is counted per 1000 time units over all systems, with the standard error over systems.
 
 With ``walkers = n > 1`` each of the ``systems`` arenas holds n walkers that collide through
 :class:`~cilia_envs.physics.boundaries.WalkerContact` (Fig 6); every walker is classified on its
 own and the statistics pool the ``systems x n`` walkers, so rates are *per walker* (per 1000
-time units of one walker's time) and fractions are fractions of walker-time. A contact is a
-wall or walker–walker force at some step since the previous sample; ``contacts_per_1000``
-counts the contacts that begin (a sample with contact after one without) per walker.
+time units of one walker's time, their error the standard error over walkers) and fractions
+are fractions of walker-time. A contact is a wall or walker–walker force at some step since
+the previous sample; ``contacts_per_1000`` counts the contacts that begin (a sample with
+contact after one without) per walker.
 """
 
 from __future__ import annotations
@@ -69,6 +70,10 @@ class SceneConfig:
         design: a named design (``square10``, ``square5``, ``bidirectional5``, ``ring16``). On a
             bidirectional track every unit is made bistable along x, whatever the design.
         inertia, noise, tau_n, dt, scheme: :class:`ActiveSolidParams` fields (M, D, tau_n).
+            The scheme defaults to ``"heun"``, not the SI's Euler–Maruyama: at ``dt = 1e-2``
+            Euler's switching rates depend on the step (``docs/physics.md``, "Step size"),
+            Heun's at the same step agree with Euler at ``dt = 2.5e-3``; peaks agree either
+            way. :meth:`fig_s9` is the SI's exact setting.
         duration: simulated time per system (``l0 / V0``), after the transient.
         transient: time discarded at the start (``l0 / V0``).
         seed: seed of the batch.
@@ -92,7 +97,7 @@ class SceneConfig:
     noise: float = 0.2
     tau_n: float = 0.5
     dt: float = 0.01
-    scheme: str = "euler"
+    scheme: str = "heun"
     duration: float = 2000.0
     transient: float = 50.0
     seed: int = 0
@@ -139,6 +144,20 @@ class SceneConfig:
             raise ValueError(f"sample_every ({self.sample_every}) must be >= dt ({self.dt})")
         self.params()  # validates inertia, noise, tau_n, dt, scheme
         get_design(self.design)
+
+    @classmethod
+    def fig_s9(cls, **changes: object) -> SceneConfig:
+        """The SI's 2D scene of Figs 4C / S9, as simulated there (Euler–Maruyama, dt = 1e-2).
+
+        The 10x10 solid, ``D = 0.2``, ``M = 1``, ``tau_n = 0.5``, in a disk of radius 30 ``l0``;
+        ``changes`` override any field.
+        """
+        p = ActiveSolidParams.fig_s9()
+        paper = {
+            "scene": "arena", "design": "square10", "inertia": p.inertia, "noise": p.noise,
+            "tau_n": p.tau_n, "dt": p.dt, "scheme": p.scheme, "arena_radius": 30.0,
+        }  # fmt: skip
+        return cls(**{**paper, **changes})  # type: ignore[arg-type]
 
     def params(self) -> ActiveSolidParams:
         """The model parameters of this scene."""
@@ -215,7 +234,10 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     Keys: ``config``; ``trapped_fraction`` and ``vx2`` (1D, else None); ``v0`` (translational
     peak of |V|, None if none) and ``v0_peak`` (with its half-maximum crossings); ``omega0``
     (rotational peaks, sorted; empty if none); ``omega_vortex`` (noiseless vortex rate);
-    ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its Poisson error;
+    ``mode_fractions``; ``switches`` (count), ``switches_per_1000`` and its error
+    ``switches_per_1000_err`` (the standard error of the per-system rates when ``systems > 1``,
+    which also counts that switches cluster in some systems; the Poisson ``sqrt(n)`` error of a
+    single system otherwise — it underestimates the run-to-run spread);
     ``switch_types`` (counts by ``"from->to"``); ``switches_near_contact`` (fraction within one
     time unit of a contact); ``contact_fraction``; ``contacts_per_1000`` (contacts begun per
     walker); ``integration_steps`` (walker-steps); ``wall_seconds`` (kernel time only,
@@ -278,7 +300,7 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "mode_fractions": mode_fractions(np.concatenate(all_modes)),
         "switches": n_switch,
         "switches_per_1000": 1000.0 * n_switch / total_time,
-        "switches_per_1000_err": 1000.0 * math.sqrt(n_switch) / total_time,
+        "switches_per_1000_err": _rate_error(events, config.duration),
         "switch_types": types,
         "switches_near_contact": sum(near) / n_switch if n_switch else None,
         "contact_fraction": float(rec.contact.mean()),
@@ -310,6 +332,15 @@ def contacts_begun(contact: np.ndarray) -> int:
     A contact under way at the first sample is not counted (it began before the records).
     """
     return int(np.count_nonzero(contact[:, 1:] & ~contact[:, :-1]))
+
+
+def _rate_error(events: list, duration: float) -> float:
+    """Standard error of the switching rate per 1000 time units (see :func:`summarize`)."""
+    counts = np.array([len(ev) for ev, _ in events], dtype=float)
+    if counts.size == 1:
+        return 1000.0 * math.sqrt(counts[0]) / duration
+    rates = 1000.0 * counts / duration
+    return float(rates.std(ddof=1) / math.sqrt(counts.size))
 
 
 def _warm_up(config: SceneConfig) -> None:
