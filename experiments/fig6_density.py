@@ -54,10 +54,16 @@ import numpy as np
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.analysis.pdfs import pdf_1d, pdf_2d
+from cilia_envs.figures import FigureSpec
 from cilia_envs.physics.active_solid import vortex_rotation_rate
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.stats import SceneConfig, classify_rows, simulate, summarize
 
+FIGURE = FigureSpec(
+    name="fig6_density",
+    title="Spinning against the number of walkers in a 36 cm arena (n = 1..10)",
+    paper="Fig 6B-C",
+)
 SPIN_MODES = (Mode.ROTATION_CW, Mode.ROTATION_CCW)
 
 
