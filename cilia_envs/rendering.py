@@ -311,3 +311,32 @@ class HumanViewer:
         if self._plt is not None:
             self._plt.close(self.title)
             self._plt = None
+
+
+class HumanRendering:
+    """Mixin for envs: return ``rgb_array`` frames, show ``human`` ones in a window.
+
+    The window is a lazily opened :class:`HumanViewer` titled :attr:`viewer_title`;
+    :meth:`close` closes it. The env provides ``render_mode`` and ``metadata["render_fps"]``.
+    """
+
+    _viewer: HumanViewer | None = None
+
+    @property
+    def viewer_title(self) -> str:
+        """Title of the ``human`` window (the class name unless overridden)."""
+        return type(self).__name__
+
+    def _present(self, frame: NDArray[np.uint8]) -> NDArray[np.uint8] | None:
+        if self.render_mode == "rgb_array":  # type: ignore[attr-defined]
+            return frame
+        if self._viewer is None:
+            self._viewer = HumanViewer(self.viewer_title, self.metadata["render_fps"])  # type: ignore[attr-defined]
+        self._viewer.show(frame)
+        return None
+
+    def close(self) -> None:
+        """Close the window of ``human`` rendering, if one was opened."""
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None

@@ -44,7 +44,7 @@ from cilia_envs.physics.active_solid import (
 from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.vibration import GammaMap, check_gamma_map
-from cilia_envs.rendering import BODY_MARGIN, HumanViewer, draw_swarm
+from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm
 
 #: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
 TASKS = ("none", "mode")
@@ -357,7 +357,7 @@ class SwarmCore:
                           trails=self.trail[b], size=size)  # fmt: skip
 
 
-class SwarmParallelEnv(ParallelEnv):
+class SwarmParallelEnv(HumanRendering, ParallelEnv):
     """Ciliary walkers that collide in one vibrated disk arena; each walker is an agent.
 
     ## Description
@@ -486,6 +486,8 @@ class SwarmParallelEnv(ParallelEnv):
     - v0: initial version.
     """
 
+    viewer_title = "swarm_v0"
+
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array", "human"],
         "name": "swarm_v0",
@@ -507,7 +509,6 @@ class SwarmParallelEnv(ParallelEnv):
         self._observation_space = spaces.Box(*self._core.obs_bounds(), dtype=np.float32)
         self.state_space = spaces.Box(*self._core.state_bounds(), dtype=np.float32)
         self._np_random, _ = seeding.np_random(None)
-        self._viewer: HumanViewer | None = None
 
     @property
     def core(self) -> SwarmCore:
@@ -587,19 +588,7 @@ class SwarmParallelEnv(ParallelEnv):
         """RGB frame (``rgb_array``) or draw into a matplotlib window (``human``)."""
         if self.render_mode is None:
             return None
-        frame = self._core.draw(0)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._viewer is None:
-            self._viewer = HumanViewer("swarm_v0", self.metadata["render_fps"])
-        self._viewer.show(frame)
-        return None
-
-    def close(self) -> None:
-        """Close the ``human`` window, if one was opened."""
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+        return self._present(self._core.draw(0))
 
 
 def parallel_env(**kwargs: Any) -> SwarmParallelEnv:

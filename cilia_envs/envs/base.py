@@ -40,7 +40,7 @@ from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.integrators import check_step_stability
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map
-from cilia_envs.rendering import HumanViewer
+from cilia_envs.rendering import HumanRendering
 
 #: Reference scales of the mode classifier never fall below this fraction of ``V_ref``.
 MODE_SCALE_FLOOR = 0.1
@@ -544,7 +544,7 @@ class _WalkerMixin:
         return np.clip(arr, -1.0, 1.0)
 
 
-class WalkerEnv(_WalkerMixin, gym.Env):
+class WalkerEnv(_WalkerMixin, HumanRendering, gym.Env):
     """A single env: the B = 1 case of its :class:`EnvCore` (see the concrete envs)."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -561,7 +561,6 @@ class WalkerEnv(_WalkerMixin, gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
         low, high = self._core.observation_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self._viewer: HumanViewer | None = None
         self._active = np.ones(1, dtype=bool)
 
     @property
@@ -593,19 +592,7 @@ class WalkerEnv(_WalkerMixin, gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode=...")
             return None
-        frame = self._core.draw(0)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._viewer is None:
-            self._viewer = HumanViewer(type(self).__name__, self.metadata["render_fps"])
-        self._viewer.show(frame)
-        return None
-
-    def close(self) -> None:
-        """Close the window of ``human`` rendering."""
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+        return self._present(self._core.draw(0))
 
 
 class WalkerVectorEnv(_WalkerMixin, VectorEnv):
