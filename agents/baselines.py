@@ -1,0 +1,180 @@
+"""Baselines a learned policy must beat, as policy factories for :mod:`agents.evaluation`.
+
+Open loop (every schedule kind of :mod:`cilia_envs.schedules`, applied through its own
+:class:`~cilia_envs.schedules.SchedulePolicy`):
+
+* :func:`schedule_baseline` of a :class:`~cilia_envs.schedules.Constant` (the best one is picked
+  by :func:`constant_sweep`), a :class:`~cilia_envs.schedules.PulseTrain` (high-Gamma bursts that
+  disorder the cilia, low Gamma to let them settle) or a :class:`~cilia_envs.schedules.Ramp`;
+* :func:`random_gamma`: a random :class:`~cilia_envs.schedules.Steps` schedule per episode
+  (Gamma uniform in ``[0, gamma_max]``, redrawn every ``hold_s`` seconds).
+
+Feedback heuristics (they read the commanded and the current mode from ``info``):
+
+* :class:`PulseUntilMode`: Gamma only; bursts and settles, as the pulse train, but only while the
+  walker is not in the commanded mode, and holds a constant Gamma while it is;
+* :class:`NudgeFeedback`: with ``nudges=True`` in 2D; a torque of the commanded handedness while
+  a rotation is commanded and not achieved (the planning measurements: an angular impulse of about
+  0.8 makes a vortex almost every time), a push towards the arena's centre and a braking torque
+  while translation is commanded and not achieved, nothing otherwise.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from agents.evaluation import EvalProtocol, EvalResult, PolicyFactory, evaluate
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.schedules import GammaSchedule, SchedulePolicy, Steps
+
+
+def schedule_baseline(schedule: GammaSchedule) -> PolicyFactory:
+    """The open-loop policy applying ``schedule`` on every sub-env."""
+    return schedule.policy
+
+
+class PerEpisodeSchedules:
+    """Applies its own schedule to each sub-env, drawn per episode from the episode's seed.
+
+    Args:
+        venv: the walker vector env.
+        draw: ``draw(rng) -> GammaSchedule``; ``rng`` is seeded from the episode seed alone
+            (with a stream key of its own, so it never replays the env's noise).
+    """
+
+    stream_key = 7
+
+    def __init__(self, venv: gym.vector.VectorEnv, draw: Callable[..., GammaSchedule]) -> None:
+        self.gamma_max = float(venv.unwrapped.gamma_max)
+        self.shape = venv.single_action_space.shape
+        self.draw = draw
+        self.policies: list[SchedulePolicy] = []
+
+    def reset(self, seeds: Sequence[int]) -> None:
+        """Draw one schedule per episode."""
+        rngs = [np.random.default_rng([int(s), self.stream_key]) for s in seeds]
+        self.policies = [SchedulePolicy(self.draw(r), self.gamma_max, self.shape) for r in rngs]
+
+    def __call__(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """Each sub-env's schedule at its own time."""
+        t = np.asarray(info["time"])
+        return np.stack([p.action_for(t[b]) for b, p in enumerate(self.policies)])
+
+
+def random_gamma(hold_s: float = 2.0, duration_s: float = 100.0) -> PolicyFactory:
+    """Gamma uniform in ``[0, gamma_max]``, redrawn every ``hold_s`` s (a :class:`Steps` each)."""
+    times = tuple(np.arange(0.0, duration_s, hold_s).tolist())
+
+    def make(venv: gym.vector.VectorEnv) -> PerEpisodeSchedules:
+        gmax = float(venv.unwrapped.gamma_max)
+        return PerEpisodeSchedules(
+            venv, lambda rng: Steps(times, tuple(rng.uniform(0.0, gmax, len(times)).tolist()))
+        )
+
+    return make
+
+
+def _commanded_and_current(info: Mapping[str, Any]) -> tuple[NDArray, NDArray]:
+    return np.asarray(info["commanded_mode"]), np.asarray(info["mode"])
+
+
+@dataclass
+class PulseUntilMode:
+    """Gamma-only feedback: pulse until the commanded mode appears, then hold.
+
+    While the walker is not in the commanded mode, Gamma follows a pulse train (``peak`` for
+    ``burst_s``, then ``base`` for ``settle_s``, from the moment it left the mode); while it is,
+    Gamma is ``hold``.
+    """
+
+    gamma_max: float
+    n_actions: int
+    hold: float = 2.5
+    peak: float = 6.0
+    base: float = 1.5
+    burst_s: float = 3.0
+    settle_s: float = 7.0
+    off_since: NDArray[np.float64] | None = None
+
+    @classmethod
+    def factory(cls, **kwargs: float) -> PolicyFactory:
+        """A policy factory with these parameters."""
+        return lambda venv: cls(float(venv.unwrapped.gamma_max),
+                                venv.single_action_space.shape[0], **kwargs)  # fmt: skip
+
+    def reset(self, seeds: Sequence[int]) -> None:
+        """Forget the pulse clocks."""
+        self.off_since = np.zeros(len(seeds))
+
+    def __call__(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """The Gamma action of each sub-env."""
+        command, mode = _commanded_and_current(info)
+        t = np.asarray(info["time"], dtype=np.float64)
+        on = command == mode
+        self.off_since = np.where(on, t, self.off_since)
+        phase = np.mod(t - self.off_since, self.burst_s + self.settle_s)
+        gamma = np.where(on, self.hold, np.where(phase < self.burst_s, self.peak, self.base))
+        actions = np.zeros((len(t), self.n_actions), dtype=np.float32)
+        actions[:, 0] = 2.0 * np.clip(gamma, 0.0, self.gamma_max) / self.gamma_max - 1.0
+        return actions
+
+
+@dataclass
+class NudgeFeedback:
+    """Nudge feedback for CiliaWalker2D-v0 with ``nudges=True`` (see the module docstring).
+
+    Actions are ``[Gamma, F_x, F_y, T]`` in [-1, 1]; Gamma is ``hold`` throughout, the force
+    and torque are ``push`` and ``twist`` of their bounds while the commanded mode is missing.
+    """
+
+    gamma_max: float
+    hold: float = 2.5
+    twist: float = 1.0
+    push: float = 1.0
+
+    @classmethod
+    def factory(cls, **kwargs: float) -> PolicyFactory:
+        """A policy factory with these parameters."""
+
+        def make(venv: gym.vector.VectorEnv) -> NudgeFeedback:
+            if venv.single_action_space.shape != (4,):
+                raise ValueError("NudgeFeedback needs CiliaWalker2D-v0 with nudges=True")
+            return cls(float(venv.unwrapped.gamma_max), **kwargs)
+
+        return make
+
+    def __call__(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """Gamma, force and torque of each sub-env."""
+        command, mode = _commanded_and_current(info)
+        missing = command != mode
+        actions = np.zeros((len(command), 4), dtype=np.float32)
+        actions[:, 0] = 2.0 * min(self.hold, self.gamma_max) / self.gamma_max - 1.0
+        spin = np.select([command == Mode.ROTATION_CCW, command == Mode.ROTATION_CW], [1.0, -1.0])
+        translate = missing & (command == Mode.TRANSLATION)
+        position = obs[:, 0:2]
+        radius = np.maximum(np.hypot(position[:, 0], position[:, 1]), 1e-9)
+        inward = -position / radius[:, None]
+        actions[:, 1:3] = np.where(translate[:, None], self.push * inward, 0.0)
+        brake = -np.sign(obs[:, 6])
+        actions[:, 3] = np.where(missing, np.where(translate, brake, spin) * self.twist, 0.0)
+        return actions
+
+
+def sweep(
+    candidates: Mapping[str, PolicyFactory],
+    env_id: str,
+    env_kwargs: Mapping[str, Any] | None,
+    protocol: EvalProtocol,
+    measure: str = "return",
+) -> tuple[str, list[EvalResult]]:
+    """Evaluate every candidate; return the name of the best (largest mean ``measure``)."""
+    results = [evaluate(name, make, env_id, env_kwargs, protocol) for name, make in
+               candidates.items()]  # fmt: skip
+    best = max(results, key=lambda r: r.summary[measure]["mean"])
+    return best.name, results

@@ -1,0 +1,313 @@
+"""The evaluation protocol: every policy, learned or not, is scored the same way.
+
+A :class:`Protocol` fixes the episodes: ``n_episodes`` episodes of the env's registered length,
+episode ``i`` reset with seed ``seed + i`` (disjoint from the training seeds, which start at 0),
+run batched on the native vector env. A policy is anything with ``policy(obs, info) -> actions``
+on ``(B, ...)`` arrays and an optional ``reset(seeds)`` called with the episodes' seeds before
+they start (policies with their own randomness seed it from these, so a rerun gives the same
+numbers bit for bit).
+
+Per episode the protocol records (:data:`MEASURES`):
+
+* ``return``: the sum of the env's rewards;
+* ``commanded_fraction``: the fraction of control intervals spent doing what the task commands:
+  for the mode-switching task (2D) the classifier's mode equals the commanded mode of that
+  interval (this is the task's reward without its costs); for the shuttle task (1D) the walker
+  translates towards the commanded end;
+* ``switches``: successful switches: for the mode-switching task, command changes after which the
+  walker is in the newly commanded mode for at least ``success_hold_s`` seconds in a row before the
+  command changes again; for the shuttle task, arrivals at the commanded end (each reverses the
+  command);
+* ``commands``: command changes in the episode (what ``switches`` can at most reach);
+* ``gamma_energy``: ``sum_t Gamma_t^2 control_dt`` (s): at a fixed frequency the plate's kinetic
+  energy per cycle grows as ``(A omega)^2 ~ Gamma^2``, so this is the vibration energy up to a
+  constant factor;
+* ``mean_gamma``: the time average of Gamma.
+
+:func:`summarize` gives the mean, the standard deviation and the half-width of the 95% Student-t
+interval of the mean over episodes for each measure.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+from typing import Protocol as TypingProtocol
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+from scipy import stats
+
+from cilia_envs.analysis.modes import Mode
+
+#: Per-episode measures, in the order tables list them.
+MEASURES = ("return", "commanded_fraction", "switches", "commands", "gamma_energy", "mean_gamma")
+
+
+class Policy(TypingProtocol):
+    """A batched policy: ``(B, obs_dim)`` observations and the info dict -> ``(B, A)`` actions."""
+
+    def __call__(self, obs: NDArray[np.float32], info: Mapping[str, Any]) -> NDArray[Any]:
+        """Actions for the next control interval."""
+        ...
+
+
+#: Builds the policy for one batch of episodes from its vector env.
+PolicyFactory = Callable[[gym.vector.VectorEnv], Policy]
+
+
+@dataclass(frozen=True)
+class EvalProtocol:
+    """Which episodes a policy is scored on.
+
+    Attributes:
+        n_episodes: number of episodes (the issue asks for at least 100).
+        seed: seed of episode 0; episode i uses ``seed + i``.
+        batch: episodes run side by side in one vector env.
+        success_hold_s: time (s) in the new mode that makes a command change a successful switch.
+    """
+
+    n_episodes: int = 100
+    seed: int = 1_000_000
+    batch: int = 100
+    success_hold_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("n_episodes", "batch"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if not (math.isfinite(self.success_hold_s) and self.success_hold_s > 0):
+            raise ValueError(f"success_hold_s must be finite and > 0, got {self.success_hold_s!r}")
+
+
+class _Meter:
+    """Accumulates the measures of B parallel episodes, one control interval at a time.
+
+    ``command`` is the task's command in force during the interval (the info of the step
+    before); subclasses say what "doing what is commanded" means and count successes.
+    """
+
+    command_key = ""
+
+    def __init__(self, n: int, control_dt: float, info: Mapping[str, Any]) -> None:
+        self.control_dt = control_dt
+        self.values = {name: np.zeros(n) for name in MEASURES}
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.command = np.asarray(info[self.command_key]).copy() if self.command_key else None
+
+    def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
+        """Whether each walker did what the task commanded during the interval."""
+        return np.zeros(len(self.steps), dtype=bool)
+
+    def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
+        """Successes completed in this interval (``changed``: the command just changed)."""
+        return np.zeros(len(self.steps))
+
+    def update(
+        self, obs: NDArray, reward: NDArray, info: Mapping[str, Any], active: NDArray[np.bool_]
+    ) -> None:
+        """Add one interval of the episodes still running (``active``)."""
+        v = self.values
+        gamma = np.asarray(info["gamma"], dtype=np.float64)
+        on_target = self.on_target(obs, info) & active
+        changed = np.zeros(len(self.steps), dtype=bool)
+        if self.command is not None:
+            new = np.asarray(info[self.command_key])
+            changed = active & (new != self.command)
+            self.command = np.where(active, new, self.command)
+        v["return"] += np.where(active, reward, 0.0)
+        v["commanded_fraction"] += on_target
+        v["switches"] += np.where(active, self.count(on_target, changed), 0.0)
+        v["commands"] += changed
+        v["gamma_energy"] += np.where(active, gamma**2 * self.control_dt, 0.0)
+        v["mean_gamma"] += np.where(active, gamma, 0.0)
+        self.steps += active
+
+    def results(self) -> dict[str, NDArray[np.float64]]:
+        """Per-episode measures (fractions and averages normalised by the episode length)."""
+        out = {k: v.copy() for k, v in self.values.items()}
+        length = np.maximum(self.steps, 1)
+        out["commanded_fraction"] /= length
+        out["mean_gamma"] /= length
+        return out
+
+
+class _NoTaskMeter(_Meter):
+    """``task="none"``: return and vibration measures only."""
+
+
+class _ModesMeter(_Meter):
+    """The 2D mode-switching task."""
+
+    command_key = "commanded_mode"
+
+    def __init__(self, n: int, control_dt: float, info: Mapping[str, Any], hold_s: float):
+        super().__init__(n, control_dt, info)
+        self.hold_steps = max(1, round(hold_s / control_dt))
+        self.run = np.zeros(n, dtype=np.int64)
+        self.after_change = np.zeros(n, dtype=bool)
+        self.counted = np.zeros(n, dtype=bool)
+
+    def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
+        return np.asarray(info["mode"]) == self.command
+
+    def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
+        self.run = np.where(on_target, self.run + 1, 0)
+        success = self.after_change & ~self.counted & (self.run >= self.hold_steps)
+        self.counted |= success
+        self.after_change |= changed
+        self.counted &= ~changed
+        self.run = np.where(changed, 0, self.run)
+        return success.astype(np.float64)
+
+
+class _ShuttleMeter(_Meter):
+    """The 1D shuttle task (``obs[:, 1]`` is the velocity along the track)."""
+
+    command_key = "target_end"
+
+    def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
+        moving = np.asarray(info["mode"]) == Mode.TRANSLATION
+        return moving & (np.sign(obs[:, 1]) == self.command)
+
+    def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
+        return changed.astype(np.float64)
+
+
+#: Meter factory per task name; a new task (e.g. the single cilium's) adds an entry here.
+METERS: dict[str, Callable[..., _Meter]] = {
+    "none": lambda n, dt, info, hold_s: _NoTaskMeter(n, dt, info),
+    "modes": _ModesMeter,
+    "shuttle": lambda n, dt, info, hold_s: _ShuttleMeter(n, dt, info),
+}
+
+
+@dataclass
+class Trace:
+    """One episode's time series, for plotting a protocol (Gamma(t) with its modes)."""
+
+    time: list[float] = field(default_factory=list)
+    gamma: list[float] = field(default_factory=list)
+    mode: list[int] = field(default_factory=list)
+    command: list[int] = field(default_factory=list)
+    actions: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class EvalResult:
+    """Per-episode measures, their summary and the trace of episode 0."""
+
+    name: str
+    env_id: str
+    env_kwargs: dict[str, Any]
+    protocol: EvalProtocol
+    episodes: dict[str, list[float]]
+    summary: dict[str, dict[str, float]]
+    trace: Trace
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict."""
+        return asdict(self)
+
+
+def make_eval_env(env_id: str, n: int, env_kwargs: Mapping[str, Any]) -> gym.vector.VectorEnv:
+    """The native vector env the protocol runs on (no autoreset: one episode per sub-env)."""
+    return gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                        autoreset_mode="Disabled", **dict(env_kwargs))  # fmt: skip
+
+
+def run_episodes(
+    make_policy: PolicyFactory,
+    env_id: str,
+    env_kwargs: Mapping[str, Any] | None = None,
+    protocol: EvalProtocol | None = None,
+) -> tuple[dict[str, NDArray[np.float64]], Trace]:
+    """Run the protocol's episodes; return the per-episode measures and episode 0's trace.
+
+    Args:
+        make_policy: called with each batch's vector env, returns the policy for it.
+        env_id: a registered walker id.
+        env_kwargs: env arguments.
+        protocol: the episodes (default :class:`EvalProtocol`).
+    """
+    protocol = protocol or EvalProtocol()
+    env_kwargs = dict(env_kwargs or {})
+    parts: list[dict[str, NDArray[np.float64]]] = []
+    trace = Trace()
+    for start in range(0, protocol.n_episodes, protocol.batch):
+        n = min(protocol.batch, protocol.n_episodes - start)
+        venv = make_eval_env(env_id, n, env_kwargs)
+        pol = make_policy(venv)
+        seeds = [protocol.seed + start + b for b in range(n)]
+        if hasattr(pol, "reset"):
+            pol.reset(seeds)
+        parts.append(_run_batch(venv, pol, seeds, protocol, trace if start == 0 else None))
+        venv.close()
+    return {k: np.concatenate([p[k] for p in parts]) for k in MEASURES}, trace
+
+
+def _run_batch(
+    venv: gym.vector.VectorEnv,
+    policy: Policy,
+    seeds: Sequence[int],
+    protocol: EvalProtocol,
+    trace: Trace | None,
+) -> dict[str, NDArray[np.float64]]:
+    core = venv.unwrapped
+    obs, info = venv.reset(seed=list(seeds))
+    meter = METERS[core.core.task.name](len(seeds), float(core.control_dt), info,
+                                        protocol.success_hold_s)  # fmt: skip
+    active = np.ones(len(seeds), dtype=bool)
+    for _ in range(int(core.max_episode_steps)):
+        actions = np.asarray(policy(obs, info), dtype=np.float32)
+        obs, reward, terminated, truncated, info = venv.step(actions)
+        meter.update(obs, np.asarray(reward), info, active)
+        if trace is not None and active[0]:
+            trace.time.append(float(info["time"][0]))
+            trace.gamma.append(float(info["gamma"][0]))
+            trace.mode.append(int(info["mode"][0]))
+            trace.command.append(int(info[meter.command_key][0]) if meter.command_key else -1)
+            trace.actions.append([float(a) for a in actions[0]])
+        active &= ~(terminated | truncated)
+        if not active.any():
+            break
+    return meter.results()
+
+
+def summarize(episodes: Mapping[str, NDArray[np.float64]]) -> dict[str, dict[str, float]]:
+    """Mean, standard deviation, 95% t-interval half-width and count of each measure."""
+    out: dict[str, dict[str, float]] = {}
+    for name, values in episodes.items():
+        x = np.asarray(values, dtype=np.float64)
+        n = x.size
+        std = float(x.std(ddof=1)) if n > 1 else 0.0
+        half = float(stats.t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else math.inf
+        out[name] = {"mean": float(x.mean()), "std": std, "ci95": half, "n": n}
+    return out
+
+
+def evaluate(
+    name: str,
+    make_policy: PolicyFactory,
+    env_id: str,
+    env_kwargs: Mapping[str, Any] | None = None,
+    protocol: EvalProtocol | None = None,
+) -> EvalResult:
+    """Score a policy under ``protocol`` (see :func:`run_episodes`); ``name`` labels it."""
+    protocol = protocol or EvalProtocol()
+    episodes, trace = run_episodes(make_policy, env_id, env_kwargs, protocol)
+    return EvalResult(name=name, env_id=env_id, env_kwargs=dict(env_kwargs or {}),
+                      protocol=protocol, episodes={k: v.tolist() for k, v in episodes.items()},
+                      summary=summarize(episodes), trace=trace)  # fmt: skip
+
+
+def beats(a: EvalResult, b: EvalResult, measure: str = "return") -> bool:
+    """Whether ``a``'s mean exceeds ``b``'s by more than the sum of both 95% half-widths."""
+    sa, sb = a.summary[measure], b.summary[measure]
+    return sa["mean"] - sb["mean"] > sa["ci95"] + sb["ci95"]

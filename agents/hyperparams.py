@@ -1,0 +1,120 @@
+"""Read the rl-baselines3-zoo hyperparameter files in ``agents/hyperparams/``.
+
+The files are ``<algo>.yml`` keyed by env id, as the zoo's (so ``python -m rl_zoo3.train
+--gym-packages cilia_envs --conf-file agents/hyperparams/ppo.yml ...`` reads them too). Of the
+zoo's own keys, ``n_envs``, ``n_timesteps``, ``policy`` and ``env_kwargs`` are understood here;
+the rest of an entry goes to the algorithm's constructor. Zoo keys that need its machinery
+(wrappers, frame stacking, normalisation, callbacks, string-coded schedules) are rejected with a
+message rather than silently ignored.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+#: Folder of the hyperparameter files.
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+#: Zoo keys that are not constructor arguments and that :func:`load_hyperparams` interprets.
+RUN_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs")
+#: Zoo keys this loader does not implement.
+UNSUPPORTED_KEYS = ("env_wrapper", "vec_env_wrapper", "frame_stack", "callback", "normalize",
+                    "monitor_kwargs", "replay_buffer_class")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run's settings: the YAML entry split into run and algorithm parts.
+
+    Attributes:
+        algo: ``"ppo"`` or ``"sac"``.
+        env_id: registered env id.
+        n_envs: sub-envs of the native vector env.
+        n_timesteps: training budget (env steps, summed over sub-envs).
+        policy: SB3 policy name.
+        env_kwargs: env arguments.
+        algo_kwargs: the algorithm's constructor arguments.
+    """
+
+    algo: str
+    env_id: str
+    n_envs: int
+    n_timesteps: int
+    policy: str = "MlpPolicy"
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    algo_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def to_yaml_dict(self) -> dict[str, Any]:
+        """The entry in the zoo's format (what ``config.yml`` of a run folder holds)."""
+        entry: dict[str, Any] = {"n_envs": self.n_envs, "n_timesteps": self.n_timesteps,
+                                 "policy": self.policy, **self.algo_kwargs}  # fmt: skip
+        if self.env_kwargs:
+            entry["env_kwargs"] = dict(self.env_kwargs)
+        return {self.env_id: dict(sorted(entry.items()))}
+
+
+def hyperparams_path(algo: str) -> Path:
+    """The file of ``algo`` in :data:`HYPERPARAMS_DIR`."""
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def read_file(path: Path | str) -> dict[str, dict[str, Any]]:
+    """All entries of a hyperparameter file (YAML merge keys resolved)."""
+    with open(path) as f:
+        data = yaml.safe_load(f)
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise ValueError(f"{path}: expected a mapping of env ids to mappings")
+    return data
+
+
+def load_hyperparams(
+    algo: str,
+    env_id: str,
+    path: Path | str | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    n_timesteps: int | None = None,
+) -> RunSpec:
+    """The :class:`RunSpec` of ``env_id`` in ``algo``'s file (or ``path``).
+
+    Args:
+        algo: algorithm name (selects the default file).
+        env_id: the entry to read.
+        path: another file in the same format.
+        env_kwargs: env arguments that update the entry's ``env_kwargs`` (the zoo's
+            ``--env-kwargs``).
+        n_timesteps: overrides the budget (the zoo's ``-n``).
+    """
+    path = Path(path) if path is not None else hyperparams_path(algo)
+    entries = read_file(path)
+    if env_id not in entries:
+        raise KeyError(f"{path} has no entry for {env_id!r}; entries: {sorted(entries)}")
+    entry = dict(entries[env_id])
+    bad = sorted(set(entry) & set(UNSUPPORTED_KEYS))
+    if bad:
+        raise ValueError(f"{path}[{env_id}]: keys {bad} need rl_zoo3; train with the zoo instead")
+    for key in ("learning_rate", "clip_range"):
+        if isinstance(entry.get(key), str):
+            raise ValueError(f"{path}[{env_id}]: {key}={entry[key]!r} is a zoo schedule string; "
+                             "use a number")  # fmt: skip
+    merged_env_kwargs = {**entry.pop("env_kwargs", {}), **(env_kwargs or {})}
+    budget = entry.pop("n_timesteps", None) if n_timesteps is None else n_timesteps
+    entry.pop("n_timesteps", None)
+    if budget is None:
+        raise ValueError(f"{path}[{env_id}]: n_timesteps is missing")
+    return RunSpec(algo=algo, env_id=env_id, n_envs=int(entry.pop("n_envs", 1)),
+                   n_timesteps=int(budget), policy=str(entry.pop("policy", "MlpPolicy")),
+                   env_kwargs=merged_env_kwargs, algo_kwargs=entry)  # fmt: skip
+
+
+def parse_env_kwargs(items: list[str] | None) -> dict[str, Any]:
+    """``["nudges:True", "gamma_max:5"]`` -> ``{"nudges": True, "gamma_max": 5}`` (zoo syntax)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition(":")
+        if not sep or not key:
+            raise ValueError(f"env kwargs are key:value, got {item!r}")
+        out[key] = yaml.safe_load(value)
+    return out

@@ -1,0 +1,29 @@
+# PPO hyperparameters in rl-baselines3-zoo's format, keyed by env id:
+#   python -m rl_zoo3.train --gym-packages cilia_envs --env CiliaWalker2D-v0 --algo ppo \
+#       --conf-file agents/hyperparams/ppo.yml [--env-kwargs nudges:True]
+#   PYTHONPATH=. python agents/train.py --algo ppo --env CiliaWalker2D-v0 [--env-kwargs nudges:True]
+# agents/train.py reads the same file (keys: see agents/hyperparams.py). n_timesteps is the budget
+# of the runs in docs/agents.md (about 10-15 minutes each on the shared 2-core machine).
+# A new env (e.g. CiliaSingleCilium-v0) is one more entry.
+
+# Mode switching (Gamma only, or Gamma + nudges with --env-kwargs nudges:True). The command holds
+# for 200-400 control steps, hence a long horizon (gamma = 0.995, ~200 steps).
+CiliaWalker2D-v0: &walker
+  n_envs: 32
+  n_timesteps: !!float 2.5e5
+  policy: 'MlpPolicy'
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 5
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  ent_coef: 0.0
+  clip_range: 0.2
+  policy_kwargs:
+    net_arch: [64, 64]
+
+# Shuttle between the ends of the track (Gamma only).
+CiliaWalker1D-v0:
+  <<: *walker
+  gamma: 0.99

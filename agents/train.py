@@ -1,0 +1,200 @@
+"""Train PPO or SAC on a walker env's native vector env (through the SB3 ``VecEnv`` adapter).
+
+Usage (from the repository root)::
+
+    PYTHONPATH=. python agents/train.py --algo ppo --env CiliaWalker2D-v0 \
+        [--env-kwargs nudges:True] [--n-timesteps 400000] [--seed 0] [--progress]
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` (rl-baselines3-zoo format). Each run
+gets a folder ``<log-folder>/<algo>/<env>[_<env kwargs>]_seed<seed>[_<k>]`` with
+
+* ``config.yml`` (the entry as trained, zoo format), ``args.yml``, ``command.txt``,
+  ``versions.yml`` (Python, packages, git commit, machine);
+* ``progress.csv`` and TensorBoard event files (``tensorboard --logdir <folder>``), the SB3
+  logger's output (also printed while training; ``--progress`` adds a progress bar);
+* ``monitor.csv`` (every training episode's return and length);
+* ``model.zip`` (the final model) and ``timing.json`` (wall time, time inside the env, the env's
+  fraction of it).
+
+Seeds: the model and sub-env ``b`` of the training env use ``seed`` and ``seed + b``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import yaml
+
+from agents.hyperparams import RunSpec, load_hyperparams, parse_env_kwargs
+from cilia_envs.errors import DependencyNotInstalled
+
+#: Algorithms this script trains, by the zoo's names.
+ALGOS = ("ppo", "sac")
+#: Packages whose versions a run folder records.
+VERSIONED = ("cilia-envs", "numpy", "numba", "gymnasium", "torch", "stable-baselines3",
+             "rl-zoo3", "tensorboard")  # fmt: skip
+
+
+def algorithm_class(algo: str) -> type:
+    """The SB3 class of ``algo``; :class:`DependencyNotInstalled` without the ``rl`` extra."""
+    try:
+        import stable_baselines3
+    except ImportError as err:
+        raise DependencyNotInstalled("stable-baselines3", "rl") from err
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    return getattr(stable_baselines3, algo.upper())
+
+
+def versions() -> dict[str, Any]:
+    """Python, package versions, git commit and machine, for a run folder."""
+    out: dict[str, Any] = {"python": platform.python_version(), "machine": platform.platform()}
+    for name in VERSIONED:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    try:
+        out["git_commit"] = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+            cwd=Path(__file__).resolve().parent,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        out["git_commit"] = None
+    return out
+
+
+def run_folder(log_folder: Path, spec: RunSpec, seed: int) -> Path:
+    """A new folder name for this run (``_2``, ``_3``... if the plain one exists)."""
+    tags = "".join(f"_{k}-{v}" for k, v in sorted(spec.env_kwargs.items()))
+    base = log_folder / spec.algo / f"{spec.env_id}{tags}_seed{seed}"
+    path, k = base, 1
+    while path.exists():
+        k += 1
+        path = base.with_name(f"{base.name}_{k}")
+    return path
+
+
+def _timed_vec_env(venv: Any) -> Any:
+    """Wrap an SB3 ``VecEnv`` so that it adds up the seconds spent in ``reset``/``step_wait``."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class TimedVecEnv(VecEnvWrapper):
+        """Accumulates the env's own time in :attr:`seconds`."""
+
+        def __init__(self, inner: Any) -> None:
+            super().__init__(inner)
+            self.seconds = 0.0
+
+        def reset(self) -> Any:
+            start = time.perf_counter()
+            obs = self.venv.reset()
+            self.seconds += time.perf_counter() - start
+            return obs
+
+        def step_wait(self) -> Any:
+            start = time.perf_counter()
+            out = self.venv.step_wait()
+            self.seconds += time.perf_counter() - start
+            return out
+
+    return TimedVecEnv(venv)
+
+
+def train(
+    spec: RunSpec,
+    seed: int,
+    log_folder: Path | str = "runs",
+    progress: bool = False,
+    threads: int = 1,
+    command: str | None = None,
+    verbose: int = 1,
+) -> Path:
+    """Train one run and write its folder (see the module docstring); return the folder.
+
+    Args:
+        spec: what to train.
+        seed: model seed; sub-env ``b`` of the training env is seeded ``seed + b``.
+        log_folder: parent of the run folders.
+        progress: show SB3's progress bar.
+        threads: torch's intra-op threads (1 suits a shared 2-core machine).
+        command: the command line to record (default: this process's).
+        verbose: SB3 verbosity (1: print the logger's tables).
+    """
+    cls = algorithm_class(spec.algo)
+    import torch
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from cilia_envs.envs.sb3 import make_sb3_vec_env
+
+    torch.set_num_threads(threads)
+    folder = run_folder(Path(log_folder), spec, seed)
+    folder.mkdir(parents=True)
+    (folder / "config.yml").write_text(yaml.safe_dump(spec.to_yaml_dict(), sort_keys=False))
+    args = {"algo": spec.algo, "env": spec.env_id, "seed": seed, "n_timesteps": spec.n_timesteps,
+            "env_kwargs": spec.env_kwargs, "threads": threads}  # fmt: skip
+    (folder / "args.yml").write_text(yaml.safe_dump(args, sort_keys=False))
+    (folder / "command.txt").write_text((command or shlex.join(sys.argv)) + "\n")
+    (folder / "versions.yml").write_text(yaml.safe_dump(versions(), sort_keys=False))
+
+    timed = _timed_vec_env(make_sb3_vec_env(spec.env_id, spec.n_envs, seed, **spec.env_kwargs))
+    venv = VecMonitor(timed, filename=str(folder / "monitor.csv"))
+    model = cls(spec.policy, venv, seed=seed, verbose=verbose, device="cpu", **spec.algo_kwargs)
+    model.set_logger(configure(str(folder), ["stdout", "csv", "tensorboard"] if verbose else
+                               ["csv", "tensorboard"]))  # fmt: skip
+    start = time.perf_counter()
+    model.learn(spec.n_timesteps, progress_bar=progress)
+    wall = time.perf_counter() - start
+    model.save(folder / "model.zip")
+    timing = {"wall_s": wall, "env_s": timed.seconds, "env_fraction": timed.seconds / wall,
+              "timesteps": int(model.num_timesteps),
+              "steps_per_s": model.num_timesteps / wall}  # fmt: skip
+    (folder / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
+    venv.close()
+    return folder
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The script's arguments (the zoo's names where it has them)."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    p.add_argument("--algo", choices=ALGOS, required=True)
+    p.add_argument("--env", required=True, help="registered env id, e.g. CiliaWalker2D-v0")
+    p.add_argument("--env-kwargs", nargs="*", metavar="KEY:VALUE", help="env arguments")
+    p.add_argument("--conf-file", type=Path, help="hyperparameter file [agents/hyperparams]")
+    p.add_argument("-n", "--n-timesteps", type=int, help="override the budget")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-f", "--log-folder", type=Path, default=Path("runs"))
+    p.add_argument("--progress", action="store_true", help="show a progress bar")
+    p.add_argument("--threads", type=int, default=1, help="torch threads [1]")
+    p.add_argument("--quiet", action="store_true", help="do not print the logger's tables")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> Path:
+    """Parse ``argv``, train, print and return the run folder."""
+    args = build_parser().parse_args(argv)
+    spec = load_hyperparams(args.algo, args.env, args.conf_file,
+                            parse_env_kwargs(args.env_kwargs), args.n_timesteps)  # fmt: skip
+    command = shlex.join(["python", "agents/train.py", *(sys.argv[1:] if argv is None else argv)])
+    folder = train(spec, args.seed, args.log_folder, args.progress, args.threads, command,
+                   verbose=0 if args.quiet else 1)  # fmt: skip
+    print(folder)
+    return folder
+
+
+if __name__ == "__main__":
+    main()
