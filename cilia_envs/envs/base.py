@@ -630,8 +630,13 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
         obs = self._core.observe()
         infos = self._vector_infos()
         if mode == AutoresetMode.SAME_STEP and done.any():
-            final = [o if d else None for o, d in zip(obs, done, strict=True)]
-            infos["final_obs"] = np.array(final, dtype=object)
+            # A (B,) object array of per-sub-env observations (None where not done), as
+            # Gymnasium's vector envs return it: np.array(list, dtype=object) would build a 2D
+            # object array when every sub-env ends on the same step.
+            final = np.empty(self.num_envs, dtype=object)
+            for b in np.flatnonzero(done):
+                final[b] = obs[b]
+            infos["final_obs"] = final
             infos["_final_obs"] = done.copy()
             infos["final_info"] = {k: v for k, v in infos.items() if not k.startswith(("final",
                                    "_final"))}  # fmt: skip

@@ -32,6 +32,7 @@ def test_sb3_adapter_contract(env_id):
     for info in infos:
         assert info["TimeLimit.truncated"] is True
         assert info["terminal_observation"].shape == venv.observation_space.shape
+        assert info["terminal_observation"].dtype == np.float32  # every sub-env ended at once
         assert info["time"] == pytest.approx(0.5)
     obs, *_ = venv.step(np.zeros((3, 1), np.float32))
     assert venv.get_attr("gamma_max") == [6.0] * 3
