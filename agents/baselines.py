@@ -4,7 +4,7 @@ Open loop (every schedule kind of :mod:`cilia_envs.schedules`, applied through i
 :class:`~cilia_envs.schedules.SchedulePolicy`):
 
 * :func:`schedule_baseline` of a :class:`~cilia_envs.schedules.Constant` (the best one is picked
-  by :func:`constant_sweep`), a :class:`~cilia_envs.schedules.PulseTrain` (high-Gamma bursts that
+  by :func:`sweep`), a :class:`~cilia_envs.schedules.PulseTrain` (high-Gamma bursts that
   disorder the cilia, low Gamma to let them settle) or a :class:`~cilia_envs.schedules.Ramp`;
 * :func:`random_gamma`: a random :class:`~cilia_envs.schedules.Steps` schedule per episode
   (Gamma uniform in ``[0, gamma_max]``, redrawn every ``hold_s`` seconds).
@@ -67,12 +67,14 @@ class PerEpisodeSchedules:
         return np.stack([p.action_for(t[b]) for b, p in enumerate(self.policies)])
 
 
-def random_gamma(hold_s: float = 2.0, duration_s: float = 100.0) -> PolicyFactory:
+def random_gamma(hold_s: float = 2.0) -> PolicyFactory:
     """Gamma uniform in ``[0, gamma_max]``, redrawn every ``hold_s`` s (a :class:`Steps` each)."""
-    times = tuple(np.arange(0.0, duration_s, hold_s).tolist())
 
     def make(venv: gym.vector.VectorEnv) -> PerEpisodeSchedules:
-        gmax = float(venv.unwrapped.gamma_max)
+        base = venv.unwrapped
+        duration = base.max_episode_steps * base.control_dt
+        times = tuple(np.arange(0.0, duration, hold_s).tolist())
+        gmax = float(base.gamma_max)
         return PerEpisodeSchedules(
             venv, lambda rng: Steps(times, tuple(rng.uniform(0.0, gmax, len(times)).tolist()))
         )

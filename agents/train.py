@@ -59,6 +59,22 @@ def algorithm_class(algo: str) -> type:
     return getattr(stable_baselines3, algo.upper())
 
 
+def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> None:
+    """Set torch's and numba's thread counts.
+
+    numba's parallel kernels wait for every worker thread at each call; on a loaded shared
+    machine a descheduled worker stalls the whole batch, and one thread measured 4x faster at
+    32 sub-envs and 18x at 2 (2D walker, load average 10 on 2 cores).
+    """
+    import numba
+
+    numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
+    if torch_threads is not None:
+        import torch
+
+        torch.set_num_threads(torch_threads)
+
+
 def versions() -> dict[str, Any]:
     """Python, package versions, git commit and machine, for a run folder."""
     out: dict[str, Any] = {"python": platform.python_version(), "machine": platform.platform()}
@@ -120,6 +136,7 @@ def train(
     log_folder: Path | str = "runs",
     progress: bool = False,
     threads: int = 1,
+    numba_threads: int = 1,
     command: str | None = None,
     verbose: int = 1,
 ) -> Path:
@@ -131,22 +148,23 @@ def train(
         log_folder: parent of the run folders.
         progress: show SB3's progress bar.
         threads: torch's intra-op threads (1 suits a shared 2-core machine).
+        numba_threads: threads of the physics kernels (see :func:`limit_threads`).
         command: the command line to record (default: this process's).
         verbose: SB3 verbosity (1: print the logger's tables).
     """
     cls = algorithm_class(spec.algo)
-    import torch
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import VecMonitor
 
     from cilia_envs.envs.sb3 import make_sb3_vec_env
 
-    torch.set_num_threads(threads)
+    limit_threads(threads, numba_threads)
     folder = run_folder(Path(log_folder), spec, seed)
     folder.mkdir(parents=True)
     (folder / "config.yml").write_text(yaml.safe_dump(spec.to_yaml_dict(), sort_keys=False))
     args = {"algo": spec.algo, "env": spec.env_id, "seed": seed, "n_timesteps": spec.n_timesteps,
-            "env_kwargs": spec.env_kwargs, "threads": threads}  # fmt: skip
+            "env_kwargs": spec.env_kwargs, "threads": threads,
+            "numba_threads": numba_threads}  # fmt: skip
     (folder / "args.yml").write_text(yaml.safe_dump(args, sort_keys=False))
     (folder / "command.txt").write_text((command or shlex.join(sys.argv)) + "\n")
     (folder / "versions.yml").write_text(yaml.safe_dump(versions(), sort_keys=False))
@@ -180,6 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-f", "--log-folder", type=Path, default=Path("runs"))
     p.add_argument("--progress", action="store_true", help="show a progress bar")
     p.add_argument("--threads", type=int, default=1, help="torch threads [1]")
+    p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
     p.add_argument("--quiet", action="store_true", help="do not print the logger's tables")
     return p
 
@@ -190,8 +209,8 @@ def main(argv: Sequence[str] | None = None) -> Path:
     spec = load_hyperparams(args.algo, args.env, args.conf_file,
                             parse_env_kwargs(args.env_kwargs), args.n_timesteps)  # fmt: skip
     command = shlex.join(["python", "agents/train.py", *(sys.argv[1:] if argv is None else argv)])
-    folder = train(spec, args.seed, args.log_folder, args.progress, args.threads, command,
-                   verbose=0 if args.quiet else 1)  # fmt: skip
+    folder = train(spec, args.seed, args.log_folder, args.progress, args.threads,
+                   args.numba_threads, command, verbose=0 if args.quiet else 1)  # fmt: skip
     print(folder)
     return folder
 

@@ -1,0 +1,200 @@
+"""Score learned policies and the baselines on one env under the evaluation protocol.
+
+Usage (from the repository root)::
+
+    PYTHONPATH=. python agents/evaluate.py --env CiliaWalker2D-v0 [--env-kwargs nudges:True] \
+        [--runs runs/ppo/CiliaWalker2D-v0_seed0 ...] [--out results/2d.json]
+
+Baselines (:mod:`agents.baselines`): the constant Gamma sweep and the pulse-train grid are
+first scored on ``--sweep-episodes`` selection episodes (seeds from 2 000 000, never the
+protocol's), and only the best of each goes to the protocol, so that picking the best does not
+bias its score; the random Gamma schedule, the ramp and the feedback heuristics go straight to
+the protocol. Learned runs are loaded from their folders' ``model.zip`` and act
+deterministically. The JSON holds every result (per-episode measures, summaries, episode 0's
+trace) and the selection scores; the script prints the table of ``docs/agents.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import gymnasium as gym
+import numpy as np
+import yaml
+
+from agents.baselines import (
+    NudgeFeedback,
+    PulseUntilMode,
+    random_gamma,
+    schedule_baseline,
+    sweep,
+)
+from agents.evaluation import EvalProtocol, EvalResult, PolicyFactory, evaluate
+from agents.hyperparams import parse_env_kwargs
+from agents.train import algorithm_class, limit_threads
+from cilia_envs.schedules import Constant, PulseTrain, Ramp
+
+#: Seed of the selection episodes of the sweeps (disjoint from the protocol's and training's).
+SELECTION_SEED = 2_000_000
+#: Columns of the printed table: measure and heading.
+COLUMNS = (("return", "return"), ("commanded_fraction", "time in commanded mode"),
+           ("switches", "successful switches"), ("gamma_energy", "Gamma energy (s)"))  # fmt: skip
+
+
+@dataclass
+class EvalConfig:
+    """What :func:`run` evaluates.
+
+    Attributes:
+        env_id: registered walker id.
+        env_kwargs: env arguments (a learned run must have been trained with the same).
+        runs: run folders of :mod:`agents.train`.
+        protocol: the scored episodes.
+        sweep_episodes: selection episodes per sweep candidate.
+        baselines: whether to score the baselines.
+    """
+
+    env_id: str
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    runs: list[Path] = field(default_factory=list)
+    protocol: EvalProtocol = field(default_factory=EvalProtocol)
+    sweep_episodes: int = 50
+    baselines: bool = True
+
+
+def baseline_groups(
+    env_id: str, env_kwargs: Mapping[str, Any]
+) -> dict[str, dict[str, PolicyFactory]]:
+    """The baselines of an env, in groups; a group with several candidates is swept."""
+    env = gym.make(env_id, **dict(env_kwargs))
+    base = env.unwrapped
+    gmax, task, nudges = float(base.gamma_max), base.core.task.name, bool(base.nudges)
+    duration = env.spec.max_episode_steps * base.control_dt
+    env.close()
+    constants = np.arange(1.0, gmax + 1e-9, 0.5)
+    ramp = schedule_baseline(Ramp(0.0, duration, 1.0, gmax))
+    groups: dict[str, dict[str, PolicyFactory]] = {
+        "constant": {f"constant Gamma = {g:g}": schedule_baseline(Constant(g)) for g in constants},
+        "pulse train": {
+            f"pulse train {b:g}/{gmax:g}, {w:g} s every {p:g} s": schedule_baseline(
+                PulseTrain(base=b, peak=gmax, period=p, width=w)
+            )
+            for b in (1.5, 2.5)
+            for p, w in ((10.0, 3.0), (20.0, 5.0))
+        },
+        "ramp": {f"ramp 1 -> {gmax:g} over the episode": ramp},
+        "random": {"random Gamma (uniform, 2 s steps)": random_gamma(2.0)},
+    }
+    if task == "modes":
+        groups["feedback"] = {"pulse until the mode appears (feedback)": PulseUntilMode.factory()}
+        if nudges:
+            groups["nudge feedback"] = {"torque pulse feedback (nudges)": NudgeFeedback.factory()}
+    return groups
+
+
+def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> PolicyFactory:
+    """The deterministic policy of a run folder's final model."""
+    args = yaml.safe_load((run / "args.yml").read_text())
+    if args["env"] != env_id or dict(args["env_kwargs"]) != dict(env_kwargs):
+        raise ValueError(f"{run} was trained on {args['env']} {args['env_kwargs']}, not "
+                         f"{env_id} {dict(env_kwargs)}")  # fmt: skip
+    model = algorithm_class(args["algo"]).load(run / "model.zip", device="cpu")
+
+    def act(obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
+        return model.predict(obs, deterministic=True)[0]
+
+    return lambda venv: act
+
+
+def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
+    """Evaluate the baselines and the runs; return a JSON-ready dict (see the module doc)."""
+    results: list[EvalResult] = []
+    selection: dict[str, Any] = {}
+    if config.baselines:
+        select = EvalProtocol(n_episodes=config.sweep_episodes, seed=SELECTION_SEED,
+                              batch=config.protocol.batch,
+                              success_hold_s=config.protocol.success_hold_s)  # fmt: skip
+        for group, candidates in baseline_groups(config.env_id, config.env_kwargs).items():
+            if len(candidates) > 1:
+                best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
+                selection[group] = {"best": best, "scores": {r.name: r.summary for r in scored}}
+                log(f"{group}: best {best}")
+                candidates = {best: candidates[best]}
+            for name, make in candidates.items():
+                results.append(evaluate(name, make, config.env_id, config.env_kwargs,
+                                        config.protocol))  # fmt: skip
+                log(format_row(results[-1]))
+    for path in config.runs:
+        algo = yaml.safe_load((Path(path) / "args.yml").read_text())["algo"]
+        make = model_policy(Path(path), config.env_id, config.env_kwargs)
+        results.append(evaluate(f"{algo.upper()} ({Path(path).name})", make, config.env_id,
+                                config.env_kwargs, config.protocol))  # fmt: skip
+        log(format_row(results[-1]))
+    return {"env_id": config.env_id, "env_kwargs": config.env_kwargs,
+            "protocol": vars(config.protocol), "selection": selection,
+            "results": [r.to_dict() for r in results]}  # fmt: skip
+
+
+def _cell(summary: Mapping[str, Mapping[str, float]], measure: str) -> str:
+    s = summary[measure]
+    digits = 3 if measure == "commanded_fraction" else 1 if abs(s["mean"]) < 100 else 0
+    return f"{s['mean']:.{digits}f} ± {s['ci95']:.{digits}f}"
+
+
+def format_row(result: EvalResult | Mapping[str, Any]) -> str:
+    """One markdown table row: name and mean ± 95% half-width of each column's measure."""
+    r = result.to_dict() if isinstance(result, EvalResult) else result
+    return "| " + " | ".join([r["name"], *(_cell(r["summary"], m) for m, _ in COLUMNS)]) + " |"
+
+
+def format_table(results: Sequence[EvalResult | Mapping[str, Any]]) -> str:
+    """The markdown table of ``results``."""
+    head = "| policy | " + " | ".join(h for _, h in COLUMNS) + " |"
+    rule = "|---" * (len(COLUMNS) + 1) + "|"
+    return "\n".join([head, rule, *(format_row(r) for r in results)])
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The script's arguments."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    p.add_argument("--env", required=True)
+    p.add_argument("--env-kwargs", nargs="*", metavar="KEY:VALUE")
+    p.add_argument("--runs", nargs="*", type=Path, default=[], help="run folders to score")
+    p.add_argument("--episodes", type=int, default=100, help="protocol episodes [100]")
+    p.add_argument("--seed", type=int, default=EvalProtocol.seed, help="protocol's first seed")
+    p.add_argument("--batch", type=int, default=100, help="episodes per vector env [100]")
+    p.add_argument("--sweep-episodes", type=int, default=50, help="selection episodes [50]")
+    p.add_argument("--no-baselines", action="store_true", help="score only the runs")
+    p.add_argument("--out", type=Path, help="write the results as JSON here")
+    p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
+    """Parse ``argv``, evaluate, print the table, write the JSON."""
+    args = build_parser().parse_args(argv)
+    limit_threads(1, args.numba_threads)
+    config = EvalConfig(env_id=args.env, env_kwargs=parse_env_kwargs(args.env_kwargs),
+                        runs=list(args.runs),
+                        protocol=EvalProtocol(args.episodes, args.seed, args.batch),
+                        sweep_episodes=args.sweep_episodes,
+                        baselines=not args.no_baselines)  # fmt: skip
+    results = run(config)
+    print(format_table(results["results"]))
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(results, default=str) + "\n")
+    return results
+
+
+if __name__ == "__main__":
+    main()
