@@ -3,14 +3,14 @@
 #       --conf-file agents/hyperparams/ppo.yml [--env-kwargs nudges:True]
 #   PYTHONPATH=. python agents/train.py --algo ppo --env CiliaWalker2D-v0 [--env-kwargs nudges:True]
 # agents/train.py reads the same file (keys: see agents/hyperparams.py). n_timesteps is the budget
-# of the runs in docs/agents.md (about 10-15 minutes each on the shared 2-core machine).
+# of the runs in docs/agents.md (under 30 minutes each on the shared 2-core machine).
 # A new env (e.g. CiliaSingleCilium-v0) is one more entry.
 
 # Mode switching (Gamma only, or Gamma + nudges with --env-kwargs nudges:True). The command holds
 # for 200-400 control steps, hence a long horizon (gamma = 0.995, ~200 steps).
 CiliaWalker2D-v0: &walker
   n_envs: 32
-  n_timesteps: !!float 2.5e5
+  n_timesteps: !!float 8e5
   policy: 'MlpPolicy'
   n_steps: 256
   batch_size: 512
@@ -24,6 +24,11 @@ CiliaWalker2D-v0: &walker
     net_arch: [64, 64]
 
 # Shuttle between the ends of the track (Gamma only).
+# A start with action noise of std 1 (Gamma +- 3) keeps the walker disordered and learns
+# slowly (ep_rew_mean 2.4 after 2.5e5 steps vs 20 for Gamma = 2.5): start at std 0.37.
 CiliaWalker1D-v0:
   <<: *walker
   gamma: 0.99
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -1.0

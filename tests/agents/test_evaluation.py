@@ -1,0 +1,137 @@
+import math
+
+import numpy as np
+import pytest
+
+from agents.baselines import NudgeFeedback, PulseUntilMode, random_gamma, schedule_baseline
+from agents.evaluation import METERS, EvalProtocol, beats, evaluate, run_episodes, summarize
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.schedules import Constant, PulseTrain
+
+SHORT = {"max_episode_steps": 30}
+
+
+def test_summary_is_the_student_t_interval():
+    s = summarize({"x": np.array([1.0, 2.0, 3.0])})["x"]
+    assert s["mean"] == 2.0
+    assert s["std"] == 1.0
+    assert s["ci95"] == pytest.approx(4.302652729911275 / math.sqrt(3))
+    assert s["n"] == 3
+
+
+@pytest.mark.parametrize("batch", [2, 3])
+def test_protocol_replays_under_its_seeds_whatever_the_batch(batch):
+    protocol = EvalProtocol(n_episodes=3, seed=50, batch=batch)
+    first, _ = run_episodes(random_gamma(0.5), "CiliaWalker2D-v0", SHORT, protocol)
+    again, _ = run_episodes(random_gamma(0.5), "CiliaWalker2D-v0", SHORT, protocol)
+    reference, _ = run_episodes(random_gamma(0.5), "CiliaWalker2D-v0", SHORT,
+                                EvalProtocol(n_episodes=3, seed=50, batch=1))  # fmt: skip
+    for key in first:
+        np.testing.assert_array_equal(first[key], again[key])
+        np.testing.assert_array_equal(first[key], reference[key])
+    assert np.unique(first["mean_gamma"]).size == 3  # each episode draws its own schedule
+
+
+def test_other_seeds_give_other_episodes():
+    protocols = [EvalProtocol(n_episodes=2, seed=s, batch=2) for s in (0, 10)]
+    runs = [run_episodes(random_gamma(0.5), "CiliaWalker2D-v0", SHORT, p)[0] for p in protocols]
+    assert not np.array_equal(runs[0]["gamma_energy"], runs[1]["gamma_energy"])
+
+
+def test_constant_gamma_energy_and_mean():
+    result = evaluate("c", schedule_baseline(Constant(3.0)), "CiliaWalker1D-v0", SHORT,
+                      EvalProtocol(n_episodes=2, batch=2))  # fmt: skip
+    assert result.summary["mean_gamma"]["mean"] == pytest.approx(3.0, rel=1e-6)
+    assert result.summary["gamma_energy"]["mean"] == pytest.approx(9.0 * 30 * 0.1, rel=1e-6)
+    assert len(result.trace.gamma) == 30
+    assert result.to_dict()["episodes"]["return"] == result.episodes["return"]
+
+
+def _modes_meter(hold_s=0.3):
+    info = {"commanded_mode": np.array([Mode.TRANSLATION]), "mode": np.array([Mode.STATIC]),
+            "gamma": np.array([1.0])}  # fmt: skip
+    return METERS["modes"](1, 0.1, info, hold_s), info
+
+
+def _feed(meter, info, commands, modes):
+    for command, mode in zip(commands, modes, strict=True):
+        step = {**info, "commanded_mode": np.array([command]), "mode": np.array([mode])}
+        meter.update(np.zeros((1, 10)), np.zeros(1), step, np.ones(1, dtype=bool))
+    return meter.results()
+
+
+def test_a_switch_counts_once_after_the_command_changes_and_the_mode_holds():
+    meter, info = _modes_meter()
+    T, CW = Mode.TRANSLATION, Mode.ROTATION_CW
+    # command T for 3 intervals (the walker translates: no switch, nothing was asked), then CW:
+    # the walker reaches CW after one interval and holds it 4 intervals (>= 3 = 0.3 s).
+    commands = [T, T, CW, CW, CW, CW, CW, CW]
+    modes = [T, T, T, T, CW, CW, CW, CW]
+    out = _feed(meter, info, commands, modes)
+    assert out["commands"][0] == 1
+    assert out["switches"][0] == 1
+    # in force: T T T CW CW CW CW CW (the command reported after an interval rules the next)
+    assert out["commanded_fraction"][0] == pytest.approx(7 / 8)
+
+
+def test_a_mode_held_too_briefly_is_no_switch():
+    meter, info = _modes_meter()
+    T, CCW = Mode.TRANSLATION, Mode.ROTATION_CCW
+    out = _feed(meter, info, [CCW, CCW, CCW, CCW, CCW], [T, CCW, CCW, T, CCW])
+    assert out["commands"][0] == 1
+    assert out["switches"][0] == 0
+
+
+def test_shuttle_meter_counts_arrivals():
+    info = {"target_end": np.array([1]), "mode": np.array([Mode.TRANSLATION]),
+            "gamma": np.array([2.0])}  # fmt: skip
+    meter = METERS["shuttle"](1, 0.1, info, 1.0)
+    for target, vx in [(1, 0.5), (-1, 0.5), (-1, 0.5), (1, -0.5)]:
+        step = {**info, "target_end": np.array([target])}
+        meter.update(np.array([[0.0, vx, target]]), np.zeros(1), step, np.ones(1, dtype=bool))
+    out = meter.results()
+    assert out["switches"][0] == 2  # two arrivals reversed the command
+    assert out["commanded_fraction"][0] == pytest.approx(3 / 4)  # the third went the wrong way
+
+
+def test_beats_needs_a_margin_larger_than_both_intervals():
+    a = evaluate("a", schedule_baseline(Constant(2.5)), "CiliaWalker1D-v0", SHORT,
+                 EvalProtocol(n_episodes=3, batch=3))  # fmt: skip
+    assert not beats(a, a)
+
+
+def test_feedback_heuristics_follow_the_command():
+    class Venv:
+        class unwrapped:  # noqa: N801 (stands in for the env attribute)
+            gamma_max = 6.0
+
+        class single_action_space:  # noqa: N801
+            shape = (4,)
+
+    nudge = NudgeFeedback.factory()(Venv)
+    obs = np.zeros((3, 10), np.float32)
+    obs[:, 0:2] = [0.5, 0.0]
+    obs[:, 6] = 0.2
+    info = {"commanded_mode": np.array([Mode.ROTATION_CCW, Mode.ROTATION_CW, Mode.TRANSLATION]),
+            "mode": np.array([Mode.TRANSLATION] * 2 + [Mode.ROTATION_CCW])}  # fmt: skip
+    act = nudge(obs, info)
+    np.testing.assert_allclose(act[:, 3], [1.0, -1.0, -1.0])  # spin up, spin up, brake
+    np.testing.assert_allclose(act[2, 1:3], [-1.0, 0.0])  # push towards the centre
+    np.testing.assert_allclose(act[:2, 1:3], 0.0)
+    pulse = PulseUntilMode(6.0, 1, hold=3.0, peak=6.0, base=0.0, burst_s=1.0, settle_s=1.0)
+    pulse.reset([0, 1])
+    gamma = []
+    for t in (0.0, 0.5, 1.5, 2.5):
+        info = {"commanded_mode": np.array([Mode.TRANSLATION] * 2), "time": np.full(2, t),
+                "mode": np.array([Mode.TRANSLATION, Mode.STATIC])}  # fmt: skip
+        gamma.append(3.0 * (pulse(None, info)[:, 0] + 1.0))
+    np.testing.assert_allclose(np.array(gamma)[:, 0], 3.0)  # in the mode: hold
+    np.testing.assert_allclose(np.array(gamma)[:, 1], [6.0, 6.0, 0.0, 6.0])  # burst, settle
+
+
+def test_pulse_train_baseline_runs_on_the_vector_env():
+    protocol = EvalProtocol(n_episodes=2, batch=2)
+    schedule = PulseTrain(1.0, 5.0, period=1.0, width=0.5)
+    result = evaluate("p", schedule_baseline(schedule), "CiliaWalker2D-v0", SHORT, protocol)
+    assert result.summary["mean_gamma"]["mean"] == pytest.approx(3.0, rel=1e-6)
+    np.testing.assert_allclose(sorted(set(np.round(result.trace.gamma, 5))), [1.0, 5.0])

@@ -1,0 +1,138 @@
+import inspect
+import json
+import sys
+
+import pytest
+import yaml
+
+from agents import evaluate, train
+from agents.hyperparams import (
+    HYPERPARAMS_DIR,
+    RUN_KEYS,
+    load_hyperparams,
+    parse_env_kwargs,
+    read_file,
+)
+from cilia_envs.errors import DependencyNotInstalled
+
+FILES = sorted(HYPERPARAMS_DIR.glob("*.yml"))
+ENTRIES = [(f.stem, env_id) for f in FILES for env_id in read_file(f)]
+SHORT = ["--env-kwargs", "max_episode_steps:20"]
+#: Tiny settings that make a run take seconds (same keys as the real entries).
+TINY = {
+    "ppo": {"n_envs": 2, "n_timesteps": 128, "n_steps": 32, "batch_size": 32, "n_epochs": 1},
+    "sac": {"n_envs": 2, "n_timesteps": 200, "learning_starts": 50, "batch_size": 32,
+            "buffer_size": 1000},
+}  # fmt: skip
+
+
+def test_every_file_has_ppo_and_sac_entries_for_the_walkers():
+    assert {f.stem for f in FILES} == {"ppo", "sac"}
+    for algo in ("ppo", "sac"):
+        assert {"CiliaWalker1D-v0", "CiliaWalker2D-v0"} <= {e for a, e in ENTRIES if a == algo}
+
+
+@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
+def test_entries_load_and_split(algo, env_id):
+    spec = load_hyperparams(algo, env_id, env_kwargs={"nudges": True}, n_timesteps=10)
+    assert spec.n_timesteps == 10
+    assert spec.env_kwargs == {"nudges": True}
+    assert spec.n_envs >= 1
+    assert not set(RUN_KEYS) & set(spec.algo_kwargs)
+    assert yaml.safe_load(yaml.safe_dump(spec.to_yaml_dict()))[env_id]["n_envs"] == spec.n_envs
+
+
+@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
+def test_entries_are_constructor_arguments(algo, env_id):
+    pytest.importorskip("stable_baselines3")
+    params = inspect.signature(train.algorithm_class(algo)).parameters
+    assert set(load_hyperparams(algo, env_id).algo_kwargs) <= set(params)
+
+
+@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
+def test_rl_zoo3_reads_the_entries(algo, env_id, tmp_path):
+    zoo = pytest.importorskip("rl_zoo3.exp_manager")
+    import argparse
+
+    manager = zoo.ExperimentManager(argparse.Namespace(), algo, env_id, str(tmp_path),
+                                    config=str(HYPERPARAMS_DIR / f"{algo}.yml"),
+                                    verbose=0)  # fmt: skip
+    hyperparams, _ = manager.read_hyperparameters()
+    left, *_ = manager._preprocess_hyperparams(hyperparams)
+    assert manager.n_envs == load_hyperparams(algo, env_id).n_envs
+    params = inspect.signature(train.algorithm_class(algo)).parameters
+    assert set(left) <= set(params)
+
+
+def test_bad_entries_are_rejected(tmp_path):
+    path = tmp_path / "x.yml"
+    path.write_text("A-v0:\n  n_timesteps: 10\n  normalize: true\nB-v0:\n  n_envs: 2\n"
+                    "C-v0:\n  n_timesteps: 10\n  learning_rate: lin_3e-4\n")  # fmt: skip
+    with pytest.raises(ValueError, match="normalize"):
+        load_hyperparams("ppo", "A-v0", path)
+    with pytest.raises(ValueError, match="n_timesteps"):
+        load_hyperparams("ppo", "B-v0", path)
+    with pytest.raises(ValueError, match="schedule"):
+        load_hyperparams("ppo", "C-v0", path)
+    with pytest.raises(KeyError, match="D-v0"):
+        load_hyperparams("ppo", "D-v0", path)
+    with pytest.raises(ValueError, match="key:value"):
+        parse_env_kwargs(["nudges"])
+    assert parse_env_kwargs(["nudges:True", "gamma_max:5"]) == {"nudges": True, "gamma_max": 5}
+
+
+def test_missing_sb3_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)
+    with pytest.raises(DependencyNotInstalled, match=r"cilia-envs\[rl\]"):
+        train.algorithm_class("ppo")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("tensorboard")
+    conf = tmp_path / f"{algo}.yml"
+    conf.write_text(yaml.safe_dump({"CiliaWalker2D-v0": TINY[algo]}))
+    argv = ["--algo", algo, "--env", "CiliaWalker2D-v0", "--conf-file", str(conf), "-f",
+            str(tmp_path / "runs"), "--quiet", "--seed", "3", *SHORT]  # fmt: skip
+    folder = train.main(argv)
+    for name in ("config.yml", "args.yml", "command.txt", "versions.yml", "progress.csv",
+                 "monitor.csv", "model.zip", "timing.json"):  # fmt: skip
+        assert (folder / name).is_file(), name
+    assert list(folder.glob("events.out.tfevents.*"))
+    args = yaml.safe_load((folder / "args.yml").read_text())
+    assert args["seed"] == 3
+    assert args["env_kwargs"] == {"max_episode_steps": 20}
+    assert "--conf-file" in (folder / "command.txt").read_text()
+    assert yaml.safe_load((folder / "versions.yml").read_text())["stable-baselines3"]
+    timing = json.loads((folder / "timing.json").read_text())
+    assert timing["timesteps"] >= TINY[algo]["n_timesteps"]
+    assert 0 < timing["env_fraction"] < 1
+
+    out = tmp_path / "eval.json"
+    results = evaluate.main(["--env", "CiliaWalker2D-v0", *SHORT, "--runs", str(folder),
+                             "--episodes", "2", "--batch", "2", "--no-baselines", "--out",
+                             str(out)])  # fmt: skip
+    assert "| PPO" in capsys.readouterr().out or algo != "ppo"
+    (result,) = results["results"]
+    assert result["name"].startswith(algo.upper())
+    assert result["summary"]["return"]["n"] == 2
+    assert json.loads(out.read_text())["results"][0]["episodes"] == result["episodes"]
+    with pytest.raises(ValueError, match="trained on"):
+        evaluate.model_policy(folder, "CiliaWalker2D-v0", {"nudges": True})
+
+
+def test_evaluate_script_scores_every_baseline_group(tmp_path):
+    results = evaluate.main(["--env", "CiliaWalker2D-v0", "--env-kwargs", "nudges:True",
+                             "max_episode_steps:10", "--episodes", "2", "--batch", "2",
+                             "--sweep-episodes", "1"])  # fmt: skip
+    names = [r["name"] for r in results["results"]]
+    assert set(results["selection"]) == {"constant", "pulse train"}
+    assert results["selection"]["constant"]["best"] in names
+    assert any(n.startswith("random") for n in names)
+    assert any(n.startswith("ramp") for n in names)
+    assert any("feedback" in n for n in names)
+    assert any("torque" in n for n in names)
+    assert len(names) == 6
+    table = evaluate.format_table(results["results"])
+    assert table.count("\n") == len(names) + 1
