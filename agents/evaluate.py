@@ -141,6 +141,7 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
         log(format_row(results[-1]))
     return {"env_id": config.env_id, "env_kwargs": config.env_kwargs,
             "protocol": vars(config.protocol), "selection": selection,
+            "runs": [str(path) for path in config.runs],
             "results": [r.to_dict() for r in results]}  # fmt: skip
 
 

@@ -190,8 +190,12 @@ METERS: dict[str, Callable[..., _Meter]] = {
 
 @dataclass
 class Trace:
-    """One episode's time series, for plotting a protocol (Gamma(t) with its modes)."""
+    """One episode's time series, for plotting a protocol (Gamma(t) with its modes).
 
+    ``command`` holds the info entry ``command_name`` (the task's command; -1 without a task).
+    """
+
+    command_name: str = ""
     time: list[float] = field(default_factory=list)
     gamma: list[float] = field(default_factory=list)
     mode: list[int] = field(default_factory=list)
@@ -264,6 +268,8 @@ def _run_batch(
     meter = METERS[core.core.task.name](len(seeds), float(core.control_dt), info,
                                         protocol.success_hold_s)  # fmt: skip
     active = np.ones(len(seeds), dtype=bool)
+    if trace is not None:
+        trace.command_name = meter.command_key
     for _ in range(int(core.max_episode_steps)):
         actions = np.asarray(policy(obs, info), dtype=np.float32)
         obs, reward, terminated, truncated, info = venv.step(actions)

@@ -1,0 +1,169 @@
+"""Figures and tables of ``docs/agents.md`` from the JSON files of :mod:`agents.evaluate`.
+
+Usage (from the repository root)::
+
+    PYTHONPATH=. python agents/plots.py runs/results/*.json --out docs/figures
+
+Results of one setting (same env id and env kwargs) may be spread over several files (baselines
+and learned runs scored separately); they are merged. For each setting the script prints the
+markdown table and writes
+
+* ``agents_curves.png``: the learning curves (mean training-episode return, from each run's
+  ``progress.csv``) with the protocol scores of the best open-loop schedule and of the feedback
+  heuristics as horizontal lines;
+* ``agents_protocol.png``: Gamma(t), the nudge torque when there is one, and the commanded and
+  actual mode sequences of the first protocol episode of each setting's first learned policy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+
+from agents.evaluate import format_table
+from cilia_envs.analysis.modes import Mode
+
+#: Prefixes of open-loop baseline names (see :func:`agents.evaluate.baseline_groups`).
+OPEN_LOOP = ("constant", "pulse train", "ramp", "random")
+_MODE_NAMES = {Mode.STATIC: "static", Mode.TRANSLATION: "translate", Mode.ROTATION_CW: "cw",
+               Mode.ROTATION_CCW: "ccw"}  # fmt: skip
+
+
+def setting_label(env_id: str, env_kwargs: Mapping[str, Any]) -> str:
+    """``"CiliaWalker2D-v0, nudges=True"``."""
+    return ", ".join([env_id, *(f"{k}={v}" for k, v in sorted(env_kwargs.items()))])
+
+
+def merge(paths: Sequence[Path | str]) -> dict[str, dict[str, Any]]:
+    """Results of the files grouped by setting label: ``{"results": [...], "runs": [...]}``."""
+    out: dict[str, dict[str, Any]] = {}
+    for path in paths:
+        data = json.loads(Path(path).read_text())
+        entry = out.setdefault(setting_label(data["env_id"], data["env_kwargs"]),
+                               {"results": [], "runs": []})  # fmt: skip
+        entry["results"].extend(data["results"])
+        entry["runs"].extend(data.get("runs", []))
+    return out
+
+
+def is_open_loop(name: str) -> bool:
+    """Whether a result name is one of the open-loop baselines."""
+    return name.startswith(OPEN_LOOP)
+
+
+def best_open_loop(results: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
+    """The open-loop baseline with the largest mean return."""
+    return max((r for r in results if is_open_loop(r["name"])),
+               key=lambda r: r["summary"]["return"]["mean"])  # fmt: skip
+
+
+def read_curve(run: Path | str) -> tuple[np.ndarray, np.ndarray]:
+    """``(timesteps, mean training-episode return)`` of a run folder's ``progress.csv``."""
+    steps, returns = [], []
+    with open(Path(run) / "progress.csv") as f:
+        for row in csv.DictReader(f):
+            if row.get("rollout/ep_rew_mean"):
+                steps.append(float(row["time/total_timesteps"]))
+                returns.append(float(row["rollout/ep_rew_mean"]))
+    return np.asarray(steps), np.asarray(returns)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_curves(settings: Mapping[str, Mapping[str, Any]], path: Path) -> None:
+    """Learning curves per setting with the baselines' protocol returns (see the module doc)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(settings), figsize=(5 * len(settings), 3.6), squeeze=False)
+    for ax, (label, entry) in zip(axes[0], settings.items(), strict=True):
+        for run in entry["runs"]:
+            steps, returns = read_curve(run)
+            timing = json.loads((Path(run) / "timing.json").read_text())
+            ax.plot(steps, returns, label=f"{Path(run).parent.name.upper()} (training, "
+                    f"{timing['wall_s'] / 60:.0f} min)")  # fmt: skip
+        refs = [best_open_loop(entry["results"])]
+        refs += [r for r in entry["results"] if "feedback" in r["name"]]
+        for r, style in zip(refs, ("--", ":", "-."), strict=False):
+            s = r["summary"]["return"]
+            ax.axhline(s["mean"], ls=style, color="k", lw=1, label=f"{r['name']} (protocol)")
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("episode return")
+        ax.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
+    """Gamma(t) (and the torque action) above the commanded and actual modes, per trace."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2 * len(traces), 1, figsize=(9, 2.6 * len(traces)), sharex=True,
+                             squeeze=False)  # fmt: skip
+    for k, (label, trace) in enumerate(traces.items()):
+        top, bottom = axes[2 * k, 0], axes[2 * k + 1, 0]
+        t = np.asarray(trace["time"])
+        top.step(t, trace["gamma"], where="pre", color="tab:red", lw=1)
+        top.set_ylabel("Gamma")
+        top.set_title(label, fontsize=9)
+        actions = np.asarray(trace["actions"])
+        if actions.shape[1] == 4:
+            twin = top.twinx()
+            twin.step(t, actions[:, 3], where="pre", color="tab:blue", lw=0.8, alpha=0.7)
+            twin.set_ylabel("torque action", color="tab:blue")
+            twin.set_ylim(-1.1, 1.1)
+        bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded")
+        bottom.step(t, trace["mode"], where="pre", color="tab:green", lw=1, label="mode")
+        bottom.set_yticks(list(_MODE_NAMES), list(_MODE_NAMES.values()))
+        bottom.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot(settings: Mapping[str, Mapping[str, Any]], out_dir: Path) -> list[Path]:
+    """Write both figures into ``out_dir``; return their paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    curves, protocol = out_dir / "agents_curves.png", out_dir / "agents_protocol.png"
+    plot_curves({k: v for k, v in settings.items() if v["runs"]}, curves)
+    traces = {}
+    for label, entry in settings.items():
+        learned = [r for r in entry["results"] if r["name"].startswith(("PPO", "SAC"))]
+        if learned and learned[0]["trace"]["command_name"] == "commanded_mode":
+            traces[f"{label}: {learned[0]['name']}"] = learned[0]["trace"]
+    plot_protocols(traces, protocol)
+    return [curves, protocol]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Print the tables and write the figures."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    p.add_argument("results", nargs="+", type=Path, help="JSON files of agents/evaluate.py")
+    p.add_argument("--out", type=Path, default=Path("docs/figures"))
+    args = p.parse_args(argv)
+    settings = merge(args.results)
+    for label, entry in settings.items():
+        print(f"\n{label}\n\n{format_table(entry['results'])}")
+    for path in plot(settings, args.out):
+        print(path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,77 @@
+"""Where a training run's time goes: the env, the SB3 adapter, rollouts' policy calls, updates.
+
+Usage::
+
+    PYTHONPATH=. python experiments/profile_training.py --algo ppo --env CiliaWalker2D-v0 \
+        --n-timesteps 32768 --out /tmp/profile
+
+Trains with the entry of ``agents/hyperparams/<algo>.yml`` (budget overridden) under
+``cProfile`` and reports the cumulative time of the functions that make up a step of training,
+as fractions of the ``learn`` call. Writes ``profile.json`` (and the raw ``profile.pstats``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import pstats
+from pathlib import Path
+
+from agents.hyperparams import load_hyperparams, parse_env_kwargs
+from agents.train import train
+
+#: Reported parts: label -> (file suffix, function name) as pstats names them.
+PARTS = {
+    "learn (total)": ("stable_baselines3/common/base_class.py", "learn"),
+    "env: native vector env step": ("cilia_envs/envs/base.py", "step"),
+    "env: physics kernel": ("cilia_envs/physics/active_solid.py", "advance"),
+    "SB3 adapter step_wait": ("cilia_envs/envs/sb3.py", "step_wait"),
+    "rollout collection (PPO)": ("stable_baselines3/common/on_policy_algorithm.py",
+                                 "collect_rollouts"),
+    "rollout collection (SAC)": ("stable_baselines3/common/off_policy_algorithm.py",
+                                 "collect_rollouts"),
+    "gradient updates (PPO)": ("stable_baselines3/ppo/ppo.py", "train"),
+    "gradient updates (SAC)": ("stable_baselines3/sac/sac.py", "train"),
+}  # fmt: skip
+
+
+def cumulative(stats: pstats.Stats, suffix: str, name: str) -> float:
+    """Cumulative seconds of the function ``name`` defined in a file ending with ``suffix``.
+
+    For methods of the same name in one file (``WalkerEnv.step`` and
+    ``WalkerVectorEnv.step``), the largest is taken: the one the run used.
+    """
+    times = [v[3] for (file, _, func), v in stats.stats.items()
+             if func == name and file.endswith(suffix)]  # fmt: skip
+    return max(times, default=0.0)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    p.add_argument("--algo", default="ppo")
+    p.add_argument("--env", default="CiliaWalker2D-v0")
+    p.add_argument("--env-kwargs", nargs="*", metavar="KEY:VALUE")
+    p.add_argument("--n-timesteps", type=int, default=32768)
+    p.add_argument("--out", type=Path, default=Path("/tmp/profile"))
+    args = p.parse_args()
+    spec = load_hyperparams(args.algo, args.env, env_kwargs=parse_env_kwargs(args.env_kwargs),
+                            n_timesteps=args.n_timesteps)  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)
+    profiler = cProfile.Profile()
+    profiler.enable()
+    folder = train(spec, seed=0, log_folder=args.out / "runs", verbose=0)
+    profiler.disable()
+    profiler.dump_stats(args.out / "profile.pstats")
+    stats = pstats.Stats(profiler)
+    seconds = {label: cumulative(stats, *where) for label, where in PARTS.items()}
+    total = seconds["learn (total)"]
+    report = {"run": str(folder), "timesteps": spec.n_timesteps, "seconds": seconds,
+              "fraction_of_learn": {k: v / total for k, v in seconds.items() if v > 0}}  # fmt: skip
+    (args.out / "profile.json").write_text(json.dumps(report, indent=2) + "\n")
+    for label, frac in report["fraction_of_learn"].items():
+        print(f"{label:>32}: {seconds[label]:8.2f} s  {frac:6.1%}")
+
+
+if __name__ == "__main__":
+    main()
