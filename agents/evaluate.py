@@ -61,6 +61,7 @@ class EvalConfig:
         protocol: the scored episodes.
         sweep_episodes: selection episodes per sweep candidate.
         baselines: whether to score the baselines.
+        gamma_step: step of the constant Gamma sweep.
     """
 
     env_id: str
@@ -69,18 +70,22 @@ class EvalConfig:
     protocol: EvalProtocol = field(default_factory=EvalProtocol)
     sweep_episodes: int = 50
     baselines: bool = True
+    gamma_step: float = 0.25
 
 
 def baseline_groups(
-    env_id: str, env_kwargs: Mapping[str, Any]
+    env_id: str, env_kwargs: Mapping[str, Any], gamma_step: float = 0.25
 ) -> dict[str, dict[str, PolicyFactory]]:
-    """The baselines of an env, in groups; a group with several candidates is swept."""
+    """The baselines of an env, in groups; a group with several candidates is swept.
+
+    The constant sweep covers Gamma from 1 to ``gamma_max`` in steps of ``gamma_step``.
+    """
     env = gym.make(env_id, **dict(env_kwargs))
     base = env.unwrapped
     gmax, task, nudges = float(base.gamma_max), base.core.task.name, bool(base.nudges)
     duration = env.spec.max_episode_steps * base.control_dt
     env.close()
-    constants = np.arange(1.0, gmax + 1e-9, 0.5)
+    constants = np.arange(1.0, gmax + 1e-9, gamma_step)
     ramp = schedule_baseline(Ramp(0.0, duration, 1.0, gmax))
     groups: dict[str, dict[str, PolicyFactory]] = {
         "constant": {f"constant Gamma = {g:g}": schedule_baseline(Constant(g)) for g in constants},
@@ -123,7 +128,9 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
         select = EvalProtocol(n_episodes=config.sweep_episodes, seed=SELECTION_SEED,
                               batch=config.protocol.batch,
                               success_hold_s=config.protocol.success_hold_s)  # fmt: skip
-        for group, candidates in baseline_groups(config.env_id, config.env_kwargs).items():
+        for group, candidates in baseline_groups(
+            config.env_id, config.env_kwargs, config.gamma_step
+        ).items():
             if len(candidates) > 1:
                 best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
                 selection[group] = {"best": best, "scores": {r.name: r.summary for r in scored}}
@@ -134,10 +141,10 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
                                         config.protocol))  # fmt: skip
                 log(format_row(results[-1]))
     for path in config.runs:
-        algo = yaml.safe_load((Path(path) / "args.yml").read_text())["algo"]
+        args = yaml.safe_load((Path(path) / "args.yml").read_text())
         make = model_policy(Path(path), config.env_id, config.env_kwargs)
-        results.append(evaluate(f"{algo.upper()} ({Path(path).name})", make, config.env_id,
-                                config.env_kwargs, config.protocol))  # fmt: skip
+        name = f"{args['algo'].upper()} ({args['n_timesteps']:,} steps, seed {args['seed']})"
+        results.append(evaluate(name, make, config.env_id, config.env_kwargs, config.protocol))
         log(format_row(results[-1]))
     return {"env_id": config.env_id, "env_kwargs": config.env_kwargs,
             "protocol": vars(config.protocol), "selection": selection,
@@ -175,6 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=100, help="episodes per vector env [100]")
     p.add_argument("--sweep-episodes", type=int, default=50, help="selection episodes [50]")
     p.add_argument("--no-baselines", action="store_true", help="score only the runs")
+    p.add_argument("--gamma-step", type=float, default=0.25, help="constant sweep step [0.25]")
     p.add_argument("--out", type=Path, help="write the results as JSON here")
     p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
     return p
@@ -188,7 +196,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
                         runs=list(args.runs),
                         protocol=EvalProtocol(args.episodes, args.seed, args.batch),
                         sweep_episodes=args.sweep_episodes,
-                        baselines=not args.no_baselines)  # fmt: skip
+                        baselines=not args.no_baselines, gamma_step=args.gamma_step)  # fmt: skip
     results = run(config)
     print(format_table(results["results"]))
     if args.out is not None:
