@@ -23,7 +23,8 @@ from agents.train import train
 
 #: Reported parts: label -> (file suffix, function name) as pstats names them.
 PARTS = {
-    "learn (total)": ("stable_baselines3/common/base_class.py", "learn"),
+    "learn (PPO)": ("stable_baselines3/common/on_policy_algorithm.py", "learn"),
+    "learn (SAC)": ("stable_baselines3/common/off_policy_algorithm.py", "learn"),
     "env: native vector env step": ("cilia_envs/envs/base.py", "step"),
     "env: physics kernel": ("cilia_envs/physics/active_solid.py", "advance"),
     "SB3 adapter step_wait": ("cilia_envs/envs/sb3.py", "step_wait"),
@@ -47,6 +48,14 @@ def cumulative(stats: pstats.Stats, suffix: str, name: str) -> float:
     return max(times, default=0.0)
 
 
+def summarize(stats: pstats.Stats) -> dict[str, dict[str, float]]:
+    """Seconds of each of :data:`PARTS` and their fractions of the ``learn`` call."""
+    seconds = {label: cumulative(stats, *where) for label, where in PARTS.items()}
+    total = max(seconds["learn (PPO)"], seconds["learn (SAC)"])
+    fractions = {k: v / total for k, v in seconds.items() if v > 0}
+    return {"seconds": seconds, "fraction_of_learn": fractions}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     p.add_argument("--algo", default="ppo")
@@ -63,14 +72,11 @@ def main() -> None:
     folder = train(spec, seed=0, log_folder=args.out / "runs", verbose=0)
     profiler.disable()
     profiler.dump_stats(args.out / "profile.pstats")
-    stats = pstats.Stats(profiler)
-    seconds = {label: cumulative(stats, *where) for label, where in PARTS.items()}
-    total = seconds["learn (total)"]
-    report = {"run": str(folder), "timesteps": spec.n_timesteps, "seconds": seconds,
-              "fraction_of_learn": {k: v / total for k, v in seconds.items() if v > 0}}  # fmt: skip
+    report = summarize(pstats.Stats(profiler))
+    report.update(run=str(folder), timesteps=spec.n_timesteps)
     (args.out / "profile.json").write_text(json.dumps(report, indent=2) + "\n")
     for label, frac in report["fraction_of_learn"].items():
-        print(f"{label:>32}: {seconds[label]:8.2f} s  {frac:6.1%}")
+        print(f"{label:>32}: {report['seconds'][label]:8.2f} s  {frac:6.1%}")
 
 
 if __name__ == "__main__":
