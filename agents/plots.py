@@ -104,6 +104,7 @@ def plot_curves(settings: Mapping[str, Mapping[str, Any]], path: Path) -> None:
             ax.axhline(s["mean"], ls=style, color="k", lw=1, label=f"{r['name']} (protocol)")
         ax.set_title(label, fontsize=9)
         ax.set_xlabel("env steps")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
         ax.set_ylabel("episode return")
         ax.legend(fontsize=6, loc="lower right")
     fig.tight_layout()
