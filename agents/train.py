@@ -60,7 +60,7 @@ def algorithm_class(algo: str) -> type:
 
 
 def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> None:
-    """Set torch's and numba's thread counts.
+    """Set torch's (when installed) and numba's thread counts.
 
     numba's parallel kernels wait for every worker thread at each call; on a loaded shared
     machine a descheduled worker stalls the whole batch, and one thread measured 4x faster at
@@ -69,10 +69,13 @@ def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> N
     import numba
 
     numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
-    if torch_threads is not None:
+    if torch_threads is None:
+        return
+    try:
         import torch
-
-        torch.set_num_threads(torch_threads)
+    except ImportError:  # baselines-only evaluation runs without the rl extra
+        return
+    torch.set_num_threads(torch_threads)
 
 
 def versions() -> dict[str, Any]:

@@ -81,10 +81,15 @@ def test_bad_entries_are_rejected(tmp_path):
     assert parse_env_kwargs(["nudges:True", "gamma_max:5"]) == {"nudges": True, "gamma_max": 5}
 
 
-def test_missing_sb3_names_the_extra(monkeypatch):
+def test_missing_sb3_names_the_extra_and_baselines_need_neither(monkeypatch):
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)
+    monkeypatch.setitem(sys.modules, "torch", None)
     with pytest.raises(DependencyNotInstalled, match=r"cilia-envs\[rl\]"):
         train.algorithm_class("ppo")
+    argv = ["--env", "CiliaWalker1D-v0", "--env-kwargs", "max_episode_steps:5", "--episodes", "1",
+            "--batch", "1", "--sweep-episodes", "1"]  # fmt: skip
+    results = evaluate.main(argv)
+    assert results["selection"]["constant"]["best"].startswith("constant")
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
