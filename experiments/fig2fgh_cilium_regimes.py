@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cilia_envs.figures.common import save_figure
 from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, simulate
 from cilia_envs.physics.cilium.regimes import REGIMES, analyse
 
@@ -146,13 +147,8 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
         f"single cilium, reading '{cfg['reading']}' {' '.join(cfg['overrides'])}", fontsize=9
     )
     fig.tight_layout()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    stem = out_dir / Config(**{k: v for k, v in cfg.items() if k in ("reading", "tag")}).name
-    paths = [stem.with_suffix(".png"), stem.with_suffix(".pdf")]
-    for path in paths:
-        fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return paths
+    stem = Config(**{k: v for k, v in cfg.items() if k in ("reading", "tag")}).name
+    return save_figure(fig, out_dir, stem, dpi=110)
 
 
 def main(argv: list[str] | None = None) -> int:

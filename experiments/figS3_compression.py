@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cilia_envs.figures.common import save_figure
 from cilia_envs.physics.cilium import CiliumParams
 from cilia_envs.physics.cilium.compression import CompressionTest, run_compression
 
@@ -77,12 +78,7 @@ def plot(results: dict, out_dir: Path) -> list[Path]:
         aspect="equal",
     )
     fig.tight_layout()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    paths = [out_dir / "figS3_compression.png", out_dir / "figS3_compression.pdf"]
-    for path in paths:
-        fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return paths
+    return save_figure(fig, out_dir, "figS3_compression", dpi=110)
 
 
 def main(argv: list[str] | None = None) -> int:

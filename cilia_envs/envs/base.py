@@ -114,17 +114,22 @@ class WalkerConfig:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
         if not isinstance(self.trail_length, int) or self.trail_length < 0:
             raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
-        ratio = self.control_dt / self.physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise ValueError(
-                f"control_dt / physics_dt must be a positive integer, got "
-                f"{self.control_dt} / {self.physics_dt} = {ratio}"
-            )
+        check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
 
     @property
     def n_substeps(self) -> int:
         """Engine steps per control interval, ``control_dt / physics_dt``."""
         return round(self.control_dt / self.physics_dt)
+
+
+def check_whole_multiple(control_dt: float, unit: float, name: str) -> None:
+    """Raise ``ValueError`` unless ``control_dt`` is a positive whole multiple of ``unit`` (s)."""
+    ratio = control_dt / unit
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise ValueError(
+            f"control_dt must be a positive whole multiple of the {name} ({unit:g} s), "
+            f"got control_dt / {unit:g} = {ratio}"
+        )
 
 
 def make_config(config_class: type[Any], kwargs: dict[str, Any]) -> Any:

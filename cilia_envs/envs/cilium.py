@@ -16,6 +16,7 @@ from cilia_envs.envs.base import (
     WalkerEnv,
     WalkerVectorEnv,
     check_positive,
+    check_whole_multiple,
     update_modes,
 )
 from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
@@ -84,12 +85,7 @@ class CiliumConfig:
             raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
         half_period = 0.5 / self.params.frequency
         for name, unit in (("half plate period", half_period), ("physics_dt", self.physics_dt)):
-            ratio = self.control_dt / unit
-            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-                raise ValueError(
-                    f"control_dt must be a positive whole multiple of the {name} ({unit:g} s), "
-                    f"got control_dt / {unit:g} = {ratio}"
-                )
+            check_whole_multiple(self.control_dt, unit, name)
 
     @property
     def n_substeps(self) -> int:
