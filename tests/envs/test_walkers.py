@@ -151,7 +151,7 @@ def test_out_of_range_actions_are_clipped(env_id):
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [({"gamm_max": 3.0}, TypeError, "gamm_max"), ({"gamma_max": -1.0}, ValueError, "gamma_max"),
-     ({"control_dt": 0.0123}, ValueError, "whole multiple"), ({"design": "nope"}, ValueError, "design"),
+     ({"control_dt": 0.0123}, ValueError, "multiple"), ({"design": "nope"}, ValueError, "design"),
      ({"init": "x"}, ValueError, "init"), ({"task": "fly"}, ValueError, "task"),
      ({"nudges": 1}, ValueError, "nudges"), ({"vibration": "x"}, TypeError, "GammaMap")],
 )  # fmt: skip
