@@ -212,6 +212,18 @@ class EnvCore:
         rngs: one generator per sub-env (the one its last reset drew from).
     """
 
+    def _allocate_outputs(self, n: int, dim: int) -> None:
+        """Zeroed per-sub-env outputs shared by every core (poses, Gamma, modes, flags, clocks)."""
+        self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
+        self.position = np.zeros((n, dim))
+        self.displacement = np.zeros((n, dim))
+        self.gamma = np.zeros(n)
+        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
+        self.wall_contact = np.zeros(n, dtype=bool)
+        self.diverged = np.zeros(n, dtype=bool)
+        self.time_s = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+
     config: Any
     n_envs: int
     n_actions: int
@@ -317,18 +329,10 @@ class WalkerCore(EnvCore):
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
-        self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
+        self._allocate_outputs(n, self.dim)
         self.rotation_rates = np.array([self._vortex_rate(m.tau_n) for m in self.maps])
-        self.position = np.zeros((n, self.dim))
-        self.displacement = np.zeros((n, self.dim))
         self.velocity = np.zeros((n, 1 if self.dim == 1 else 3))
-        self.gamma = np.zeros(n)
         self.drive = np.zeros(n)
-        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
-        self.wall_contact = np.zeros(n, dtype=bool)
-        self.diverged = np.zeros(n, dtype=bool)
-        self.time_s = np.zeros(n)
-        self.steps = np.zeros(n, dtype=np.int64)
         self.trail = np.full((n, config.trail_length, self.dim), np.nan)
         self._bounds: tuple[NDArray[np.float32], NDArray[np.float32]] | None = None
 

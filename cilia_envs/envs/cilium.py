@@ -123,17 +123,9 @@ class CiliumCore(EnvCore):
         self.n_actions = 1
         self.state = initial_state(p, n)
         self.task = make_task(config.task, 1, ShuttleTask(dwell_s=DWELL_S)).spawn(n)
-        self.rngs = [np.random.default_rng(0)] * n
+        self._allocate_outputs(n, 1)
         self.window_steps = max(1, round(MODE_WINDOW_S / config.control_dt))
-        self.position = np.zeros((n, 1))
-        self.displacement = np.zeros((n, 1))
         self.velocity = np.zeros(n)
-        self.gamma = np.zeros(n)
-        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
-        self.wall_contact = np.zeros(n, dtype=bool)
-        self.diverged = np.zeros(n, dtype=bool)
-        self.time_s = np.zeros(n)
-        self.steps = np.zeros(n, dtype=np.int64)
         self.window = np.zeros((n, self.window_steps + 1))
         self.trail = np.full((n, config.trail_length), np.nan)
         v, (t_low, t_high) = VELOCITY_BOUND, self.task.obs_bounds()
