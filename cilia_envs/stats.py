@@ -249,7 +249,7 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     if unknown:
         raise TypeError(f"unknown option(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
     config = SceneConfig(**options)  # type: ignore[arg-type]
-    _warm_up(config)
+    warm_up(config)
     rec, seconds, steps = simulate(config, progress=progress)
     return summarize(config, rec, seconds, steps)
 
@@ -343,7 +343,9 @@ def _rate_error(events: list, duration: float) -> float:
     return float(rates.std(ddof=1) / math.sqrt(counts.size))
 
 
-def _warm_up(config: SceneConfig) -> None:
-    """Compile (or load from the cache) the kernel this scene uses, outside the timing."""
+def warm_up(config: SceneConfig) -> float:
+    """Compile (or load from the cache) the kernel this scene uses; return the seconds it took."""
+    t0 = time.perf_counter()
     solid = config.build()
     solid.advance(solid.initial_state(config.seed), 1, record_every=1)
+    return time.perf_counter() - t0

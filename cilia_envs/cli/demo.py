@@ -29,15 +29,17 @@ def run(args: argparse.Namespace) -> int:
     from cilia_envs.analysis.plots import plot_pdf_2d
     from cilia_envs.physics.active_solid import vortex_rotation_rate
     from cilia_envs.physics.designs import get_design
-    from cilia_envs.stats import SceneConfig, simulate, summarize
+    from cilia_envs.stats import SceneConfig, simulate, summarize, warm_up
 
     config = SceneConfig(duration=args.duration, systems=args.systems, seed=args.seed)
+    compile_seconds = warm_up(config)
     rec, seconds, steps = simulate(config, progress=True)
     stats = summarize(config, rec, seconds, steps)
     fr = stats["mode_fractions"]
     print(f"10x10 walker, M={config.inertia}, D={config.noise}, tau_n={config.tau_n}, "
           f"R_arena={config.arena_radius}: {config.systems} walkers x {config.duration:g} "
-          f"time units ({steps:,} steps in {seconds:.1f} s)")  # fmt: skip
+          f"time units ({steps:,} steps in {seconds:.1f} s, after {compile_seconds:.1f} s of "
+          f"compilation or cache loading)")  # fmt: skip
     print(f"  mode fractions: translation {fr['translation']:.3f}, rotation cw "
           f"{fr['rotation_cw']:.3f}, ccw {fr['rotation_ccw']:.3f}, "
           f"static {fr['static']:.3f}")  # fmt: skip
