@@ -5,7 +5,8 @@ Prints the numbers quoted in ``docs/physics.md`` and draws its figures:
 * ``trapped``: statistical weight of the trapped state |V_x| < 0.1 against M for the four noise
   levels of Figs S7H (polar track) and S8H (bidirectional track), 10x10, tau_n = 0.5;
 * ``track_length``: how the S7H curve at D = 1e-3 moves with L_track;
-* ``step_size``: switching rates at D = 0.3 and 0.4 for dt = 1e-2, 5e-3, 2.5e-3;
+* ``step_size``: switching rates at D = 0.3 and 0.4 for Euler at dt = 1e-2, 5e-3, 2.5e-3 and
+  Heun at 1e-2;
 * ``arena``: Fig S9 / 4C (10x10, D = 0.2, M = 1, tau_n = 0.5, R = 30): peaks, mode fractions
   and switching rates with Poisson errors, for each reading of the SI's ambiguous points (wall
   force normalisation, WCA 1/r), the step size (dt = 1e-2 vs 2.5e-3), the scheme, and noise.
@@ -50,7 +51,9 @@ class ValidationConfig:
     track_duration: float = 2000.0
     arena_duration: float = 5000.0
     arena_systems: int = 16
-    step_sizes: tuple[float, ...] = (1e-2, 5e-3, 2.5e-3)
+    step_sizes: tuple[tuple[str, float], ...] = (
+        ("euler", 1e-2), ("euler", 5e-3), ("euler", 2.5e-3), ("heun", 1e-2),
+    )  # fmt: skip
     step_noises: tuple[float, ...] = (0.3, 0.4)
     step_duration: float = 2500.0
     arena_variants: dict = field(
@@ -70,7 +73,8 @@ class ValidationConfig:
         """A run of a minute or so with the same code path."""
         return cls(inertias=(2, 8), noises=(1e-3,), seeds=2, track_lengths=(40.0,),
                    track_duration=200.0, arena_duration=200.0, arena_systems=2,
-                   step_sizes=(1e-2, 5e-3), step_noises=(0.4,), step_duration=100.0,
+                   step_sizes=(("euler", 1e-2), ("heun", 1e-2)), step_noises=(0.4,),
+                   step_duration=100.0,
                    arena_variants={"paper (mean wall force, as written)": {}})  # fmt: skip
 
 
@@ -132,13 +136,13 @@ def run(config: ValidationConfig, parts: set[str]) -> dict:
     if "step_size" in parts:
         # switching is frequent at D = 0.3-0.4, so its rate can be compared across dt
         results["step_size"] = {}
-        for noise, dt in itertools.product(config.step_noises, config.step_sizes):
+        for noise, (scheme, dt) in itertools.product(config.step_noises, config.step_sizes):
             stats = scene_statistics(**asdict(SceneConfig.fig_s9(
-                noise=noise, dt=dt, duration=config.step_duration,
+                noise=noise, dt=dt, scheme=scheme, duration=config.step_duration,
                 systems=config.arena_systems, seed=3)))  # fmt: skip
             stats.pop("config")
-            results["step_size"][f"D={noise} dt={dt}"] = stats
-            print(f"D = {noise}, dt = {dt}: {summary_line(stats)}", flush=True)
+            results["step_size"][f"D={noise} {scheme} dt={dt}"] = stats
+            print(f"D = {noise}, {scheme}, dt = {dt}: {summary_line(stats)}", flush=True)
     return results
 
 
