@@ -75,6 +75,18 @@ def _check_common(unit_positions: ArrayLike, forces: ArrayLike, trail: ArrayLike
     return pos, f, tr
 
 
+def _arena_axes(size: int, arena_radius: float):
+    """A square figure framing the disk arena, with its ring of pinned particles drawn."""
+    from matplotlib.patches import Circle
+
+    fig, ax = _figure(size, size)
+    lim = 1.05 * arena_radius
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.add_patch(Circle((0.0, 0.0), arena_radius, fill=False, lw=2.0, color="0.2"))
+    return fig, ax
+
+
 def draw_arena(
     centre: ArrayLike,
     phi: float,
@@ -101,13 +113,9 @@ def draw_arena(
     """
     pos, f, tr = _check_common(unit_positions, forces, trail)
     centre_arr = np.asarray(centre, dtype=np.float64).reshape(2)
-    from matplotlib.patches import Circle, Polygon
+    from matplotlib.patches import Polygon
 
-    fig, ax = _figure(size, size)
-    lim = 1.05 * arena_radius
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    ax.add_patch(Circle((0.0, 0.0), arena_radius, fill=False, lw=2.0, color="0.2"))
+    fig, ax = _arena_axes(size, arena_radius)
     if tr is not None and len(tr) > 1:
         ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=1.0, alpha=0.6)
     corners = _body_corners(centre_arr, phi, pos)
@@ -149,13 +157,8 @@ def draw_swarm(
         raise ValueError(f"phis must have shape ({len(c)},) and forces ({len(c)}, N, 2) for "
                          f"{len(c)} centres, got {phi.shape} and {f.shape}")  # fmt: skip
     from matplotlib.collections import PolyCollection
-    from matplotlib.patches import Circle
 
-    fig, ax = _figure(size, size)
-    lim = 1.05 * arena_radius
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    ax.add_patch(Circle((0.0, 0.0), arena_radius, fill=False, lw=2.0, color="0.2"))
+    fig, ax = _arena_axes(size, arena_radius)
     for tr in [] if trails is None else np.asarray(trails, dtype=np.float64):
         ax.plot(tr[:, 0], tr[:, 1], color="tab:blue", lw=0.8, alpha=0.5)
     bodies = [_body_corners(cw, pw, pos) for cw, pw in zip(c, phi, strict=True)]
