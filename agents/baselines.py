@@ -13,6 +13,9 @@ Feedback heuristics (they read the commanded and the current mode from ``info``)
 
 * :class:`PulseUntilMode`: Gamma only; bursts and settles, as the pulse train, but only while the
   walker is not in the commanded mode, and holds a constant Gamma while it is;
+* :class:`TrapAtTarget`: Gamma only, for a shuttle task with a dwell (the single cilium's
+  default); a reversing-regime Gamma while the walker is away from the commanded end, a trapping
+  one while it is there, so it stays through the dwell and reverses when the command flips;
 * :class:`NudgeFeedback`: with ``nudges=True`` in 2D; a torque of the commanded handedness while
   a rotation is commanded and not achieved (the planning measurements: an angular impulse of about
   0.8 makes a vortex almost every time), a push towards the arena's centre and a braking torque
@@ -124,6 +127,36 @@ class PulseUntilMode:
         gamma = np.where(on, self.hold, np.where(phase < self.burst_s, self.peak, self.base))
         actions = np.zeros((len(t), self.n_actions), dtype=np.float32)
         actions[:, 0] = 2.0 * np.clip(gamma, 0.0, self.gamma_max) / self.gamma_max - 1.0
+        return actions
+
+
+@dataclass
+class TrapAtTarget:
+    """Gamma-only feedback for the shuttle task with a dwell: travel, then trap at the target.
+
+    Gamma is ``hold`` (a trapping regime) while ``s obs[:, 0] >= reach`` (the walker is at the
+    commanded end ``s = info["target_end"]``; ``obs[:, 0] = x / (L_track / 2)``) and
+    ``travel`` (a reversing regime: it leaves a wall and crosses the track) otherwise.
+    """
+
+    gamma_max: float
+    n_actions: int
+    travel: float = 2.4
+    hold: float = 1.0
+    reach: float = 0.9
+
+    @classmethod
+    def factory(cls, **kwargs: float) -> PolicyFactory:
+        """A policy factory with these parameters."""
+        return lambda venv: cls(float(venv.unwrapped.gamma_max),
+                                venv.single_action_space.shape[0], **kwargs)  # fmt: skip
+
+    def __call__(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """The Gamma action of each sub-env."""
+        there = np.asarray(info["target_end"]) * obs[:, 0] >= self.reach
+        gamma = np.clip(np.where(there, self.hold, self.travel), 0.0, self.gamma_max)
+        actions = np.zeros((obs.shape[0], self.n_actions), dtype=np.float32)
+        actions[:, 0] = 2.0 * gamma / self.gamma_max - 1.0
         return actions
 
 

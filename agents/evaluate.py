@@ -34,6 +34,7 @@ import yaml
 from agents.baselines import (
     NudgeFeedback,
     PulseUntilMode,
+    TrapAtTarget,
     random_gamma,
     schedule_baseline,
     sweep,
@@ -82,7 +83,8 @@ def baseline_groups(
     """
     env = gym.make(env_id, **dict(env_kwargs))
     base = env.unwrapped
-    gmax, task, nudges = float(base.gamma_max), base.core.task.name, bool(base.nudges)
+    gmax, task = float(base.gamma_max), base.core.task.name
+    nudges = bool(getattr(base.config, "nudges", False))
     duration = env.spec.max_episode_steps * base.control_dt
     env.close()
     constants = np.arange(1.0, gmax + 1e-9, gamma_step)
@@ -99,6 +101,14 @@ def baseline_groups(
         "ramp": {f"ramp 1 -> {gmax:g} over the episode": ramp},
         "random": {"random Gamma (uniform, 2 s steps)": random_gamma(2.0)},
     }
+    if task == "shuttle" and getattr(base.core.task, "dwell_s", 0.0) > 0:
+        reach = float(base.core.task.reach)
+        groups["feedback"] = {
+            f"trap at the target (Gamma {t:g} away, 1 there)": TrapAtTarget.factory(
+                travel=t, hold=1.0, reach=reach
+            )
+            for t in (1.8, 2.4, 3.0)
+        }
     if task == "modes":
         groups["feedback"] = {"pulse until the mode appears (feedback)": PulseUntilMode.factory()}
         if nudges:

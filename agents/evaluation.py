@@ -168,23 +168,35 @@ class _ModesMeter(_Meter):
 
 
 class _ShuttleMeter(_Meter):
-    """The 1D shuttle task (``obs[:, 1]`` is the velocity along the track)."""
+    """The shuttle task (1D walker and single cilium; ``obs[:, 0]`` is ``x / (L_track / 2)``).
+
+    The direction of motion is the sign of the change of ``obs[:, 0]`` over the interval, which
+    both track envs observe in the same place (their velocity entries sit at different indices).
+    """
 
     command_key = "target_end"
 
+    def __init__(self, n: int, control_dt: float, info: Mapping[str, Any], obs: NDArray) -> None:
+        super().__init__(n, control_dt, info)
+        self.position = np.asarray(obs[:, 0], dtype=np.float64).copy()
+
     def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
+        position = np.asarray(obs[:, 0], dtype=np.float64)
+        direction = np.sign(position - self.position)
+        self.position = position.copy()
         moving = np.asarray(info["mode"]) == Mode.TRANSLATION
-        return moving & (np.sign(obs[:, 1]) == self.command)
+        return moving & (direction == self.command)
 
     def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
         return changed.astype(np.float64)
 
 
-#: Meter factory per task name; a new task (e.g. the single cilium's) adds an entry here.
+#: Meter factory per task name, called as ``(n, control_dt, reset obs, reset info, hold_s)``;
+#: a new task adds an entry here.
 METERS: dict[str, Callable[..., _Meter]] = {
-    "none": lambda n, dt, info, hold_s: _NoTaskMeter(n, dt, info),
-    "modes": _ModesMeter,
-    "shuttle": lambda n, dt, info, hold_s: _ShuttleMeter(n, dt, info),
+    "none": lambda n, dt, obs, info, hold_s: _NoTaskMeter(n, dt, info),
+    "modes": lambda n, dt, obs, info, hold_s: _ModesMeter(n, dt, info, hold_s),
+    "shuttle": lambda n, dt, obs, info, hold_s: _ShuttleMeter(n, dt, info, obs),
 }
 
 
@@ -265,7 +277,7 @@ def _run_batch(
 ) -> dict[str, NDArray[np.float64]]:
     core = venv.unwrapped
     obs, info = venv.reset(seed=list(seeds))
-    meter = METERS[core.core.task.name](len(seeds), float(core.control_dt), info,
+    meter = METERS[core.core.task.name](len(seeds), float(core.control_dt), obs, info,
                                         protocol.success_hold_s)  # fmt: skip
     active = np.ones(len(seeds), dtype=bool)
     if trace is not None:

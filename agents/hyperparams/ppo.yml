@@ -32,3 +32,16 @@ CiliaWalker1D-v0:
   policy_kwargs:
     net_arch: [64, 64]
     log_std_init: -1.0
+
+# Single cilium, shuttle with a 2 s dwell (Gamma only). 2000 physics steps per control step make
+# the env ~100x costlier than the walkers', hence fewer sub-envs and steps; an interval is 25 ms,
+# a crossing ~4 s = 160 steps, hence gamma = 0.995.
+CiliaSingleCilium-v0:
+  <<: *walker
+  n_envs: 16
+  n_timesteps: !!float 4e5
+  n_steps: 256
+  batch_size: 512
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -1.0

@@ -20,3 +20,8 @@ CiliaWalker2D-v0: &walker
 
 CiliaWalker1D-v0:
   <<: *walker
+
+CiliaSingleCilium-v0:
+  <<: *walker
+  n_timesteps: !!float 5e4
+  gamma: 0.995

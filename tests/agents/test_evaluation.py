@@ -50,7 +50,7 @@ def test_constant_gamma_energy_and_mean():
 def _modes_meter(hold_s=0.3):
     info = {"commanded_mode": np.array([Mode.TRANSLATION]), "mode": np.array([Mode.STATIC]),
             "gamma": np.array([1.0])}  # fmt: skip
-    return METERS["modes"](1, 0.1, info, hold_s), info
+    return METERS["modes"](1, 0.1, np.zeros((1, 10)), info, hold_s), info
 
 
 def _feed(meter, info, commands, modes):
@@ -85,10 +85,12 @@ def test_a_mode_held_too_briefly_is_no_switch():
 def test_shuttle_meter_counts_arrivals():
     info = {"target_end": np.array([1]), "mode": np.array([Mode.TRANSLATION]),
             "gamma": np.array([2.0])}  # fmt: skip
-    meter = METERS["shuttle"](1, 0.1, info, 1.0)
-    for target, vx in [(1, 0.5), (-1, 0.5), (-1, 0.5), (1, -0.5)]:
+    meter = METERS["shuttle"](1, 0.1, np.array([[0.0, 0.0, 1.0]]), info, 1.0)
+    x = 0.0
+    for target, dx in [(1, 0.05), (-1, 0.05), (-1, 0.05), (1, -0.05)]:
         step = {**info, "target_end": np.array([target])}
-        meter.update(np.array([[0.0, vx, target]]), np.zeros(1), step, np.ones(1, dtype=bool))
+        x += dx  # the direction is read from obs[:, 0], not from a velocity entry
+        meter.update(np.array([[x, 0.0, target]]), np.zeros(1), step, np.ones(1, dtype=bool))
     out = meter.results()
     assert out["switches"][0] == 2  # two arrivals reversed the command
     assert out["commanded_fraction"][0] == pytest.approx(3 / 4)  # the third went the wrong way
