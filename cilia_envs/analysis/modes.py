@@ -68,28 +68,40 @@ LOCOMOTION_MODES: frozenset[Mode] = frozenset(
 
 
 @njit(cache=True)
+def schmitt_step(scores, current, enter, leave):  # pragma: no cover (compiled; see the tests)
+    """One sample of the Schmitt trigger: the new mode index from the scores ``(K,)`` of a sample.
+
+    ``current`` and the result are column indices of the scores, -1 for the rest mode (rules
+    1–3 of the module docstring). :func:`classify_2d`, :func:`classify_1d` and the envs'
+    per-step mode update all go through this function.
+    """
+    k = scores.shape[0]
+    best = 0
+    unique = True
+    for j in range(1, k):
+        if scores[j] > scores[best]:
+            best = j
+            unique = True
+        elif scores[j] == scores[best]:
+            unique = False
+    entered = best if unique and scores[best] >= enter else -1
+    if current >= 0:
+        own = scores[current]
+        takeover = entered >= 0 and entered != current and own < enter
+        if own < leave or takeover:
+            return entered
+        return current
+    return entered
+
+
+@njit(cache=True)
 def _schmitt(scores, enter, leave):  # pragma: no cover (compiled; checked against a reference)
     """Index of the mode (column of ``scores``, shape (N, K)) per sample, -1 for the rest mode."""
-    n, k = scores.shape
+    n = scores.shape[0]
     state = np.empty(n, dtype=np.int64)
     current = -1
     for i in range(n):
-        best = 0
-        unique = True
-        for j in range(1, k):
-            if scores[i, j] > scores[i, best]:
-                best = j
-                unique = True
-            elif scores[i, j] == scores[i, best]:
-                unique = False
-        entered = best if unique and scores[i, best] >= enter else -1
-        if current >= 0:
-            own = scores[i, current]
-            takeover = entered >= 0 and entered != current and own < enter
-            if own < leave or takeover:
-                current = entered
-        else:
-            current = entered
+        current = schmitt_step(scores[i], current, enter, leave)
         state[i] = current
     return state
 

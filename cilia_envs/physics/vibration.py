@@ -53,6 +53,7 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 #: Standard gravity (m s^-2), as in the paper's Gamma = A (2 pi f)^2 / g.
@@ -166,16 +167,26 @@ class VibrationMap:
                    noise_max=0.35, spacing_cm=spacing_cm)  # fmt: skip
 
     # -- Gamma -> controls ---------------------------------------------------------------------
+    def kernel_params(self) -> NDArray[np.float64]:
+        """The map's six numbers as :func:`power_law` reads them (one row of the envs' tables)."""
+        return np.array([self.gamma_onset, self.gamma_ref, self.speed_exponent, self.noise,
+                         self.noise_exponent, self.noise_max])  # fmt: skip
+
     def excess(self, gamma: ArrayLike) -> NDArray[np.float64]:
         """``u(Gamma) = max(0, (Gamma - Gamma_c) / (Gamma_ref - Gamma_c))`` (dimensionless)."""
-        g = np.asarray(gamma, dtype=np.float64)
-        if not np.all(np.isfinite(g)) or np.any(g < 0):
-            raise ValueError(f"gamma must be finite and >= 0, got {gamma!r}")
+        g = _checked_gamma(gamma)
         return np.maximum(0.0, (g - self.gamma_onset) / (self.gamma_ref - self.gamma_onset))
+
+    def _drive_and_noise(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        g = _checked_gamma(gamma)
+        a, d = np.empty(g.shape), np.empty(g.shape)
+        flat_a, flat_d = a.reshape(-1), d.reshape(-1)  # views: the outputs are contiguous
+        _power_law_array(np.ascontiguousarray(g).reshape(-1), self.kernel_params(), flat_a, flat_d)
+        return a[()], d[()]
 
     def drive(self, gamma: ArrayLike) -> NDArray[np.float64]:
         """Drive amplitude ``a = u^p`` (the engine's ``drive``; cruise speed in ``V_ref``)."""
-        return self.excess(gamma) ** self.speed_exponent
+        return self._drive_and_noise(gamma)[0]
 
     def paper_inertia(self, gamma: ArrayLike) -> NDArray[np.float64]:
         """The paper's ``M = m V0(Gamma) / (gamma l0) = inertia * a(Gamma)``."""
@@ -183,13 +194,12 @@ class VibrationMap:
 
     def paper_noise(self, gamma: ArrayLike) -> NDArray[np.float64]:
         """The paper's ``D = D_theta l_a / V0 = min(noise u^q, noise_max)`` (0 below onset)."""
-        u = self.excess(gamma)
-        return np.where(u > 0, np.minimum(self.noise * u**self.noise_exponent, self.noise_max), 0)
+        return self._drive_and_noise(gamma)[1]
 
     def controls(self, gamma: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Engine ``(drive a, noise D_e = a D)`` for peak accelerations ``gamma``."""
-        a = self.drive(gamma)
-        return a, a * self.paper_noise(gamma)
+        a, d = self._drive_and_noise(gamma)
+        return a, a * d
 
     # -- units ---------------------------------------------------------------------------------
     @property
@@ -226,6 +236,34 @@ class VibrationMap:
         """Plate amplitude ``A = Gamma g / (2 pi f)^2`` in millimetres."""
         g = np.asarray(gamma, dtype=np.float64)
         return 1e3 * g * GRAVITY / (2.0 * math.pi * self.frequency_hz) ** 2
+
+
+def _checked_gamma(gamma: ArrayLike) -> NDArray[np.float64]:
+    g = np.asarray(gamma, dtype=np.float64)
+    if not np.all(np.isfinite(g)) or np.any(g < 0):
+        raise ValueError(f"gamma must be finite and >= 0, got {gamma!r}")
+    return g
+
+
+@njit(cache=True)
+def power_law(gamma, params):  # pragma: no cover (compiled; checked against NumPy in the tests)
+    """``(a, D)`` of :class:`VibrationMap` at one ``gamma >= 0``; ``params`` its kernel_params.
+
+    ``u = max(0, (Gamma - Gamma_c) / (Gamma_ref - Gamma_c))``, ``a = u^p``,
+    ``D = min(noise u^q, noise_max)`` for ``u > 0`` and 0 otherwise. The only implementation
+    of the map: the methods of :class:`VibrationMap` and the envs' compiled step call it.
+    """
+    u = max(0.0, (gamma - params[0]) / (params[1] - params[0]))
+    p = params[2]
+    a = math.sqrt(u) if p == 0.5 else u**p
+    d = min(params[3] * u ** params[4], params[5]) if u > 0.0 else 0.0
+    return a, d
+
+
+@njit(cache=True)
+def _power_law_array(gammas, params, drive, noise):  # pragma: no cover (compiled)
+    for i in range(gammas.shape[0]):
+        drive[i], noise[i] = power_law(gammas[i], params)
 
 
 def check_gamma_map(gamma_map: object) -> GammaMap:
