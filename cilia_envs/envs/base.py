@@ -26,10 +26,39 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numba import njit
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import Mode, classify_1d, classify_2d
-from cilia_envs.envs.tasks import Task, make_task
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.compiled import (
+    CONTROL_DT,
+    DIM,
+    ENTER,
+    FORCE_MAX,
+    GAMMA_COST,
+    GAMMA_MAX,
+    LEAVE,
+    MAP_PARAMS,
+    N_CONSTS,
+    N_NUDGES,
+    N_PER_ENV,
+    N_TASK_OBS,
+    NEAR_WALL,
+    NUDGE_COST,
+    POSITION_SCALE,
+    ROTATION_RATE,
+    SCORE_FLOOR,
+    SPAN,
+    TORQUE_SCALE,
+    USE_TABLE,
+    Columns,
+    finish_interval,
+    next_mode,
+    observe_rows,
+    prepare_interval,
+    trail_in_order,
+)
+from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
     ActiveSolid,
@@ -50,8 +79,6 @@ MODE_SCALE_FLOOR = 0.1
 #: than the statistics' defaults, which expect measured peak positions as scales.
 MODE_ENTER = 0.3
 MODE_LEAVE = 0.15
-#: Score that primes the classifier into a given mode (see :func:`update_modes`).
-_PRIME = 1.0e6
 
 
 def check_positive(name: str, value: float, allow_zero: bool = False) -> None:
@@ -148,12 +175,10 @@ def update_modes(
 ) -> NDArray[np.int8]:
     """Advance the statistics' mode classifier by one sample for each of B walkers.
 
-    :func:`~cilia_envs.analysis.modes.classify_2d` (or ``classify_1d`` when ``omega_score``
-    is None) classifies whole series with a Schmitt trigger whose only memory is the current
-    mode. Feeding it the interleaved series ``[p_0, s_0, p_1, s_1, ...]``, where the priming
-    sample ``p_b`` puts the trigger into walker b's previous mode (a huge score for it, zero for
-    the others; all zero for the rest mode), makes the label of ``s_b`` exactly the one the
-    classifier gives walker b's new sample after its history: one compiled call for the batch.
+    The rule of :mod:`cilia_envs.analysis.modes` with the envs' thresholds
+    (:data:`MODE_ENTER`, :data:`MODE_LEAVE`), stepped from each walker's previous mode by
+    :func:`~cilia_envs.analysis.modes.schmitt_step` (so a walker's labels over an episode are
+    what ``classify_2d`` / ``classify_1d`` give its whole series).
 
     Args:
         previous: ``(B,)`` previous modes (TRANSLATION / ROTATION_* / a rest mode).
@@ -163,18 +188,22 @@ def update_modes(
     Returns:
         ``(B,)`` int8 modes; in 1D the rest mode is returned as ``Mode.TRAPPED``.
     """
-    n = previous.shape[0]
-    speeds = np.zeros(2 * n)
-    speeds[0::2] = np.where(previous == Mode.TRANSLATION, _PRIME, 0.0)
-    speeds[1::2] = speed_score
+    prev = np.ascontiguousarray(previous, dtype=np.int8)
+    speed = np.ascontiguousarray(speed_score, dtype=np.float64)
     if omega_score is None:
-        return classify_1d(speeds, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
-    omegas = np.zeros(2 * n)
-    omegas[0::2] = np.select(
-        [previous == Mode.ROTATION_CCW, previous == Mode.ROTATION_CW], [_PRIME, -_PRIME], 0.0
-    )
-    omegas[1::2] = omega_score
-    return classify_2d(speeds, omegas, 1.0, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE)[1::2]
+        return _update_modes(1, prev, speed, np.zeros_like(speed), MODE_ENTER, MODE_LEAVE)
+    omega = np.ascontiguousarray(omega_score, dtype=np.float64)
+    return _update_modes(2, prev, speed, omega, MODE_ENTER, MODE_LEAVE)
+
+
+@njit(cache=True)
+def _update_modes(dim, previous, speed, omega, enter, leave):  # pragma: no cover (compiled)
+    out = np.empty(previous.shape[0], dtype=np.int8)
+    scores = np.zeros(3)
+    for b in range(previous.shape[0]):
+        # 1D: near_wall = driven = True makes TRAPPED the rest mode (callers refine it)
+        out[b] = next_mode(dim, previous[b], speed[b], omega[b], True, True, enter, leave, scores)
+    return out
 
 
 def unit_forces(design: Design, state: SolidState) -> NDArray[np.float64]:
@@ -290,19 +319,25 @@ class EnvCore:
 class WalkerCore(EnvCore):
     """B walkers of one scene advanced together; arrays in, arrays out.
 
-    Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_observation`,
-    :meth:`pose_bounds`, :meth:`classify` and :meth:`draw`.
+    Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_bounds`,
+    :meth:`position_scale`, :meth:`near_wall_distance` and :meth:`draw`. One control interval
+    is three compiled calls (:mod:`~cilia_envs.envs.compiled`): the controls from the actions,
+    the engine's kernel bound once to the state (:meth:`ActiveSolid.bound_kernel`), and the
+    outputs, mode, task reward and observation. A vibration map that is not a
+    :class:`~cilia_envs.physics.vibration.VibrationMap`, a task with ``code = PYTHON_TASK`` and
+    ``observe_cilia`` add NumPy work around them.
 
-    Attributes (all ``(B, ...)`` arrays, updated by :meth:`step`):
+    Attributes (``(B, ...)`` views of the :attr:`out` array, updated by :meth:`step`):
         position, displacement: centre position and its change over the last interval (l0).
         velocity: ``(B, dim + (dim == 2))`` mean velocity over the last interval: ``V_x``
             (1D) or ``V_x, V_y, omega`` (2D), in ``V_ref`` and rad per ``t0``.
-        gamma, drive, modes, wall_contact, diverged, time_s, steps (control steps).
+        gamma, drive, time_s, steps (control steps, as floats); modes (int8);
+        wall_contact, diverged (bool copies).
     """
 
     dim: ClassVar[int] = 2
 
-    def __init__(self, config: WalkerConfig, n_envs: int) -> None:
+    def __init__(self, config: WalkerConfig, n_envs: int, render: bool = True) -> None:
         if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
         self.config = config
@@ -318,6 +353,7 @@ class WalkerCore(EnvCore):
         max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
         for p in params:
             check_step_stability(self.dt, p.inertia, p.tau_n, max_drive + max_force)
+        self._max_speed = max_drive + max_force
         torque = config.torque_max if config.nudges else 0.0
         #: Observed velocities are clipped at twice the largest the controls can sustain.
         self.speed_bound = 2.0 * (max_drive + max_force)
@@ -329,12 +365,110 @@ class WalkerCore(EnvCore):
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
-        self._allocate_outputs(n, self.dim)
+        self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
+        self.columns = cols = Columns(self.dim)
+        self.out = np.zeros((n, cols.size))
+        self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
         self.rotation_rates = np.array([self._vortex_rate(m.tau_n) for m in self.maps])
-        self.velocity = np.zeros((n, 1 if self.dim == 1 else 3))
-        self.drive = np.zeros(n)
-        self.trail = np.full((n, config.trail_length, self.dim), np.nan)
-        self._bounds: tuple[NDArray[np.float32], NDArray[np.float32]] | None = None
+        length = config.trail_length if render else 0
+        self.trail = np.full((n, length, self.dim), np.nan)
+        self._bounds = self.observation_bounds()
+        self._obs = np.zeros((n, self._bounds[0].size), dtype=np.float32)
+        self._set_up_compiled()
+
+    def _set_up_compiled(self) -> None:
+        """The tables and arrays of the compiled calls, and the bound engine kernel."""
+        cfg, n = self.config, self.n_envs
+        self._vibration_table = all(type(m) is VibrationMap for m in self.maps)
+        self._per_env = np.zeros((n, N_PER_ENV))
+        if self._vibration_table:
+            self._per_env[:, MAP_PARAMS] = [m.kernel_params() for m in self.maps]
+        self._per_env[:, ROTATION_RATE] = self.rotation_rates
+        consts = np.zeros(N_CONSTS)
+        consts[GAMMA_MAX], consts[FORCE_MAX] = cfg.gamma_max, cfg.force_max
+        consts[TORQUE_SCALE] = cfg.torque_max * self.design.inertia
+        consts[GAMMA_COST], consts[NUDGE_COST] = cfg.gamma_cost, cfg.nudge_cost
+        consts[N_NUDGES], consts[USE_TABLE] = self.n_nudges, float(self._vibration_table)
+        consts[SPAN], consts[CONTROL_DT] = cfg.n_substeps * self.dt, cfg.control_dt
+        consts[N_TASK_OBS] = self.task.n_obs
+        consts[SCORE_FLOOR], consts[ENTER], consts[LEAVE] = MODE_SCALE_FLOOR, MODE_ENTER, MODE_LEAVE
+        consts[POSITION_SCALE], consts[NEAR_WALL] = self.position_scale, self.near_wall_distance
+        consts[DIM] = self.dim
+        self._consts = consts
+        self._task_params = self.task.kernel_params(self)
+        self._python_task = self.task.code == PYTHON_TASK
+        self._drive = np.zeros((n, 1))
+        self._noise = np.zeros(n)
+        self._force = np.zeros((n, self.dim))
+        self._torque = np.zeros(n)
+        self._records = np.zeros((n, 1, 3 if self.dim == 1 else 7))
+        self._before = np.zeros((n, 3 if self.dim == 2 else 1))
+        self._obs_bounds = np.stack(self._bounds)
+        self._n_pose = self.pose_bounds()[0].size
+        self._all = np.arange(n)
+        self._s0 = self.columns.scalar("gamma")
+        self._terminated = np.zeros(n, dtype=bool)
+        self._bind()
+
+    def _bind(self) -> None:
+        """The engine kernel bound to this core's arrays, and the views of :attr:`out`."""
+        self._kernel = self.solid.bound_kernel(
+            self.state, self.config.n_substeps, drive=self._drive, noise=self._noise,
+            force=self._force, torque=self._torque, records=self._records,
+        )  # fmt: skip
+        self._reward = self.out[:, self.columns.scalar("reward")]
+        self._term_column = self.out[:, self.columns.scalar("terminated")]
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the bound kernel and the views (they would unpickle as copies)."""
+        state = self.__dict__.copy()
+        for name in ("_kernel", "_reward", "_term_column"):
+            del state[name]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind()
+
+    # -- views of the outputs ------------------------------------------------------------------
+    def _column(self, name: str) -> NDArray[np.float64]:
+        return self.out[:, self.columns.scalar(name)]
+
+    @property
+    def position(self) -> NDArray[np.float64]:  # noqa: D102
+        return self.out[:, self.columns.position]
+
+    @property
+    def displacement(self) -> NDArray[np.float64]:  # noqa: D102
+        return self.out[:, self.columns.displacement]
+
+    @property
+    def velocity(self) -> NDArray[np.float64]:  # noqa: D102
+        return self.out[:, self.columns.velocity]
+
+    @property
+    def gamma(self) -> NDArray[np.float64]:  # noqa: D102
+        return self._column("gamma")
+
+    @property
+    def drive(self) -> NDArray[np.float64]:  # noqa: D102
+        return self._column("drive")
+
+    @property
+    def time_s(self) -> NDArray[np.float64]:  # noqa: D102
+        return self._column("time_s")
+
+    @property
+    def steps(self) -> NDArray[np.float64]:  # noqa: D102
+        return self._column("steps")
+
+    @property
+    def wall_contact(self) -> NDArray[np.bool_]:  # noqa: D102
+        return self._column("wall_contact") > 0.5
+
+    @property
+    def diverged(self) -> NDArray[np.bool_]:  # noqa: D102
+        return self._column("diverged") > 0.5
 
     # -- scene hooks ---------------------------------------------------------------------------
     default_task: ClassVar[str] = "none"
@@ -348,16 +482,18 @@ class WalkerCore(EnvCore):
         """Largest ``|X|`` (1D) or ``|X|`` radius scale (2D) used to normalise positions (l0)."""
         raise NotImplementedError
 
-    def pose_observation(self) -> NDArray[np.float64]:
-        """``(B, k)`` pose and velocity entries of the observation."""
+    @property
+    def position_scale(self) -> float:
+        """What ``obs[0]`` (and in 2D ``obs[1]``) divides the position by (l0)."""
         raise NotImplementedError
+
+    @property
+    def near_wall_distance(self) -> float:
+        """``|X|`` from which a resting 1D walker counts as TRAPPED (l0; ``inf`` in 2D)."""
+        return math.inf
 
     def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(low, high)`` of :meth:`pose_observation`'s entries."""
-        raise NotImplementedError
-
-    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:
-        """``(B,)`` modes after the last interval, from the normalised scores."""
+        """``(low, high)`` of the pose and velocity entries of the observation."""
         raise NotImplementedError
 
     # -- set-up helpers ------------------------------------------------------------------------
@@ -417,33 +553,36 @@ class WalkerCore(EnvCore):
             self.state.status[b] = 0
             self.state.time[b] = 0.0
             self.task.reset(int(b), rng, self)
-        self.position[indices] = self.state.position[indices]
-        self.displacement[indices] = 0.0
-        self.velocity[indices] = 0.0
-        self.gamma[indices] = 0.0
-        self.drive[indices] = 0.0
-        self.modes[indices] = Mode.STATIC
-        self.wall_contact[indices] = False
-        self.diverged[indices] = False
-        self.time_s[indices] = 0.0
-        self.steps[indices] = 0
-        self.trail[indices] = np.nan
-        self.trail[indices, -1:] = self.position[indices, None]
+        self._clear(np.asarray(indices, dtype=np.intp))
+        self._write_observation(np.asarray(indices, dtype=np.intp))
 
-    def _controls(self, actions: NDArray[np.float64]):
-        cfg = self.config
-        self.gamma = cfg.gamma_max * 0.5 * (actions[:, 0] + 1.0)
-        drive = np.empty(self.n_envs)
-        noise = np.empty(self.n_envs)
-        for gamma_map, idx in self._map_groups:
-            drive[idx], noise[idx] = gamma_map.controls(self.gamma[idx])
-        force = np.zeros((self.n_envs, self.dim))
-        torque = np.zeros(self.n_envs)
-        if cfg.nudges:
-            force = cfg.force_max * actions[:, 1 : 1 + self.dim]
-            if self.dim == 2:
-                torque = cfg.torque_max * self.design.inertia * actions[:, 3]
-        return drive, noise, force, torque
+    def _clear(self, indices: NDArray[np.intp]) -> None:
+        """Outputs of ``indices`` as at the start of an episode (at the state's position)."""
+        self.out[indices] = 0.0
+        self.out[indices, self.columns.position] = self.state.position[indices]
+        self.modes[indices] = Mode.STATIC
+        self.trail[indices] = np.nan
+        if self.trail.shape[1]:
+            self.trail[indices, 0] = self.state.position[indices]
+
+    def _write_observation(self, indices: NDArray[np.intp]) -> None:
+        """The observation of ``indices`` from the current outputs (after a reset or restore)."""
+        observe_rows(indices, self.state.y, self.out, self._consts, self._obs, self._obs_bounds,
+                     self._task_params, self.task.state)  # fmt: skip
+        self._write_python_observation(indices)
+
+    def _write_python_observation(self, indices: NDArray[np.intp]) -> None:
+        """The entries the compiled calls leave: a NumPy task's inputs and the cilia."""
+        parts = []
+        if self._python_task:
+            parts.append(self.task.observe(self.n_envs)[indices])
+        if self.config.observe_cilia:
+            parts.append(self._cilia_observation()[indices])
+        if parts:
+            start = self._n_pose + (0 if self._python_task else self.task.n_obs)
+            low, high = self._bounds[0][start:], self._bounds[1][start:]
+            block = np.nan_to_num(np.concatenate(parts, axis=1))
+            self._obs[indices, start:] = np.clip(block, low, high)
 
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
@@ -451,47 +590,63 @@ class WalkerCore(EnvCore):
         """Advance every sub-env by one control interval; return rewards and terminations.
 
         Args:
-            actions: ``(B, n_actions)`` already validated and clipped to [-1, 1].
+            actions: ``(B, n_actions)`` float64; non-finite entries raise ``ValueError``,
+                values outside [-1, 1] are clipped.
             active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
+
+        Returns:
+            ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
         """
-        cfg = self.config
-        drive, noise, force, torque = self._controls(actions)
-        self.drive = drive
-        before = self.state.y[:, : 3 if self.dim == 2 else 1].copy()
-        records = self.solid.advance(self.state, cfg.n_substeps, drive=drive, noise=noise,
-                                     force=force, torque=torque, record_every=cfg.n_substeps,
-                                     on_divergence="flag")  # fmt: skip
-        self.diverged = self.state.status != 0
-        after = np.nan_to_num(self.state.y[:, : 3 if self.dim == 2 else 1])
-        span = cfg.n_substeps * self.dt
-        change = np.where(self.diverged[:, None], 0.0, after - before)
-        self.position = np.where(self.diverged[:, None], self.position, after[:, : self.dim])
-        self.displacement = change[:, : self.dim]
-        self.velocity = change / span
-        self.wall_contact = records.contact[:, -1] & ~self.diverged
-        self.steps = self.steps + 1
-        self.time_s = self.steps * cfg.control_dt
-        v_ref = np.maximum(drive, MODE_SCALE_FLOOR)
-        speed_score = np.hypot.reduce(self.velocity[:, : self.dim], axis=1) / v_ref
-        omega_score = self.velocity[:, -1] / (v_ref * self.rotation_rates)
-        self.modes = self.classify(speed_score, omega_score)
-        self.trail = np.roll(self.trail, -1, axis=1)
-        self.trail[:, -1] = self.position
-        reward, terminated = self.task.step(self, active)
-        if self.task.charged:
-            nudge = np.mean(actions[:, 1:] ** 2, axis=1) if self.n_nudges else 0.0
-            reward = reward - cfg.gamma_cost * self.gamma / cfg.gamma_max - cfg.nudge_cost * nudge
-        return np.where(active, reward, 0.0), terminated | self.diverged
+        bad = prepare_interval(actions, self.state.y, self._before, self._per_env, self._consts,
+                               self.out, self._drive, self._noise, self._force,
+                               self._torque)  # fmt: skip
+        if bad >= 0:
+            raise ValueError(f"action must be finite, got {actions.reshape(-1)[bad]!r} at flat "
+                             f"index {bad} of {actions.tolist()}")  # fmt: skip
+        if not self._vibration_table:
+            self._python_controls()
+        self._kernel()
+        n_due = finish_interval(self.state.y, self.state.status, self.state.time, self._records,
+                                self._before, self.out, self.modes, self._per_env, self._consts,
+                                self._obs, self._obs_bounds, self.trail, self._task_params,
+                                self.task.state, active)  # fmt: skip
+        if n_due:
+            due = np.flatnonzero(self._column("due"))
+            for b in due:
+                self.task.on_due(int(b), self.rngs[b])
+            observe_rows(due, self.state.y, self.out, self._consts, self._obs, self._obs_bounds,
+                         self._task_params, self.task.state)  # fmt: skip
+        if self._python_task:
+            reward, terminated = self.task.step(self, active)
+            self._reward += np.where(active, reward, 0.0)
+            self._term_column[:] = np.maximum(self._term_column, terminated)
+        if self._python_task or self.config.observe_cilia:
+            self._write_python_observation(self._all)
+        np.greater(self._term_column, 0.5, out=self._terminated)
+        return self._reward, self._terminated
+
+    def _python_controls(self) -> None:
+        """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
+        gamma = self.gamma
+        for gamma_map, idx in self._map_groups:
+            drive, noise = (np.asarray(c, dtype=np.float64) for c in gamma_map.controls(gamma[idx]))
+            if not (np.all(np.isfinite(drive)) and np.all(drive >= 0) and np.all(noise >= 0)):
+                raise ValueError(f"the vibration map {gamma_map!r} gave drive {drive} and "
+                                 f"noise {noise} at Gamma {gamma[idx]}; both must be finite "
+                                 "and >= 0")  # fmt: skip
+            if np.max(drive) > self._max_speed:
+                check_step_stability(self.dt, self.solid._min_inertia, self.solid._min_tau,
+                                     float(np.max(drive)) + self._max_speed)  # fmt: skip
+            self._drive[idx, 0] = drive
+            self._noise[idx] = noise
+        self.drive[:] = self._drive[:, 0]
 
     def observe(self) -> NDArray[np.float32]:
-        """``(B, obs_dim)`` float32 observations."""
-        parts = [self.pose_observation(), self.task.observe(self.n_envs)]
-        if self.config.observe_cilia:
-            parts.append(self.unit_forces()[..., : self.dim].reshape(self.n_envs, -1))
-        obs = np.concatenate(parts, axis=1)
-        if self._bounds is None:
-            self._bounds = self.observation_bounds()
-        return np.clip(np.nan_to_num(obs), *self._bounds).astype(np.float32)
+        """``(B, obs_dim)`` float32 observations (a copy)."""
+        return self._obs.copy()
+
+    def _cilia_observation(self) -> NDArray[np.float64]:
+        return self.unit_forces()[..., : self.dim].reshape(self.n_envs, -1)
 
     def unit_forces(self) -> NDArray[np.float64]:
         """``(B, N, 2)`` lab-frame active force of each unit (``n_i`` or ``m_i e_i(phi)``)."""
@@ -506,10 +661,18 @@ class WalkerCore(EnvCore):
             "gamma": self.gamma.copy(),
             "mode": self.modes.astype(np.int64),
             "time": self.time_s.copy(),
-            "wall_contact": self.wall_contact.copy(),
-            "diverged": self.diverged.copy(),
+            "wall_contact": self.wall_contact,
+            "diverged": self.diverged,
             **self.task.info(),
         }
+
+    def info(self, b: int) -> dict[str, Any]:
+        """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
+        row = self.out[b].tolist()
+        s0 = self._s0
+        return {"gamma": row[s0], "mode": int(self.modes[b]), "time": row[s0 + 2],
+                "wall_contact": row[s0 + 4] > 0.5, "diverged": row[s0 + 5] > 0.5,
+                **self.task.info_of(b)}  # fmt: skip
 
     def snapshot(self) -> Any:  # noqa: D102
         return self.state.copy()
@@ -517,19 +680,12 @@ class WalkerCore(EnvCore):
     def restore(self, indices: NDArray[np.intp], saved: Any) -> None:  # noqa: D102
         for name in ("y", "rng", "status", "time"):
             getattr(self.state, name)[indices] = getattr(saved, name)[indices]
-        self.position[indices] = self.state.position[indices]
-        for name in ("displacement", "velocity", "gamma", "drive", "time_s", "steps"):
-            getattr(self, name)[indices] = 0
-        self.modes[indices] = Mode.STATIC
-        self.wall_contact[indices] = False
-        self.diverged[indices] = False
-        self.trail[indices] = np.nan
-        self.trail[indices, -1] = self.position[indices]
+        self._clear(indices)
+        self._write_observation(indices)
 
     def trail_of(self, b: int) -> NDArray[np.float64]:
         """Past centre positions of sub-env ``b`` (oldest first, without the unfilled)."""
-        tr = self.trail[b]
-        return tr[np.all(np.isfinite(tr), axis=1)]
+        return trail_in_order(self.trail[b], int(self.steps[b]))
 
 
 class _WalkerMixin:
@@ -545,12 +701,18 @@ class _WalkerMixin:
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+        """``action`` as float64 of ``shape`` (the core rejects non-finite values and clips)."""
         arr = np.asarray(action, dtype=np.float64)
         if arr.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"action must be finite, got {action!r}")
-        return np.clip(arr, -1.0, 1.0)
+        return arr
+
+
+def finite_clipped(actions: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``actions`` clipped to [-1, 1]; ``ValueError`` if an entry is not finite (NumPy cores)."""
+    if not np.all(np.isfinite(actions)):
+        raise ValueError(f"action must be finite, got {actions.tolist()}")
+    return np.clip(actions, -1.0, 1.0)
 
 
 class WalkerEnv(_WalkerMixin, HumanRendering, gym.Env):
@@ -565,7 +727,7 @@ class WalkerEnv(_WalkerMixin, HumanRendering, gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
         self.config = make_config(self.config_class, kwargs)
         self.render_mode = render_mode
-        self._core = self.core_class(self.config, 1)
+        self._core = self.core_class(self.config, 1, render=render_mode is not None)
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
         self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
         low, high = self._core.observation_bounds()
@@ -644,7 +806,7 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
             raise ValueError(f"max_episode_steps must be a positive integer or None, got "
                              f"{max_episode_steps!r}")  # fmt: skip
         self.config = make_config(self.config_class, kwargs)
-        self._core = self.core_class(self.config, num_envs)
+        self._core = self.core_class(self.config, num_envs, render=render_mode is not None)
         self.num_envs = self._core.n_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode
@@ -722,6 +884,7 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
             active[pending] = False
             saved = self._core.snapshot()
         reward, terminated = self._core.step(acts, active)
+        reward, terminated = reward.copy(), terminated.copy()  # the core reuses its outputs
         self._steps[active] += 1
         truncated = np.zeros(self.num_envs, dtype=bool)
         if self.max_episode_steps is not None:

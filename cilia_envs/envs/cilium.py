@@ -17,6 +17,7 @@ from cilia_envs.envs.base import (
     WalkerVectorEnv,
     check_positive,
     check_whole_multiple,
+    finite_clipped,
     update_modes,
 )
 from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
@@ -114,7 +115,7 @@ class CiliumCore(EnvCore):
         gamma, modes, wall_contact, diverged, time_s, steps (control steps).
     """
 
-    def __init__(self, config: CiliumConfig, n_envs: int) -> None:
+    def __init__(self, config: CiliumConfig, n_envs: int, render: bool = True) -> None:
         if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
         self.config = config
@@ -127,7 +128,7 @@ class CiliumCore(EnvCore):
         self.window_steps = max(1, round(MODE_WINDOW_S / config.control_dt))
         self.velocity = np.zeros(n)
         self.window = np.zeros((n, self.window_steps + 1))
-        self.trail = np.full((n, config.trail_length), np.nan)
+        self.trail = np.full((n, config.trail_length if render else 0), np.nan)
         v, (t_low, t_high) = VELOCITY_BOUND, self.task.obs_bounds()
         low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
         high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
@@ -165,7 +166,7 @@ class CiliumCore(EnvCore):
         self.diverged[indices] = False
         self.window[indices] = x[:, None]
         self.trail[indices] = np.nan
-        if self.config.trail_length:
+        if self.trail.shape[1]:
             self.trail[indices, -1] = x
 
     def snapshot(self) -> CiliumState:  # noqa: D102
@@ -185,6 +186,7 @@ class CiliumCore(EnvCore):
         at the start of the interval, flagged in :attr:`diverged`, and terminates.
         """
         cfg, p = self.config, self.params
+        actions = finite_clipped(actions)
         self.gamma = cfg.gamma_max * 0.5 * (actions[:, 0] + 1.0)
         before = self.state.copy()
         status = np.zeros(self.n_envs, dtype=np.int64)
@@ -202,7 +204,7 @@ class CiliumCore(EnvCore):
         self.steps = self.steps + 1
         self.time_s = self.steps * cfg.control_dt
         self.modes = self._classify()
-        if cfg.trail_length:
+        if self.trail.shape[1]:
             self.trail = np.roll(self.trail, -1, axis=1)
             self.trail[:, -1] = x
         reward, terminated = self.task.step(self, active)

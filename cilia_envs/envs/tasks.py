@@ -13,6 +13,16 @@ replays exactly and sub-env ``b`` of a vector env replays the single env with se
 
 The costs on Gamma and nudges (``gamma_cost``, ``nudge_cost``) are charged by the env for every
 task whose :attr:`Task.charged` is true.
+
+## Compiled tasks
+The built-in tasks keep their per-sub-env state in one ``(B, 2)`` float array
+(:attr:`Task.state`) and have a :attr:`Task.code`: the walker envs' compiled step
+(:mod:`~cilia_envs.envs.compiled`) runs their reward rule inside the same compiled call as the
+observation, through :func:`task_interval`, which their Python :meth:`Task.step` (used by the
+single-cilium env) calls too: one implementation per rule. Random draws (the mode-switching
+task's next command) stay in Python (:meth:`Task.on_due`), called only for the sub-envs whose
+command is due. A user's subclass keeps ``code = -1`` and implements :meth:`Task.step` (and
+:meth:`Task.observe`, :meth:`Task.info`) in NumPy; the envs call it after the compiled step.
 """
 
 from __future__ import annotations
@@ -23,12 +33,81 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 
 if TYPE_CHECKING:
     from cilia_envs.envs.base import EnvCore
+
+
+#: :attr:`Task.code` of a task stepped in Python (a user's subclass).
+PYTHON_TASK = -1
+NO_TASK, SHUTTLE_TASK, MODES_TASK = 0, 1, 2
+#: Modes a :class:`ModeSwitchTask` can command, in its one-hot order.
+COMMANDABLE_MODES = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
+_COMMANDABLE = np.array(COMMANDABLE_MODES, dtype=np.int64)
+
+
+@njit(cache=True)
+def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover (compiled)
+    """Reward of sub-env ``b`` for the interval just simulated; updates ``state[b]`` in place.
+
+    ``params`` is :meth:`Task.kernel_params`: ``[code, charged, ...]``. Returns
+    ``(reward, due)``; ``due`` asks Python for :meth:`Task.on_due` (a random draw).
+
+    * shuttle (``params = [1, charged, reach, bonus, dwell_s, x_max, control_dt]``, state
+      ``[s, dwelt_s]``): ``s dx / x_max``, plus the bonus and ``s -> -s`` once
+      ``s x >= reach x_max`` has held for ``dwell_s``;
+    * modes (``params = [2, charged]``, state ``[command, next_change_s]``): 1 in the commanded
+      mode; due once ``time_s >= next_change_s``.
+    """
+    code = int(params[0])
+    if code == SHUTTLE_TASK:
+        x_max, control_dt = params[5], params[6]
+        target = state[b, 0]
+        reward = target * dx / x_max
+        if not active:
+            return 0.0, False
+        there = target * x >= params[2] * x_max
+        state[b, 1] = state[b, 1] + control_dt if there else 0.0
+        # An interval spent there counts in full, so a dwell of k intervals needs k of them.
+        if there and state[b, 1] >= params[4] - 1e-9 * control_dt:
+            reward += params[3]
+            state[b, 0] = -target
+            state[b, 1] = 0.0
+        return reward, False
+    if code == MODES_TASK:
+        if not active:
+            return 0.0, False
+        commanded = _COMMANDABLE[int(state[b, 0])]
+        return (1.0 if mode == commanded else 0.0), time_s >= state[b, 1]
+    return 0.0, False
+
+
+@njit(cache=True)
+def task_observation(params, state, b, out):  # pragma: no cover (compiled)
+    """Write sub-env ``b``'s task inputs into ``out`` (``n_obs`` entries)."""
+    code = int(params[0])
+    if code == SHUTTLE_TASK:
+        out[0] = state[b, 0]
+    elif code == MODES_TASK:
+        for k in range(out.shape[0]):
+            out[k] = 1.0 if k == int(state[b, 0]) else 0.0
+
+
+@njit(cache=True)
+def _task_batch(params, state, x, dx, modes, time_s, active, reward, due):  # pragma: no cover
+    for b in range(state.shape[0]):
+        reward[b], due[b] = task_interval(params, state, b, x[b], dx[b], modes[b], time_s[b],
+                                          active[b])  # fmt: skip
+
+
+@njit(cache=True)
+def _observation_batch(params, state, out):  # pragma: no cover (compiled)
+    for b in range(state.shape[0]):
+        task_observation(params, state, b, out[b])
 
 
 @dataclass
@@ -40,12 +119,20 @@ class Task:
         dims: the scene dimensions (1: track, 2: arena) it applies to.
         n_obs: number of observation entries it appends.
         charged: whether the env subtracts the Gamma and nudge costs.
+        code: the compiled rule of :func:`task_interval`, or ``PYTHON_TASK`` for a task whose
+            :meth:`step`, :meth:`observe` and :meth:`info` are NumPy code (a user's task).
+
+    Attributes:
+        state: ``(B, 2)`` per-sub-env state of a compiled task (set by :meth:`allocate`).
     """
 
     name: ClassVar[str] = "none"
     dims: ClassVar[tuple[int, ...]] = (1, 2)
     n_obs: ClassVar[int] = 0
     charged: ClassVar[bool] = False
+    code: ClassVar[int] = PYTHON_TASK
+
+    state: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
 
     def spawn(self, n_envs: int) -> Task:
         """A copy of this task with fresh per-sub-env state for ``n_envs`` sub-envs."""
@@ -54,7 +141,12 @@ class Task:
         return task
 
     def allocate(self, n_envs: int) -> None:
-        """Create the per-sub-env state arrays (override when there is state)."""
+        """Create the per-sub-env state (override to add more)."""
+        self.state = np.zeros((n_envs, 2))
+
+    def kernel_params(self, core: EnvCore) -> NDArray[np.float64]:
+        """``[code, charged, ...]`` for :func:`task_interval` (tasks with parameters extend)."""
+        return np.array([float(self.code), float(self.charged)])
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(low, high)`` of the appended observation entries, shape ``(n_obs,)`` each."""
@@ -63,25 +155,42 @@ class Task:
     def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:
         """Start a new episode of sub-env ``b`` (override when there is state)."""
 
+    def on_due(self, b: int, rng: np.random.Generator) -> None:
+        """Random part of sub-env ``b``'s update, when :func:`task_interval` says it is due."""
+
     def step(
         self, core: EnvCore, active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Rewards and terminations ``(B,)`` of the interval just simulated."""
+        """Rewards and terminations ``(B,)`` of the interval just simulated (compiled rule)."""
         n = active.shape[0]
-        return np.zeros(n), np.zeros(n, dtype=bool)
+        reward, due = np.zeros(n), np.zeros(n, dtype=bool)
+        _task_batch(self.kernel_params(core), self.state, np.ascontiguousarray(core.position[:, 0]),
+                    np.ascontiguousarray(core.displacement[:, 0]), core.modes.astype(np.int64),
+                    np.asarray(core.time_s, dtype=np.float64), active, reward, due)  # fmt: skip
+        for b in np.flatnonzero(due):
+            self.on_due(int(b), core.rngs[b])
+        return reward, np.zeros(n, dtype=bool)
 
     def observe(self, n_envs: int) -> NDArray[np.float64]:
         """The appended observation entries, ``(B, n_obs)``."""
-        return np.zeros((n_envs, 0))
+        out = np.zeros((n_envs, self.n_obs))
+        _observation_batch(np.array([float(self.code)]), self.state, out)
+        return out
 
     def info(self) -> dict[str, NDArray[Any]]:
         """Task entries of ``info``, one ``(B,)`` array each."""
         return {}
 
+    def info_of(self, b: int) -> dict[str, Any]:
+        """Task entries of sub-env ``b``'s ``info``, as Python scalars."""
+        return {k: v[b].item() for k, v in self.info().items()}
+
 
 @dataclass
 class NoTask(Task):
     """Passive observation: zero reward, no task inputs, only truncation ends an episode."""
+
+    code: ClassVar[int] = NO_TASK
 
 
 @dataclass
@@ -93,7 +202,7 @@ class ShuttleTask(Task):
     touches a wall), plus ``arrival_bonus`` once ``s X >= reach X_max`` has held for
     ``dwell_s`` seconds without a break, at which point ``s`` flips. With ``dwell_s = 0``
     (default) that is on arrival. A full crossing is worth about ``2 + arrival_bonus``.
-    Observation: ``s``.
+    Observation: ``s``. State columns: ``s`` (:attr:`target`) and the time spent there.
 
     Attributes:
         reach: fraction of ``X_max`` that counts as arrived (0 < reach <= 1).
@@ -105,12 +214,11 @@ class ShuttleTask(Task):
     dims: ClassVar[tuple[int, ...]] = (1,)
     n_obs: ClassVar[int] = 1
     charged: ClassVar[bool] = True
+    code: ClassVar[int] = SHUTTLE_TASK
 
     reach: float = 0.9
     arrival_bonus: float = 1.0
     dwell_s: float = 0.0
-    target: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
-    dwelt_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def __post_init__(self) -> None:
         if not (0.0 < self.reach <= 1.0):
@@ -120,42 +228,26 @@ class ShuttleTask(Task):
         if not (math.isfinite(self.dwell_s) and self.dwell_s >= 0):
             raise ValueError(f"dwell_s must be finite and >= 0, got {self.dwell_s!r}")
 
-    def allocate(self, n_envs: int) -> None:  # noqa: D102
-        self.target = np.ones(n_envs)
-        self.dwelt_s = np.zeros(n_envs)
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """``(B,)`` commanded end ``s`` (+1 right, -1 left); a view of :attr:`state`."""
+        return self.state[:, 0]
+
+    def kernel_params(self, core: EnvCore) -> NDArray[np.float64]:  # noqa: D102
+        return np.array([float(self.code), float(self.charged), self.reach, self.arrival_bonus,
+                         self.dwell_s, core.position_limit, core.config.control_dt])  # fmt: skip
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
         return np.array([-1.0]), np.array([1.0])
 
     def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:  # noqa: D102
-        self.target[b] = 1.0 if rng.random() < 0.5 else -1.0
-        self.dwelt_s[b] = 0.0
-
-    def step(
-        self, core: EnvCore, active: NDArray[np.bool_]
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Progress reward, arrival bonus, and the command flip once the dwell is over."""
-        x_max = core.position_limit
-        reward = self.target * core.displacement[:, 0] / x_max
-        there = self.target * core.position[:, 0] >= self.reach * x_max
-        dwelt = np.where(there, self.dwelt_s + core.config.control_dt, 0.0)
-        self.dwelt_s = np.where(active, dwelt, self.dwelt_s)
-        # An interval spent there counts in full, so a dwell of k intervals needs k of them.
-        met = active & there & (self.dwelt_s >= self.dwell_s - 1e-9 * core.config.control_dt)
-        reward = np.where(met, reward + self.arrival_bonus, reward)
-        self.target = np.where(met, -self.target, self.target)
-        self.dwelt_s = np.where(met, 0.0, self.dwelt_s)
-        return np.where(active, reward, 0.0), np.zeros(active.shape[0], dtype=bool)
-
-    def observe(self, n_envs: int) -> NDArray[np.float64]:  # noqa: D102
-        return self.target[:, None].copy()
+        self.state[b] = (1.0 if rng.random() < 0.5 else -1.0), 0.0
 
     def info(self) -> dict[str, NDArray[Any]]:  # noqa: D102
         return {"target_end": self.target.astype(np.int64)}
 
-
-#: Modes a :class:`ModeSwitchTask` can command, in its one-hot order.
-COMMANDABLE_MODES = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
+    def info_of(self, b: int) -> dict[str, Any]:  # noqa: D102
+        return {"target_end": int(self.state[b, 0])}
 
 
 @dataclass
@@ -166,6 +258,7 @@ class ModeSwitchTask(Task):
     reset and then changed to one of the two other modes after a hold time drawn uniformly in
     ``[hold_min_s, hold_max_s]`` seconds. Reward per interval: 1 while ``info["mode"]`` equals
     the command, else 0. Observation: the command, one-hot in :data:`COMMANDABLE_MODES` order.
+    State columns: the command's index (:attr:`command`) and the time of its next change.
 
     Attributes:
         hold_min_s: shortest hold time (s, > 0).
@@ -176,11 +269,10 @@ class ModeSwitchTask(Task):
     dims: ClassVar[tuple[int, ...]] = (2,)
     n_obs: ClassVar[int] = len(COMMANDABLE_MODES)
     charged: ClassVar[bool] = True
+    code: ClassVar[int] = MODES_TASK
 
     hold_min_s: float = 20.0
     hold_max_s: float = 40.0
-    command: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
-    next_change_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.hold_min_s) and self.hold_min_s > 0):
@@ -190,9 +282,10 @@ class ModeSwitchTask(Task):
                 f"hold_max_s must be finite and >= hold_min_s, got {self.hold_max_s!r}"
             )
 
-    def allocate(self, n_envs: int) -> None:  # noqa: D102
-        self.command = np.zeros(n_envs, dtype=np.int64)
-        self.next_change_s = np.zeros(n_envs)
+    @property
+    def command(self) -> NDArray[np.int64]:
+        """``(B,)`` index of the commanded mode in :data:`COMMANDABLE_MODES` (a copy)."""
+        return self.state[:, 0].astype(np.int64)
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
         return np.zeros(self.n_obs), np.ones(self.n_obs)
@@ -201,26 +294,19 @@ class ModeSwitchTask(Task):
         return float(rng.uniform(self.hold_min_s, self.hold_max_s))
 
     def reset(self, b: int, rng: np.random.Generator, core: EnvCore) -> None:  # noqa: D102
-        self.command[b] = int(rng.integers(len(COMMANDABLE_MODES)))
-        self.next_change_s[b] = self._hold(rng)
+        self.state[b, 0] = int(rng.integers(len(COMMANDABLE_MODES)))
+        self.state[b, 1] = self._hold(rng)
 
-    def step(
-        self, core: EnvCore, active: NDArray[np.bool_]
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Reward 1 in the commanded mode; change the command when its hold time is over."""
-        commanded = np.asarray(COMMANDABLE_MODES, dtype=np.int64)[self.command]
-        reward = np.where(active & (core.modes == commanded), 1.0, 0.0)
-        for b in np.flatnonzero(active & (core.time_s >= self.next_change_s)):
-            rng = core.rngs[b]
-            self.command[b] = (self.command[b] + 1 + int(rng.integers(2))) % 3
-            self.next_change_s[b] += self._hold(rng)
-        return reward, np.zeros(active.shape[0], dtype=bool)
-
-    def observe(self, n_envs: int) -> NDArray[np.float64]:  # noqa: D102
-        return np.eye(self.n_obs)[self.command]
+    def on_due(self, b: int, rng: np.random.Generator) -> None:
+        """Change the command to one of the two others and draw the next hold time."""
+        self.state[b, 0] = (int(self.state[b, 0]) + 1 + int(rng.integers(2))) % 3
+        self.state[b, 1] += self._hold(rng)
 
     def info(self) -> dict[str, NDArray[Any]]:  # noqa: D102
-        return {"commanded_mode": np.asarray(COMMANDABLE_MODES, dtype=np.int64)[self.command]}
+        return {"commanded_mode": _COMMANDABLE[self.command]}
+
+    def info_of(self, b: int) -> dict[str, Any]:  # noqa: D102
+        return {"commanded_mode": int(COMMANDABLE_MODES[int(self.state[b, 0])])}
 
 
 TASKS: dict[str, type[Task]] = {t.name: t for t in (NoTask, ShuttleTask, ModeSwitchTask)}

@@ -8,13 +8,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.base import (
     WalkerConfig,
     WalkerCore,
     WalkerEnv,
     WalkerVectorEnv,
-    update_modes,
 )
 from cilia_envs.physics.boundaries import Track
 from cilia_envs.physics.designs import Design
@@ -61,20 +59,18 @@ class Walker1DCore(WalkerCore):
     def position_limit(self) -> float:  # noqa: D102
         return self.boundary.free_half_length(self.design.half_length_x)
 
-    def pose_observation(self) -> NDArray[np.float64]:  # noqa: D102
-        return np.column_stack([self.position[:, 0] / (0.5 * self.boundary.length),
-                                self.velocity[:, 0]])  # fmt: skip
+    @property
+    def position_scale(self) -> float:
+        """``obs[0] = x / (L_track / 2)``."""
+        return 0.5 * self.boundary.length
+
+    @property
+    def near_wall_distance(self) -> float:
+        """A resting walker this close to a wall (``TRAPPED_DISTANCE``) is TRAPPED, else STATIC."""
+        return self.position_limit - TRAPPED_DISTANCE
 
     def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
         return np.array([-1.0, -self.speed_bound]), np.array([1.0, self.speed_bound])
-
-    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:
-        """Translation or rest from the classifier; rest is TRAPPED near a wall, else STATIC."""
-        prior = np.where(self.modes == Mode.TRANSLATION, Mode.TRANSLATION, Mode.TRAPPED)
-        modes = update_modes(prior.astype(np.int8), speed_score, None)
-        near_wall = np.abs(self.position[:, 0]) >= self.position_limit - TRAPPED_DISTANCE
-        rest = np.where(near_wall & (self.drive > 0), Mode.TRAPPED, Mode.STATIC)
-        return np.where(modes == Mode.TRANSLATION, modes, rest).astype(np.int8)
 
     def draw(self, b: int) -> NDArray[np.uint8]:  # noqa: D102
         return draw_track(float(self.position[b, 0]), self.design.positions,

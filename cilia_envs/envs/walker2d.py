@@ -13,7 +13,6 @@ from cilia_envs.envs.base import (
     WalkerCore,
     WalkerEnv,
     WalkerVectorEnv,
-    update_modes,
 )
 from cilia_envs.physics.boundaries import DiskArena
 from cilia_envs.rendering import BODY_MARGIN, draw_arena
@@ -57,17 +56,14 @@ class Walker2DCore(WalkerCore):
     def position_limit(self) -> float:  # noqa: D102
         return self.boundary.radius
 
-    def pose_observation(self) -> NDArray[np.float64]:  # noqa: D102
-        phi = np.nan_to_num(self.state.phi)
-        return np.column_stack([self.position / self.boundary.radius, np.cos(phi), np.sin(phi),
-                                self.velocity])  # fmt: skip
+    @property
+    def position_scale(self) -> float:
+        """``obs[0:2] = (x, y) / R`` (the ring's radius)."""
+        return self.boundary.radius
 
     def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # noqa: D102
         v, w = self.speed_bound, self.rate_bound
         return np.array([-1.0] * 4 + [-v, -v, -w]), np.array([1.0] * 4 + [v, v, w])
-
-    def classify(self, speed_score: NDArray, omega_score: NDArray) -> NDArray[np.int8]:  # noqa: D102
-        return update_modes(self.modes, speed_score, omega_score)
 
     def draw(self, b: int) -> NDArray[np.uint8]:  # noqa: D102
         return draw_arena(self.position[b], float(np.nan_to_num(self.state.phi[b])),

@@ -22,8 +22,9 @@ torque enters as ``I (M w' + w) = ... + T_ext``.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -501,6 +502,66 @@ class ActiveSolid:
         if not record_every:
             return None
         return self._records(records[:, :n_rec], t0, record_every)
+
+    def bound_kernel(
+        self,
+        state: SolidState,
+        n_steps: int,
+        *,
+        drive: np.ndarray,
+        noise: np.ndarray,
+        force: np.ndarray,
+        torque: np.ndarray,
+        records: np.ndarray,
+    ) -> Callable[[], None]:
+        """The compiled call of :meth:`advance`, bound to fixed arrays (one batch, many calls).
+
+        For a caller that steps one batch many times (the envs: one call per control
+        interval). The call reads the control arrays when it runs, so the caller refills them
+        in place. It checks nothing per call: the caller guarantees what :meth:`advance`
+        checks (finite ``drive >= 0``, ``noise >= 0``, the step-stability bound of
+        :func:`~cilia_envs.physics.integrators.check_step_stability` for the largest drive and
+        force), typically once for the bounds of its inputs. Divergence is flagged in
+        ``state.status`` (``on_divergence="flag"``); one sample is recorded at the end into
+        ``records[:, 0]``; ``state.time`` is left to the caller.
+
+        Args:
+            state: the state advanced in place by every call.
+            n_steps: steps per call (>= 1).
+            drive: ``(B, 1)`` float64 (constant over the call) or ``(B, n_steps)``.
+            noise: ``(B,)`` float64.
+            force: ``(B, dim)`` float64.
+            torque: ``(B,)`` float64 (zeros in 1D).
+            records: ``(B, 1, 3)`` (1D) or ``(B, 1, 7)`` (2D) float64.
+        """
+        self._check_state(state)
+        if not isinstance(n_steps, (int, np.integer)) or n_steps < 1:
+            raise ValueError(f"n_steps must be a positive integer, got {n_steps!r}")
+        b = self.n_rows
+        columns = 3 if self.dim == 1 else 7
+        expected = {"drive": (b, drive.shape[1] if drive.ndim == 2 else -1), "noise": (b,),
+                    "force": (b, self.dim), "torque": (b,), "records": (b, 1, columns)}  # fmt: skip
+        for name, arr in zip(expected, (drive, noise, force, torque, records), strict=True):
+            good = arr.dtype == np.float64 and arr.flags.c_contiguous
+            if not good or arr.shape != expected[name]:
+                raise ValueError(f"{name} must be a C-contiguous float64 array of shape "
+                                 f"{expected[name]}, got {arr.dtype} {arr.shape}")  # fmt: skip
+        if drive.shape[1] not in (1, n_steps):
+            raise ValueError(f"drive must have 1 or {n_steps} columns, got {drive.shape[1]}")
+        parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
+        common = (self.inertia, self.tau_n, noise, drive, force)
+        tail = (self.dt, self._scheme, int(n_steps), int(n_steps), records)
+        if self.dim == 1:
+            kernel = kernels.advance_1d_parallel if parallel else kernels.advance_1d_serial
+            args = (state.y, state.rng, state.status, *self._design_args, *common,
+                    *self._boundary_args, *tail)  # fmt: skip
+        else:
+            if self.walkers > 1:
+                raise ValueError("bound_kernel is for one walker per arena (walkers=1)")
+            kernel = kernels.advance_2d_parallel if parallel else kernels.advance_2d_serial
+            args = (state.y, state.rng, state.status, *self._design_args, *common, torque,
+                    *self._boundary_args, *tail)  # fmt: skip
+        return functools.partial(kernel, *args)
 
     def _records(self, raw: np.ndarray, t0: float, record_every: int) -> Records:
         n_rec = raw.shape[1]

@@ -1,0 +1,292 @@
+"""The walker envs' per-interval work, compiled: action -> controls, engine state -> outputs.
+
+One control interval of :class:`~cilia_envs.envs.base.WalkerCore` is three compiled calls:
+
+1. :func:`prepare_interval`: check the actions (finite), clip them to [-1, 1], map
+   ``action[0]`` to ``Gamma = gamma_max (a + 1) / 2`` and Gamma to the engine's drive and noise
+   (:func:`~cilia_envs.physics.vibration.power_law`, the table of each sub-env's
+   :class:`~cilia_envs.physics.vibration.VibrationMap`), scale the nudges, compute the costs and
+   keep the pose before the interval;
+2. the engine's kernel, bound once to the state and control arrays
+   (:meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_kernel`);
+3. :func:`finish_interval`: pose, displacement and velocity over the interval, divergence, wall
+   contact, the locomotion mode (the statistics' Schmitt trigger,
+   :func:`~cilia_envs.analysis.modes.schmitt_step`), the trail, the task's reward
+   (:func:`~cilia_envs.envs.tasks.task_interval`) and the float32 observation, clipped.
+
+Everything a sub-env's interval produces lives in one ``(B, n)`` float array ``out`` whose
+columns :class:`Columns` names; the core exposes them as views (``core.position``...). A map
+that is not a :class:`VibrationMap` or a task written in NumPy is applied by the core in Python
+around these calls (slower, same results).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from cilia_envs.analysis.modes import Mode, schmitt_step
+from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_observation
+from cilia_envs.physics.vibration import power_law
+
+# Indices of ``consts`` (one float array per core).
+GAMMA_MAX, FORCE_MAX, TORQUE_SCALE, GAMMA_COST, NUDGE_COST = 0, 1, 2, 3, 4
+N_NUDGES, USE_TABLE, SPAN, N_TASK_OBS, CONTROL_DT = 5, 6, 7, 8, 9
+SCORE_FLOOR, ENTER, LEAVE, POSITION_SCALE, NEAR_WALL, DIM = 10, 11, 12, 13, 14, 15
+N_CONSTS = 16
+#: Columns of ``per_env`` (one row per sub-env): the map's kernel_params, then the vortex rate.
+MAP_PARAMS, ROTATION_RATE = slice(0, 6), 6
+N_PER_ENV = 7
+
+
+@dataclass(frozen=True)
+class Columns:
+    """Column indices of the ``out`` array of a scene of dimension ``dim``.
+
+    ``position`` (dim), ``displacement`` (dim) and ``velocity`` (1 in 1D: ``V_x``; 3 in 2D:
+    ``V_x, V_y, omega``) are the first columns; then one column per scalar.
+    """
+
+    dim: int
+
+    @property
+    def n_velocity(self) -> int:  # noqa: D102
+        return 1 if self.dim == 1 else 3
+
+    @property
+    def position(self) -> slice:  # noqa: D102
+        return slice(0, self.dim)
+
+    @property
+    def displacement(self) -> slice:  # noqa: D102
+        return slice(self.dim, 2 * self.dim)
+
+    @property
+    def velocity(self) -> slice:  # noqa: D102
+        return slice(2 * self.dim, 2 * self.dim + self.n_velocity)
+
+    def scalar(self, name: str) -> int:
+        """Index of a scalar column (see :data:`SCALARS`)."""
+        return 2 * self.dim + self.n_velocity + SCALARS.index(name)
+
+    @property
+    def size(self) -> int:  # noqa: D102
+        return 2 * self.dim + self.n_velocity + len(SCALARS)
+
+
+#: The scalar columns after the pose, in order (their offset is the same in compiled code).
+SCALARS = ("gamma", "drive", "time_s", "steps", "wall_contact", "diverged", "gamma_cost",
+           "nudge_cost", "reward", "terminated", "due")  # fmt: skip
+_GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = 0, 1, 2, 3, 4, 5
+_COST_G, _COST_N, _REWARD, _TERM, _DUE = 6, 7, 8, 9, 10
+
+
+@njit(cache=True, inline="always")
+def _first_scalar(dim):
+    return 2 * dim + (1 if dim == 1 else 3)
+
+
+@njit(cache=True)
+def prepare_interval(
+    actions, y, before, per_env, consts, out, drive, noise, force, torque
+):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
+    """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
+
+    Args:
+        actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
+        y: ``(B, S)`` engine state.
+        before: ``(B, 1)`` (1D) or ``(B, 3)`` (2D): receives ``y``'s pose columns.
+        per_env: ``(B, N_PER_ENV)`` per-sub-env table (map parameters, vortex rate).
+        consts: ``(N_CONSTS,)`` the core's constants (the module's indices name them).
+        out: ``(B, n)`` outputs; ``gamma``, ``drive`` and the two cost columns are written.
+        drive: ``(B, 1)`` engine drive, written when ``consts[USE_TABLE]`` (else by the core).
+        noise: ``(B,)`` engine noise, likewise.
+        force: ``(B, dim)`` nudge force, written when there are nudges.
+        torque: ``(B,)`` nudge torque (2D nudges).
+    """
+    n_sys, k = actions.shape
+    for b in range(n_sys):
+        for j in range(k):
+            if not math.isfinite(actions[b, j]):
+                return b * k + j
+    dim = int(consts[DIM])
+    s0 = _first_scalar(dim)
+    n_nudges = int(consts[N_NUDGES])
+    gamma_max = consts[GAMMA_MAX]
+    for b in range(n_sys):
+        a0 = min(max(actions[b, 0], -1.0), 1.0)
+        gamma = gamma_max * 0.5 * (a0 + 1.0)
+        out[b, s0 + _GAMMA] = gamma
+        if consts[USE_TABLE] > 0.0:
+            a, d = power_law(gamma, per_env[b, 0:6])
+            drive[b, 0] = a
+            noise[b] = a * d
+            out[b, s0 + _DRIVE] = a
+        out[b, s0 + _COST_G] = consts[GAMMA_COST] * gamma / gamma_max
+        squares = 0.0
+        for j in range(n_nudges):
+            aj = min(max(actions[b, 1 + j], -1.0), 1.0)
+            squares += aj * aj
+            if j < dim:
+                force[b, j] = consts[FORCE_MAX] * aj
+            else:
+                torque[b] = consts[TORQUE_SCALE] * aj
+        out[b, s0 + _COST_N] = consts[NUDGE_COST] * (squares / n_nudges) if n_nudges else 0.0
+        for j in range(before.shape[1]):
+            before[b, j] = y[b, j]
+    return -1
+
+
+@njit(cache=True, inline="always")
+def _nan_to_num(v):
+    """NumPy's ``nan_to_num`` of one float: NaN -> 0, +-inf -> +-the largest float."""
+    if math.isnan(v):
+        return 0.0
+    if math.isinf(v):
+        return 1.7976931348623157e308 if v > 0 else -1.7976931348623157e308
+    return v
+
+
+@njit(cache=True)
+def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, leave, scores):
+    """The mode after one interval (the envs' docstrings: 2D Schmitt trigger; 1D rest rule)."""
+    if dim == 2:
+        current = -1
+        if mode == Mode.TRANSLATION:
+            current = 0
+        elif mode == Mode.ROTATION_CW:
+            current = 1
+        elif mode == Mode.ROTATION_CCW:
+            current = 2
+        scores[0] = speed_score
+        scores[1] = -omega_score
+        scores[2] = omega_score
+        index = schmitt_step(scores, current, enter, leave)
+        if index == 0:
+            return Mode.TRANSLATION
+        if index == 1:
+            return Mode.ROTATION_CW
+        if index == 2:
+            return Mode.ROTATION_CCW
+        return Mode.STATIC
+    scores[0] = abs(speed_score)
+    index = schmitt_step(scores[:1], 0 if mode == Mode.TRANSLATION else -1, enter, leave)
+    if index == 0:
+        return Mode.TRANSLATION
+    return Mode.TRAPPED if near_wall and driven else Mode.STATIC
+
+
+@njit(cache=True)
+def finish_interval(
+    y, status, time, records, before, out, modes, per_env, consts, obs, bounds, trail,
+    task_params, task_state, active,
+):  # fmt: skip  # pragma: no cover (compiled; the envs' tests check it against NumPy)
+    """Outputs, mode, trail, task reward and observation after the engine's interval.
+
+    Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
+    (marked in the ``due`` column). ``obs`` gets the pose entries and, for a compiled task, the
+    task's; entries past those (the cilia) are the core's.
+    """
+    n_sys = y.shape[0]
+    dim = int(consts[DIM])
+    nv = 1 if dim == 1 else 3
+    s0 = _first_scalar(dim)
+    span = consts[SPAN]
+    charged = task_params[1] > 0.0
+    scores = np.zeros(3)
+    task_obs = np.zeros(max(int(consts[N_TASK_OBS]), 1))
+    n_due = 0
+    for b in range(n_sys):
+        diverged = status[b] != 0
+        if not diverged:
+            time[b] += span
+        for j in range(nv):
+            change = 0.0 if diverged else y[b, j] - before[b, j]
+            if j < dim:
+                if not diverged:
+                    out[b, j] = y[b, j]
+                out[b, dim + j] = change
+            out[b, 2 * dim + j] = change / span
+        out[b, s0 + _DIVERGED] = 1.0 if diverged else 0.0
+        contact = records[b, 0, records.shape[2] - 1] > 0.5
+        out[b, s0 + _WALL] = 1.0 if contact and not diverged else 0.0
+        out[b, s0 + _STEPS] += 1.0
+        out[b, s0 + _TIME] = out[b, s0 + _STEPS] * consts[CONTROL_DT]
+        drive = out[b, s0 + _DRIVE]
+        v_ref = max(drive, consts[SCORE_FLOOR])
+        vx = out[b, 2 * dim]
+        if dim == 2:
+            speed_score = math.hypot(vx, out[b, 2 * dim + 1]) / v_ref
+            omega_score = out[b, 2 * dim + 2] / (v_ref * per_env[b, ROTATION_RATE])
+        else:
+            speed_score = vx / v_ref
+            omega_score = 0.0
+        near_wall = abs(out[b, 0]) >= consts[NEAR_WALL]
+        modes[b] = next_mode(dim, modes[b], speed_score, omega_score, near_wall, drive > 0.0,
+                              consts[ENTER], consts[LEAVE], scores)  # fmt: skip
+        length = trail.shape[1]
+        if length > 0:
+            slot = int(out[b, s0 + _STEPS]) % length
+            for j in range(dim):
+                trail[b, slot, j] = out[b, j]
+        reward, due = task_interval(task_params, task_state, b, out[b, 0], out[b, dim],
+                                    modes[b], out[b, s0 + _TIME], active[b])  # fmt: skip
+        if charged:
+            reward = reward - out[b, s0 + _COST_G] - out[b, s0 + _COST_N]
+        out[b, s0 + _REWARD] = reward if active[b] else 0.0
+        out[b, s0 + _TERM] = 1.0 if diverged else 0.0
+        out[b, s0 + _DUE] = 1.0 if due else 0.0
+        n_due += 1 if due else 0
+        _observe_one(b, y, out, consts, obs[b], bounds, task_params, task_state, task_obs)
+    return n_due
+
+
+@njit(cache=True)
+def _observe_one(b, y, out, consts, obs_b, bounds, task_params, task_state, task_obs):
+    """Pose entries and, for a compiled task, the task's inputs of sub-env ``b``'s observation.
+
+    2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
+    ``V_x``; every entry with NaN as 0 and clipped to ``bounds``.
+    """
+    dim = int(consts[DIM])
+    n_pose = 2 if dim == 1 else 7
+    n_task = 0 if int(task_params[0]) == PYTHON_TASK else int(consts[N_TASK_OBS])
+    if dim == 2:
+        phi = _nan_to_num(y[b, 2])
+        pose = (out[b, 0] / consts[POSITION_SCALE], out[b, 1] / consts[POSITION_SCALE],
+                math.cos(phi), math.sin(phi), out[b, 4], out[b, 5], out[b, 6])  # fmt: skip
+        for j in range(7):
+            obs_b[j] = _clip(pose[j], bounds, j)
+    else:
+        obs_b[0] = _clip(out[b, 0] / consts[POSITION_SCALE], bounds, 0)
+        obs_b[1] = _clip(out[b, 2], bounds, 1)
+    if n_task > 0:
+        task_observation(task_params, task_state, b, task_obs[:n_task])
+        for j in range(n_task):
+            obs_b[n_pose + j] = _clip(task_obs[j], bounds, n_pose + j)
+
+
+@njit(cache=True)
+def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
+    """:func:`_observe_one` for the sub-envs ``rows`` (after a reset, a restore, a due task)."""
+    task_obs = np.zeros(max(int(consts[N_TASK_OBS]), 1))
+    for b in rows:
+        _observe_one(b, y, out, consts, obs[b], bounds, task_params, task_state, task_obs)
+
+
+@njit(cache=True, inline="always")
+def _clip(value, bounds, j):
+    """``value`` with NaN as 0, clipped to ``bounds[:, j]``, as float32."""
+    v = 0.0 if math.isnan(value) else value
+    return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))
+
+
+def trail_in_order(trail: np.ndarray, steps: int) -> np.ndarray:
+    """A ring-buffer trail ``(L, dim)`` (latest at ``steps % L``), oldest first, filled rows."""
+    if trail.shape[0] == 0:
+        return trail
+    ordered = np.roll(trail, -((steps % trail.shape[0]) + 1), axis=0)
+    return ordered[np.all(np.isfinite(ordered), axis=1)]
