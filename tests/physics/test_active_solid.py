@@ -342,3 +342,42 @@ def test_walkers_are_placed_apart_and_overcrowding_is_refused():
                     walkers=40).initial_state(0)  # fmt: skip
     with pytest.raises(ValueError, match="2D boundary"):
         ActiveSolid("square10", ActiveSolidParams(), Track(40.0), walkers=2)
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_bound_kernel_is_advance_bit_for_bit(dim):
+    boundary = Track(40.0) if dim == 1 else DiskArena(12.0)
+    design = "bidirectional5" if dim == 1 else "square5"
+    solid = ActiveSolid(design, ActiveSolidParams(noise=0.1, dt=0.01), boundary, n_systems=5)
+    a, b = solid.initial_state(3), solid.initial_state(3)
+    drive = np.linspace(0.5, 1.2, 5)[:, None].copy()
+    noise = np.full(5, 0.05)
+    force = np.full((5, dim), 0.1)
+    torque = np.zeros(5) if dim == 1 else np.full(5, 0.3)
+    records = np.zeros((5, 1, 3 if dim == 1 else 7))
+    call = solid.bound_kernel(b, 40, drive=drive, noise=noise, force=force, torque=torque,
+                              records=records)  # fmt: skip
+    for _ in range(3):
+        rec = solid.advance(a, 40, drive=drive[:, 0], noise=noise, force=force, torque=torque,
+                            record_every=40)  # fmt: skip
+        call()
+        np.testing.assert_array_equal(a.y, b.y)
+        np.testing.assert_array_equal(a.rng, b.rng)
+        np.testing.assert_array_equal(rec.contact[:, -1], records[:, 0, -1] > 0.5)
+    drive[:] = 0.0  # the call reads the arrays when it runs
+    solid.advance(a, 40, drive=0.0, noise=noise, force=force, torque=torque)
+    call()
+    np.testing.assert_array_equal(a.y, b.y)
+
+
+def test_bound_kernel_rejects_wrong_arrays():
+    solid = ActiveSolid("square5", ActiveSolidParams(), DiskArena(12.0), n_systems=2)
+    state = solid.initial_state(0)
+    good = {"drive": np.zeros((2, 1)), "noise": np.zeros(2), "force": np.zeros((2, 2)),
+            "torque": np.zeros(2), "records": np.zeros((2, 1, 7))}  # fmt: skip
+    for name, bad in [("drive", np.zeros((2, 3))), ("noise", np.zeros(2, np.float32)),
+                      ("force", np.zeros((2, 1))), ("records", np.zeros((2, 1, 3)))]:  # fmt: skip
+        with pytest.raises(ValueError, match=name):
+            solid.bound_kernel(state, 10, **{**good, name: bad})
+    with pytest.raises(ValueError, match="n_steps"):
+        solid.bound_kernel(state, 0, **good)

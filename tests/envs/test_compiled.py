@@ -1,0 +1,233 @@
+"""The compiled env step against an independent NumPy replay through the engine's public API.
+
+The replay advances a copy of the env's engine state with :meth:`ActiveSolid.advance` (the
+controls from the map's public ``controls``), classifies the whole velocity series with
+:func:`classify_2d` / :func:`classify_1d`, and rebuilds observations and rewards from the
+env docstrings' formulas; the env must agree bit for bit (rewards to rounding).
+"""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import cilia_envs  # noqa: F401 (registers the envs)
+from cilia_envs.analysis.modes import Mode, classify_1d, classify_2d
+from cilia_envs.envs.base import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR
+from cilia_envs.envs.compiled import trail_in_order
+from cilia_envs.envs.tasks import COMMANDABLE_MODES, ShuttleTask, Task
+from cilia_envs.physics.vibration import VibrationMap
+
+
+def numpy_controls(m: VibrationMap, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The map's docstring formulas in NumPy (independent of the compiled power law)."""
+    u = np.maximum(0.0, (gamma - m.gamma_onset) / (m.gamma_ref - m.gamma_onset))
+    a = u**m.speed_exponent
+    d = np.where(u > 0, np.minimum(m.noise * u**m.noise_exponent, m.noise_max), 0.0)
+    return a, a * d
+
+
+def replay(env_id: str, n_steps: int, seed: int, **kwargs):
+    """Run the env on random actions beside the NumPy replay; return both sides' series."""
+    env = gym.make(env_id, **kwargs).unwrapped
+    obs, info = env.reset(seed=seed)
+    core = env.core
+    state = core.state.copy()
+    solid, cfg, dim = core.solid, core.config, core.dim
+    rng = np.random.default_rng(seed + 1)
+    span = cfg.n_substeps * core.dt
+    got, want = [], []
+    series = []
+    for _ in range(n_steps):
+        action = rng.uniform(-1.3, 1.3, env.action_space.shape).astype(np.float32)
+        a = np.clip(action.astype(np.float64), -1, 1)
+        gamma = cfg.gamma_max * 0.5 * (a[0] + 1.0)
+        drive, noise = core.maps[0].controls(np.array([gamma]))
+        force = cfg.force_max * a[1 : 1 + dim] if cfg.nudges else np.zeros(dim)
+        torque = cfg.torque_max * core.design.inertia * a[3] if cfg.nudges and dim == 2 else 0.0
+        before = state.y[0, : 3 if dim == 2 else 1].copy()
+        rec = solid.advance(state, cfg.n_substeps, drive=drive, noise=noise, force=force[None],
+                            torque=torque, record_every=cfg.n_substeps,
+                            on_divergence="flag")  # fmt: skip
+        velocity = (state.y[0, : 3 if dim == 2 else 1] - before) / span
+        series.append((velocity, drive[0]))
+        obs, reward, term, _, info = env.step(action)
+        got.append((obs, reward, info, core.state.y.copy()))
+        want.append((state.y.copy(), velocity, gamma, bool(rec.contact[0, -1])))
+        assert not term
+    env.close()
+    return env, got, want, series
+
+
+@pytest.mark.parametrize("nudges", [False, True])
+def test_2d_step_equals_the_numpy_replay(nudges):
+    env, got, want, series = replay("CiliaWalker2D-v0", 120, 4, nudges=nudges)
+    core = env.core
+    v_ref = np.array([max(d, MODE_SCALE_FLOOR) for _, d in series])
+    vel = np.array([v for v, _ in series])
+    modes = classify_2d(np.hypot(vel[:, 0], vel[:, 1]) / v_ref,
+                        vel[:, 2] / (v_ref * core.rotation_rates[0]), 1.0, 1.0,
+                        enter=MODE_ENTER, leave=MODE_LEAVE)  # fmt: skip
+    radius = core.boundary.radius
+    for k, ((obs, _, info, y), (y_ref, v, gamma, contact)) in enumerate(
+        zip(got, want, strict=True)
+    ):
+        np.testing.assert_array_equal(y, y_ref)
+        assert info["gamma"] == gamma
+        assert info["wall_contact"] == contact
+        assert info["mode"] == modes[k]
+        phi = y_ref[0, 2]
+        pose = [y_ref[0, 0] / radius, y_ref[0, 1] / radius, np.cos(phi), np.sin(phi), *v]
+        np.testing.assert_allclose(obs[:7], np.float32(pose), rtol=1e-6, atol=1e-7)
+        one_hot = np.zeros(3, np.float32)
+        one_hot[COMMANDABLE_MODES.index(info["commanded_mode"])] = 1.0
+        np.testing.assert_array_equal(obs[7:10], one_hot)
+    assert len({int(m) for m in modes}) >= 2  # the replay saw more than one mode
+
+
+def test_2d_reward_is_the_mode_indicator_minus_the_costs():
+    env = gym.make("CiliaWalker2D-v0", nudges=True).unwrapped
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    cfg = env.core.config
+    command = env.core.task.info_of(0)["commanded_mode"]
+    for _ in range(80):
+        action = rng.uniform(-1, 1, 4)
+        _, reward, _, _, info = env.step(action)
+        cost = cfg.gamma_cost * info["gamma"] / cfg.gamma_max + cfg.nudge_cost * np.mean(
+            action[1:] ** 2
+        )
+        assert reward == pytest.approx(float(info["mode"] == command) - cost, abs=1e-12)
+        command = info["commanded_mode"]
+
+
+def test_1d_shuttle_step_equals_the_numpy_replay():
+    env, got, want, series = replay("CiliaWalker1D-v0", 150, 2, nudges=True)
+    core = env.core
+    v_ref = np.array([max(d, MODE_SCALE_FLOOR) for _, d in series])
+    vel = np.array([v[0] for v, _ in series])
+    moving = classify_1d(vel / v_ref, 1.0, enter=MODE_ENTER, leave=MODE_LEAVE) == Mode.TRANSLATION
+    half = 0.5 * core.boundary.length
+    for k, ((obs, _, info, y), (y_ref, v, gamma, _)) in enumerate(zip(got, want, strict=True)):
+        np.testing.assert_array_equal(y, y_ref)
+        assert info["gamma"] == gamma
+        assert (info["mode"] == Mode.TRANSLATION) == moving[k]
+        if not moving[k]:
+            near = abs(y_ref[0, 0]) >= core.near_wall_distance and series[k][1] > 0
+            assert info["mode"] == (Mode.TRAPPED if near else Mode.STATIC)
+        np.testing.assert_allclose(obs[:2], np.float32([y_ref[0, 0] / half, v[0]]), rtol=1e-6)
+        assert obs[2] == info["target_end"]
+
+
+@dataclass
+class NumpyShuttle(Task):
+    """The shuttle rule (no dwell) written in NumPy, as a user's task would be."""
+
+    name = "numpy-shuttle"
+    dims = (1,)
+    n_obs = 1
+    charged = True
+
+    def reset(self, b, rng, core):
+        self.state[b] = (1.0 if rng.random() < 0.5 else -1.0), 0.0
+
+    def step(self, core, active):
+        target = self.state[:, 0]
+        reward = target * core.displacement[:, 0] / core.position_limit
+        met = active & (target * core.position[:, 0] >= 0.9 * core.position_limit)
+        self.state[:, 0] = np.where(met, -target, target)
+        return np.where(active, reward + met, 0.0), np.zeros(len(active), dtype=bool)
+
+    def observe(self, n_envs):
+        return self.state[:, :1].copy()
+
+    def obs_bounds(self):
+        return np.array([-1.0]), np.array([1.0])
+
+    def info(self):
+        return {"target_end": self.state[:, 0].astype(np.int64)}
+
+
+@dataclass(frozen=True)
+class WrappedMap:
+    """A GammaMap that is not a VibrationMap (the core applies it in Python)."""
+
+    inner: VibrationMap
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def controls(self, gamma):
+        return self.inner.controls(gamma)
+
+
+def test_numpy_task_and_map_give_the_compiled_trajectory():
+    """A NumPy task and map run around the compiled calls and reproduce the compiled path."""
+    kwargs = {"nudges": True}
+    fast = gym.make("CiliaWalker1D-v0", task=ShuttleTask(), **kwargs)
+    slow = gym.make("CiliaWalker1D-v0", task=NumpyShuttle(), **kwargs,
+                    vibration=WrappedMap(VibrationMap.bidirectional()))  # fmt: skip
+    assert not slow.unwrapped.core._vibration_table
+    assert slow.unwrapped.core._python_task
+    o1, _ = fast.reset(seed=3)
+    o2, _ = slow.reset(seed=3)
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        a = rng.uniform(-1, 1, 2).astype(np.float32)
+        o1, r1, *_, i1 = fast.step(a)
+        o2, r2, *_, i2 = slow.step(a)
+        np.testing.assert_allclose(o1, o2, rtol=1e-6, atol=1e-7)
+        assert r1 == pytest.approx(r2, abs=1e-12)
+        assert i1["mode"] == i2["mode"]
+        assert i1["target_end"] == i2["target_end"]
+
+
+def test_a_bad_map_output_is_reported():
+    @dataclass(frozen=True)
+    class Broken(WrappedMap):
+        def controls(self, gamma):
+            a, d = numpy_controls(self.inner, np.asarray(gamma))
+            return a, -d - 1.0
+
+    env = gym.make("CiliaWalker1D-v0", vibration=Broken(VibrationMap.bidirectional()))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite and >= 0"):
+        env.step(np.array([0.5], np.float32))
+
+
+def test_trail_is_kept_only_when_rendering_and_comes_out_oldest_first():
+    quiet = gym.make("CiliaWalker2D-v0").unwrapped
+    assert quiet.core.trail.shape[1] == 0
+    env = gym.make("CiliaWalker2D-v0", render_mode="rgb_array", trail_length=5).unwrapped
+    env.reset(seed=0)
+    seen = [env.core.position[0].copy()]
+    for _ in range(7):
+        env.step(np.array([1.0], np.float32))
+        seen.append(env.core.position[0].copy())
+    np.testing.assert_array_equal(env.core.trail_of(0), np.array(seen[-5:]))
+    ring = np.full((4, 1), np.nan)
+    ring[0], ring[1] = 1.0, 2.0  # two samples, latest at slot 1
+    np.testing.assert_array_equal(trail_in_order(ring, 1)[:, 0], [1.0, 2.0])
+
+
+def test_unpickled_core_steps_its_own_state():
+    env = gym.make("CiliaWalker2D-v0")
+    env.reset(seed=2)
+    clone = pickle.loads(pickle.dumps(env))
+    a = np.array([0.4], np.float32)
+    for _ in range(20):
+        o1 = env.step(a)[0]
+        o2 = clone.step(a)[0]
+    np.testing.assert_array_equal(o1, o2)
+    assert clone.unwrapped.core.state.time[0] == env.unwrapped.core.state.time[0] > 0
+
+
+def test_the_power_law_is_the_docstring_formula():
+    gamma = np.linspace(0.0, 7.0, 2001)
+    for m in (VibrationMap.bidirectional(), VibrationMap.isotropic(), VibrationMap(noise=0.3)):
+        for got, want in zip(m.controls(gamma), numpy_controls(m, gamma), strict=True):
+            np.testing.assert_allclose(got, want, rtol=1e-14, atol=0.0)
