@@ -7,6 +7,9 @@ All in one run, on one machine state: for each registered id,
 * the raw engine doing the same physics per step (``ActiveSolid.advance`` with the same
   controls, records and batch size; for the single cilium its ``advance`` with the env's
   steps and wall-check records), which the env's overhead is measured against;
+* the compiled kernel alone: the same physics through
+  :meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_kernel` (no per-call checks), the
+  floor any env built on the engine pays per step (the walker envs call it this way);
 * the native vector env at B = 1, 16, 256 (env-steps/s = B x calls/s) beside the raw engine
   at the same B;
 * ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step.
@@ -103,6 +106,25 @@ def bench_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
     return _median_rate(run, n, repeats, per_call=num_envs)
 
 
+def bench_kernel(env_id: str, num_envs: int, n: int, repeats: int) -> float:
+    """The same physics as :func:`bench_engine` through the bound kernel (no checks per call)."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    core = vec.unwrapped.core
+    solid = ActiveSolid(core.design, core.solid.params, core.boundary, n_systems=num_envs)
+    state = solid.initial_state(0)
+    drive, noise = core.maps[0].controls(np.full(num_envs, 3.0))
+    call = solid.bound_kernel(state, core.config.n_substeps, drive=drive[:, None].copy(),
+                              noise=noise, force=np.zeros((num_envs, solid.dim)),
+                              torque=np.zeros(num_envs),
+                              records=np.zeros((num_envs, 1, 7 - 4 * (solid.dim == 1))))  # fmt: skip
+
+    def run(k):
+        for _ in range(k):
+            call()
+
+    return _median_rate(run, n, repeats, per_call=num_envs)
+
+
 def bench_cilium_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
     """The same physics as one single-cilium env step: ``advance`` at Gamma = 3."""
     vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
@@ -140,6 +162,9 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
         engine1 = engine(env_id, 1, n, repeats)
         rows.append({"what": "gym.make", "env": env_id, "B": 1, "rate": single})
         rows.append({"what": "raw engine", "env": env_id, "B": 1, "rate": engine1})
+        if env_id not in ENGINES:  # the walkers: also the bare compiled kernel
+            rows.append({"what": "kernel", "env": env_id, "B": 1,
+                         "rate": bench_kernel(env_id, 1, n, repeats)})  # fmt: skip
         for b in sizes:
             calls = max(n // b, 20)
             rows.append({"what": "vector env", "env": env_id, "B": b,
@@ -167,7 +192,12 @@ def summary(res: dict) -> list[str]:
         eng_us = 1e6 / rate[("raw engine", env_id, 1)]
         lines.append(f"{env_id} gym.make: {1e6 / env_us:8.0f} steps/s ({env_us:.1f} us); engine "
                      f"{eng_us:.1f} us; overhead {env_us - eng_us:.1f} us = "
-                     f"{(env_us - eng_us) / cartpole_us:.1f} CartPole steps")  # fmt: skip
+                     f"{(env_us - eng_us) / cartpole_us:.2f} CartPole steps")  # fmt: skip
+        if ("kernel", env_id, 1) in rate:
+            k_us = 1e6 / rate[("kernel", env_id, 1)]
+            lines.append(f"  bare compiled kernel {k_us:.1f} us; overhead over it "
+                         f"{env_us - k_us:.1f} us = {(env_us - k_us) / cartpole_us:.2f} CartPole "
+                         "steps")  # fmt: skip
         for b in sorted({r["B"] for r in res["rows"] if r["what"] == "vector env"}):
             v, e = rate[("vector env", env_id, b)], rate[("raw engine", env_id, b)]
             lines.append(f"  B={b:4d}: vector {v:10.0f} env-steps/s, engine {e:10.0f}, "

@@ -28,6 +28,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
+from numba import njit
 
 from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics import kernels
@@ -179,15 +180,52 @@ class Records:
         return np.hypot(self.vx, self.vy)
 
 
-def _per_system(name: str, value: float | np.ndarray, n_systems: int) -> np.ndarray:
+def _float_array(value: float | np.ndarray) -> np.ndarray:
+    """``value`` as a C-contiguous float64 array (no copy when it already is one)."""
     arr = np.asarray(value, dtype=np.float64)
+    return arr if arr.flags.c_contiguous else np.ascontiguousarray(arr)
+
+
+def _per_system(name: str, value: float | np.ndarray, n_systems: int) -> np.ndarray:
+    """One value per system: a scalar is repeated; finiteness is checked by the caller."""
+    if isinstance(value, (int, float)):
+        return np.full(n_systems, float(value))
+    arr = _float_array(value)
     if arr.ndim == 0:
         arr = np.full(n_systems, float(arr))
     if arr.shape != (n_systems,):
         raise ValueError(f"{name} must be a scalar or have shape ({n_systems},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr}")
     return arr
+
+
+@njit(cache=True)
+def _check_controls(drive, noise, force, torque, dim):  # pragma: no cover (compiled)
+    """``(code, max_speed)``: code 0 when every control is valid (see ``_controls``' messages).
+
+    ``max_speed`` is the largest drive plus the largest force magnitude (``|F|`` in 2D).
+    """
+    top_drive = 0.0
+    for v in drive.ravel():
+        if not (math.isfinite(v) and v >= 0.0):
+            return 1, 0.0
+        top_drive = max(top_drive, v)
+    for v in noise:
+        if not (math.isfinite(v) and v >= 0.0):
+            return 2, 0.0
+    top_force = 0.0
+    for b in range(force.shape[0]):
+        magnitude = 0.0
+        for j in range(force.shape[1]):
+            if not math.isfinite(force[b, j]):
+                return 3, 0.0
+            magnitude = math.hypot(magnitude, force[b, j])
+        top_force = max(top_force, magnitude)
+    for v in torque:
+        if not math.isfinite(v):
+            return 4, 0.0
+        if dim == 1 and v != 0.0:
+            return 5, 0.0
+    return 0, top_drive + top_force
 
 
 class ActiveSolid:
@@ -397,41 +435,35 @@ class ActiveSolid:
     # -- stepping ------------------------------------------------------------------------------
     def _controls(self, n_steps, drive, noise, force, torque):
         b = self.n_rows
-        drive_arr = np.asarray(drive, dtype=np.float64)
+        drive_arr = _float_array(drive)
         if drive_arr.ndim <= 1:  # constant over the call: one column, read at every step
             drive_arr = _per_system("drive", drive_arr, b)[:, None]
         elif drive_arr.shape != (b, n_steps):
             raise ValueError(
                 f"drive must be a scalar, shape ({b},) or ({b}, {n_steps}), got {drive_arr.shape}"
             )
-        if not np.all(np.isfinite(drive_arr)) or np.any(drive_arr < 0):
-            raise ValueError("drive amplitudes must be finite and >= 0")
         noise_arr = self.noise if noise is None else _per_system("noise", noise, b)
-        if np.any(noise_arr < 0):
-            raise ValueError(f"noise must be >= 0, got {noise_arr}")
-        force_arr = np.asarray(force, dtype=np.float64)
+        force_arr = _float_array(force)
         if force_arr.ndim == 0:
             force_arr = np.full((b, self.dim), float(force_arr))
         elif force_arr.shape == (self.dim,):
-            force_arr = np.broadcast_to(force_arr, (b, self.dim))
-        if force_arr.shape != (b, self.dim) or not np.all(np.isfinite(force_arr)):
+            force_arr = np.ascontiguousarray(np.broadcast_to(force_arr, (b, self.dim)))
+        if force_arr.shape != (b, self.dim):
             raise ValueError(
                 f"force must be finite, a scalar or shape ({self.dim},) or ({b}, {self.dim}), "
                 f"got shape {force_arr.shape}"
             )
         torque_arr = _per_system("torque", torque, b)
-        if self.dim == 1 and np.any(torque_arr != 0):
-            raise ValueError("torque has no meaning on a 1D track; pass 0")
-        max_speed = float(np.max(drive_arr, initial=0.0)) + float(
-            np.max(np.hypot.reduce(force_arr, axis=1) if self.dim == 2 else np.abs(force_arr))
-        )
+        code, max_speed = _check_controls(drive_arr, noise_arr, force_arr, torque_arr, self.dim)
+        if code:
+            problem = {1: "drive amplitudes must be finite and >= 0",
+                       2: f"noise must be finite and >= 0, got {noise_arr}",
+                       3: f"force must be finite, got {force_arr}",
+                       4: f"torque must be finite, got {torque_arr}",
+                       5: "torque has no meaning on a 1D track; pass 0"}[code]  # fmt: skip
+            raise ValueError(problem)
         check_step_stability(self.dt, self._min_inertia, self._min_tau, max_speed)
-        return (
-            np.ascontiguousarray(drive_arr),
-            np.ascontiguousarray(noise_arr),
-            np.ascontiguousarray(force_arr),
-            np.ascontiguousarray(torque_arr),
-        )
+        return drive_arr, noise_arr, force_arr, torque_arr
 
     def advance(
         self,
@@ -477,7 +509,7 @@ class ActiveSolid:
         n_rec = n_steps // record_every if record_every else 0
         columns = 3 if self.dim == 1 else 7
         records = np.full((self.n_rows, max(n_rec, 1), columns), np.nan)
-        already = state.status != 0
+        already = state.status.copy()
         parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
         common = (self.inertia, self.tau_n, noise_arr, drive_arr, force_arr)
         tail = (self.dt, self._scheme, int(n_steps), int(record_every), records)
@@ -493,11 +525,8 @@ class ActiveSolid:
                 arena_status = state.status.reshape(self.n_systems, self.walkers).max(axis=1)
                 state.status[:] = np.repeat(arena_status, self.walkers)
         t0 = state.time[0]
-        healthy = state.status == 0
-        state.time[healthy] += n_steps * self.dt
-        newly = np.flatnonzero(~healthy & ~already)
-        if newly.size and on_divergence == "raise":
-            b = int(newly[0])
+        b = _advance_clocks(state.status, already, state.time, n_steps * self.dt)
+        if b >= 0 and on_divergence == "raise":
             raise SimulationDiverged(b, int(state.status[b]), self.describe_system(b))
         if not record_every:
             return None
@@ -589,6 +618,18 @@ class ActiveSolid:
             f"D={self.noise[b]:g}, dt={self.dt:g}, scheme={self.params.scheme}, "
             f"boundary={self.boundary!r}"
         )
+
+
+@njit(cache=True)
+def _advance_clocks(status, before, time, span):  # pragma: no cover (compiled)
+    """Add ``span`` to the healthy systems' clocks; return the first newly diverged, or -1."""
+    first = -1
+    for b in range(status.shape[0]):
+        if status[b] == 0:
+            time[b] += span
+        elif before[b] == 0 and first < 0:
+            first = b
+    return first
 
 
 def vortex_rotation_rate(design: Design | str, tau_n: float) -> float:
