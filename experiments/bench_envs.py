@@ -113,10 +113,11 @@ def bench_kernel(env_id: str, num_envs: int, n: int, repeats: int) -> float:
     solid = ActiveSolid(core.design, core.solid.params, core.boundary, n_systems=num_envs)
     state = solid.initial_state(0)
     drive, noise = core.maps[0].controls(np.full(num_envs, 3.0))
+    columns = 3 if solid.dim == 1 else 7
     call = solid.bound_kernel(state, core.config.n_substeps, drive=drive[:, None].copy(),
                               noise=noise, force=np.zeros((num_envs, solid.dim)),
                               torque=np.zeros(num_envs),
-                              records=np.zeros((num_envs, 1, 7 - 4 * (solid.dim == 1))))  # fmt: skip
+                              records=np.zeros((num_envs, 1, columns)))  # fmt: skip
 
     def run(k):
         for _ in range(k):
