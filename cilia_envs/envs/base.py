@@ -417,12 +417,11 @@ class WalkerCore(EnvCore):
             force=self._force, torque=self._torque, records=self._records,
         )  # fmt: skip
         self._reward = self.out[:, self.columns.scalar("reward")]
-        self._term_column = self.out[:, self.columns.scalar("terminated")]
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_term_column"):
+        for name in ("_kernel", "_reward"):
             del state[name]
         return state
 
@@ -609,7 +608,7 @@ class WalkerCore(EnvCore):
         n_due = finish_interval(self.state.y, self.state.status, self.state.time, self._records,
                                 self._before, self.out, self.modes, self._per_env, self._consts,
                                 self._obs, self._obs_bounds, self.trail, self._task_params,
-                                self.task.state, active)  # fmt: skip
+                                self.task.state, active, self._terminated)  # fmt: skip
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:
@@ -619,10 +618,9 @@ class WalkerCore(EnvCore):
         if self._python_task:
             reward, terminated = self.task.step(self, active)
             self._reward += np.where(active, reward, 0.0)
-            self._term_column[:] = np.maximum(self._term_column, terminated)
+            self._terminated |= terminated
         if self._python_task or self.config.observe_cilia:
             self._write_python_observation(self._all)
-        np.greater(self._term_column, 0.5, out=self._terminated)
         return self._reward, self._terminated
 
     def _python_controls(self) -> None:
@@ -701,15 +699,21 @@ class _WalkerMixin:
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-        """``action`` as float64 of ``shape`` (the core rejects non-finite values and clips)."""
-        arr = np.asarray(action, dtype=np.float64)
+        """``action`` as a float array of ``shape`` (the core rejects non-finite values, clips).
+
+        float32 (the action space's dtype) and float64 arrays pass without a copy.
+        """
+        arr = np.asarray(action)
+        if arr.dtype != np.float32:
+            arr = arr.astype(np.float64)
         if arr.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {arr.shape}")
         return arr
 
 
 def finite_clipped(actions: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``actions`` clipped to [-1, 1]; ``ValueError`` if an entry is not finite (NumPy cores)."""
+    """``actions`` as float64 clipped to [-1, 1]; ``ValueError`` on a non-finite entry."""
+    actions = np.asarray(actions, dtype=np.float64)
     if not np.all(np.isfinite(actions)):
         raise ValueError(f"action must be finite, got {actions.tolist()}")
     return np.clip(actions, -1.0, 1.0)

@@ -79,9 +79,9 @@ class Columns:
 
 #: The scalar columns after the pose, in order (their offset is the same in compiled code).
 SCALARS = ("gamma", "drive", "time_s", "steps", "wall_contact", "diverged", "gamma_cost",
-           "nudge_cost", "reward", "terminated", "due")  # fmt: skip
+           "nudge_cost", "reward", "due")  # fmt: skip
 _GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = 0, 1, 2, 3, 4, 5
-_COST_G, _COST_N, _REWARD, _TERM, _DUE = 6, 7, 8, 9, 10
+_COST_G, _COST_N, _REWARD, _DUE = 6, 7, 8, 9
 
 
 @njit(cache=True, inline="always")
@@ -182,13 +182,14 @@ def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, lea
 @njit(cache=True)
 def finish_interval(
     y, status, time, records, before, out, modes, per_env, consts, obs, bounds, trail,
-    task_params, task_state, active,
+    task_params, task_state, active, terminated,
 ):  # fmt: skip  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Outputs, mode, trail, task reward and observation after the engine's interval.
 
     Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
-    (marked in the ``due`` column). ``obs`` gets the pose entries and, for a compiled task, the
-    task's; entries past those (the cilia) are the core's.
+    (marked in the ``due`` column); ``terminated`` (bool) is set where a system diverged (the
+    compiled tasks never end an episode). ``obs`` gets the pose entries and, for a compiled
+    task, the task's; entries past those (the cilia) are the core's.
     """
     n_sys = y.shape[0]
     dim = int(consts[DIM])
@@ -237,7 +238,7 @@ def finish_interval(
         if charged:
             reward = reward - out[b, s0 + _COST_G] - out[b, s0 + _COST_N]
         out[b, s0 + _REWARD] = reward if active[b] else 0.0
-        out[b, s0 + _TERM] = 1.0 if diverged else 0.0
+        terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0
         _observe_one(b, y, out, consts, obs[b], bounds, task_params, task_state, task_obs)
