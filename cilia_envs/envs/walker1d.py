@@ -145,7 +145,7 @@ class CiliaWalker1DEnv(WalkerEnv):
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
     | ``vibration`` | ``VibrationMap.bidirectional()`` | the Gamma map |
     | ``track_length_cm`` | 15.0 | track length |
-    | ``trail_length`` | 100 | rendered trail (steps) |
+    | ``trail_length`` | 100 | rendered trail (steps; kept only with a ``render_mode``) |
 
     ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`: TRANSLATION,
     TRAPPED at a wall, STATIC elsewhere), ``time`` (s), ``wall_contact``, ``diverged``,
@@ -153,7 +153,9 @@ class CiliaWalker1DEnv(WalkerEnv):
 
     ## Vectorized environment
     ``gym.make_vec("CiliaWalker1D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
-    gives :class:`CiliaWalker1DVectorEnv`: all sub-envs advance in one compiled engine call;
+    gives :class:`CiliaWalker1DVectorEnv`: all sub-envs advance in one compiled engine call,
+    between two compiled calls that map the actions to the controls and compute the outputs,
+    modes, rewards and observations (no per-sub-env Python for the built-in tasks and maps);
     autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
     per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
 

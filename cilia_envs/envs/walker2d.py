@@ -144,14 +144,16 @@ class CiliaWalker2DEnv(WalkerEnv):
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
     | ``vibration`` | ``VibrationMap.isotropic()`` | the Gamma map |
     | ``arena_radius_cm`` | 8.0 | arena radius |
-    | ``trail_length`` | 100 | rendered trail (steps) |
+    | ``trail_length`` | 100 | rendered trail (steps; kept only with a ``render_mode``) |
 
     ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`), ``time``
     (s), ``wall_contact``, ``diverged``, ``commanded_mode`` (modes task).
 
     ## Vectorized environment
     ``gym.make_vec("CiliaWalker2D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
-    gives :class:`CiliaWalker2DVectorEnv`: all sub-envs advance in one compiled engine call;
+    gives :class:`CiliaWalker2DVectorEnv`: all sub-envs advance in one compiled engine call,
+    between two compiled calls that map the actions to the controls and compute the outputs,
+    modes, rewards and observations (no per-sub-env Python for the built-in tasks and maps);
     autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
     per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
 
