@@ -204,7 +204,9 @@ METERS: dict[str, Callable[..., _Meter]] = {
 class Trace:
     """One episode's time series, for plotting a protocol (Gamma(t) with its modes).
 
-    ``command`` holds the info entry ``command_name`` (the task's command; -1 without a task).
+    ``command`` holds the info entry ``command_name`` (the task's command; -1 without a task);
+    ``position`` is ``obs[0]`` after each step (``x / (L_track / 2)`` on a track, ``x / R`` in
+    the arena).
     """
 
     command_name: str = ""
@@ -213,6 +215,7 @@ class Trace:
     mode: list[int] = field(default_factory=list)
     command: list[int] = field(default_factory=list)
     actions: list[list[float]] = field(default_factory=list)
+    position: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -292,6 +295,7 @@ def _run_batch(
             trace.mode.append(int(info["mode"][0]))
             trace.command.append(int(info[meter.command_key][0]) if meter.command_key else -1)
             trace.actions.append([float(a) for a in actions[0]])
+            trace.position.append(float(obs[0, 0]))
         active &= ~(terminated | truncated)
         if not active.any():
             break

@@ -8,11 +8,12 @@ Results of one setting (same env id and env kwargs) may be spread over several f
 and learned runs scored separately); they are merged. For each setting the script prints the
 markdown table and writes
 
-* ``agents_curves.png``: the learning curves (mean training-episode return, from each run's
-  ``progress.csv``) with the protocol scores of the best open-loop schedule and of the feedback
-  heuristics as horizontal lines;
-* ``agents_protocol.png``: Gamma(t), the nudge torque when there is one, and the commanded and
-  actual mode sequences of the first protocol episode of each setting's first learned policy.
+* ``<prefix>_curves.png`` (``--prefix``, default ``agents``): the learning curves (mean
+  training-episode return, from each run's ``progress.csv``) with the protocol scores of the
+  best open-loop schedule and of the feedback heuristics as horizontal lines;
+* ``<prefix>_protocol.png``: Gamma(t), the nudge torque when there is one, and the commanded
+  and actual mode sequences (shuttle tasks: the commanded end, the position and the trapped
+  intervals) of the first protocol episode of each setting's first learned policy.
 """
 
 from __future__ import annotations
@@ -129,9 +130,18 @@ def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
             twin.step(t, actions[:, 3], where="pre", color="tab:blue", lw=0.8, alpha=0.7)
             twin.set_ylabel("torque action", color="tab:blue")
             twin.set_ylim(-1.1, 1.1)
-        bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded")
-        bottom.step(t, trace["mode"], where="pre", color="tab:green", lw=1, label="mode")
-        bottom.set_yticks(list(_MODE_NAMES), list(_MODE_NAMES.values()))
+        if trace["command_name"] == "target_end":  # shuttle: where the walker is, and why
+            bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded end")
+            bottom.plot(t, trace["position"], color="tab:green", lw=1, label="x / (L/2)")
+            trapped = np.asarray(trace["mode"]) == Mode.TRAPPED
+            bottom.fill_between(t, -1.1, 1.1, where=trapped, step="pre", color="tab:orange",
+                                alpha=0.25, lw=0, label="trapped at a wall")  # fmt: skip
+            bottom.set_ylim(-1.15, 1.15)
+            bottom.set_ylabel("position")
+        else:
+            bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded")
+            bottom.step(t, trace["mode"], where="pre", color="tab:green", lw=1, label="mode")
+            bottom.set_yticks(list(_MODE_NAMES), list(_MODE_NAMES.values()))
         bottom.legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("time (s)")
     fig.tight_layout()
@@ -139,16 +149,30 @@ def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def plot(settings: Mapping[str, Mapping[str, Any]], out_dir: Path) -> list[Path]:
-    """Write both figures into ``out_dir``; return their paths."""
+#: Traces :func:`plot_protocols` can draw: the mode-switching task, and shuttles with positions.
+PLOTTED_COMMANDS = ("commanded_mode", "target_end")
+
+
+def plot(
+    settings: Mapping[str, Mapping[str, Any]], out_dir: Path, prefix: str = "agents"
+) -> list[Path]:
+    """Write ``<prefix>_curves.png`` and ``<prefix>_protocol.png``; return the paths written.
+
+    A setting's protocol panel shows its first learned policy's trace (a shuttle's only if the
+    trace has positions: results written before they were recorded have none).
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
-    curves, protocol = out_dir / "agents_curves.png", out_dir / "agents_protocol.png"
+    curves, protocol = out_dir / f"{prefix}_curves.png", out_dir / f"{prefix}_protocol.png"
     plot_curves({k: v for k, v in settings.items() if v["runs"]}, curves)
     traces = {}
     for label, entry in settings.items():
         learned = [r for r in entry["results"] if r["name"].startswith(("PPO", "SAC"))]
-        if learned and learned[0]["trace"]["command_name"] == "commanded_mode":
-            traces[f"{label}: {learned[0]['name']}"] = learned[0]["trace"]
+        trace = learned[0]["trace"] if learned else {}
+        drawable = trace.get("command_name") == "commanded_mode" or trace.get("position")
+        if learned and trace.get("command_name") in PLOTTED_COMMANDS and drawable:
+            traces[f"{label}: {learned[0]['name']}"] = trace
+    if not traces:
+        return [curves]
     plot_protocols(traces, protocol)
     return [curves, protocol]
 
@@ -158,11 +182,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     p.add_argument("results", nargs="+", type=Path, help="JSON files of agents/evaluate.py")
     p.add_argument("--out", type=Path, default=Path("docs/figures"))
+    p.add_argument("--prefix", default="agents", help="figure file names' prefix [agents]")
     args = p.parse_args(argv)
     settings = merge(args.results)
     for label, entry in settings.items():
         print(f"\n{label}\n\n{format_table(entry['results'])}")
-    for path in plot(settings, args.out):
+    for path in plot(settings, args.out, args.prefix):
         print(path)
 
 

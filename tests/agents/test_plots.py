@@ -1,0 +1,68 @@
+"""agents/plots.py: merging result files, picking baselines, writing both figures."""
+
+from __future__ import annotations
+
+import json
+
+import matplotlib.image
+import numpy as np
+import pytest
+
+from agents.plots import best_open_loop, merge, plot, read_curve, setting_label
+from cilia_envs.analysis.modes import Mode
+
+
+def _result(name, mean, command_name="target_end", position=True):
+    n = 20
+    trace = {"command_name": command_name, "time": list(np.arange(n) * 0.1),
+             "gamma": [2.0] * n, "mode": [int(Mode.TRAPPED)] * 5 + [int(Mode.TRANSLATION)] * 15,
+             "command": [1] * n, "actions": [[0.0]] * n,
+             "position": list(np.linspace(-1, 1, n)) if position else []}  # fmt: skip
+    summary = {m: {"mean": mean, "std": 1.0, "ci95": 0.5, "n": 100}
+               for m in ("return", "commanded_fraction", "switches", "gamma_energy")}  # fmt: skip
+    return {"name": name, "summary": summary, "trace": trace}
+
+
+def _run_folder(tmp_path):
+    run = tmp_path / "ppo" / "Env_seed0"
+    run.mkdir(parents=True)
+    (run / "progress.csv").write_text(
+        "time/total_timesteps,rollout/ep_rew_mean\n1000,1.5\n2000,\n3000,4.0\n"
+    )
+    (run / "timing.json").write_text(json.dumps({"wall_s": 120.0}))
+    return run
+
+
+def test_merge_groups_files_by_setting_and_plots_both_figures(tmp_path):
+    run = _run_folder(tmp_path)
+    base = {"env_id": "CiliaSingleCilium-v0", "env_kwargs": {}}
+    a = tmp_path / "a.json"
+    b = tmp_path / "b.json"
+    a.write_text(json.dumps({**base, "results": [_result("constant Gamma = 1", 0.1),
+                                                 _result("pulse train 1.5/6", 2.0)]}))  # fmt: skip
+    b.write_text(json.dumps({**base, "runs": [str(run)],
+                             "results": [_result("PPO (1 steps, seed 0)", 9.0)]}))  # fmt: skip
+    settings = merge([a, b])
+    label = setting_label("CiliaSingleCilium-v0", {})
+    assert list(settings) == [label]
+    assert len(settings[label]["results"]) == 3
+    assert best_open_loop(settings[label]["results"])["name"] == "pulse train 1.5/6"
+    steps, returns = read_curve(run)
+    np.testing.assert_array_equal(steps, [1000, 3000])  # rows without a return are skipped
+    np.testing.assert_array_equal(returns, [1.5, 4.0])
+    paths = plot(settings, tmp_path / "fig", prefix="cilium")
+    assert [p.name for p in paths] == ["cilium_curves.png", "cilium_protocol.png"]
+    for p in paths:
+        image = matplotlib.image.imread(p)
+        assert image.shape[0] > 100
+        assert image.std() > 0.01  # something was drawn
+
+
+@pytest.mark.parametrize("position", [True, False])
+def test_a_shuttle_trace_is_drawn_only_with_positions(tmp_path, position):
+    run = _run_folder(tmp_path)
+    settings = {"x": {"runs": [str(run)], "results": [
+        _result("constant Gamma = 1", 0.0), _result("PPO", 1.0, position=position)]}}  # fmt: skip
+    paths = plot(settings, tmp_path, prefix="p")
+    assert (tmp_path / "p_protocol.png" in paths) == position
+    assert (tmp_path / "p_protocol.png").exists() == position
