@@ -15,6 +15,7 @@ reuses both envs as they are.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
@@ -53,6 +54,8 @@ from cilia_envs.envs.compiled import (
     USE_TABLE,
     Columns,
     finish_interval,
+    interval_1d,
+    interval_2d,
     next_mode,
     observe_rows,
     prepare_interval,
@@ -61,6 +64,7 @@ from cilia_envs.envs.compiled import (
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
+    PARALLEL_MIN_SYSTEMS,
     ActiveSolid,
     ActiveSolidParams,
     SolidState,
@@ -417,11 +421,20 @@ class WalkerCore(EnvCore):
             force=self._force, torque=self._torque, records=self._records,
         )  # fmt: skip
         self._reward = self.out[:, self.columns.scalar("reward")]
+        self._fused = None
+        if self._vibration_table and self.n_envs < PARALLEL_MIN_SYSTEMS:
+            own = (self._before, self._per_env, self._consts, self.out, self.modes, self._obs,
+                   self._obs_bounds, self.trail, self._task_params, self.task.state,
+                   self._terminated, self.state.time)  # fmt: skip
+            if self.dim == 1:
+                self._fused = functools.partial(interval_1d, *own, self._torque, *self._kernel.args)
+            else:
+                self._fused = functools.partial(interval_2d, *own, *self._kernel.args)
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward"):
+        for name in ("_kernel", "_reward", "_fused"):
             del state[name]
         return state
 
@@ -596,19 +609,24 @@ class WalkerCore(EnvCore):
         Returns:
             ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
         """
-        bad = prepare_interval(actions, self.state.y, self._before, self._per_env, self._consts,
-                               self.out, self._drive, self._noise, self._force,
-                               self._torque)  # fmt: skip
+        if self._fused is not None:
+            bad, n_due = self._fused(actions, active)
+        else:
+            bad = prepare_interval(actions, self.state.y, self._before, self._per_env,
+                                   self._consts, self.out, self._drive, self._noise, self._force,
+                                   self._torque)  # fmt: skip
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.reshape(-1)[bad]!r} at flat "
                              f"index {bad} of {actions.tolist()}")  # fmt: skip
-        if not self._vibration_table:
-            self._python_controls()
-        self._kernel()
-        n_due = finish_interval(self.state.y, self.state.status, self.state.time, self._records,
-                                self._before, self.out, self.modes, self._per_env, self._consts,
-                                self._obs, self._obs_bounds, self.trail, self._task_params,
-                                self.task.state, active, self._terminated)  # fmt: skip
+        if self._fused is None:
+            if not self._vibration_table:
+                self._python_controls()
+            self._kernel()
+            n_due = finish_interval(self.state.y, self.state.status, self.state.time,
+                                    self._records, self._before, self.out, self.modes,
+                                    self._per_env, self._consts, self._obs, self._obs_bounds,
+                                    self.trail, self._task_params, self.task.state, active,
+                                    self._terminated)  # fmt: skip
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:

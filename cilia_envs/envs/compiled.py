@@ -1,6 +1,8 @@
 """The walker envs' per-interval work, compiled: action -> controls, engine state -> outputs.
 
-One control interval of :class:`~cilia_envs.envs.base.WalkerCore` is three compiled calls:
+One control interval of :class:`~cilia_envs.envs.base.WalkerCore` is three compiled steps
+(one call, :func:`interval_1d` / :func:`interval_2d`, for serial batches whose maps are
+:class:`~cilia_envs.physics.vibration.VibrationMap`; three calls otherwise):
 
 1. :func:`prepare_interval`: check the actions (finite), clip them to [-1, 1], map
    ``action[0]`` to ``Gamma = gamma_max (a + 1) / 2`` and Gamma to the engine's drive and noise
@@ -30,6 +32,7 @@ from numba import njit
 
 from cilia_envs.analysis.modes import Mode, schmitt_step
 from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_observation
+from cilia_envs.physics.kernels import advance_1d_serial, advance_2d_serial
 from cilia_envs.physics.vibration import power_law
 
 # Indices of ``consts`` (one float array per core).
@@ -291,3 +294,56 @@ def trail_in_order(trail: np.ndarray, steps: int) -> np.ndarray:
         return trail
     ordered = np.roll(trail, -((steps % trail.shape[0]) + 1), axis=0)
     return ordered[np.all(np.isfinite(ordered), axis=1)]
+
+
+# -- one call per interval (serial batches with a VibrationMap table) ---------------------------
+# The three steps of the module docstring in one compiled call, for batches small enough for the
+# serial kernel: one dispatch instead of three (the arguments' unboxing is most of a call's
+# cost at B = 1). The argument order is: the env arrays, the engine kernel's own arguments (as
+# ActiveSolid.bound_kernel binds them), then what varies per call.
+
+
+@njit(cache=True)
+def interval_1d(
+    before, per_env, consts, out, modes, obs, bounds, trail, task_params, task_state, terminated,
+    time, torque,
+    y, rng, status, kinds, axis_x, inertia, tau_n, noise, drive, force, limit, dt, scheme,
+    n_steps, record_every, records,
+    actions, active,
+):  # fmt: skip  # pragma: no cover (compiled; equal to the three-call path, see the tests)
+    """:func:`prepare_interval`, the serial 1D kernel, :func:`finish_interval`.
+
+    Returns ``(bad, n_due)``: ``bad`` as :func:`prepare_interval` (nothing is advanced when it
+    is >= 0), ``n_due`` as :func:`finish_interval`.
+    """
+    bad = prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
+    if bad >= 0:
+        return bad, 0
+    advance_1d_serial(y, rng, status, kinds, axis_x, inertia, tau_n, noise, drive, force, limit,
+                      dt, scheme, n_steps, record_every, records)  # fmt: skip
+    n_due = finish_interval(y, status, time, records, before, out, modes, per_env, consts, obs,
+                            bounds, trail, task_params, task_state, active, terminated)  # fmt: skip
+    return -1, n_due
+
+
+@njit(cache=True)
+def interval_2d(
+    before, per_env, consts, out, modes, obs, bounds, trail, task_params, task_state, terminated,
+    time,
+    y, rng, status, n_walkers, design, inertia, tau_n, noise, drive, force, torque, ring, pair,
+    flags, escape_radius, dt, scheme, n_steps, record_every, records,
+    actions, active,
+):  # fmt: skip  # pragma: no cover (compiled; equal to the three-call path, see the tests)
+    """:func:`prepare_interval`, the serial 2D kernel, :func:`finish_interval`.
+
+    Returns ``(bad, n_due)`` as :func:`interval_1d`.
+    """
+    bad = prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
+    if bad >= 0:
+        return bad, 0
+    advance_2d_serial(y, rng, status, n_walkers, design, inertia, tau_n, noise, drive, force,
+                      torque, ring, pair, flags, escape_radius, dt, scheme, n_steps, record_every,
+                      records)  # fmt: skip
+    n_due = finish_interval(y, status, time, records, before, out, modes, per_env, consts, obs,
+                            bounds, trail, task_params, task_state, active, terminated)  # fmt: skip
+    return -1, n_due

@@ -231,3 +231,24 @@ def test_the_power_law_is_the_docstring_formula():
     for m in (VibrationMap.bidirectional(), VibrationMap.isotropic(), VibrationMap(noise=0.3)):
         for got, want in zip(m.controls(gamma), numpy_controls(m, gamma), strict=True):
             np.testing.assert_allclose(got, want, rtol=1e-14, atol=0.0)
+
+
+@pytest.mark.parametrize("env_id", ["CiliaWalker1D-v0", "CiliaWalker2D-v0"])
+def test_one_call_and_three_call_paths_agree(env_id):
+    """Single envs take the one-call path (serial kernel); a 5-env vector env three calls."""
+    vec = gym.make_vec(env_id, num_envs=5, vectorization_mode="vector_entry_point",
+                       nudges=True, autoreset_mode="Disabled")  # fmt: skip
+    assert vec.unwrapped.core._fused is None
+    singles = [gym.make(env_id, nudges=True) for _ in range(5)]
+    assert singles[0].unwrapped.core._fused is not None
+    obs, _ = vec.reset(seed=11)
+    for b, env in enumerate(singles):
+        np.testing.assert_array_equal(env.reset(seed=11 + b)[0], obs[b])
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        actions = rng.uniform(-1, 1, vec.action_space.shape).astype(np.float32)
+        obs, reward, *_ = vec.step(actions)
+        for b, env in enumerate(singles):
+            o, r, *_ = env.step(actions[b])
+            np.testing.assert_array_equal(o, obs[b])
+            assert r == reward[b]
