@@ -26,7 +26,12 @@ PARTS = {
     "learn (PPO)": ("stable_baselines3/common/on_policy_algorithm.py", "learn"),
     "learn (SAC)": ("stable_baselines3/common/off_policy_algorithm.py", "learn"),
     "env: native vector env step": ("cilia_envs/envs/base.py", "step"),
-    "env: physics kernel": ("cilia_envs/physics/active_solid.py", "advance"),
+    # the walker cores call the engine kernel directly (ActiveSolid.bound_kernel), or inside
+    # one compiled call per interval for serial batches (envs/compiled.py interval_*d)
+    "env: physics kernel (2D)": ("cilia_envs/physics/kernels.py", "_advance_2d_impl"),
+    "env: physics kernel (1D)": ("cilia_envs/physics/kernels.py", "_advance_1d_impl"),
+    "env: one-call interval (2D)": ("cilia_envs/envs/compiled.py", "interval_2d"),
+    "env: one-call interval (1D)": ("cilia_envs/envs/compiled.py", "interval_1d"),
     "SB3 adapter step_wait": ("cilia_envs/envs/sb3.py", "step_wait"),
     "rollout collection (PPO)": ("stable_baselines3/common/on_policy_algorithm.py",
                                  "collect_rollouts"),
