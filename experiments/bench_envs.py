@@ -14,7 +14,9 @@ All in one run, on one machine state: for each registered id,
   at the same B;
 * ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step.
 
-Each figure is the median of ``--repeats`` timed runs after a warm-up (``time.perf_counter``).
+The timed runs are interleaved: each of ``--repeats`` rounds times every runner of a comparison
+once, in turn (``time.perf_counter``, after one warm-up each), so the overheads and ratios are
+medians over rounds of quantities measured side by side on this shared, noisy machine.
 Writes ``bench_envs.json`` and ``bench_envs.csv`` (machine, versions, commit) to ``--out``.
 
     PYTHONPATH=. python experiments/bench_envs.py --out /tmp/bench
@@ -29,6 +31,7 @@ import os
 import platform
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
@@ -39,18 +42,11 @@ import cilia_envs
 from cilia_envs.physics.active_solid import ActiveSolid
 from cilia_envs.physics.cilium import advance, initial_state
 
-
-def _median_rate(fn, n_calls: int, repeats: int, per_call: int = 1) -> float:
-    fn(max(n_calls // 10, 1))  # warm-up (compilation, caches)
-    rates = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn(n_calls)
-        rates.append(per_call * n_calls / (time.perf_counter() - start))
-    return float(np.median(rates))
+Runner = Callable[[int], None]
 
 
-def bench_cartpole(n: int, repeats: int) -> float:
+def cartpole_runner() -> Runner:
+    """``run(k)``: k steps of ``gym.make("CartPole-v1")`` (resets when an episode ends)."""
     env = gym.make("CartPole-v1")
     env.reset(seed=0)
 
@@ -60,13 +56,14 @@ def bench_cartpole(n: int, repeats: int) -> float:
             if term or trunc:
                 env.reset()
 
-    return _median_rate(run, n, repeats)
+    return run
 
 
-def bench_single(env_id: str, n: int, repeats: int) -> float:
+def single_runner(env_id: str) -> Runner:
+    """``run(k)``: k steps of ``gym.make(env_id)`` at Gamma = gamma_max / 2."""
     env = gym.make(env_id)
     env.reset(seed=0)
-    action = np.array([0.0], np.float32)
+    action = np.zeros(env.action_space.shape, np.float32)
 
     def run(k):
         for _ in range(k):
@@ -74,28 +71,33 @@ def bench_single(env_id: str, n: int, repeats: int) -> float:
             if term or trunc:
                 env.reset()
 
-    return _median_rate(run, n, repeats)
+    return run
 
 
-def bench_vector(env_id: str, num_envs: int, n: int, repeats: int) -> float:
+def vector_runner(env_id: str, num_envs: int) -> Runner:
+    """``run(k)``: k steps of the native vector env (B = num_envs)."""
     vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     vec.reset(seed=0)
-    actions = np.zeros((num_envs, 1), np.float32)
+    actions = np.zeros((num_envs, *vec.single_action_space.shape), np.float32)
 
     def run(k):
         for _ in range(k):
             vec.step(actions)
 
-    return _median_rate(run, n, repeats, per_call=num_envs)
+    return run
 
 
-def bench_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
-    """The same physics as one env step: advance with the env's controls at Gamma = 3."""
+def _engine_setup(env_id: str, num_envs: int):
     vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     core = vec.unwrapped.core
     solid = ActiveSolid(core.design, core.solid.params, core.boundary, n_systems=num_envs)
-    state = solid.initial_state(0)
     drive, noise = core.maps[0].controls(np.full(num_envs, 3.0))
+    return core, solid, solid.initial_state(0), drive, noise
+
+
+def engine_runner(env_id: str, num_envs: int) -> Runner:
+    """The same physics as one env step: ``ActiveSolid.advance`` with the env's controls."""
+    core, solid, state, drive, noise = _engine_setup(env_id, num_envs)
     sub = core.config.n_substeps
 
     def run(k):
@@ -103,16 +105,12 @@ def bench_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
             solid.advance(state, sub, drive=drive, noise=noise, record_every=sub,
                           on_divergence="flag")  # fmt: skip
 
-    return _median_rate(run, n, repeats, per_call=num_envs)
+    return run
 
 
-def bench_kernel(env_id: str, num_envs: int, n: int, repeats: int) -> float:
-    """The same physics as :func:`bench_engine` through the bound kernel (no checks per call)."""
-    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
-    core = vec.unwrapped.core
-    solid = ActiveSolid(core.design, core.solid.params, core.boundary, n_systems=num_envs)
-    state = solid.initial_state(0)
-    drive, noise = core.maps[0].controls(np.full(num_envs, 3.0))
+def kernel_runner(env_id: str, num_envs: int) -> Runner:
+    """The same physics through the bound kernel (no checks per call)."""
+    core, solid, state, drive, noise = _engine_setup(env_id, num_envs)
     columns = 3 if solid.dim == 1 else 7
     call = solid.bound_kernel(state, core.config.n_substeps, drive=drive[:, None].copy(),
                               noise=noise, force=np.zeros((num_envs, solid.dim)),
@@ -123,10 +121,10 @@ def bench_kernel(env_id: str, num_envs: int, n: int, repeats: int) -> float:
         for _ in range(k):
             call()
 
-    return _median_rate(run, n, repeats, per_call=num_envs)
+    return run
 
 
-def bench_cilium_engine(env_id: str, num_envs: int, n: int, repeats: int) -> float:
+def cilium_engine_runner(env_id: str, num_envs: int) -> Runner:
     """The same physics as one single-cilium env step: ``advance`` at Gamma = 3."""
     vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
     cfg = vec.unwrapped.config
@@ -138,11 +136,28 @@ def bench_cilium_engine(env_id: str, num_envs: int, n: int, repeats: int) -> flo
             advance(cfg.params, state, 3.0, cfg.n_substeps, cfg.physics_dt,
                     stride=cfg.wall_stride, status=status)  # fmt: skip
 
-    return _median_rate(run, n, repeats, per_call=num_envs)
+    return run
 
 
-#: The raw-engine benchmark of each id (the walkers share the active-solid engine).
-ENGINES = {"CiliaSingleCilium-v0": bench_cilium_engine}
+def interleaved(runners: dict[str, Runner], calls: dict[str, int], repeats: int):
+    """Per-call seconds of each runner in each of ``repeats`` rounds.
+
+    Every round times every runner once, in turn, so a change of the machine's speed (shared,
+    noisy) hits all of them alike; ratios are taken within a round. One warm-up call each.
+    """
+    for name, fn in runners.items():
+        fn(max(calls[name] // 10, 1))
+    seconds: dict[str, list[float]] = {name: [] for name in runners}
+    for _ in range(repeats):
+        for name, fn in runners.items():
+            start = time.perf_counter()
+            fn(calls[name])
+            seconds[name].append((time.perf_counter() - start) / calls[name])
+    return seconds
+
+
+#: The raw-engine runner of each id (the walkers share the active-solid engine).
+ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
 
 
 def _commit() -> str:
@@ -153,25 +168,27 @@ def _commit() -> str:
 
 
 def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
-    """All measurements; rates in env-steps (or system-steps of one control interval) per s."""
+    """All measurements: per-call seconds per round and median rates (env-steps per s)."""
     rows = []
-    cartpole = bench_cartpole(20 * n, repeats)
-    rows.append({"what": "CartPole-v1 gym.make", "env": "CartPole-v1", "B": 1, "rate": cartpole})
     for env_id in cilia_envs.ENV_IDS:
-        engine = ENGINES.get(env_id, bench_engine)
-        single = bench_single(env_id, n, repeats)
-        engine1 = engine(env_id, 1, n, repeats)
-        rows.append({"what": "gym.make", "env": env_id, "B": 1, "rate": single})
-        rows.append({"what": "raw engine", "env": env_id, "B": 1, "rate": engine1})
+        engine = ENGINES.get(env_id, engine_runner)
+        runners = {"gym.make": single_runner(env_id), "raw engine": engine(env_id, 1),
+                   "CartPole-v1 gym.make": cartpole_runner()}  # fmt: skip
         if env_id not in ENGINES:  # the walkers: also the bare compiled kernel
-            rows.append({"what": "kernel", "env": env_id, "B": 1,
-                         "rate": bench_kernel(env_id, 1, n, repeats)})  # fmt: skip
+            runners["kernel"] = kernel_runner(env_id, 1)
+        calls = {name: n for name in runners}
+        calls["CartPole-v1 gym.make"] = 20 * n
+        for name, secs in interleaved(runners, calls, repeats).items():
+            rows.append({"what": name, "env": env_id, "B": 1, "seconds": secs})
         for b in sizes:
-            calls = max(n // b, 20)
-            rows.append({"what": "vector env", "env": env_id, "B": b,
-                         "rate": bench_vector(env_id, b, calls, repeats)})  # fmt: skip
-            rows.append({"what": "raw engine", "env": env_id, "B": b,
-                         "rate": engine(env_id, b, calls, repeats)})  # fmt: skip
+            k = max(n // b, 20)
+            pair = {"vector env": vector_runner(env_id, b), "raw engine": engine(env_id, b)}
+            for name, secs in interleaved(pair, {"vector env": k, "raw engine": k},
+                                          repeats).items():  # fmt: skip
+                rows.append({"what": name, "env": env_id, "B": b,
+                             "seconds": [x / b for x in secs]})  # fmt: skip
+    for row in rows:
+        row["rate"] = float(1.0 / np.median(row["seconds"]))
     return {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(),
                     "load_average": os.getloadavg(), "python": platform.python_version(),
@@ -184,25 +201,33 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
 
 
 def summary(res: dict) -> list[str]:
-    """Human-readable lines: rates, env overhead per step and vector/engine ratios."""
-    rate = {(r["what"], r["env"], r["B"]): r["rate"] for r in res["rows"]}
-    cartpole_us = 1e6 / rate[("CartPole-v1 gym.make", "CartPole-v1", 1)]
-    lines = [f"CartPole-v1 (gym.make): {1e6 / cartpole_us:10.0f} steps/s ({cartpole_us:.1f} us)"]
+    """Rates, env overhead per step (median over rounds) and vector/engine ratios."""
+    secs = {(r["what"], r["env"], r["B"]): np.asarray(r["seconds"]) for r in res["rows"]}
+    lines = []
     for env_id in cilia_envs.ENV_IDS:
-        env_us = 1e6 / rate[("gym.make", env_id, 1)]
-        eng_us = 1e6 / rate[("raw engine", env_id, 1)]
-        lines.append(f"{env_id} gym.make: {1e6 / env_us:8.0f} steps/s ({env_us:.1f} us); engine "
-                     f"{eng_us:.1f} us; overhead {env_us - eng_us:.1f} us = "
-                     f"{(env_us - eng_us) / cartpole_us:.2f} CartPole steps")  # fmt: skip
-        if ("kernel", env_id, 1) in rate:
-            k_us = 1e6 / rate[("kernel", env_id, 1)]
-            lines.append(f"  bare compiled kernel {k_us:.1f} us; overhead over it "
-                         f"{env_us - k_us:.1f} us = {(env_us - k_us) / cartpole_us:.2f} CartPole "
-                         "steps")  # fmt: skip
+        env, cart = secs[("gym.make", env_id, 1)], secs[("CartPole-v1 gym.make", env_id, 1)]
+        lines.append(f"{env_id} gym.make: {1 / np.median(env):8.0f} steps/s "
+                     f"({np.median(env) * 1e6:.1f} us); CartPole-v1 in the same rounds "
+                     f"{np.median(cart) * 1e6:.1f} us")  # fmt: skip
+        for base, label in (
+            (
+                "raw engine",
+                "ActiveSolid.advance" if env_id not in ENGINES else "the cilium's advance",
+            ),
+            ("kernel", "bare compiled kernel"),
+        ):
+            if (base, env_id, 1) not in secs:
+                continue
+            ref = secs[(base, env_id, 1)]
+            over = env - ref
+            lines.append(f"  {label}: {np.median(ref) * 1e6:.1f} us; overhead over it "
+                         f"{np.median(over) * 1e6:.1f} us = {np.median(over / cart):.2f} "
+                         "CartPole steps (median over rounds)")  # fmt: skip
         for b in sorted({r["B"] for r in res["rows"] if r["what"] == "vector env"}):
-            v, e = rate[("vector env", env_id, b)], rate[("raw engine", env_id, b)]
-            lines.append(f"  B={b:4d}: vector {v:10.0f} env-steps/s, engine {e:10.0f}, "
-                         f"vector/engine {v / e:.2f}")  # fmt: skip
+            v, e = secs[("vector env", env_id, b)], secs[("raw engine", env_id, b)]
+            ratio = np.median(e / v)
+            lines.append(f"  B={b:4d}: vector {1 / np.median(v):10.0f} env-steps/s, engine "
+                         f"{1 / np.median(e):10.0f}, vector/engine {ratio:.2f}")  # fmt: skip
     return lines
 
 
@@ -220,7 +245,7 @@ def main() -> None:
     with (args.out / "bench_envs.csv").open("w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=["what", "env", "B", "rate"])
         writer.writeheader()
-        writer.writerows(res["rows"])
+        writer.writerows({k: r[k] for k in ("what", "env", "B", "rate")} for r in res["rows"])
     print("\n".join(summary(res)))
     print(f"load average {res['machine']['load_average']}, commit {res['commit']}")
 

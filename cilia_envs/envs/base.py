@@ -303,6 +303,10 @@ class EnvCore:
         """Info of sub-env ``b`` with plain Python scalars."""
         return {k: v[b].item() for k, v in self.infos().items()}
 
+    def observation(self, b: int) -> NDArray[np.float32]:
+        """Sub-env ``b``'s observation."""
+        return self.observe()[b]
+
     def draw(self, b: int) -> NDArray[np.uint8]:
         """RGB frame of sub-env ``b``."""
         raise NotImplementedError
@@ -686,9 +690,17 @@ class WalkerCore(EnvCore):
         """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
         row = self.out[b].tolist()
         s0 = self._s0
-        return {"gamma": row[s0], "mode": int(self.modes[b]), "time": row[s0 + 2],
-                "wall_contact": row[s0 + 4] > 0.5, "diverged": row[s0 + 5] > 0.5,
-                **self.task.info_of(b)}  # fmt: skip
+        info = {"gamma": row[s0], "mode": int(row[s0 + 10]), "time": row[s0 + 2],
+                "wall_contact": row[s0 + 4] > 0.5, "diverged": row[s0 + 5] > 0.5}  # fmt: skip
+        if self._python_task:
+            info.update(self.task.info_of(b))
+        elif self.task.info_key is not None:
+            info[self.task.info_key] = int(row[s0 + 11])
+        return info
+
+    def observation(self, b: int) -> NDArray[np.float32]:
+        """Sub-env ``b``'s observation (a copy)."""
+        return self._obs[b].copy()
 
     def snapshot(self) -> Any:  # noqa: D102
         return self.state.copy()
@@ -752,6 +764,7 @@ class WalkerEnv(_WalkerMixin, HumanRendering, gym.Env):
         self._core = self.core_class(self.config, 1, render=render_mode is not None)
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
         self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self._action_shape = self.action_space.shape
         low, high = self._core.observation_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self._active = np.ones(1, dtype=bool)
@@ -773,11 +786,11 @@ class WalkerEnv(_WalkerMixin, HumanRendering, gym.Env):
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Apply ``action`` for one control interval."""
-        act = self._checked(action, self.action_space.shape)
+        act = self._checked(action, self._action_shape)
         reward, terminated = self._core.step(act[None, :], self._active)
         if self.render_mode == "human":
             self.render()
-        obs = self._core.observe()[0]
+        obs = self._core.observation(0)
         return obs, float(reward[0]), bool(terminated[0]), False, self._core.info(0)
 
     def render(self) -> NDArray[np.uint8] | None:

@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from cilia_envs.analysis.modes import Mode, schmitt_step
-from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_observation
+from cilia_envs.envs.tasks import PYTHON_TASK, task_info_value, task_interval, task_observation
 from cilia_envs.physics.kernels import advance_1d_serial, advance_2d_serial
 from cilia_envs.physics.vibration import power_law
 
@@ -82,9 +82,9 @@ class Columns:
 
 #: The scalar columns after the pose, in order (their offset is the same in compiled code).
 SCALARS = ("gamma", "drive", "time_s", "steps", "wall_contact", "diverged", "gamma_cost",
-           "nudge_cost", "reward", "due")  # fmt: skip
+           "nudge_cost", "reward", "due", "mode", "task_info")  # fmt: skip
 _GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = 0, 1, 2, 3, 4, 5
-_COST_G, _COST_N, _REWARD, _DUE = 6, 7, 8, 9
+_COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = 6, 7, 8, 9, 10, 11
 
 
 @njit(cache=True, inline="always")
@@ -231,6 +231,7 @@ def finish_interval(
         near_wall = abs(out[b, 0]) >= consts[NEAR_WALL]
         modes[b] = next_mode(dim, modes[b], speed_score, omega_score, near_wall, drive > 0.0,
                               consts[ENTER], consts[LEAVE], scores)  # fmt: skip
+        out[b, s0 + _MODE] = modes[b]
         length = trail.shape[1]
         if length > 0:
             slot = int(out[b, s0 + _STEPS]) % length
@@ -253,9 +254,11 @@ def _observe_one(b, y, out, consts, obs_b, bounds, task_params, task_state, task
     """Pose entries and, for a compiled task, the task's inputs of sub-env ``b``'s observation.
 
     2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
-    ``V_x``; every entry with NaN as 0 and clipped to ``bounds``.
+    ``V_x``; every entry with NaN as 0 and clipped to ``bounds``. Also the ``task_info``
+    column of ``out`` (what the task shows in ``info``).
     """
     dim = int(consts[DIM])
+    out[b, _first_scalar(dim) + _TASK_INFO] = task_info_value(task_params, task_state, b)
     n_pose = 2 if dim == 1 else 7
     n_task = 0 if int(task_params[0]) == PYTHON_TASK else int(consts[N_TASK_OBS])
     if dim == 2:

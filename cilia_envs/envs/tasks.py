@@ -98,6 +98,17 @@ def task_observation(params, state, b, out):  # pragma: no cover (compiled)
 
 
 @njit(cache=True)
+def task_info_value(params, state, b):  # pragma: no cover (compiled)
+    """Sub-env ``b``'s :attr:`Task.info_key` entry (shuttle: ``s``; modes: the commanded Mode)."""
+    code = int(params[0])
+    if code == SHUTTLE_TASK:
+        return state[b, 0]
+    if code == MODES_TASK:
+        return float(_COMMANDABLE[int(state[b, 0])])
+    return 0.0
+
+
+@njit(cache=True)
 def _task_batch(params, state, x, dx, modes, time_s, active, reward, due):  # pragma: no cover
     for b in range(state.shape[0]):
         reward[b], due[b] = task_interval(params, state, b, x[b], dx[b], modes[b], time_s[b],
@@ -121,6 +132,7 @@ class Task:
         charged: whether the env subtracts the Gamma and nudge costs.
         code: the compiled rule of :func:`task_interval`, or ``PYTHON_TASK`` for a task whose
             :meth:`step`, :meth:`observe` and :meth:`info` are NumPy code (a user's task).
+        info_key: the ``info`` entry of a compiled task (an int, :func:`task_info_value`).
 
     Attributes:
         state: ``(B, 2)`` per-sub-env state of a compiled task (set by :meth:`allocate`).
@@ -131,6 +143,7 @@ class Task:
     n_obs: ClassVar[int] = 0
     charged: ClassVar[bool] = False
     code: ClassVar[int] = PYTHON_TASK
+    info_key: ClassVar[str | None] = None
 
     state: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
 
@@ -215,6 +228,7 @@ class ShuttleTask(Task):
     n_obs: ClassVar[int] = 1
     charged: ClassVar[bool] = True
     code: ClassVar[int] = SHUTTLE_TASK
+    info_key: ClassVar[str | None] = "target_end"
 
     reach: float = 0.9
     arrival_bonus: float = 1.0
@@ -270,6 +284,7 @@ class ModeSwitchTask(Task):
     n_obs: ClassVar[int] = len(COMMANDABLE_MODES)
     charged: ClassVar[bool] = True
     code: ClassVar[int] = MODES_TASK
+    info_key: ClassVar[str | None] = "commanded_mode"
 
     hold_min_s: float = 20.0
     hold_max_s: float = 40.0

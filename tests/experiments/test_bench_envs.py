@@ -1,0 +1,42 @@
+"""experiments/bench_envs.py: interleaved rounds, rates and the summary lines."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import cilia_envs
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+_spec = importlib.util.spec_from_file_location("bench_envs", EXPERIMENTS / "bench_envs.py")
+bench_envs = importlib.util.module_from_spec(_spec)
+sys.modules["bench_envs"] = bench_envs
+_spec.loader.exec_module(bench_envs)
+
+
+def test_interleaved_times_every_runner_each_round():
+    order = []
+
+    def runner(name):
+        return lambda k: order.append((name, k))
+
+    secs = bench_envs.interleaved({"a": runner("a"), "b": runner("b")}, {"a": 10, "b": 30}, 3)
+    assert order == [("a", 1), ("b", 3)] + [("a", 10), ("b", 30)] * 3  # warm-up, then rounds
+    assert [len(v) for v in secs.values()] == [3, 3]
+    assert all(x >= 0 for v in secs.values() for x in v)
+
+
+def test_smoke_run_reports_every_env():
+    res = bench_envs.run(5, 2, (1, 2))
+    lines = bench_envs.summary(res)
+    for env_id in cilia_envs.ENV_IDS:
+        assert any(line.startswith(env_id) for line in lines)
+    kinds = {(r["what"], r["env"], r["B"]) for r in res["rows"]}
+    assert ("kernel", "CiliaWalker2D-v0", 1) in kinds
+    assert ("vector env", "CiliaSingleCilium-v0", 2) in kinds
+    for row in res["rows"]:
+        assert len(row["seconds"]) == 2
+        assert row["rate"] == 1.0 / np.median(row["seconds"])
