@@ -36,6 +36,8 @@ from cilia_envs.analysis.modes import Mode
 
 #: Prefixes of open-loop baseline names (see :func:`agents.evaluate.baseline_groups`).
 OPEN_LOOP = ("constant", "pulse train", "ramp", "random")
+#: Prefixes of learned policies' result names (see :func:`agents.evaluate.run`).
+LEARNED = ("PPO", "SAC")
 _MODE_NAMES = {Mode.STATIC: "static", Mode.TRANSLATION: "translate", Mode.ROTATION_CW: "cw",
                Mode.ROTATION_CCW: "ccw"}  # fmt: skip
 
@@ -60,6 +62,11 @@ def merge(paths: Sequence[Path | str]) -> dict[str, dict[str, Any]]:
 def is_open_loop(name: str) -> bool:
     """Whether a result name is one of the open-loop baselines."""
     return name.startswith(OPEN_LOOP)
+
+
+def is_heuristic(name: str) -> bool:
+    """Whether a result name is a feedback heuristic (neither open loop nor learned)."""
+    return not is_open_loop(name) and not name.startswith(LEARNED)
 
 
 def best_open_loop(results: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
@@ -99,7 +106,7 @@ def plot_curves(settings: Mapping[str, Mapping[str, Any]], path: Path) -> None:
             ax.plot(steps, returns, label=f"{Path(run).parent.name.upper()} (training, "
                     f"{timing['wall_s'] / 60:.0f} min)")  # fmt: skip
         refs = [best_open_loop(entry["results"])]
-        refs += [r for r in entry["results"] if "feedback" in r["name"]]
+        refs += [r for r in entry["results"] if is_heuristic(r["name"])]
         for r, style in zip(refs, ("--", ":", "-."), strict=False):
             s = r["summary"]["return"]
             ax.axhline(s["mean"], ls=style, color="k", lw=1, label=f"{r['name']} (protocol)")
@@ -166,7 +173,7 @@ def plot(
     plot_curves({k: v for k, v in settings.items() if v["runs"]}, curves)
     traces = {}
     for label, entry in settings.items():
-        learned = [r for r in entry["results"] if r["name"].startswith(("PPO", "SAC"))]
+        learned = [r for r in entry["results"] if r["name"].startswith(LEARNED)]
         trace = learned[0]["trace"] if learned else {}
         drawable = trace.get("command_name") == "commanded_mode" or trace.get("position")
         if learned and trace.get("command_name") in PLOTTED_COMMANDS and drawable:

@@ -8,7 +8,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from agents.plots import best_open_loop, merge, plot, read_curve, setting_label
+from agents.plots import best_open_loop, is_heuristic, merge, plot, read_curve, setting_label
 from cilia_envs.analysis.modes import Mode
 
 
@@ -66,3 +66,10 @@ def test_a_shuttle_trace_is_drawn_only_with_positions(tmp_path, position):
     paths = plot(settings, tmp_path, prefix="p")
     assert (tmp_path / "p_protocol.png" in paths) == position
     assert (tmp_path / "p_protocol.png").exists() == position
+
+
+def test_heuristics_are_neither_open_loop_nor_learned():
+    assert is_heuristic("trap at the target (Gamma 3 away, 1 there)")
+    assert is_heuristic("torque pulse feedback (nudges)")
+    assert not is_heuristic("constant Gamma = 2")
+    assert not is_heuristic("PPO (400,000 steps, seed 0)")
