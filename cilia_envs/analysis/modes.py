@@ -67,7 +67,7 @@ LOCOMOTION_MODES: frozenset[Mode] = frozenset(
 )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def schmitt_step(scores, current, enter, leave):  # pragma: no cover (compiled; see the tests)
     """One sample of the Schmitt trigger: the new mode index from the scores ``(K,)`` of a sample.
 

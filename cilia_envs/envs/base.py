@@ -48,6 +48,7 @@ from cilia_envs.envs.compiled import (
     NUDGE_COST,
     POSITION_SCALE,
     ROTATION_RATE,
+    SCALARS,
     SCORE_FLOOR,
     SPAN,
     TORQUE_SCALE,
@@ -203,7 +204,7 @@ def update_modes(
 @njit(cache=True)
 def _update_modes(dim, previous, speed, omega, enter, leave):  # pragma: no cover (compiled)
     out = np.empty(previous.shape[0], dtype=np.int8)
-    scores = np.zeros(3)
+    scores = np.zeros(3 if dim == 2 else 1)
     for b in range(previous.shape[0]):
         # 1D: near_wall = driven = True makes TRAPPED the rest mode (callers refine it)
         out[b] = next_mode(dim, previous[b], speed[b], omega[b], True, True, enter, leave, scores)
@@ -415,6 +416,7 @@ class WalkerCore(EnvCore):
         self._n_pose = self.pose_bounds()[0].size
         self._all = np.arange(n)
         self._s0 = self.columns.scalar("gamma")
+        self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
         self._terminated = np.zeros(n, dtype=bool)
         self._bind()
 
@@ -448,7 +450,7 @@ class WalkerCore(EnvCore):
 
     # -- views of the outputs ------------------------------------------------------------------
     def _column(self, name: str) -> NDArray[np.float64]:
-        return self.out[:, self.columns.scalar(name)]
+        return self.out[:, self._scalar_index[name]]
 
     @property
     def position(self) -> NDArray[np.float64]:  # noqa: D102
@@ -898,9 +900,10 @@ class WalkerVectorEnv(_WalkerMixin, VectorEnv):
 
     def _vector_infos(self) -> dict[str, Any]:
         infos: dict[str, Any] = {}
+        everyone = np.ones(self.num_envs, dtype=bool)  # every sub-env has every entry
         for key, value in self._core.infos().items():
             infos[key] = value
-            infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
+            infos[f"_{key}"] = everyone
         return infos
 
     def step(

@@ -153,7 +153,7 @@ def _nan_to_num(v):
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, leave, scores):
     """The mode after one interval (the envs' docstrings: 2D Schmitt trigger; 1D rest rule)."""
     if dim == 2:
@@ -176,7 +176,7 @@ def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, lea
             return Mode.ROTATION_CCW
         return Mode.STATIC
     scores[0] = abs(speed_score)
-    index = schmitt_step(scores[:1], 0 if mode == Mode.TRANSLATION else -1, enter, leave)
+    index = schmitt_step(scores, 0 if mode == Mode.TRANSLATION else -1, enter, leave)
     if index == 0:
         return Mode.TRANSLATION
     return Mode.TRAPPED if near_wall and driven else Mode.STATIC
@@ -200,8 +200,7 @@ def finish_interval(
     s0 = _first_scalar(dim)
     span = consts[SPAN]
     charged = task_params[1] > 0.0
-    scores = np.zeros(3)
-    task_obs = np.zeros(max(int(consts[N_TASK_OBS]), 1))
+    scores = np.zeros(3 if dim == 2 else 1)
     n_due = 0
     for b in range(n_sys):
         diverged = status[b] != 0
@@ -245,43 +244,42 @@ def finish_interval(
         terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0
-        _observe_one(b, y, out, consts, obs[b], bounds, task_params, task_state, task_obs)
+    observe_rows(np.arange(n_sys), y, out, consts, obs, bounds, task_params, task_state)
     return n_due
 
 
 @njit(cache=True)
-def _observe_one(b, y, out, consts, obs_b, bounds, task_params, task_state, task_obs):
-    """Pose entries and, for a compiled task, the task's inputs of sub-env ``b``'s observation.
+def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
+    """Pose entries and, for a compiled task, the task's inputs of the observation of ``rows``.
 
     2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
     ``V_x``; every entry with NaN as 0 and clipped to ``bounds``. Also the ``task_info``
-    column of ``out`` (what the task shows in ``info``).
+    column of ``out`` (what the task shows in ``info``). One call for all rows: a helper called
+    per sub-env with these eight arrays cost six times the work itself (reference counting).
     """
     dim = int(consts[DIM])
-    out[b, _first_scalar(dim) + _TASK_INFO] = task_info_value(task_params, task_state, b)
-    n_pose = 2 if dim == 1 else 7
-    n_task = 0 if int(task_params[0]) == PYTHON_TASK else int(consts[N_TASK_OBS])
-    if dim == 2:
-        phi = _nan_to_num(y[b, 2])
-        pose = (out[b, 0] / consts[POSITION_SCALE], out[b, 1] / consts[POSITION_SCALE],
-                math.cos(phi), math.sin(phi), out[b, 4], out[b, 5], out[b, 6])  # fmt: skip
-        for j in range(7):
-            obs_b[j] = _clip(pose[j], bounds, j)
-    else:
-        obs_b[0] = _clip(out[b, 0] / consts[POSITION_SCALE], bounds, 0)
-        obs_b[1] = _clip(out[b, 2], bounds, 1)
-    if n_task > 0:
-        task_observation(task_params, task_state, b, task_obs[:n_task])
-        for j in range(n_task):
-            obs_b[n_pose + j] = _clip(task_obs[j], bounds, n_pose + j)
-
-
-@njit(cache=True)
-def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
-    """:func:`_observe_one` for the sub-envs ``rows`` (after a reset, a restore, a due task)."""
-    task_obs = np.zeros(max(int(consts[N_TASK_OBS]), 1))
+    scale = consts[POSITION_SCALE]
+    n_pose = 7 if dim == 2 else 2
+    compiled_task = int(task_params[0]) != PYTHON_TASK
+    info_column = _first_scalar(dim) + _TASK_INFO
     for b in rows:
-        _observe_one(b, y, out, consts, obs[b], bounds, task_params, task_state, task_obs)
+        out[b, info_column] = task_info_value(task_params, task_state, b)
+        if dim == 2:
+            phi = _nan_to_num(y[b, 2])
+            obs[b, 0] = _clip(out[b, 0] / scale, bounds, 0)
+            obs[b, 1] = _clip(out[b, 1] / scale, bounds, 1)
+            obs[b, 2] = _clip(math.cos(phi), bounds, 2)
+            obs[b, 3] = _clip(math.sin(phi), bounds, 3)
+            obs[b, 4] = _clip(out[b, 4], bounds, 4)
+            obs[b, 5] = _clip(out[b, 5], bounds, 5)
+            obs[b, 6] = _clip(out[b, 6], bounds, 6)
+        else:
+            obs[b, 0] = _clip(out[b, 0] / scale, bounds, 0)
+            obs[b, 1] = _clip(out[b, 2], bounds, 1)
+        if compiled_task:
+            for k in range(int(consts[N_TASK_OBS])):
+                value = task_observation(task_params, task_state, b, k)
+                obs[b, n_pose + k] = _clip(value, bounds, n_pose + k)
 
 
 @njit(cache=True, inline="always")

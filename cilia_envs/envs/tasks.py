@@ -48,9 +48,13 @@ NO_TASK, SHUTTLE_TASK, MODES_TASK = 0, 1, 2
 #: Modes a :class:`ModeSwitchTask` can command, in its one-hot order.
 COMMANDABLE_MODES = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
 _COMMANDABLE = np.array(COMMANDABLE_MODES, dtype=np.int64)
+_FIRST_COMMANDABLE = int(COMMANDABLE_MODES[0])
+# COMMANDABLE_MODES are consecutive Mode values: index k is Mode k + first (no array lookup in
+# compiled code, where a global array's indexing costs more than the whole rest of a step)
+assert tuple(Mode(_FIRST_COMMANDABLE + k) for k in range(3)) == COMMANDABLE_MODES
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover (compiled)
     """Reward of sub-env ``b`` for the interval just simulated; updates ``state[b]`` in place.
 
@@ -81,30 +85,30 @@ def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no 
     if code == MODES_TASK:
         if not active:
             return 0.0, False
-        commanded = _COMMANDABLE[int(state[b, 0])]
+        commanded = _FIRST_COMMANDABLE + int(state[b, 0])
         return (1.0 if mode == commanded else 0.0), time_s >= state[b, 1]
     return 0.0, False
 
 
-@njit(cache=True)
-def task_observation(params, state, b, out):  # pragma: no cover (compiled)
-    """Write sub-env ``b``'s task inputs into ``out`` (``n_obs`` entries)."""
+@njit(cache=True, inline="always")
+def task_observation(params, state, b, k):  # pragma: no cover (compiled)
+    """Entry ``k`` of sub-env ``b``'s task inputs (shuttle: ``s``; modes: the one-hot command)."""
     code = int(params[0])
     if code == SHUTTLE_TASK:
-        out[0] = state[b, 0]
-    elif code == MODES_TASK:
-        for k in range(out.shape[0]):
-            out[k] = 1.0 if k == int(state[b, 0]) else 0.0
+        return state[b, 0]
+    if code == MODES_TASK:
+        return 1.0 if k == int(state[b, 0]) else 0.0
+    return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def task_info_value(params, state, b):  # pragma: no cover (compiled)
     """Sub-env ``b``'s :attr:`Task.info_key` entry (shuttle: ``s``; modes: the commanded Mode)."""
     code = int(params[0])
     if code == SHUTTLE_TASK:
         return state[b, 0]
     if code == MODES_TASK:
-        return float(_COMMANDABLE[int(state[b, 0])])
+        return float(_FIRST_COMMANDABLE + int(state[b, 0]))
     return 0.0
 
 
@@ -118,7 +122,8 @@ def _task_batch(params, state, x, dx, modes, time_s, active, reward, due):  # pr
 @njit(cache=True)
 def _observation_batch(params, state, out):  # pragma: no cover (compiled)
     for b in range(state.shape[0]):
-        task_observation(params, state, b, out[b])
+        for k in range(out.shape[1]):
+            out[b, k] = task_observation(params, state, b, k)
 
 
 @dataclass
