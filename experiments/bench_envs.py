@@ -12,7 +12,9 @@ All in one run, on one machine state: for each registered id,
   floor any env built on the engine pays per step (the walker envs call it this way);
 * the native vector env at B = 1, 16, 256 (env-steps/s = B x calls/s) beside the raw engine
   at the same B;
-* ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step.
+* ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step;
+* the first step from a fresh interpreter (import, ``gym.make``, reset, step), with an empty
+  numba cache and with a filled one.
 
 The timed runs are interleaved: each of ``--repeats`` rounds times every runner of a comparison
 once, in turn (``time.perf_counter``, after one warm-up each), so the overheads and ratios are
@@ -156,6 +158,35 @@ def interleaved(runners: dict[str, Runner], calls: dict[str, int], repeats: int)
     return seconds
 
 
+_FIRST_CALL = """
+import time
+start = time.perf_counter()
+import gymnasium as gym, numpy as np
+import cilia_envs
+env = gym.make({env_id!r})
+env.reset(seed=0)
+env.step(np.zeros(env.action_space.shape, np.float32))
+print(time.perf_counter() - start)
+"""
+
+
+def first_call_seconds(env_id: str) -> dict[str, float]:
+    """Seconds from a fresh interpreter to the first step: empty numba cache, then filled.
+
+    Each runs in a subprocess with its own ``NUMBA_CACHE_DIR`` (a temporary folder), so the
+    package's own cache is neither used nor touched; "cached" is the second run on that folder.
+    """
+    import sys
+    import tempfile
+
+    code = _FIRST_CALL.format(env_id=env_id)
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        times = [float(subprocess.check_output([sys.executable, "-c", code], env=env, text=True))
+                 for _ in range(2)]  # fmt: skip
+    return {"cold": times[0], "cached": times[1]}
+
+
 #: The raw-engine runner of each id (the walkers share the active-solid engine).
 ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
 
@@ -167,8 +198,11 @@ def _commit() -> str:
         return "unknown"
 
 
-def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
-    """All measurements: per-call seconds per round and median rates (env-steps per s)."""
+def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -> dict:
+    """All measurements: per-call seconds per round and median rates (env-steps per s).
+
+    ``first_call`` adds :func:`first_call_seconds` per env (a cold compilation each: ~1 min).
+    """
     rows = []
     for env_id in cilia_envs.ENV_IDS:
         engine = ENGINES.get(env_id, engine_runner)
@@ -189,6 +223,9 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
                              "seconds": [x / b for x in secs]})  # fmt: skip
     for row in rows:
         row["rate"] = float(1.0 / np.median(row["seconds"]))
+    first = (
+        {env_id: first_call_seconds(env_id) for env_id in cilia_envs.ENV_IDS} if first_call else {}
+    )
     return {
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(),
                     "load_average": os.getloadavg(), "python": platform.python_version(),
@@ -197,6 +234,7 @@ def run(n: int, repeats: int, sizes: tuple[int, ...]) -> dict:
         "commit": _commit(),
         "repeats": repeats,
         "rows": rows,
+        "first_call_s": first,
     }  # fmt: skip
 
 
@@ -209,6 +247,10 @@ def summary(res: dict) -> list[str]:
         lines.append(f"{env_id} gym.make: {1 / np.median(env):8.0f} steps/s "
                      f"({np.median(env) * 1e6:.1f} us); CartPole-v1 in the same rounds "
                      f"{np.median(cart) * 1e6:.1f} us")  # fmt: skip
+        if env_id in res.get("first_call_s", {}):
+            first = res["first_call_s"][env_id]
+            lines.append(f"  first step from a fresh interpreter: {first['cold']:.1f} s with an "
+                         f"empty numba cache, {first['cached']:.1f} s cached")  # fmt: skip
         for base, label in (
             (
                 "raw engine",
@@ -239,7 +281,7 @@ def main() -> None:
     parser.add_argument("--smoke", action="store_true", help="tiny run for tests")
     args = parser.parse_args()
     steps, repeats = (50, 1) if args.smoke else (args.steps, args.repeats)
-    res = run(steps, repeats, (1, 4) if args.smoke else (1, 16, 256))
+    res = run(steps, repeats, (1, 4) if args.smoke else (1, 16, 256), first_call=not args.smoke)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_envs.json").write_text(json.dumps(res, indent=1))
     with (args.out / "bench_envs.csv").open("w", newline="") as fh:

@@ -30,7 +30,7 @@ def test_interleaved_times_every_runner_each_round():
 
 
 def test_smoke_run_reports_every_env():
-    res = bench_envs.run(5, 2, (1, 2))
+    res = bench_envs.run(5, 2, (1, 2), first_call=False)
     lines = bench_envs.summary(res)
     for env_id in cilia_envs.ENV_IDS:
         assert any(line.startswith(env_id) for line in lines)
