@@ -336,6 +336,12 @@ class WalkerCore(EnvCore):
     :class:`~cilia_envs.physics.vibration.VibrationMap`, a task with ``code = PYTHON_TASK`` and
     ``observe_cilia`` add NumPy work around them.
 
+    Args:
+        config: the env's config.
+        n_envs: number of sub-envs B.
+        render: keep the trail :meth:`draw` shows (the envs pass ``render_mode is not None``;
+            without it no trail is written).
+
     Attributes (``(B, ...)`` views of the :attr:`out` array, updated by :meth:`step`):
         position, displacement: centre position and its change over the last interval (l0).
         velocity: ``(B, dim + (dim == 2))`` mean velocity over the last interval: ``V_x``

@@ -108,6 +108,8 @@ class CiliumCore(EnvCore):
     :attr:`position` and :attr:`displacement` as ``(B, 1)`` arrays and normalise them by
     :attr:`position_limit`, the half track.
 
+    ``render=False`` (what the envs pass without a ``render_mode``) keeps no trail.
+
     Attributes (``(B, ...)`` arrays, updated by :meth:`step`):
         state: the :class:`~cilia_envs.physics.cilium.CiliumState` of the B chains.
         position, displacement: top-body ``x`` and its change over the last interval (m).
