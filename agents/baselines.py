@@ -90,7 +90,27 @@ def _commanded_and_current(info: Mapping[str, Any]) -> tuple[NDArray, NDArray]:
 
 
 @dataclass
-class PulseUntilMode:
+class GammaFeedback:
+    """Base of the Gamma-only feedback heuristics: the env's ``gamma_max`` and action size."""
+
+    gamma_max: float
+    n_actions: int
+
+    @classmethod
+    def factory(cls, **kwargs: float) -> PolicyFactory:
+        """A policy factory with these parameters."""
+        return lambda venv: cls(float(venv.unwrapped.gamma_max),
+                                venv.single_action_space.shape[0], **kwargs)  # fmt: skip
+
+    def actions(self, gamma: NDArray[np.float64]) -> NDArray[np.float32]:
+        """Actions applying ``gamma`` (clipped to [0, gamma_max]) and no nudge."""
+        out = np.zeros((len(gamma), self.n_actions), dtype=np.float32)
+        out[:, 0] = 2.0 * np.clip(gamma, 0.0, self.gamma_max) / self.gamma_max - 1.0
+        return out
+
+
+@dataclass
+class PulseUntilMode(GammaFeedback):
     """Gamma-only feedback: pulse until the commanded mode appears, then hold.
 
     While the walker is not in the commanded mode, Gamma follows a pulse train (``peak`` for
@@ -98,20 +118,12 @@ class PulseUntilMode:
     Gamma is ``hold``.
     """
 
-    gamma_max: float
-    n_actions: int
     hold: float = 2.5
     peak: float = 6.0
     base: float = 1.5
     burst_s: float = 3.0
     settle_s: float = 7.0
     off_since: NDArray[np.float64] | None = None
-
-    @classmethod
-    def factory(cls, **kwargs: float) -> PolicyFactory:
-        """A policy factory with these parameters."""
-        return lambda venv: cls(float(venv.unwrapped.gamma_max),
-                                venv.single_action_space.shape[0], **kwargs)  # fmt: skip
 
     def reset(self, seeds: Sequence[int]) -> None:
         """Forget the pulse clocks."""
@@ -125,13 +137,11 @@ class PulseUntilMode:
         self.off_since = np.where(on, t, self.off_since)
         phase = np.mod(t - self.off_since, self.burst_s + self.settle_s)
         gamma = np.where(on, self.hold, np.where(phase < self.burst_s, self.peak, self.base))
-        actions = np.zeros((len(t), self.n_actions), dtype=np.float32)
-        actions[:, 0] = 2.0 * np.clip(gamma, 0.0, self.gamma_max) / self.gamma_max - 1.0
-        return actions
+        return self.actions(gamma)
 
 
 @dataclass
-class TrapAtTarget:
+class TrapAtTarget(GammaFeedback):
     """Gamma-only feedback for the shuttle task with a dwell: travel, then trap at the target.
 
     Gamma is ``hold`` (a trapping regime) while ``s obs[:, 0] >= reach`` (the walker is at the
@@ -139,25 +149,14 @@ class TrapAtTarget:
     ``travel`` (a reversing regime: it leaves a wall and crosses the track) otherwise.
     """
 
-    gamma_max: float
-    n_actions: int
     travel: float = 2.4
     hold: float = 1.0
     reach: float = 0.9
 
-    @classmethod
-    def factory(cls, **kwargs: float) -> PolicyFactory:
-        """A policy factory with these parameters."""
-        return lambda venv: cls(float(venv.unwrapped.gamma_max),
-                                venv.single_action_space.shape[0], **kwargs)  # fmt: skip
-
     def __call__(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.float32]:
         """The Gamma action of each sub-env."""
         there = np.asarray(info["target_end"]) * obs[:, 0] >= self.reach
-        gamma = np.clip(np.where(there, self.hold, self.travel), 0.0, self.gamma_max)
-        actions = np.zeros((obs.shape[0], self.n_actions), dtype=np.float32)
-        actions[:, 0] = 2.0 * gamma / self.gamma_max - 1.0
-        return actions
+        return self.actions(np.where(there, self.hold, self.travel))
 
 
 @dataclass

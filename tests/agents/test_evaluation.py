@@ -3,7 +3,13 @@ import math
 import numpy as np
 import pytest
 
-from agents.baselines import NudgeFeedback, PulseUntilMode, random_gamma, schedule_baseline
+from agents.baselines import (
+    NudgeFeedback,
+    PulseUntilMode,
+    TrapAtTarget,
+    random_gamma,
+    schedule_baseline,
+)
 from agents.evaluation import METERS, EvalProtocol, beats, evaluate, run_episodes, summarize
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.schedules import Constant, PulseTrain
@@ -137,3 +143,18 @@ def test_pulse_train_baseline_runs_on_the_vector_env():
     result = evaluate("p", schedule_baseline(schedule), "CiliaWalker2D-v0", SHORT, protocol)
     assert result.summary["mean_gamma"]["mean"] == pytest.approx(3.0, rel=1e-6)
     np.testing.assert_allclose(sorted(set(np.round(result.trace.gamma, 5))), [1.0, 5.0])
+
+
+def test_trap_at_target_holds_at_the_commanded_end_and_travels_elsewhere():
+    class Venv:
+        class unwrapped:  # noqa: N801 (stands in for the env attribute)
+            gamma_max = 6.0
+
+        class single_action_space:  # noqa: N801
+            shape = (1,)
+
+    policy = TrapAtTarget.factory(travel=3.0, hold=1.0, reach=0.9)(Venv)
+    obs = np.array([[0.95, 0.0], [-0.95, 0.0], [-0.95, 0.0], [0.5, 0.0]], np.float32)
+    info = {"target_end": np.array([1, 1, -1, 1])}
+    gamma = (policy(obs, info)[:, 0] + 1.0) / 2.0 * 6.0
+    np.testing.assert_allclose(gamma, [1.0, 3.0, 1.0, 3.0], rtol=1e-6)
