@@ -1,4 +1,5 @@
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -108,14 +109,14 @@ def test_beats_needs_a_margin_larger_than_both_intervals():
     assert not beats(a, a)
 
 
+def _fake_venv(n_actions):
+    """What the heuristics' factories read of a vector env: gamma_max and the action shape."""
+    return SimpleNamespace(unwrapped=SimpleNamespace(gamma_max=6.0),
+                           single_action_space=SimpleNamespace(shape=(n_actions,)))  # fmt: skip
+
+
 def test_feedback_heuristics_follow_the_command():
-    class Venv:
-        class unwrapped:  # noqa: N801 (stands in for the env attribute)
-            gamma_max = 6.0
-
-        class single_action_space:  # noqa: N801
-            shape = (4,)
-
+    Venv = _fake_venv(4)
     nudge = NudgeFeedback.factory()(Venv)
     obs = np.zeros((3, 10), np.float32)
     obs[:, 0:2] = [0.5, 0.0]
@@ -146,14 +147,7 @@ def test_pulse_train_baseline_runs_on_the_vector_env():
 
 
 def test_trap_at_target_holds_at_the_commanded_end_and_travels_elsewhere():
-    class Venv:
-        class unwrapped:  # noqa: N801 (stands in for the env attribute)
-            gamma_max = 6.0
-
-        class single_action_space:  # noqa: N801
-            shape = (1,)
-
-    policy = TrapAtTarget.factory(travel=3.0, hold=1.0, reach=0.9)(Venv)
+    policy = TrapAtTarget.factory(travel=3.0, hold=1.0, reach=0.9)(_fake_venv(1))
     obs = np.array([[0.95, 0.0], [-0.95, 0.0], [-0.95, 0.0], [0.5, 0.0]], np.float32)
     info = {"target_end": np.array([1, 1, -1, 1])}
     gamma = (policy(obs, info)[:, 0] + 1.0) / 2.0 * 6.0
