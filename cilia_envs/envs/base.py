@@ -368,7 +368,7 @@ class WalkerCore(EnvCore):
         max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
         for p in params:
             check_step_stability(self.dt, p.inertia, p.tau_n, max_drive + max_force)
-        self._max_speed = max_drive + max_force
+        self._max_drive, self._max_force = max_drive, max_force
         torque = config.torque_max if config.nudges else 0.0
         #: Observed velocities are clipped at twice the largest the controls can sustain.
         self.speed_bound = 2.0 * (max_drive + max_force)
@@ -421,7 +421,6 @@ class WalkerCore(EnvCore):
         self._obs_bounds = np.stack(self._bounds)
         self._n_pose = self.pose_bounds()[0].size
         self._all = np.arange(n)
-        self._s0 = self.columns.scalar("gamma")
         self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
         self._terminated = np.zeros(n, dtype=bool)
         self._bind()
@@ -623,14 +622,12 @@ class WalkerCore(EnvCore):
         """
         if self._fused is not None:
             bad, n_due = self._fused(actions, active)
+            _raise_if_not_finite(bad, actions)
         else:
             bad = prepare_interval(actions, self.state.y, self._before, self._per_env,
                                    self._consts, self.out, self._drive, self._noise, self._force,
                                    self._torque)  # fmt: skip
-        if bad >= 0:
-            raise ValueError(f"action must be finite, got {actions.reshape(-1)[bad]!r} at flat "
-                             f"index {bad} of {actions.tolist()}")  # fmt: skip
-        if self._fused is None:
+            _raise_if_not_finite(bad, actions)
             if not self._vibration_table:
                 self._python_controls()
             self._kernel()
@@ -662,9 +659,9 @@ class WalkerCore(EnvCore):
                 raise ValueError(f"the vibration map {gamma_map!r} gave drive {drive} and "
                                  f"noise {noise} at Gamma {gamma[idx]}; both must be finite "
                                  "and >= 0")  # fmt: skip
-            if np.max(drive) > self._max_speed:
+            if np.max(drive) > self._max_drive:  # beyond what the constructor checked
                 check_step_stability(self.dt, self.solid._min_inertia, self.solid._min_tau,
-                                     float(np.max(drive)) + self._max_speed)  # fmt: skip
+                                     float(np.max(drive)) + self._max_force)  # fmt: skip
             self._drive[idx, 0] = drive
             self._noise[idx] = noise
         self.drive[:] = self._drive[:, 0]
@@ -697,13 +694,14 @@ class WalkerCore(EnvCore):
     def info(self, b: int) -> dict[str, Any]:
         """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
         row = self.out[b].tolist()
-        s0 = self._s0
-        info = {"gamma": row[s0], "mode": int(row[s0 + 10]), "time": row[s0 + 2],
-                "wall_contact": row[s0 + 4] > 0.5, "diverged": row[s0 + 5] > 0.5}  # fmt: skip
+        at = self._scalar_index
+        info = {"gamma": row[at["gamma"]], "mode": int(row[at["mode"]]),
+                "time": row[at["time_s"]], "wall_contact": row[at["wall_contact"]] > 0.5,
+                "diverged": row[at["diverged"]] > 0.5}  # fmt: skip
         if self._python_task:
             info.update(self.task.info_of(b))
         elif self.task.info_key is not None:
-            info[self.task.info_key] = int(row[s0 + 11])
+            info[self.task.info_key] = int(row[at["task_info"]])
         return info
 
     def observation(self, b: int) -> NDArray[np.float32]:
@@ -747,6 +745,13 @@ class _WalkerMixin:
         if arr.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {arr.shape}")
         return arr
+
+
+def _raise_if_not_finite(bad: int, actions: NDArray[Any]) -> None:
+    """``ValueError`` naming the entry :func:`prepare_interval` found not finite (``bad >= 0``)."""
+    if bad >= 0:
+        raise ValueError(f"action must be finite, got {actions.reshape(-1)[bad]!r} at flat "
+                         f"index {bad} of {actions.tolist()}")  # fmt: skip
 
 
 def finite_clipped(actions: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -83,8 +83,9 @@ class Columns:
 #: The scalar columns after the pose, in order (their offset is the same in compiled code).
 SCALARS = ("gamma", "drive", "time_s", "steps", "wall_contact", "diverged", "gamma_cost",
            "nudge_cost", "reward", "due", "mode", "task_info")  # fmt: skip
-_GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = 0, 1, 2, 3, 4, 5
-_COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = 6, 7, 8, 9, 10, 11
+# offsets of the scalars after the pose, derived from SCALARS (compile-time constants in numba)
+_GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = (SCALARS.index(n) for n in SCALARS[:6])
+_COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in SCALARS[6:])
 
 
 @njit(cache=True, inline="always")

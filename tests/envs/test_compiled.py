@@ -252,3 +252,30 @@ def test_one_call_and_three_call_paths_agree(env_id):
             o, r, *_ = env.step(actions[b])
             np.testing.assert_array_equal(o, obs[b])
             assert r == reward[b]
+
+
+def test_a_numpy_map_beyond_the_checked_drive_is_held_to_the_stability_bound():
+    """The step checks the drives the constructor could not see, against the true bound.
+
+    dt = 0.01 t0 and tau_n = 0.5 allow drives below 2 tau_n / dt = 100 (no nudges); this map
+    drives hardest below Gamma = 5, so the constructor's check at gamma_max passes either way,
+    and 99.5 is inside the bound (not if the drive at gamma_max, 1, were added to it).
+    """
+
+    @dataclass(frozen=True)
+    class Fast(WrappedMap):
+        drive: float = 1.0
+
+        def controls(self, gamma):
+            g = np.asarray(gamma, dtype=np.float64)
+            return np.where(g < 5.0, self.drive, 1.0), np.zeros(g.shape)
+
+    inner = VibrationMap.bidirectional()
+    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=99.5))
+    assert env.unwrapped.core.dt == pytest.approx(0.01)
+    env.reset(seed=0)
+    env.step(np.array([0.0], np.float32))  # 99.5 < 100: runs
+    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=120.0))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="unstable"):
+        env.step(np.array([0.0], np.float32))
