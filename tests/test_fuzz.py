@@ -367,7 +367,7 @@ def test_swarm_invalid_argument_is_named(data):
 @given(data=st.data())
 @scaled(0.5)
 def test_swarm_non_finite_or_misshapen_action_is_named(data):
-    env = swarm_v0.parallel_env(n_walkers=2, physics_dt=0.005)
+    env = swarm_v0.parallel_env(n_walkers=2, physics_dt=0.0025)  # inside the pair bound
     env.reset(seed=0)
     shape = env.action_space("walker_0").shape
     bad = data.draw(bad_actions(shape).filter(lambda a: a.dtype.kind in "biuf"), label="action")

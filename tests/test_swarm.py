@@ -13,7 +13,7 @@ from cilia_envs.swarm import SwarmConfig, SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
 #: the API and seeding checks do not need the 1 ms step of hard collisions
-FAST = {**SMALL, "physics_dt": 0.005}
+FAST = {**SMALL, "physics_dt": 0.00125}  # inside the walker-collision bound with nudges
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6
 PAPER_ACTION = np.array([2 * 1.5 / 6.0 - 1.0], dtype=np.float32)
 

@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from cilia_envs.errors import SimulationDiverged
     from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, simulate
     from cilia_envs.physics.cilium.regimes import analyse
+    from cilia_envs.physics.cilium.stability import check_stability
 
     p = CiliumParams.readings()[args.reading].with_overrides(args.overrides)
     dt = DEFAULT_DT if args.dt is None else args.dt
@@ -64,6 +65,8 @@ def run(args: argparse.Namespace) -> int:
             f"--dt {dt:g} s must divide the recording interval {record_dt:g} s "
             f"into whole steps; the default is {DEFAULT_DT:g} s"
         )
+    fixed_step = dt if args.method == "semi-implicit" else None
+    check_stability(p, args.gamma, fixed_step, names=("--gamma", "--dt"))
     try:
         tr = simulate(
             p,

@@ -16,6 +16,7 @@ from cilia_envs.envs.controls import gamma_cost, gamma_of_action
 from cilia_envs.envs.core import EnvCore, check_positive, check_whole_multiple, finite_clipped
 from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
 from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, CiliumState, advance, initial_state
+from cilia_envs.physics.cilium.stability import check_stability
 from cilia_envs.rendering import draw_cilium
 
 #: Velocities are observed in units of this speed (m/s; the regime table's fastest cruise).
@@ -46,7 +47,9 @@ class CiliumConfig:
     Attributes:
         params: the model (:class:`~cilia_envs.physics.cilium.CiliumParams`, its default
             reading or e.g. ``CiliumParams.load_as_mass()``); one for all sub-envs.
-        gamma_max: largest Gamma an action can apply (> 0, in g).
+        gamma_max: largest Gamma an action can apply (> 0, in g; below the crushing Gamma
+            ``L (2 pi f)^2 / g``, 38.7 for the default cilium, and with ``physics_dt`` inside
+            the step limit, :mod:`cilia_envs.physics.cilium.stability`).
         control_dt: control interval (s): a positive whole number of half plate periods
             ``1 / (2 f)``, so Gamma changes only where the plate crosses zero.
         physics_dt: step of the semi-implicit scheme (s, > 0); ``control_dt / physics_dt``
@@ -81,6 +84,7 @@ class CiliumConfig:
         half_period = 0.5 / self.params.frequency
         for name, unit in (("half plate period", half_period), ("physics_dt", self.physics_dt)):
             check_whole_multiple(self.control_dt, unit, name)
+        check_stability(self.params, self.gamma_max, self.physics_dt, ("gamma_max", "physics_dt"))
 
     @property
     def n_substeps(self) -> int:
@@ -350,7 +354,11 @@ class CiliaSingleCiliumEnv(CoreEnv):
     Truncation after 1000 steps (25 s; registered ``max_episode_steps``). Termination only if
     the chain diverges (a non-finite value or a segment outside [1/20, 20] rest lengths): the
     interval is undone, ``info["diverged"]`` is True and the episode ends; the task never ends
-    an episode.
+    an episode. Configurations the stability bounds reject never get that far: a
+    ``gamma_max`` at or above the crushing Gamma ``L (2 pi f)^2 / g`` (38.7) or a
+    ``physics_dt`` above the chain's step limit at that ``gamma_max`` (7.4e-5 s at 6) raise
+    ``ValueError`` at construction with the bound and the largest values allowed
+    (:mod:`cilia_envs.physics.cilium.stability`).
 
     ## Arguments
     ``gym.make("CiliaSingleCilium-v0", **kwargs)``; each kwarg is a field of

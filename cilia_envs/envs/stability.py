@@ -10,10 +10,10 @@ diverging mid-episode (``docs/envs/``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 
 from cilia_envs.physics.active_solid import ActiveSolid
+from cilia_envs.physics.schemes import round_down
 
 
 def check_contact_stability(
@@ -38,9 +38,9 @@ def check_contact_stability(
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if solid.contact_step_limit(speed_at(mid))[0] >= solid.dt else (lo, mid)
-    largest_dt = _round_down(limit * time_unit_s)
+    largest_dt = round_down(limit * time_unit_s)
     gamma_hint = (
-        f"gamma_max <= {_round_down(lo):g} at this physics_dt"
+        f"gamma_max <= {round_down(lo):g} at this physics_dt"
         if lo > 0
         else "no gamma_max at this physics_dt (the nudges alone exceed it)"
     )
@@ -49,9 +49,3 @@ def check_contact_stability(
         f"diverge: {what} needs dt <= {limit:.4g} model time units; allowed: physics_dt <= "
         f"{largest_dt:g} s at this gamma_max, or {gamma_hint}"
     )
-
-
-def _round_down(value: float, digits: int = 4) -> float:
-    """``value`` cut (not rounded) to ``digits`` significant digits: the printed bound passes."""
-    scale = 10.0 ** (digits - 1 - math.floor(math.log10(value)))
-    return math.floor(value * scale) / scale

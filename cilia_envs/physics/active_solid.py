@@ -501,11 +501,12 @@ class ActiveSolid:
         The smaller of the linearised static contact (:func:`contact_step_limit` at
         :meth:`DiskArena.contact_stiffness` of the load ``max_speed``) and, for ``M > 0`` and a
         design with polar units, the impact at ``max_speed`` (:func:`impact_step_limit`), over
-        the systems of the batch. Walkers of bistable units never come near the drive's speed
-        in the arena (``docs/physics.md``), so they get the static bound only.
-        :meth:`advance` does not call it: the engine leaves the contacts to its callers (the
-        envs check them at construction); a step beyond it may diverge, which is then raised or
-        flagged at run time.
+        the systems of the batch; with several walkers per arena, the same two for a pair of
+        walkers (:meth:`WalkerContact.contact_stiffness`, :meth:`WalkerContact.impact_stiffness`).
+        Walkers of bistable units never come near the drive's speed in the arena
+        (``docs/physics.md``), so they get the static bound only. :meth:`advance` does not call
+        it: the engine leaves the contacts to its callers (the envs check them at construction);
+        a step beyond it may diverge, which is then raised or flagged at run time.
 
         Args:
             max_speed: largest speed (``V0``) the controls sustain: a scalar, or one per row.
@@ -523,26 +524,65 @@ class ActiveSolid:
         polar = bool(np.any(self.design.kinds == UnitKind.POLAR))
         limits = [(math.inf, "")]
         for inertia, speed in sorted(set(zip(self.inertia.tolist(), speeds.tolist(), strict=True))):
-            if speed <= 0:
-                continue
-            k = arena.contact_stiffness(speed, positions)
+            if speed > 0:
+                limits += self._ring_limits(arena, inertia, speed, positions, polar)
+                if self.walkers > 1:
+                    limits += self._pair_limits(arena, inertia, speed, positions, polar)
+        return min(limits)
+
+    def _ring_limits(
+        self, arena: DiskArena, inertia: float, speed: float, positions: np.ndarray, polar: bool
+    ) -> list[tuple[float, str]]:
+        """The ring's static contact at load ``speed`` and, with momentum, its impact."""
+        k = arena.contact_stiffness(speed, positions)
+        limits = [
+            (
+                contact_step_limit(inertia, k, self.params.scheme),
+                f"the static contact of the arena ring at load {speed:.3g} (stiffness {k:.3g})",
+            )
+        ]
+        if inertia > 0 and polar:
+            k_imp = arena.impact_stiffness(speed, inertia, positions)
+            flight = 2.0 * (arena.radius - arena.sigma - self.design.radius) / speed
             limits.append(
                 (
-                    contact_step_limit(inertia, k, self.params.scheme),
-                    f"the static contact of the arena ring at load {speed:.3g} (stiffness {k:.3g})",
+                    impact_step_limit(inertia, k_imp, flight),
+                    f"an impact on the arena ring at speed {speed:.3g}, M = "
+                    f"{inertia:g} (stiffness {k_imp:.3g})",
                 )
             )
-            if inertia > 0 and polar:
-                k_imp = arena.impact_stiffness(speed, inertia, positions)
-                flight = 2.0 * (arena.radius - arena.sigma - self.design.radius) / speed
-                limits.append(
-                    (
-                        impact_step_limit(inertia, k_imp, flight),
-                        f"an impact on the arena ring at speed {speed:.3g}, M = "
-                        f"{inertia:g} (stiffness {k_imp:.3g})",
-                    )
+        return limits
+
+    def _pair_limits(
+        self, arena: DiskArena, inertia: float, speed: float, positions: np.ndarray, polar: bool
+    ) -> list[tuple[float, str]]:
+        """Two walkers pressed together at load ``speed`` and, with momentum, colliding.
+
+        The gap between two walkers is the ring's problem with twice the stiffness and, in a
+        collision, twice the energy (:class:`WalkerContact`). Its flight, the time between two
+        collisions, is taken as one arena radius at the closing speed ``2 speed``: half the
+        ring's, since a walker meets the others at least as often as the wall. Jams (chains of
+        walkers pressed against the ring, loads adding up) are not bounded.
+        """
+        pair, scale = self.walker_contact, arena.wall_scale(len(positions))
+        k = pair.contact_stiffness(speed, positions, scale)
+        limits = [
+            (
+                contact_step_limit(inertia, k, self.params.scheme),
+                f"two walkers pressed together at load {speed:.3g} (stiffness {k:.3g})",
+            )
+        ]
+        if inertia > 0 and polar:
+            k_imp = pair.impact_stiffness(speed, inertia, positions, scale)
+            flight = (arena.radius - arena.sigma - self.design.radius) / speed
+            limits.append(
+                (
+                    impact_step_limit(inertia, k_imp, flight),
+                    f"a head-on collision of two walkers at speed {speed:.3g}, M = "
+                    f"{inertia:g} (stiffness {k_imp:.3g})",
                 )
-        return min(limits)
+            )
+        return limits
 
     def advance(
         self,

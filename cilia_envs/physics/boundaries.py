@@ -258,6 +258,60 @@ class WalkerContact:
         """Flat arguments for the compiled kernels."""
         return (float(self.epsilon), float(self.sigma), self.r_cut, self.wca_form == "gradient")
 
+    def max_contacts(self, positions: np.ndarray, orientations: int = 360) -> int:
+        """Most unit pairs of two such walkers (offsets ``positions``) in range at once.
+
+        Two walkers meet face to face: each unit of one front row faces one unit of the other
+        (the units of a design are at least ``sigma`` apart, so a unit's neighbours in the
+        other row are out of range until it is pressed to half the spacing). The front row
+        is the units within ``r_cut - sigma`` of the walker's extreme projection, over
+        ``orientations`` directions.
+        """
+        angles = 2.0 * math.pi * np.arange(orientations) / orientations
+        projections = (
+            np.cos(angles)[:, None] * positions[:, 0] + np.sin(angles)[:, None] * (positions[:, 1])
+        )
+        front = projections.max(axis=1, keepdims=True) - (self.r_cut - self.sigma) - 1e-12
+        return int(np.max(np.sum(projections >= front, axis=1)))
+
+    def contact_stiffness(self, load: float, positions: np.ndarray, scale: float) -> float:
+        """Largest stiffness of the relative coordinate of two walkers pushed together.
+
+        Each walker (translation ``M V' + V = drive + s_w sum_i F_i``, ``s_w = scale``) pushes
+        toward the other with ``load``; the gap ``x = x_1 - x_2`` then obeys ``M x'' + x' =
+        2 load - 2 s_w c F(x)`` through ``c`` contacts, which hold it at ``F = load / (s_w c)``
+        with stiffness ``k = 2 s_w c |dF/dr|``: twice the ring's at the same load. The largest
+        over ``c = 1 ..`` :meth:`max_contacts`.
+        """
+        gradient = self.wca_form == "gradient"
+        return max(
+            2.0 * scale * c * wca_stiffness(load / (scale * c), self.epsilon, self.sigma, gradient)
+            for c in range(1, self.max_contacts(positions) + 1)
+        )
+
+    def impact_stiffness(
+        self, speed: float, inertia: float, positions: np.ndarray, scale: float
+    ) -> float:
+        """Stiffness of the gap at the deepest point of a head-on collision of two walkers.
+
+        Both arrive at ``speed`` (the gap closes at ``2 speed``). Without friction, ``M x'' =
+        -2 s_w dW/dx`` conserves ``M x'^2 / (4 s_w) + W``, so the contacts take ``M speed^2 /
+        s_w``, twice what one walker brings to the ring at that speed, shared by ``c``
+        contacts; the gap's stiffness there is ``2 s_w c |dF/dr|``. The largest over ``c = 1
+        ..`` :meth:`max_contacts` (a corner on a corner, c = 1, is the hardest).
+        """
+        gradient = self.wca_form == "gradient"
+        energy = inertia * speed * speed / scale
+        stiffness = 0.0
+        for c in range(1, self.max_contacts(positions) + 1):
+            r = wca_distance_at_work(energy / c, self.epsilon, self.sigma, gradient)
+            force = wca_force(r, self.epsilon, self.sigma, gradient)
+            stiffness = max(
+                stiffness,
+                2.0 * scale * c * wca_stiffness(force, self.epsilon, self.sigma, gradient),
+            )
+        return stiffness
+
 
 @njit(cache=True, inline="always")
 def wca_pair(dx, dy, r2, epsilon, sigma, gradient):

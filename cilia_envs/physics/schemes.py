@@ -129,3 +129,13 @@ def impact_step_limit(inertia: float, stiffness: float, flight: float) -> float:
     if inertia <= 0 or stiffness <= 0:
         return math.inf
     return flight / (math.pi * inertia * math.sqrt(stiffness / inertia))
+
+
+def round_down(value: float, digits: int = 4) -> float:
+    """``value`` cut (not rounded) to ``digits`` significant digits, so that a printed bound passes.
+
+    Error messages quote the largest value allowed; cutting instead of rounding keeps the
+    quoted number on the allowed side of the bound.
+    """
+    scale = 10.0 ** (digits - 1 - math.floor(math.log10(value)))
+    return math.floor(value * scale) / scale

@@ -54,7 +54,10 @@ def test_help_imports_no_numerical_module():
         (["stats", "--dt", "0.5"], "--dt 0.5 must not exceed --sample-every"),
         (["stats", "--dt", "-0.01"], "--dt must be a finite number > 0"),
         (["stats", "--dt", "0.5", "--sample-every", "0.5"], "--dt 0.5 would diverge"),
-        (["cilium", "--dt", "0.0025", "--duration", "0.1"], "--dt 0.0025 s is too coarse"),
+        (
+            ["cilium", "--dt", "0.0025", "--duration", "0.1"],
+            "--dt = 0.0025 s with --gamma = 2.4 would diverge",
+        ),
         (["cilium", "--dt", "1"], "--dt must be a finite number in (0, 0.0025] s"),
     ],
 )

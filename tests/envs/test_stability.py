@@ -65,3 +65,47 @@ def test_at_and_inside_the_bound_nothing_diverges(kwargs, name, fraction):
         if name == "physics_dt":
             beyond["control_dt"] = 10 * beyond[name]
         _rejection(**beyond)
+
+
+def _swarm_rejection(**kwargs) -> str:
+    from cilia_envs import swarm_v0
+
+    with pytest.raises(ValueError, match="would diverge") as info:
+        swarm_v0.parallel_env(**kwargs)
+    return str(info.value)
+
+
+def _swarm_divergences(steps: int = 200, **kwargs) -> int:
+    """Diverged steps of a swarm driven at extreme actions (80% full Gamma, else off)."""
+    from cilia_envs import swarm_v0
+
+    env = swarm_v0.parallel_env(**kwargs)
+    env.reset(seed=0)
+    rng, diverged = np.random.default_rng(0), 0
+    for t in range(steps):
+        actions = {
+            a: np.where(rng.random(env.action_space(a).shape) < 0.8, 1.0, -1.0).astype(np.float32)
+            for a in env.agents
+        }
+        infos = env.step(actions)[4]
+        diverged += sum(bool(info.get("diverged", False)) for info in infos.values())
+        if not env.agents:
+            env.reset(seed=t)
+    return diverged
+
+
+CROWD = {"n_walkers": 8, "arena_radius_cm": 9.0}
+
+
+def test_walker_collisions_bound_the_swarm_but_not_a_lone_walker():
+    from cilia_envs import swarm_v0
+
+    message = _swarm_rejection(gamma_max=100.0, **CROWD)
+    assert "collision of two walkers" in message
+    swarm_v0.parallel_env(gamma_max=100.0, n_walkers=1)  # the ring alone admits it
+
+
+@pytest.mark.parametrize("fraction", [1.0, 0.9])
+def test_the_swarm_at_and_inside_its_bound_does_not_diverge(fraction):
+    gamma_max = fraction * _largest(_swarm_rejection(gamma_max=100.0, **CROWD), "gamma_max")
+    assert _swarm_divergences(gamma_max=gamma_max, **CROWD) == 0

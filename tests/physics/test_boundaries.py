@@ -6,6 +6,7 @@ import pytest
 from cilia_envs.physics.boundaries import (
     DiskArena,
     Track,
+    WalkerContact,
     ring_force,
     si_pinned_count,
     wca_distance_at_work,
@@ -117,3 +118,33 @@ def test_contact_stiffness_grows_with_the_load_and_impact_with_speed():
     assert arena.impact_stiffness(2.0, 4.0, row) > arena.contact_stiffness(2.0, row)
     # an unloaded contact keeps the WCA's stiffness at the cut-off, 72 eps / r_cut ("as written")
     assert arena.contact_stiffness(1e-12, np.zeros((1, 2))) == pytest.approx(72 / arena.r_cut)
+
+
+def test_walker_contact_counts_the_front_row_of_a_square():
+    from cilia_envs.physics.designs import get_design
+
+    square = get_design("square10").positions[:, :2]
+    assert WalkerContact().max_contacts(square) == 10
+    assert WalkerContact().max_contacts(np.zeros((1, 2))) == 1
+
+
+def test_pair_impact_stiffness_matches_a_simulated_head_on_collision():
+    """One unit per walker: integrate the gap's M x'' = -2 s F(x) closing at 2 v, find r_min."""
+    from cilia_envs.physics.boundaries import wca_force, wca_stiffness
+
+    contact, inertia, speed, scale = WalkerContact(), 4.0, 3.0, 0.01
+    x, v, dt = contact.r_cut, -2.0 * speed, 1e-7
+    while v < 0:
+        v += dt * (2.0 * scale * wca_force(x, 1.0, 1.0, False) / inertia)
+        x += dt * v
+    expected = 2.0 * scale * wca_stiffness(wca_force(x, 1.0, 1.0, False), 1.0, 1.0, False)
+    got = contact.impact_stiffness(speed, inertia, np.zeros((1, 2)), scale)
+    assert got == pytest.approx(expected, rel=1e-3)
+
+
+def test_pair_static_stiffness_is_twice_the_single_contact():
+    from cilia_envs.physics.boundaries import wca_stiffness
+
+    one_unit, load, scale = np.zeros((1, 2)), 2.0, 0.01
+    single = scale * wca_stiffness(load / scale, 1.0, 1.0, False)
+    assert WalkerContact().contact_stiffness(load, one_unit, scale) == pytest.approx(2 * single)
