@@ -178,14 +178,14 @@ def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> Polic
             f"{env_id} {dict(env_kwargs)}"
         )
     model = algorithm_class(args["algo"]).load(run / "model.zip", device="cpu")
-    repeat, observe_action = action_repeat_of(
+    repeat, observe_action, observe_mode = action_repeat_of(
         yaml.safe_load((run / "config.yml").read_text())[env_id]
     )
 
     def act(obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
         return model.predict(obs, deterministic=True)[0]
 
-    return lambda venv: RepeatedActions(act, repeat, observe_action)
+    return lambda venv: RepeatedActions(act, repeat, observe_action, observe_mode)
 
 
 def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:

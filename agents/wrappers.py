@@ -10,6 +10,12 @@ env's control interval is 0.1 s, and an exploring policy that draws a new Gamma 
 averages its own noise away: it never shakes. Holding each action for ``repeat`` intervals makes
 the exploration noise last that long and shortens the horizon of the decisions by ``repeat``.
 The env itself is unchanged (its control interval, reward and classifier are the task's).
+
+``observe_mode`` appends the classified motion of the last interval (one-hot: neither,
+translate, spin; from ``info["mode"]``, the env's own classifier, which keeps a hysteresis a
+single interval's velocity does not show). Why: the best feedback rule reads that mode; the
+same rule written on the observation alone (thresholds on the interval's speed and rotation
+rate) scores 0.54 instead of 0.73 at one decision per second (``docs/agents.md``).
 """
 
 from __future__ import annotations
@@ -21,6 +27,18 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from cilia_envs.envs.tasks import motion_of
+
+#: Entries :func:`motion_one_hot` appends: neither, translate, spin.
+N_MOTION_OBS = 3
+
+
+def motion_one_hot(modes: NDArray[Any]) -> NDArray[np.float32]:
+    """``(n, 3)`` one-hot of each classified mode's motion: neither, translate, spin."""
+    out = np.zeros((len(modes), N_MOTION_OBS), dtype=np.float32)
+    out[np.arange(len(modes)), motion_of(np.asarray(modes)) + 1] = 1.0
+    return out
 
 
 def _check_repeat(repeat: int) -> int:
@@ -36,38 +54,57 @@ class ActionRepeat(VecEnvWrapper):
     shorter decision), so no reward of a new episode is added to the old one. The observation
     and infos are those of the last interval. With ``observe_action`` the observation gets the
     decision's action appended (clipped to the action space; zeros after a reset): the state a
-    memoryless policy needs to tell "shaking" from "holding".
+    memoryless policy needs to tell "shaking" from "holding". With ``observe_mode`` it gets the
+    one-hot motion of the last interval's classified mode (:func:`motion_one_hot`; "neither"
+    after a reset, where the walker starts at rest), after the action if both.
 
     Args:
         venv: the SB3 vector env.
         repeat: control intervals per decision (>= 1).
         observe_action: append the held action to the observation.
+        observe_mode: append the classified motion (the infos must carry ``"mode"``).
     """
 
-    def __init__(self, venv: VecEnv, repeat: int = 10, observe_action: bool = False) -> None:
+    def __init__(
+        self,
+        venv: VecEnv,
+        repeat: int = 10,
+        observe_action: bool = False,
+        observe_mode: bool = False,
+    ) -> None:
         self.observe_action = bool(observe_action)
+        self.observe_mode = bool(observe_mode)
         space = venv.observation_space
+        low, high = [space.low], [space.high]
         if self.observe_action:
-            act = venv.action_space
-            space = spaces.Box(
-                np.concatenate([space.low, act.low]).astype(np.float32),
-                np.concatenate([space.high, act.high]).astype(np.float32),
-                dtype=np.float32,
-            )
+            low.append(venv.action_space.low)
+            high.append(venv.action_space.high)
+        if self.observe_mode:
+            low.append(np.zeros(N_MOTION_OBS))
+            high.append(np.ones(N_MOTION_OBS))
+        space = spaces.Box(
+            np.concatenate(low).astype(np.float32),
+            np.concatenate(high).astype(np.float32),
+            dtype=np.float32,
+        )
         super().__init__(venv, observation_space=space)
         self.repeat = _check_repeat(repeat)
         self._actions: NDArray[Any] | None = None
         self._last = np.zeros((self.num_envs, *venv.action_space.shape), dtype=np.float32)
+        self._rest = motion_one_hot(np.full(self.num_envs, -1))
 
-    def _with_action(self, obs: NDArray[Any], action: NDArray[Any]) -> NDArray[Any]:
-        if not self.observe_action:
-            return obs
-        return np.concatenate([obs, action], axis=-1).astype(np.float32)
+    def _augment(self, obs: NDArray[Any], action: NDArray[Any], motion: NDArray[Any]) -> NDArray:
+        parts = [obs]
+        if self.observe_action:
+            parts.append(action)
+        if self.observe_mode:
+            parts.append(motion)
+        return np.concatenate(parts, axis=-1).astype(np.float32)
 
     def reset(self) -> NDArray[Any]:
         """Reset every sub-env."""
         self._last[:] = 0.0
-        return self._with_action(self.venv.reset(), self._last)
+        return self._augment(self.venv.reset(), self._last, self._rest)
 
     def step_async(self, actions: NDArray[Any]) -> None:
         """Hold ``actions`` for the next decision."""
@@ -82,29 +119,36 @@ class ActionRepeat(VecEnvWrapper):
             total += reward
             if np.any(dones):
                 break
-        if self.observe_action:
-            held = np.clip(np.asarray(self._actions, dtype=np.float32).reshape(self._last.shape),
-                           self.action_space.low, self.action_space.high)  # fmt: skip
-            for b in np.flatnonzero(dones):
-                if "terminal_observation" in infos[b]:
-                    infos[b]["terminal_observation"] = self._with_action(
-                        infos[b]["terminal_observation"], held[b]
-                    )
-            self._last = np.where(dones[:, None], 0.0, held).astype(np.float32)
-        return self._with_action(obs, self._last), total, dones, infos
+        held = np.asarray(self._actions, dtype=np.float32).reshape(self._last.shape)
+        held = np.clip(held, self.action_space.low, self.action_space.high)
+        motion = (
+            motion_one_hot(np.array([info["mode"] for info in infos]))
+            if self.observe_mode
+            else self._rest
+        )
+        for b in np.flatnonzero(dones):
+            if "terminal_observation" in infos[b]:
+                infos[b]["terminal_observation"] = self._augment(
+                    infos[b]["terminal_observation"][None], held[b : b + 1], motion[b : b + 1]
+                )[0]
+        self._last = np.where(dones[:, None], 0.0, held).astype(np.float32)
+        motion = np.where(dones[:, None], self._rest, motion)
+        return self._augment(obs, self._last, motion), total, dones, infos
 
 
 class RepeatedActions:
     """A batched policy that decides every ``repeat`` intervals and holds its actions between.
 
     The evaluation protocol runs its episodes in lockstep (they start together and all last
-    the registered length), so one counter serves every sub-env. With ``observe_action`` the
-    decision's input gets the held action appended, as :class:`ActionRepeat` trained it.
+    the registered length), so one counter serves every sub-env. With ``observe_action`` and
+    ``observe_mode`` the decision's input gets the held action and the classified motion of
+    ``info["mode"]`` appended, as :class:`ActionRepeat` trained it.
 
     Args:
         act: ``act(obs, info) -> actions`` (a trained model's deterministic prediction).
         repeat: control intervals per decision (>= 1).
         observe_action: append the held action (clipped to [-1, 1]; zeros at first) to ``obs``.
+        observe_mode: append :func:`motion_one_hot` of ``info["mode"]``.
     """
 
     def __init__(
@@ -112,10 +156,12 @@ class RepeatedActions:
         act: Callable[[NDArray[Any], Mapping[str, Any]], NDArray[Any]],
         repeat: int,
         observe_action: bool = False,
+        observe_mode: bool = False,
     ) -> None:
         self.act = act
         self.repeat = _check_repeat(repeat)
         self.observe_action = bool(observe_action)
+        self.observe_mode = bool(observe_mode)
         self.step = 0
         self.held: NDArray[Any] | None = None
 
@@ -127,21 +173,32 @@ class RepeatedActions:
     def __call__(self, obs: NDArray[Any], info: Mapping[str, Any]) -> NDArray[Any]:
         """The held actions, renewed every ``repeat`` calls."""
         if self.held is None or self.step % self.repeat == 0:
+            parts = [obs]
             if self.observe_action:
                 last = np.zeros((len(obs), 1), np.float32) if self.held is None else self.held
-                obs = np.concatenate([obs, np.clip(last, -1.0, 1.0)], axis=-1).astype(np.float32)
+                parts.append(np.clip(last, -1.0, 1.0))
+            if self.observe_mode:
+                parts.append(motion_one_hot(np.asarray(info["mode"])))
+            obs = np.concatenate(parts, axis=-1).astype(np.float32)
             self.held = np.asarray(self.act(obs, info), dtype=np.float32).reshape(len(obs), -1)
         self.step += 1
         return self.held
 
 
-def action_repeat_of(hyperparams: Mapping[str, Any]) -> tuple[int, bool]:
-    """``(repeat, observe_action)`` of an entry's :class:`ActionRepeat` (``(1, False)`` without)."""
+def action_repeat_of(hyperparams: Mapping[str, Any]) -> tuple[int, bool, bool]:
+    """``(repeat, observe_action, observe_mode)`` of an entry's :class:`ActionRepeat`.
+
+    ``(1, False, False)`` for an entry without it.
+    """
     wrapper = hyperparams.get("vec_env_wrapper")
     if wrapper is None:
-        return 1, False
+        return 1, False, False
     name, kwargs = (wrapper, {}) if isinstance(wrapper, str) else next(iter(wrapper.items()))
     if name.rsplit(".", 1)[-1] != ActionRepeat.__name__:
-        return 1, False
+        return 1, False, False
     kwargs = kwargs or {}
-    return _check_repeat(kwargs.get("repeat", 10)), bool(kwargs.get("observe_action", False))
+    return (
+        _check_repeat(kwargs.get("repeat", 10)),
+        bool(kwargs.get("observe_action", False)),
+        bool(kwargs.get("observe_mode", False)),
+    )

@@ -76,13 +76,16 @@ def test_repeated_actions_decide_every_repeat_calls():
 
 
 def test_repeat_is_read_from_an_entry_and_validated():
-    assert action_repeat_of({}) == (1, False)
+    assert action_repeat_of({}) == (1, False, False)
     entry = {"vec_env_wrapper": {"agents.wrappers.ActionRepeat": {"repeat": 7}}}
-    assert action_repeat_of(entry) == (7, False)
+    assert action_repeat_of(entry) == (7, False, False)
     entry["vec_env_wrapper"]["agents.wrappers.ActionRepeat"]["observe_action"] = True
-    assert action_repeat_of(entry) == (7, True)
-    assert action_repeat_of({"vec_env_wrapper": "agents.wrappers.ActionRepeat"}) == (10, False)
-    assert action_repeat_of({"vec_env_wrapper": "some.OtherWrapper"}) == (1, False)
+    assert action_repeat_of(entry) == (7, True, False)
+    entry["vec_env_wrapper"]["agents.wrappers.ActionRepeat"]["observe_mode"] = True
+    assert action_repeat_of(entry) == (7, True, True)
+    bare = {"vec_env_wrapper": "agents.wrappers.ActionRepeat"}
+    assert action_repeat_of(bare) == (10, False, False)
+    assert action_repeat_of({"vec_env_wrapper": "some.OtherWrapper"}) == (1, False, False)
     with pytest.raises(ValueError, match="repeat"):
         RepeatedActions(lambda o, i: o, 0)
     with pytest.raises(ValueError, match="repeat"):
@@ -117,3 +120,51 @@ def test_repeated_actions_feed_the_held_action_back_when_observed():
     assert seen[0][0, -1] == 0.0
     assert seen[1][0, -1] == 0.75
     assert seen[1].shape == (1, 4)
+
+
+def test_motion_one_hot_marks_neither_translate_or_spin():
+    from agents.wrappers import motion_one_hot
+    from cilia_envs.analysis.modes import Mode
+
+    modes = np.array([Mode.STATIC, Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW])
+    np.testing.assert_array_equal(
+        motion_one_hot(modes), [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 1]]
+    )
+
+
+def test_observe_mode_appends_the_last_intervals_motion_and_rest_after_a_reset():
+    from cilia_envs.analysis.modes import Mode
+
+    class ModeVecEnv(CountingVecEnv):
+        def step_wait(self):
+            obs, reward, dones, _ = super().step_wait()
+            modes = [Mode.TRANSLATION, Mode.ROTATION_CW] if self.t % 2 else [Mode.STATIC] * 2
+            infos = [{"mode": int(m)} for m in modes]
+            if dones[0]:
+                infos[0]["terminal_observation"] = obs[0].copy()
+            return obs, reward, dones, infos
+
+    env = ActionRepeat(ModeVecEnv(ends_at=3), repeat=1, observe_action=True, observe_mode=True)
+    assert env.observation_space.shape == (5,)  # obs, action, three motions
+    np.testing.assert_array_equal(env.reset()[:, 2:], [[1, 0, 0], [1, 0, 0]])
+    env.step_async(np.zeros((2, 1)))
+    obs, _, _, _ = env.step_wait()  # t = 1: translate, spin
+    np.testing.assert_array_equal(obs[:, 2:], [[0, 1, 0], [0, 0, 1]])
+    env.step_async(np.zeros((2, 1)))
+    env.step_wait()
+    env.step_async(np.zeros((2, 1)))
+    obs, _, dones, infos = env.step_wait()  # t = 3: sub-env 0 ends translating
+    assert dones[0]
+    np.testing.assert_array_equal(obs[0, 2:], [1, 0, 0])  # the new episode starts at rest
+    np.testing.assert_array_equal(infos[0]["terminal_observation"][2:], [0, 1, 0])
+    np.testing.assert_array_equal(obs[1, 2:], [0, 0, 1])
+
+
+def test_repeated_actions_append_the_classified_motion_as_in_training():
+    from cilia_envs.analysis.modes import Mode
+
+    seen = []
+    policy = RepeatedActions(lambda o, i: seen.append(o.copy()) or o[:, :1], 2, observe_mode=True)
+    policy.reset([0])
+    policy(np.array([[0.5]]), {"mode": np.array([Mode.ROTATION_CCW])})
+    np.testing.assert_array_equal(seen[0], [[0.5, 0, 0, 1]])
