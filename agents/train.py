@@ -13,6 +13,8 @@ gets a folder ``<log-folder>/<algo>/<env>[_<env kwargs>]_seed<seed>[_<k>]`` with
 * ``progress.csv`` and TensorBoard event files (``tensorboard --logdir <folder>``), the SB3
   logger's output (also printed while training; ``--progress`` adds a progress bar);
 * ``monitor.csv`` (every training episode's return and length);
+* ``warm_start.json`` with ``--warm-start TEACHER`` (the demonstrations' seed and size, the
+  teacher's reward per step, the clone's losses; :mod:`agents.warm_start`);
 * ``model.zip`` (the final model) and ``timing.json`` (wall time, time inside the env, the env's
   fraction of it).
 
@@ -39,10 +41,13 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 import yaml
 
 from agents.hyperparams import RunSpec, load_hyperparams, parse_env_kwargs
+from agents.wrappers import action_repeat_of
 from cilia_envs.errors import DependencyNotInstalled
 
 #: Algorithms this script trains, by the zoo's names.
 ALGOS = ("ppo", "sac")
+#: Seed of the warm start's demonstrations (plus 1000 per training seed).
+DEMO_SEED = 3_000_000
 #: Packages whose versions a run folder records.
 VERSIONED = (
     "cilia-envs",
@@ -153,6 +158,7 @@ def train(
     numba_threads: int = 1,
     command: str | None = None,
     verbose: int = 1,
+    warm_start: str | None = None,
 ) -> Path:
     """Train one run and write its folder (see the module docstring); return the folder.
 
@@ -165,6 +171,8 @@ def train(
         numba_threads: threads of the physics kernels (see :func:`limit_threads`).
         command: the command line to record (default: this process's).
         verbose: SB3 verbosity (1: print the logger's tables).
+        warm_start: a teacher of :data:`agents.warm_start.TEACHERS`: the policy is first fit
+            to its demonstrations (:func:`warm_start_model`); PPO only.
     """
     cls = algorithm_class(spec.algo)
     from stable_baselines3.common.logger import configure
@@ -184,6 +192,7 @@ def train(
         "env_kwargs": spec.env_kwargs,
         "threads": threads,
         "numba_threads": numba_threads,
+        "warm_start": warm_start,
     }
     (folder / "args.yml").write_text(yaml.safe_dump(args, sort_keys=False))
     (folder / "command.txt").write_text((command or shlex.join(sys.argv)) + "\n")
@@ -200,7 +209,11 @@ def train(
         )
     )
     start = time.perf_counter()
-    model.learn(spec.n_timesteps, progress_bar=progress)
+    if warm_start is not None:
+        report = warm_start_model(model, spec, warm_start, seed)
+        (folder / "warm_start.json").write_text(json.dumps(report, indent=2) + "\n")
+    if spec.n_timesteps > 0:
+        model.learn(spec.n_timesteps, progress_bar=progress)
     wall = time.perf_counter() - start
     model.save(folder / "model.zip")
     timing = {
@@ -213,6 +226,41 @@ def train(
     (folder / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
     venv.close()
     return folder
+
+
+def warm_start_model(model: Any, spec: RunSpec, teacher: str, seed: int) -> dict[str, Any]:
+    """Fit ``model`` to one episode of ``teacher`` on 64 sub-envs; return what was done.
+
+    The demonstrations are seeded ``DEMO_SEED + 1000 seed`` (away from the evaluation's and the
+    training's seeds) and built with the entry's :class:`~agents.wrappers.ActionRepeat`
+    settings and ``gamma``, so the clone sees what the trained policy will.
+    """
+    from agents.warm_start import TEACHERS, clone, collect
+
+    if teacher not in TEACHERS:
+        raise ValueError(f"warm_start must be one of {sorted(TEACHERS)}, got {teacher!r}")
+    if spec.algo != "ppo":
+        raise ValueError(f"warm_start needs --algo ppo, got {spec.algo!r}")
+    repeat, observe_action, observe_mode = action_repeat_of(spec.to_yaml_dict()[spec.env_id])
+    demo_seed = DEMO_SEED + 1000 * seed
+    demos = collect(
+        spec.env_id,
+        TEACHERS[teacher](),
+        env_kwargs=spec.env_kwargs,
+        repeat=repeat,
+        observe_action=observe_action,
+        observe_mode=observe_mode,
+        gamma=float(spec.algo_kwargs.get("gamma", 0.99)),
+        seed=demo_seed,
+    )
+    losses = clone(model, demos, seed=seed)
+    return {
+        "teacher": teacher,
+        "demo_seed": demo_seed,
+        "decisions": len(demos.actions),
+        "teacher_reward_per_step": demos.mean_reward_per_step,
+        **losses,
+    }
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -229,6 +277,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=1, help="torch threads [1]")
     p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
     p.add_argument("--quiet", action="store_true", help="do not print the logger's tables")
+    p.add_argument(
+        "--warm-start",
+        metavar="TEACHER",
+        help="fit the policy to a baseline's demonstrations first (shake-while-wrong; PPO)",
+    )
     return p
 
 
@@ -248,6 +301,7 @@ def main(argv: Sequence[str] | None = None) -> Path:
         args.numba_threads,
         command,
         verbose=0 if args.quiet else 1,
+        warm_start=args.warm_start,
     )
     print(folder)
     return folder

@@ -41,6 +41,14 @@ def motion_one_hot(modes: NDArray[Any]) -> NDArray[np.float32]:
     return out
 
 
+def decision_input(
+    obs: NDArray[Any], *, action: NDArray[Any] | None = None, motion: NDArray[Any] | None = None
+) -> NDArray[np.float32]:
+    """``obs`` with the held ``action`` and the one-hot ``motion`` appended (each if given)."""
+    parts = [obs] + [extra for extra in (action, motion) if extra is not None]
+    return np.concatenate(parts, axis=-1).astype(np.float32)
+
+
 def _check_repeat(repeat: int) -> int:
     if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:
         raise ValueError(f"repeat must be an integer >= 1, got {repeat!r}")
@@ -94,12 +102,11 @@ class ActionRepeat(VecEnvWrapper):
         self._rest = motion_one_hot(np.full(self.num_envs, -1))
 
     def _augment(self, obs: NDArray[Any], action: NDArray[Any], motion: NDArray[Any]) -> NDArray:
-        parts = [obs]
-        if self.observe_action:
-            parts.append(action)
-        if self.observe_mode:
-            parts.append(motion)
-        return np.concatenate(parts, axis=-1).astype(np.float32)
+        return decision_input(
+            obs,
+            action=action if self.observe_action else None,
+            motion=motion if self.observe_mode else None,
+        )
 
     def reset(self) -> NDArray[Any]:
         """Reset every sub-env."""
@@ -119,8 +126,10 @@ class ActionRepeat(VecEnvWrapper):
             total += reward
             if np.any(dones):
                 break
-        held = np.asarray(self._actions, dtype=np.float32).reshape(self._last.shape)
-        held = np.clip(held, self.action_space.low, self.action_space.high)
+        held = self._last
+        if self.observe_action:  # a Box action space (the observation holds the action)
+            held = np.asarray(self._actions, dtype=np.float32).reshape(self._last.shape)
+            held = np.clip(held, self.action_space.low, self.action_space.high)
         motion = (
             motion_one_hot(np.array([info["mode"] for info in infos]))
             if self.observe_mode
@@ -173,13 +182,12 @@ class RepeatedActions:
     def __call__(self, obs: NDArray[Any], info: Mapping[str, Any]) -> NDArray[Any]:
         """The held actions, renewed every ``repeat`` calls."""
         if self.held is None or self.step % self.repeat == 0:
-            parts = [obs]
-            if self.observe_action:
-                last = np.zeros((len(obs), 1), np.float32) if self.held is None else self.held
-                parts.append(np.clip(last, -1.0, 1.0))
-            if self.observe_mode:
-                parts.append(motion_one_hot(np.asarray(info["mode"])))
-            obs = np.concatenate(parts, axis=-1).astype(np.float32)
+            last = np.zeros((len(obs), 1), np.float32) if self.held is None else self.held
+            obs = decision_input(
+                obs,
+                action=np.clip(last, -1.0, 1.0) if self.observe_action else None,
+                motion=motion_one_hot(np.asarray(info["mode"])) if self.observe_mode else None,
+            )
             self.held = np.asarray(self.act(obs, info), dtype=np.float32).reshape(len(obs), -1)
         self.step += 1
         return self.held

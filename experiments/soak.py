@@ -51,6 +51,9 @@ SOAK_KWARGS = {
 }
 
 
+#: The forms of a Gymnasium env a soak can run.
+FORMS = ("single", "vector")
+
 def rss_mb() -> float:
     """Resident set size of this process now (MiB; Linux ``/proc/self/statm``)."""
     try:
@@ -184,17 +187,24 @@ def run(
     cilium_steps: int | None = None,
     log: Callable[[str], None] = print,
     only: tuple[str, ...] = (),
+    forms: tuple[str, ...] = FORMS,
 ) -> list[dict[str, Any]]:
-    """Soak every env (or those ``only`` names); ``cilium_steps`` for the single cilium's two."""
+    """Soak every env (or those ``only`` names) in each of ``forms``.
+
+    ``cilium_steps`` is the env-steps of the single cilium's envs; ``forms`` picks the
+    Gymnasium envs' single and/or vector form (the swarm has one).
+    """
     rows = []
     for env_id in cilia_envs.ENV_IDS:
         if only and env_id not in only:
             continue
         n = cilium_steps if env_id == "CiliaSingleCilium-v0" and cilium_steps else steps
-        for row in (
-            soak_single(env_id, n, reset_every, seed),
-            soak_vector(env_id, n, n_envs, reset_every, seed),
-        ):
+        for form in forms:
+            row = (
+                soak_single(env_id, n, reset_every, seed)
+                if form == "single"
+                else soak_vector(env_id, n, n_envs, reset_every, seed)
+            )
             log(line(row))
             rows.append(row)
     if not only or "swarm_v0" in only:
@@ -234,6 +244,9 @@ def main() -> None:
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--only", nargs="*", default=(), help="env ids (or swarm_v0) to soak")
+    parser.add_argument(
+        "--forms", nargs="+", choices=FORMS, default=FORMS, help="single and/or vector envs"
+    )
     parser.add_argument("--out", type=Path, default=Path("."))
     args = parser.parse_args()
     rows = run(
@@ -245,6 +258,7 @@ def main() -> None:
         args.seed,
         args.cilium_steps,
         only=tuple(args.only),
+        forms=tuple(args.forms),
     )
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "soak.json").write_text(

@@ -17,7 +17,9 @@ from agents.hyperparams import (
 from cilia_envs.errors import DependencyNotInstalled
 
 FILES = sorted(HYPERPARAMS_DIR.glob("*.yml"))
-ENTRIES = [(f.stem, env_id) for f in FILES for env_id in read_file(f)]
+#: (file, algorithm, env id) of every entry: ``ppo.yml``, ``sac.yml`` and variants such as
+#: ``ppo_warm.yml`` (the algorithm is the name before the first underscore).
+ENTRIES = [(f, f.stem.split("_")[0], env_id) for f in FILES for env_id in read_file(f)]
 SHORT = ["--env-kwargs", "max_episode_steps:20"]
 #: Tiny settings that make a run take seconds (same keys as the real entries).
 TINY = {
@@ -33,14 +35,16 @@ TINY = {
 
 
 def test_every_file_has_ppo_and_sac_entries_for_the_walkers():
-    assert {f.stem for f in FILES} == {"ppo", "sac"}
+    assert {"ppo", "sac"} <= {f.stem for f in FILES}
+    assert {a for _, a, _ in ENTRIES} == {"ppo", "sac"}
     for algo in ("ppo", "sac"):
-        assert {"CiliaWalker1D-v0", "CiliaWalker2D-v0"} <= {e for a, e in ENTRIES if a == algo}
+        walkers = {e for f, a, e in ENTRIES if f.stem == algo}
+        assert {"CiliaWalker1D-v0", "CiliaWalker2D-v0"} <= walkers
 
 
-@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
-def test_entries_load_and_split(algo, env_id):
-    spec = load_hyperparams(algo, env_id, env_kwargs={"nudges": True}, n_timesteps=10)
+@pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
+def test_entries_load_and_split(path, algo, env_id):
+    spec = load_hyperparams(algo, env_id, path, env_kwargs={"nudges": True}, n_timesteps=10)
     assert spec.n_timesteps == 10
     assert spec.env_kwargs == {"nudges": True}
     assert spec.n_envs >= 1
@@ -48,15 +52,15 @@ def test_entries_load_and_split(algo, env_id):
     assert yaml.safe_load(yaml.safe_dump(spec.to_yaml_dict()))[env_id]["n_envs"] == spec.n_envs
 
 
-@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
-def test_entries_are_constructor_arguments(algo, env_id):
+@pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
+def test_entries_are_constructor_arguments(path, algo, env_id):
     pytest.importorskip("stable_baselines3")
     params = inspect.signature(train.algorithm_class(algo)).parameters
-    assert set(load_hyperparams(algo, env_id).algo_kwargs) <= set(params)
+    assert set(load_hyperparams(algo, env_id, path).algo_kwargs) <= set(params)
 
 
-@pytest.mark.parametrize(("algo", "env_id"), ENTRIES)
-def test_rl_zoo3_reads_the_entries(algo, env_id, tmp_path):
+@pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
+def test_rl_zoo3_reads_the_entries(path, algo, env_id, tmp_path):
     zoo = pytest.importorskip("rl_zoo3.exp_manager")
     import argparse
 
@@ -65,12 +69,12 @@ def test_rl_zoo3_reads_the_entries(algo, env_id, tmp_path):
         algo,
         env_id,
         str(tmp_path),
-        config=str(HYPERPARAMS_DIR / f"{algo}.yml"),
+        config=str(path),
         verbose=0,
     )
     hyperparams, _ = manager.read_hyperparameters()
     left, *_ = manager._preprocess_hyperparams(hyperparams)
-    assert manager.n_envs == load_hyperparams(algo, env_id).n_envs
+    assert manager.n_envs == load_hyperparams(algo, env_id, path).n_envs
     params = inspect.signature(train.algorithm_class(algo)).parameters
     assert set(left) <= set(params)
 

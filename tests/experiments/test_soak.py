@@ -59,3 +59,16 @@ def test_rss_is_the_resident_memory_of_this_process():
     block = np.ones(64 * 2**20 // 8)  # 64 MiB, touched
     assert soak.rss_mb() - before > 50
     del block
+
+
+def test_forms_pick_the_single_or_the_vector_env():
+    rows = soak.run(
+        steps=6,
+        n_envs=2,
+        swarm_steps=2,
+        reset_every=3,
+        log=lambda _: None,
+        only=("CiliaWalker1D-v0",),
+        forms=("vector",),
+    )
+    assert [r["env"] for r in rows] == ["CiliaWalker1D-v0 vector B=2"]
