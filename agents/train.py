@@ -25,13 +25,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import shlex
-import subprocess
 import sys
 import time
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +47,6 @@ ALGOS = ("ppo", "sac")
 DEMO_SEED = 3_000_000
 #: Packages whose versions a run folder records.
 VERSIONED = (
-    "cilia-envs",
     "numpy",
     "numba",
     "gymnasium",
@@ -93,23 +89,13 @@ def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> N
 
 def versions() -> dict[str, Any]:
     """Python, package versions, git commit and machine, for a run folder."""
-    out: dict[str, Any] = {"python": platform.python_version(), "machine": platform.platform()}
-    for name in VERSIONED:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = None
-    try:
-        out["git_commit"] = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            check=True,
-            cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        out["git_commit"] = None
-    return out
+    from cilia_envs.run_info import git_commit, machine, package_versions
+
+    return {
+        **package_versions(VERSIONED),
+        "machine": machine()["platform"],
+        "git_commit": git_commit(),
+    }
 
 
 def run_folder(log_folder: Path, spec: RunSpec, seed: int) -> Path:

@@ -45,7 +45,6 @@ import itertools
 import json
 import multiprocessing
 import os
-import platform
 import signal
 import socket
 import sys
@@ -63,11 +62,10 @@ import numpy as np
 import yaml
 
 from cilia_envs.errors import DependencyNotInstalled
+from cilia_envs.run_info import git_commit, package_versions
 
 #: Keys a sweep config may have.
 CONFIG_KEYS: tuple[str, ...] = ("function", "seeds", "fixed", "grid", "points")
-#: Distributions whose versions each point records.
-RECORDED_PACKAGES: tuple[str, ...] = ("numpy", "scipy", "numba", "gymnasium")
 
 
 def _canonical_json(value: Any) -> str:
@@ -355,22 +353,6 @@ def _check_signature(signature: inspect.Signature, **kwargs: Any) -> None:
     signature.bind(**kwargs)  # TypeError naming the unexpected or missing argument
 
 
-@functools.cache
-def _versions() -> dict[str, str | None]:
-    import cilia_envs
-
-    versions: dict[str, str | None] = {
-        "cilia_envs": cilia_envs.__version__,
-        "python": platform.python_version(),
-    }
-    for package in RECORDED_PACKAGES:
-        try:
-            versions[package] = importlib.metadata.version(package)
-        except importlib.metadata.PackageNotFoundError:
-            versions[package] = None
-    return versions
-
-
 def _plain(value: Any) -> Any:
     """``json.dumps`` hook: NumPy scalars and arrays as Python numbers and lists."""
     if isinstance(value, np.generic | np.ndarray):
@@ -400,7 +382,7 @@ def evaluate_point(function: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         "result": plain,
         "elapsed_s": elapsed,
         "host": socket.gethostname(),
-        "versions": _versions(),
+        "versions": package_versions(),
     }
 
 
@@ -429,24 +411,6 @@ def load_results(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """Return every finished point's record under ``out_dir``, sorted by point id."""
     paths = sorted((Path(out_dir) / "points").glob("*.json"))
     return [json.loads(path.read_text()) for path in paths]
-
-
-@functools.cache
-def _git_commit() -> str | None:
-    import subprocess
-
-    try:
-        done = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    commit = done.stdout.strip()
-    return commit if done.returncode == 0 and commit else None
 
 
 #: Seconds between a worker's checks that the sweep process is still alive.
@@ -618,8 +582,8 @@ def run_sweep(
             "config": config.to_mapping(),
             "config_hash": config.config_hash,
             "command": sys.argv,
-            "git_commit": _git_commit(),
-            "versions": _versions(),
+            "git_commit": git_commit(),
+            "versions": package_versions(),
             "started": datetime.now(UTC).isoformat(),
         },
     )

@@ -24,12 +24,12 @@ import csv
 import json
 import math
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numba
 import numpy as np
@@ -38,6 +38,7 @@ from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
 from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import square
 from cilia_envs.physics.rng import fill_standard_normal
+from cilia_envs.run_info import git_commit, machine, package_versions
 
 ARENA = DiskArena(radius=30.0)
 
@@ -214,22 +215,9 @@ def _thread_independent() -> bool:
     return bool(np.array_equal(*finals))
 
 
-def metadata() -> dict[str, str]:
-    """Machine, versions and commit of this run."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    return {
-        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": numba.__version__,
-        "threads": str(numba.config.NUMBA_NUM_THREADS),
-        "commit": commit,
-    }
+def metadata() -> dict[str, Any]:
+    """Machine, versions and commit of this run (:mod:`cilia_envs.run_info`)."""
+    return {**package_versions(), "machine": machine(), "commit": git_commit(short=True)}
 
 
 def main(argv: list[str] | None = None) -> int:

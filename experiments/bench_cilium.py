@@ -27,7 +27,6 @@ import csv
 import dataclasses
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -35,9 +34,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import numba
 import numpy as np
-import scipy
 
 from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics.cilium import (
@@ -49,6 +46,7 @@ from cilia_envs.physics.cilium import (
     simulate_ivp,
 )
 from cilia_envs.physics.cilium.regimes import analyse
+from cilia_envs.run_info import git_commit, machine, package_versions
 
 
 @dataclasses.dataclass(frozen=True)
@@ -231,15 +229,9 @@ def run(cfg: BenchConfig) -> dict:
     fast_rate = statistics.median(r["wall_s"] for r in fast) / cfg.long
     return {
         "config": dataclasses.asdict(cfg),
-        "machine": {
-            "platform": platform.platform(),
-            "processor": platform.processor(),
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "numba": numba.__version__,
-            "scipy": scipy.__version__,
-            "commit": _commit(),
-        },
+        "machine": machine(),
+        "versions": package_versions(),
+        "commit": git_commit(short=True),
         "cold_compile_s": cold_compile_seconds(),
         "window": rows,
         "long": long_rows,
@@ -248,13 +240,6 @@ def run(cfg: BenchConfig) -> dict:
         "fast_wall_s_per_sim_s": fast_rate,
         "speedup_vs_paper": paper["wall_s_per_sim_s"] / fast_rate,
     }
-
-
-def _commit() -> str:
-    res = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
-    )
-    return res.stdout.strip() or "unknown"
 
 
 def write(results: dict, out_dir: Path) -> None:

@@ -30,19 +30,18 @@ import argparse
 import csv
 import json
 import os
-import platform
 import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
-import numba
 import numpy as np
 
 import cilia_envs
 from cilia_envs.physics.active_solid import ActiveSolid
 from cilia_envs.physics.cilium import advance, initial_state
+from cilia_envs.run_info import git_commit, machine, package_versions
 
 Runner = Callable[[int], None]
 
@@ -206,13 +205,6 @@ def first_call_seconds(env_id: str) -> dict[str, float]:
 ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
 
 
-def _commit() -> str:
-    try:
-        return subprocess.check_output(["git", "rev-parse", "--short", "HEAD"], text=True).strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -> dict:
     """All measurements: per-call seconds per round and median rates (env-steps per s).
 
@@ -245,17 +237,9 @@ def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -
         {env_id: first_call_seconds(env_id) for env_id in cilia_envs.ENV_IDS} if first_call else {}
     )
     return {
-        "machine": {
-            "platform": platform.platform(),
-            "cpus": os.cpu_count(),
-            "load_average": os.getloadavg(),
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "numba": numba.__version__,
-            "gymnasium": gym.__version__,
-            "threads": numba.get_num_threads(),
-        },
-        "commit": _commit(),
+        "machine": machine(),
+        "versions": package_versions(),
+        "commit": git_commit(short=True),
         "repeats": repeats,
         "rows": rows,
         "first_call_s": first,

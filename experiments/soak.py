@@ -54,6 +54,7 @@ SOAK_KWARGS = {
 #: The forms of a Gymnasium env a soak can run.
 FORMS = ("single", "vector")
 
+
 def rss_mb() -> float:
     """Resident set size of this process now (MiB; Linux ``/proc/self/statm``)."""
     try:

@@ -274,7 +274,7 @@ def run_figure(
         smoke: run ``Config.smoke()`` instead of ``Config()``.
         command: the command line to record (default ``sys.argv``).
     """
-    from cilia_envs.sweep import _git_commit, _versions
+    from cilia_envs.run_info import git_commit, package_versions
 
     module = entry.load()
     config = module.Config.smoke() if smoke else module.Config()
@@ -292,8 +292,8 @@ def run_figure(
         "smoke": smoke,
         "config": config,
         "command": list(sys.argv if command is None else command),
-        "git_commit": _git_commit(),
-        "versions": _versions(),
+        "git_commit": git_commit(),
+        "versions": package_versions(),
         "cpu_count": os.cpu_count(),
         "load_average": [load_before, load_after],
         "run_seconds": seconds,

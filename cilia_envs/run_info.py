@@ -1,0 +1,68 @@
+"""What a result file records about the run that made it: versions, machine, source commit.
+
+One helper for every writer of results (sweeps, figures, training runs, benchmarks), so that
+they record the same things under the same names:
+
+* :func:`package_versions`: ``cilia_envs``, ``python`` and the installed version of each
+  package asked for (None when it is not installed);
+* :func:`machine`: platform, processor, CPU count, load average and numba's thread count;
+* :func:`git_commit`: the commit of the source tree the package was imported from (None for an
+  installed copy outside a git checkout).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.metadata
+import os
+import platform
+import subprocess
+from pathlib import Path
+from typing import Any
+
+#: Packages every result records; callers may ask for more.
+CORE_PACKAGES: tuple[str, ...] = ("numpy", "scipy", "numba", "gymnasium")
+
+
+@functools.cache
+def package_versions(packages: tuple[str, ...] = CORE_PACKAGES) -> dict[str, str | None]:
+    """``{"cilia_envs": .., "python": .., package: version or None, ...}``."""
+    import cilia_envs
+
+    versions: dict[str, str | None] = {
+        "cilia_envs": cilia_envs.__version__,
+        "python": platform.python_version(),
+    }
+    for package in packages:
+        try:
+            versions[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            versions[package] = None
+    return versions
+
+
+def machine() -> dict[str, Any]:
+    """Platform, processor, CPU count, load average (1, 5, 15 min) and numba's threads."""
+    import numba
+
+    return {
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
+        "numba_threads": numba.get_num_threads(),
+    }
+
+
+@functools.cache
+def git_commit(short: bool = False) -> str | None:
+    """The commit of the checkout this package lives in, or None outside one."""
+    command = ["git", "rev-parse", *(["--short"] if short else []), "HEAD"]
+    try:
+        done = subprocess.run(
+            command, cwd=Path(__file__).parent, capture_output=True, text=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    commit = done.stdout.strip()
+    return commit if done.returncode == 0 and commit else None

@@ -1,0 +1,46 @@
+"""cilia_envs/run_info.py: one record of versions, machine and commit for every result writer."""
+
+import importlib.metadata
+import re
+
+import numpy as np
+
+import cilia_envs
+from cilia_envs import run_info
+
+
+def test_versions_name_the_package_python_and_each_dependency():
+    versions = run_info.package_versions(("numpy", "no-such-package-xyz"))
+    assert versions["cilia_envs"] == cilia_envs.__version__
+    assert versions["numpy"] == importlib.metadata.version("numpy") == np.__version__
+    assert versions["no-such-package-xyz"] is None
+    assert re.fullmatch(r"3\.\d+\.\d+", versions["python"])
+
+
+def test_the_commit_is_this_checkouts_head_or_none():
+    commit = run_info.git_commit()
+    assert commit is None or re.fullmatch(r"[0-9a-f]{40}", commit)
+    short = run_info.git_commit(short=True)
+    assert (commit is None) == (short is None)
+    if commit:
+        assert commit.startswith(short)
+
+
+def test_machine_records_the_cpus_and_the_threads():
+    import numba
+
+    info = run_info.machine()
+    assert info["cpus"] >= 1
+    assert info["numba_threads"] == numba.get_num_threads()
+    assert info["load_average"] is None or len(info["load_average"]) == 3
+
+
+def test_sweeps_and_training_runs_record_the_same_versions():
+    from agents import train
+    from cilia_envs import sweep
+
+    point = sweep.evaluate_point("tests.sweep_points:cheap", {"x": 1.0})
+    assert point["versions"] == run_info.package_versions()
+    recorded = train.versions()
+    assert recorded["git_commit"] == run_info.git_commit()
+    assert recorded["cilia_envs"] == cilia_envs.__version__
