@@ -188,6 +188,21 @@ def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> Polic
     return lambda venv: RepeatedActions(act, repeat, observe_action, observe_mode)
 
 
+def run_name(args: Mapping[str, Any], folder: str) -> str:
+    """How a run folder is named in the results: algorithm, budget, warm start, seed, folder.
+
+    A warm-started run (``args["warm_start"]``, :mod:`agents.warm_start`) says so; with no
+    training steps after the warm start it is the teacher's behaviour clone.
+    """
+    algo, steps, seed = args["algo"].upper(), args["n_timesteps"], args["seed"]
+    teacher = args.get("warm_start")
+    if teacher and steps == 0:
+        return f"behaviour clone of {teacher} ({algo} policy, seed {seed}; {folder})"
+    if teacher:
+        return f"{algo} warm-started from {teacher} ({steps:,} steps, seed {seed}; {folder})"
+    return f"{algo} ({steps:,} steps, seed {seed}; {folder})"
+
+
 def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
     """Evaluate the baselines and the runs; return a JSON-ready dict (see the module doc)."""
     results: list[EvalResult] = []
@@ -220,8 +235,7 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
     for path in config.runs:
         args = yaml.safe_load((Path(path) / "args.yml").read_text())
         make = model_policy(Path(path), config.env_id, config.env_kwargs)
-        steps, seed = args["n_timesteps"], args["seed"]
-        name = f"{args['algo'].upper()} ({steps:,} steps, seed {seed}; {Path(path).name})"
+        name = run_name(args, Path(path).name)
         result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
         results.append(replace(result, kind="learned"))
         log(format_row(results[-1]))

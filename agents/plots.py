@@ -13,7 +13,7 @@ markdown table and writes
   best open-loop schedule and of the feedback heuristics as horizontal lines;
 * ``<prefix>_protocol.png``: Gamma(t), the nudge torque when there is one, and the commanded
   and actual mode sequences (shuttle tasks: the commanded end, the position and the trapped
-  intervals) of the first protocol episode of each setting's first learned policy; for the
+  intervals) of the first protocol episode of each setting's best learned policy; for the
   translate-or-spin task also that of the best feedback rule, beside it.
 """
 
@@ -120,6 +120,8 @@ def plot_curves(settings: Mapping[str, Mapping[str, Any]], path: Path) -> None:
     for ax, (label, entry) in zip(axes[0], settings.items(), strict=True):
         for run in entry["runs"]:
             steps, returns = read_curve(run)
+            if not len(steps):  # a behaviour clone: no training episodes
+                continue
             timing = json.loads((Path(run) / "timing.json").read_text())
             ax.plot(
                 steps,
@@ -220,30 +222,34 @@ def plot(
 ) -> list[Path]:
     """Write ``<prefix>_curves.png`` and ``<prefix>_protocol.png``; return the paths written.
 
-    A setting's protocol panel shows its first learned policy's trace (a shuttle's only if the
-    trace has positions: results written before they were recorded have none).
+    A setting's protocol panel shows the trace of its learned policy with the best mean return
+    (a shuttle's only if the trace has positions: results written before they were recorded
+    have none).
     """
     out_dir.mkdir(parents=True, exist_ok=True)
     curves, protocol = out_dir / f"{prefix}_curves.png", out_dir / f"{prefix}_protocol.png"
-    plot_curves({k: v for k, v in settings.items() if v["runs"]}, curves)
+    with_runs = {k: v for k, v in settings.items() if v["runs"]}
+    written = [curves] if with_runs else []
+    if with_runs:
+        plot_curves(with_runs, curves)
     traces = {}
     for label, entry in settings.items():
-        learned = [r for r in entry["results"] if kind_of(r) == "learned"]
-        trace = learned[0]["trace"] if learned else {}
+        best = best_of(entry["results"], "learned")
+        trace = best["trace"] if best is not None else {}
         mode_task = trace.get("command_name") in ("commanded_mode", "commanded_motion")
         if (
-            learned
+            best is not None
             and trace.get("command_name") in PLOTTED_COMMANDS
             and (mode_task or trace.get("position"))
         ):
-            traces[f"{label}: {learned[0]['name']}"] = trace
+            traces[f"{label}: {best['name']}"] = trace
             feedback = best_of(entry["results"], "feedback")
             if trace["command_name"] == "commanded_motion" and feedback is not None:
                 traces[f"{label}: {feedback['name']}"] = feedback["trace"]
-    if not traces:
-        return [curves]
-    plot_protocols(traces, protocol)
-    return [curves, protocol]
+    if traces:
+        plot_protocols(traces, protocol)
+        written.append(protocol)
+    return written
 
 
 def main(argv: Sequence[str] | None = None) -> None:

@@ -265,3 +265,15 @@ def test_shake_while_wrong_shakes_only_the_walkers_doing_the_other_motion():
     }
     gamma = 3.0 * (policy(None, info)[:, 0] + 1.0)
     np.testing.assert_allclose(gamma, [3.0, 6.0, 3.0, 1.2, 6.0, 1.2], rtol=1e-6)
+
+
+def test_run_names_say_whether_a_run_was_warm_started():
+    from agents.evaluate import run_name
+
+    plain = {"algo": "ppo", "n_timesteps": 1_000_000, "seed": 2}
+    assert run_name(plain, "f") == "PPO (1,000,000 steps, seed 2; f)"
+    warm = {**plain, "n_timesteps": 300_000, "warm_start": "shake-while-wrong"}
+    expected = "PPO warm-started from shake-while-wrong (300,000 steps, seed 2; f)"
+    assert run_name(warm, "f") == expected
+    clone = {**warm, "n_timesteps": 0}
+    assert run_name(clone, "f") == "behaviour clone of shake-while-wrong (PPO policy, seed 2; f)"

@@ -123,3 +123,18 @@ def test_a_motion_trace_is_drawn_beside_the_best_feedback_rule(tmp_path):
     assert image.shape[0] > 1.5 * 2.6 * 120  # 2.6 inches at 120 dpi per protocol: two of them
     modes = np.array([Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW, Mode.STATIC])
     np.testing.assert_array_equal(motion_band(modes), [0.0, 1.0, 1.0, 0.5])
+
+
+def test_the_protocol_panel_shows_the_best_learned_policy(tmp_path, monkeypatch):
+    import agents.plots
+
+    drawn = {}
+    monkeypatch.setattr(agents.plots, "plot_protocols", lambda traces, path: drawn.update(traces))
+    clone = {
+        **_result("behaviour clone of shake-while-wrong", 5.0, command_name="commanded_motion"),
+        "kind": "learned",
+    }
+    weaker = _result("PPO (1 steps, seed 0)", 3.0, command_name="commanded_motion")
+    settings = {"2d": {"runs": [], "results": [_result("constant Gamma = 1", 1.0), weaker, clone]}}
+    plot(settings, tmp_path, prefix="b")
+    assert list(drawn) == ["2d: behaviour clone of shake-while-wrong"]
