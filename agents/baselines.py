@@ -1,4 +1,4 @@
-"""Baselines a learned policy must beat, as policy factories for :mod:`agents.evaluation`.
+"""Baselines a learned policy must beat, as policy factories for :mod:`agents.protocol`.
 
 Open loop (every schedule kind of :mod:`cilia_envs.schedules`, applied through its own
 :class:`~cilia_envs.schedules.SchedulePolicy`):
@@ -36,7 +36,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.evaluation import EvalProtocol, EvalResult, PolicyFactory, evaluate
+from agents.protocol import EvalProtocol, EvalResult, PolicyFactory, evaluate
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Motion, motion_matches, motion_of
 from cilia_envs.schedules import GammaSchedule, SchedulePolicy, Steps

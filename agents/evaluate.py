@@ -42,8 +42,8 @@ from agents.baselines import (
     schedule_baseline,
     sweep,
 )
-from agents.evaluation import EvalProtocol, EvalResult, PolicyFactory, evaluate
-from agents.hyperparams import parse_env_kwargs
+from agents.protocol import EvalProtocol, EvalResult, PolicyFactory, evaluate
+from agents.run_spec import parse_env_kwargs
 from agents.train import algorithm_class, limit_threads
 from agents.wrappers import RepeatedActions, action_repeat_of
 from cilia_envs.schedules import Constant, PulseTrain, QuenchTrain, Ramp

@@ -37,7 +37,7 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import yaml
 
-from agents.hyperparams import RunSpec, load_hyperparams, parse_env_kwargs
+from agents.run_spec import RunSpec, load_hyperparams, parse_env_kwargs
 from agents.wrappers import action_repeat_of
 from cilia_envs.errors import DependencyNotInstalled
 

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.baselines import ShakeWhileWrong, TrapAtTarget
-from agents.evaluation import PolicyFactory
+from agents.protocol import PolicyFactory
 from agents.wrappers import decision_input, motion_one_hot
 
 

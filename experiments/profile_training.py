@@ -18,7 +18,7 @@ import json
 import pstats
 from pathlib import Path
 
-from agents.hyperparams import load_hyperparams, parse_env_kwargs
+from agents.run_spec import load_hyperparams, parse_env_kwargs
 from agents.train import train
 
 #: Reported parts: label -> (file suffix, function name) as pstats names them.

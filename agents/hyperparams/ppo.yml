@@ -2,7 +2,7 @@
 #   python -m rl_zoo3.train --gym-packages cilia_envs --env CiliaWalker2D-v0 --algo ppo \
 #       --conf-file agents/hyperparams/ppo.yml [--env-kwargs nudges:True]
 #   PYTHONPATH=. python agents/train.py --algo ppo --env CiliaWalker2D-v0 [--env-kwargs nudges:True]
-# agents/train.py reads the same file (keys: see agents/hyperparams.py). n_timesteps is the budget
+# agents/train.py reads the same file (keys: see agents/run_spec.py). n_timesteps is the budget
 # of the runs in docs/agents.md (under 30 minutes each on the shared 2-core machine).
 # A new env (e.g. CiliaSingleCilium-v0) is one more entry.
 

@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from agents import evaluate, train
-from agents.hyperparams import (
+from agents.run_spec import (
     HYPERPARAMS_DIR,
     RUN_KEYS,
     load_hyperparams,

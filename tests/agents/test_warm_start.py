@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from agents import train
-from agents.hyperparams import HYPERPARAMS_DIR, load_hyperparams
+from agents.run_spec import HYPERPARAMS_DIR, load_hyperparams
 from agents.warm_start import TEACHERS, Demonstrations, clone, collect
 from agents.wrappers import ActionRepeat
 

@@ -13,7 +13,7 @@ from agents.baselines import (
     random_gamma,
     schedule_baseline,
 )
-from agents.evaluation import METERS, EvalProtocol, beats, evaluate, run_episodes, summarize
+from agents.protocol import METERS, EvalProtocol, beats, evaluate, run_episodes, summarize
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Motion
 from cilia_envs.schedules import Constant, PulseTrain
