@@ -28,8 +28,9 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils import parallel_to_aec, wrappers
 
 from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, update_modes
+from cilia_envs.envs import trails
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
-from cilia_envs.envs.core import make_config
+from cilia_envs.envs.core import checked_action, make_config
 from cilia_envs.envs.stability import check_contact_stability
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
@@ -254,8 +255,7 @@ class SwarmCore:
         self.modes[indices] = Mode.STATIC
         self.contact[indices] = False
         self.diverged[indices] = False
-        self.trail[indices] = np.nan
-        self.trail[indices, :, -1] = self.position[indices]
+        trails.restart(self.trail, indices, self.position[indices])
 
     def controls(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Engine ``(drive, noise, force, torque)`` per row from clipped ``(B, W, A)`` actions.
@@ -302,8 +302,7 @@ class SwarmCore:
         self.velocity = change / (cfg.n_substeps * self.dt)
         self.contact = rec.contact[:, -1].reshape(B, W) & ~diverged
         self.steps = self.steps + 1
-        self.trail = np.roll(self.trail, -1, axis=2)
-        self.trail[:, :, -1] = self.position
+        trails.record(self.trail, self.position, self.steps)
         self._classify()
         return self.rewards(actions)
 
@@ -390,7 +389,7 @@ class SwarmCore:
             self.design.positions,
             forces,
             self.boundary.radius,
-            trails=self.trail[b],
+            trails=trails.ordered(self.trail[b], int(self.steps[b])),
             size=size,
         )
 
@@ -595,12 +594,9 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         for i, agent in enumerate(self.possible_agents):
             if agent not in actions:
                 raise ValueError(f"missing action of {agent}; every live agent acts each step")
-            a = np.asarray(actions[agent], dtype=np.float64)
-            if a.shape != self._action_space.shape or not np.all(np.isfinite(a)):
-                raise ValueError(
-                    f"action of {agent} must be finite with shape "
-                    f"{self._action_space.shape}, got {actions[agent]!r}"
-                )
+            a = checked_action(actions[agent], self._action_space.shape, f"action of {agent}")
+            if not np.all(np.isfinite(a)):
+                raise ValueError(f"action of {agent} must be finite, got {actions[agent]!r}")
             act[0, i] = np.clip(a, -1.0, 1.0)
         reward = self._core.step(act)[0]
         terminated = bool(self._core.diverged[0])

@@ -377,29 +377,24 @@ def test_swarm_non_finite_or_misshapen_action_is_named(data):
         env.step(acts)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="swarm_v0 converts an action with float64(): complex "
-    "drops its imaginary part, a string fails without naming the agent",
-)
 @pytest.mark.parametrize("bad", [np.full(1, 0.5 + 0.5j), np.full(1, "0.5")])
 def test_swarm_non_real_action_is_named(bad):
+    """Found by the fuzzing: complex lost its imaginary part, a string was not named."""
     env = swarm_v0.parallel_env(n_walkers=1, physics_dt=0.005)
     env.reset(seed=0)
     with pytest.raises((ValueError, TypeError), match="action of walker_0"):
         env.step({"walker_0": bad})
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=IndexError,
-    reason="SwarmCore writes trail[..., -1] even when trail_length = 0 (the config allows it)",
-)
 def test_swarm_without_trail_runs():
-    env = swarm_v0.parallel_env(n_walkers=1, trail_length=0, physics_dt=0.005)
+    """Found by the fuzzing: a trail of length 0 raised IndexError (now the shared ring buffer)."""
+    env = swarm_v0.parallel_env(
+        n_walkers=1, trail_length=0, physics_dt=0.005, render_mode="rgb_array"
+    )
     env.reset(seed=0)
     obs, *_ = env.step({"walker_0": np.zeros(1, np.float32)})
     assert np.all(np.isfinite(obs["walker_0"]))
+    assert env.render().ndim == 3
 
 
 # -- cilia_envs.stats ---------------------------------------------------------------------------

@@ -21,7 +21,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from cilia_envs.envs.core import EnvCore, make_config
+from cilia_envs.envs.core import EnvCore, checked_action, make_config
 from cilia_envs.rendering import HumanRendering
 
 
@@ -38,19 +38,11 @@ class _ConfigAttributes:
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-        """``action`` as a float array of ``shape`` (the core rejects non-finite values, clips).
+        """``action`` as a float array of ``shape`` (:func:`~cilia_envs.envs.core.checked_action`).
 
-        float32 (the action space's dtype) and float64 arrays pass without a copy; bool and
-        integer arrays are converted; any other dtype (complex, str, object) is a ``TypeError``.
+        The core rejects non-finite values and clips.
         """
-        arr = np.asarray(action)
-        if arr.dtype.kind not in "biuf":
-            raise TypeError(f"action must be real numbers, got dtype {arr.dtype}: {action!r}")
-        if arr.dtype != np.float32:
-            arr = arr.astype(np.float64)
-        if arr.shape != shape:
-            raise ValueError(f"action must have shape {shape}, got {arr.shape}")
-        return arr
+        return checked_action(action, shape)
 
 
 class CoreEnv(_ConfigAttributes, HumanRendering, gym.Env):

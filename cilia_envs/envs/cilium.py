@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode, update_modes
+from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action
 from cilia_envs.envs.core import EnvCore, check_positive, check_whole_multiple, finite_clipped
@@ -128,7 +129,7 @@ class CiliumCore(EnvCore):
         self.window_steps = max(1, round(MODE_WINDOW_S / config.control_dt))
         self.velocity = np.zeros(n)
         self.window = np.zeros((n, self.window_steps + 1))
-        self.trail = np.full((n, config.trail_length if render else 0), np.nan)
+        self.trail = np.full((n, config.trail_length if render else 0, 1), np.nan)
         v, (t_low, t_high) = VELOCITY_BOUND, self.task.obs_bounds()
         low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
         high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
@@ -166,9 +167,7 @@ class CiliumCore(EnvCore):
         self.wall_contact[indices] = False
         self.diverged[indices] = False
         self.window[indices] = x[:, None]
-        self.trail[indices] = np.nan
-        if self.trail.shape[1]:
-            self.trail[indices, -1] = x
+        trails.restart(self.trail, indices, x[:, None])
 
     def snapshot(self) -> CiliumState:
         """A copy of the chains' state (:class:`~cilia_envs.physics.cilium.CiliumState`)."""
@@ -214,9 +213,7 @@ class CiliumCore(EnvCore):
         self.steps = self.steps + 1
         self.time_s = self.steps * cfg.control_dt
         self.modes = self._classify()
-        if self.trail.shape[1]:
-            self.trail = np.roll(self.trail, -1, axis=1)
-            self.trail[:, -1] = x
+        trails.record(self.trail, x[:, None], self.steps)
         reward, terminated = self.task.step(self, active)
         if self.task.charged:
             reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
@@ -283,13 +280,13 @@ class CiliumCore(EnvCore):
         p = self.params
         t = float(self.state.t[b])
         plate = float(p.amplitude(self.gamma[b])) * math.sin(2.0 * math.pi * p.frequency * t)
-        trail = self.trail[b]
+        trail = trails.trail_in_order(self.trail[b], int(self.steps[b]))[:, 0]
         label = f"Gamma = {self.gamma[b]:.2f}   t = {self.time_s[b]:.2f} s"
         return draw_cilium(
             self.state.X[b],
             plate + p.z0,
             p.track_length,
-            trail=trail[np.isfinite(trail)],
+            trail=trail,
             label=label,
             z0=p.z0,
         )

@@ -353,14 +353,6 @@ def _clip(value, bounds, j):
     return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))
 
 
-def trail_in_order(trail: np.ndarray, steps: int) -> np.ndarray:
-    """A ring-buffer trail ``(L, dim)`` (latest at ``steps % L``), oldest first, filled rows."""
-    if trail.shape[0] == 0:
-        return trail
-    ordered = np.roll(trail, -((steps % trail.shape[0]) + 1), axis=0)
-    return ordered[np.all(np.isfinite(ordered), axis=1)]
-
-
 # -- one call per interval (serial batches with a VibrationMap table) ---------------------------
 # The three steps of the module docstring in one compiled call, for batches small enough for the
 # serial kernel: one dispatch instead of three (the arguments' unboxing is most of a call's

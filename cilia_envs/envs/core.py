@@ -60,6 +60,24 @@ def make_config(config_class: type[Any], kwargs: dict[str, Any]) -> Any:
     return config_class(**kwargs)
 
 
+def checked_action(action: Any, shape: tuple[int, ...], name: str = "action") -> NDArray:
+    """``action`` as a real array of ``shape``: the one type and shape check of every env's step.
+
+    float32 (the action spaces' dtype) and float64 arrays pass without a copy; bool and integer
+    arrays are converted to float64; any other dtype (complex, str, object) is a ``TypeError``
+    and another shape a ``ValueError``, both naming ``name`` (e.g. ``"action of walker_0"``).
+    Finiteness is the caller's check (:func:`finite_clipped`).
+    """
+    arr = np.asarray(action)
+    if arr.dtype.kind not in "biuf":
+        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}: {action!r}")
+    if arr.dtype != np.float32:
+        arr = arr.astype(np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+    return arr
+
+
 def finite_clipped(actions: NDArray[np.float64]) -> NDArray[np.float64]:
     """``actions`` as float64 clipped to [-1, 1]; ``ValueError`` on a non-finite entry."""
     actions = np.asarray(actions, dtype=np.float64)

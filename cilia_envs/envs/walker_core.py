@@ -34,11 +34,11 @@ from cilia_envs.envs.compiled import (
     make_constants,
     observe_rows,
     prepare_interval,
-    trail_in_order,
 )
 from cilia_envs.envs.core import EnvCore, check_positive, check_whole_multiple
 from cilia_envs.envs.stability import check_contact_stability
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
+from cilia_envs.envs.trails import trail_in_order
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
     PARALLEL_MIN_SYSTEMS,

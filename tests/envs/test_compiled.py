@@ -30,7 +30,6 @@ from cilia_envs.envs.compiled import (
     interval_1d,
     interval_2d,
     make_constants,
-    trail_in_order,
 )
 from cilia_envs.envs.tasks import (
     COMMANDABLE_MODES,
@@ -235,9 +234,6 @@ def test_trail_is_kept_only_when_rendering_and_comes_out_oldest_first():
         env.step(np.array([1.0], np.float32))
         seen.append(env.core.position[0].copy())
     np.testing.assert_array_equal(env.core.trail_of(0), np.array(seen[-5:]))
-    ring = np.full((4, 1), np.nan)
-    ring[0], ring[1] = 1.0, 2.0  # two samples, latest at slot 1
-    np.testing.assert_array_equal(trail_in_order(ring, 1)[:, 0], [1.0, 2.0])
 
 
 def test_unpickled_core_steps_its_own_state():
