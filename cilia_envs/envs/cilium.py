@@ -353,7 +353,7 @@ class CiliaSingleCiliumEnv(CoreEnv):
     interval is undone, ``info["diverged"]`` is True and the episode ends; the task never ends
     an episode. Configurations the stability bounds reject never get that far: a
     ``gamma_max`` at or above the crushing Gamma ``L (2 pi f)^2 / g`` (38.7) or a
-    ``physics_dt`` above the chain's step limit at that ``gamma_max`` (7.4e-5 s at 6) raise
+    ``physics_dt`` above the chain's step limit at that ``gamma_max`` (6.6e-5 s at 6) raise
     ``ValueError`` at construction with the bound and the largest values allowed
     (:mod:`cilia_envs.physics.cilium.stability`).
 

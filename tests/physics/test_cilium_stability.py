@@ -87,8 +87,8 @@ def test_the_linear_limit_is_sharp(fraction, diverges):
     [
         ({"gamma_max": 100.0}, r"crushes the chain; allowed: gamma_max < 38\.6"),
         ({"gamma_max": 40.0}, r"crushes the chain"),
-        ({"physics_dt": 1e-4}, r"allowed: physics_dt <= 7\.\d+e-05 s"),
-        ({"gamma_max": 30.0, "physics_dt": 6.25e-5}, r"gamma_max <= 1\d\.\d+ at this physics_dt"),
+        ({"physics_dt": 1e-4}, r"allowed: physics_dt <= 6\.\d+e-05 s"),
+        ({"gamma_max": 30.0, "physics_dt": 6.25e-5}, r"gamma_max <= 7\.\d+ at this physics_dt"),
     ],
 )
 def test_the_env_rejects_what_would_diverge_at_construction(kwargs, pattern):

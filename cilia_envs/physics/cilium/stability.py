@@ -23,22 +23,27 @@ diverge is rejected with the numbers instead of ending an episode mid-way:
    more momentum the top body brings, so the stable step shrinks with the top body's momentum
    at the plate's peak speed, ``P = m_top Gamma g / (2 pi f)``:
 
-       dt <= dt_lin / (1 + P / P_star),        P_star = 1e-3 kg m/s,
+       dt <= dt_lin / (1 + P / P_star),        P_star = 6e-4 kg m/s,
 
    a conservative reading of the measured stability map (``experiments/cilium_stability.py``:
    8 sub-envs, 5 s, half at ``gamma_max``, half at random Gamma; stable / diverged steps in s):
 
    | reading | Gamma | bound | stable at | diverged at |
    |---|---|---|---|---|
-   | default (m_top 0.88 g) | 6 | 7.4e-5 | 8.3e-5 | 1.0e-4 |
-   | default | 20 | 5.2e-5 | 6.25e-5 | - |
-   | default | 30 | 4.4e-5 | 5.0e-5 | 6.25e-5 |
-   | default | 38 | 3.8e-5 | 4.2e-5 | 5.0e-5 |
-   | load-as-mass (m_top 8.3 g) | 2.4 | 5.0e-5 | 8.3e-5 | - |
-   | load-as-mass | 6 | 3.0e-5 | 3.1e-5 | 4.0e-5 |
-   | load-as-mass | 20 | 1.2e-5 | 2.5e-5 | 3.1e-5 |
+   | default (m_top 0.88 g) | 6 | 6.6e-5 | 8.3e-5 | 1.0e-4 |
+   | default | 20 | 4.1e-5 | 6.25e-5 | 8.3e-5 |
+   | default | 30 | 3.3e-5 | 5.0e-5 | 6.25e-5 |
+   | default | 38 | 2.8e-5 | 3.1e-5 | 4.0e-5 |
+   | load-as-mass (m_top 8.3 g) | 2.4 | 3.9e-5 | 8.3e-5 | 1.0e-4 |
+   | load-as-mass | 6 | 2.1e-5 | 3.1e-5 | 4.0e-5 |
+   | load-as-mass | 20 | 7.6e-6 | 2.5e-5 | 3.1e-5 |
 
-   The default step, 1.25e-5 s, is 5.9 times inside the bound at Gamma 6.
+   The edge is ragged: at Gamma 38 one stress run stayed bounded at 4.2e-5 s and another
+   diverged at 4.0e-5 s, hence the margin (``P_star`` 1e-3 kg m/s, fitted closer, let 3.8e-5 s
+   through there); every step at and below the bound (1, 0.93, 0.85 and 0.75 of it) stayed
+   bounded in the cases of the table and at Gamma 38.6.
+
+   The default step, 1.25e-5 s, is 5.3 times inside the bound at Gamma 6.
 """
 
 from __future__ import annotations
@@ -53,7 +58,7 @@ from cilia_envs.physics.cilium.reference import make_rhs
 from cilia_envs.physics.schemes import round_down
 
 #: Top-body momentum at the plate's peak speed that halves the step limit (kg m/s).
-IMPACT_MOMENTUM_SCALE = 1e-3
+IMPACT_MOMENTUM_SCALE = 6e-4
 #: Relative size of the finite-difference displacements of the stiffness matrix.
 _FD_STEP = 1e-7
 
