@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 from pettingzoo.utils import parallel_to_aec, wrappers
 
-from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, update_modes
+from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows, update_modes
 from cilia_envs.envs import trails
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 from cilia_envs.envs.core import checked_action, make_config
@@ -309,14 +309,18 @@ class SwarmCore:
     def _classify(self) -> None:
         """Advance every walker's mode by this interval, as CiliaWalker2D-v0 classifies.
 
-        Scores ``|V| / v_ref`` and ``omega / (v_ref omega_v)`` with ``v_ref = max(a, 0.1)``
-        (the cruise speed and vortex rate at this interval's drive) into the statistics'
-        Schmitt trigger stepped one sample (:func:`~cilia_envs.analysis.modes.update_modes`).
+        The walker envs' scores (:func:`~cilia_envs.analysis.modes.motion_scores`: ``|V| /
+        v_ref`` and ``omega / (v_ref omega_v)``, ``v_ref = max(a, 0.1)``, the cruise speed and
+        vortex rate at this interval's drive) into the statistics' Schmitt trigger stepped one
+        sample (:func:`~cilia_envs.analysis.modes.update_modes`).
         """
-        v_ref = np.maximum(self.drive, MODE_SCALE_FLOOR)
-        speed = np.hypot(self.velocity[..., 0], self.velocity[..., 1]) / v_ref
-        omega = self.velocity[..., 2] / (v_ref * self.omega_v)
-        modes = update_modes(self.modes.ravel(), speed.ravel(), omega.ravel())
+        speed, omega = motion_scores_rows(
+            self.velocity.reshape(-1, 3),
+            self.drive.reshape(-1).astype(np.float64),
+            float(self.omega_v),
+            MODE_SCALE_FLOOR,
+        )
+        modes = update_modes(self.modes.ravel(), speed, omega)
         self.modes = modes.reshape(self.n_arenas, self.n_walkers)
 
     def in_target(self) -> NDArray[np.bool_]:

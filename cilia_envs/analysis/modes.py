@@ -322,6 +322,32 @@ MODE_LEAVE = 0.15
 
 
 @njit(cache=True, inline="always")
+def motion_scores(vx, vy, omega, drive, rotation_rate, floor):
+    """The envs' 2D mode scores of one interval: ``(|V| / v_ref, omega / (v_ref omega_v))``.
+
+    ``v_ref = max(drive, floor)`` is the cruise speed the interval's drive sustains (``V0``,
+    floored at :data:`MODE_SCALE_FLOOR` so that an undriven walker's jitter scores low) and
+    ``omega_v`` (``rotation_rate``) the design's vortex rotation rate per unit drive. The
+    walker envs' compiled interval and the swarm both score with it.
+    """
+    v_ref = max(drive, floor)
+    return math.hypot(vx, vy) / v_ref, omega / (v_ref * rotation_rate)
+
+
+@njit(cache=True)
+def motion_scores_rows(velocity, drive, rotation_rate, floor):
+    """:func:`motion_scores` of each row of ``velocity`` ``(n, 3)`` (V_x, V_y, omega)."""
+    n = velocity.shape[0]
+    speed = np.empty(n)
+    omega = np.empty(n)
+    for i in range(n):
+        speed[i], omega[i] = motion_scores(
+            velocity[i, 0], velocity[i, 1], velocity[i, 2], drive[i], rotation_rate, floor
+        )
+    return speed, omega
+
+
+@njit(cache=True, inline="always")
 def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, leave, scores):
     """The mode after one interval (the envs' docstrings: 2D Schmitt trigger; 1D rest rule)."""
     if dim == 2:

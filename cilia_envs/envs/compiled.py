@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from cilia_envs.analysis.modes import next_mode
+from cilia_envs.analysis.modes import motion_scores, next_mode
 from cilia_envs.envs import controls
 from cilia_envs.envs.tasks import PYTHON_TASK, task_info_value, task_interval, task_observation
 from cilia_envs.physics.kernels import advance_1d_serial, advance_2d_serial
@@ -265,13 +265,18 @@ def finish_interval(
         out[b, s0 + _STEPS] += 1.0
         out[b, s0 + _TIME] = out[b, s0 + _STEPS] * c.control_dt
         drive = out[b, s0 + _DRIVE]
-        v_ref = max(drive, c.score_floor)
         vx = out[b, 2 * dim]
         if dim == 2:
-            speed_score = math.hypot(vx, out[b, 2 * dim + 1]) / v_ref
-            omega_score = out[b, 2 * dim + 2] / (v_ref * per_env[b, ROTATION_RATE])
+            speed_score, omega_score = motion_scores(
+                vx,
+                out[b, 2 * dim + 1],
+                out[b, 2 * dim + 2],
+                drive,
+                per_env[b, ROTATION_RATE],
+                c.score_floor,
+            )
         else:
-            speed_score = vx / v_ref
+            speed_score = vx / max(drive, c.score_floor)
             omega_score = 0.0
         near_wall = abs(out[b, 0]) >= c.near_wall
         modes[b] = next_mode(

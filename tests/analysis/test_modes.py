@@ -169,3 +169,18 @@ def test_mode_fractions_cover_every_mode_and_sum_to_one():
 def test_invalid_inputs_say_what_is_allowed(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_motion_scores_divide_by_the_floored_drive():
+    from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, motion_scores, motion_scores_rows
+
+    speed, omega = motion_scores(3.0, 4.0, 0.6, 2.0, 0.3, MODE_SCALE_FLOOR)
+    assert (speed, omega) == (5.0 / 2.0, 0.6 / (2.0 * 0.3))
+    speed, _ = motion_scores(3.0, 4.0, 0.0, 0.0, 0.3, MODE_SCALE_FLOOR)  # no drive: the floor
+    assert speed == 5.0 / MODE_SCALE_FLOOR
+    rng = np.random.default_rng(0)
+    velocity, drive = rng.normal(size=(7, 3)), rng.uniform(0, 3, 7)
+    rows = motion_scores_rows(velocity, drive, 0.3, MODE_SCALE_FLOOR)
+    for i in range(7):
+        expected = motion_scores(*velocity[i], drive[i], 0.3, MODE_SCALE_FLOOR)
+        assert (rows[0][i], rows[1][i]) == expected
