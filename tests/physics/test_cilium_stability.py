@@ -1,7 +1,9 @@
 """The cilium's stability bounds: analytic, against an independent Hessian, and in stress runs."""
 
+import importlib.util
 import math
 import re
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -20,6 +22,12 @@ from cilia_envs.physics.cilium.stability import (
 )
 
 CONTROL_DT = 0.025
+#: experiments/cilium_stability.py: its stress run (8 sub-envs, half at full Gamma, half random).
+_spec = importlib.util.spec_from_file_location(
+    "cilium_stability", Path(__file__).resolve().parents[2] / "experiments" / "cilium_stability.py"
+)
+STRESS = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(STRESS)
 
 
 def _hessian_step_limit(p: CiliumParams) -> float:
@@ -100,30 +108,6 @@ def _largest_dt_dividing(interval: float, limit: float) -> float:
     return interval / math.ceil(interval / limit)
 
 
-def _stress_divergences(
-    params: CiliumParams, gamma_max: float, physics_dt: float, seconds: float = 3.0
-) -> int:
-    """Diverged sub-envs over ``seconds`` of half full-Gamma, half random actions."""
-    n = 8
-    env = gym.make_vec(
-        "CiliaSingleCilium-v0",
-        num_envs=n,
-        vectorization_mode="vector_entry_point",
-        params=params,
-        gamma_max=gamma_max,
-        physics_dt=physics_dt,
-    )
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    diverged = 0
-    for _ in range(round(seconds / CONTROL_DT)):
-        actions = np.ones((n, 1), np.float32)
-        actions[n // 2 :, 0] = rng.uniform(-1.0, 1.0, n - n // 2)
-        diverged += int(np.sum(env.step(actions)[4]["diverged"]))
-    env.close()
-    return diverged
-
-
 @pytest.mark.parametrize(
     ("p", "gamma_fraction"),
     [
@@ -138,7 +122,7 @@ def test_at_the_bounds_nothing_diverges(p, gamma_fraction):
     gamma_max = gamma_fraction * crushing_gamma(p)
     physics_dt = _largest_dt_dividing(CONTROL_DT, step_limit(p, gamma_max))
     check_stability(p, gamma_max, physics_dt)
-    assert _stress_divergences(p, gamma_max, physics_dt) == 0
+    assert STRESS.stays_bounded(p, gamma_max, physics_dt, seconds=3.0)  # no divergence
 
 
 def test_the_cli_names_its_options():
