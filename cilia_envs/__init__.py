@@ -20,6 +20,11 @@ __version__ = "0.1.0"
 
 #: Environment ids registered with Gymnasium by importing the package.
 ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0")
+#: Gymnasium ids of the swarm layer (``cilia_envs.swarm_plate``), registered alongside but kept
+#: out of :data:`ENV_IDS`: the suites that iterate ENV_IDS (saving and restoring, the fuzz and
+#: soak runs, the env benchmark) assume walker-env features this env does not have yet
+#: (``get_state``); its own tests are ``tests/test_swarm_plate.py``.
+SWARM_ENV_IDS = ("CiliaSwarm-v0",)
 
 register(
     id="CiliaWalker1D-v0",
@@ -41,4 +46,17 @@ register(
     max_episode_steps=1000,
 )
 
-__all__ = ["ENV_IDS", "DependencyNotInstalled", "SimulationDiverged", "__version__"]
+register(
+    id="CiliaSwarm-v0",
+    entry_point="cilia_envs.swarm_plate:CiliaSwarmEnv",
+    vector_entry_point="cilia_envs.swarm_plate:CiliaSwarmVectorEnv",
+    max_episode_steps=2000,  # 200 s: two to three commands (holds of 50-100 s)
+)
+
+__all__ = [
+    "ENV_IDS",
+    "SWARM_ENV_IDS",
+    "DependencyNotInstalled",
+    "SimulationDiverged",
+    "__version__",
+]

@@ -35,6 +35,7 @@ LAYERS = {
     "cilia_envs.rendering": 2,
     "cilia_envs.swarm": 3,
     "cilia_envs.swarm_v0": 3,
+    "cilia_envs.swarm_plate": 3,
     "cilia_envs.stats": 3,
     "cilia_envs.sweep": 3,
     "cilia_envs.schedules": 3,

@@ -1,0 +1,554 @@
+"""CiliaSwarm-v0: one vibrated plate under many walkers, one agent setting its Gamma (Fig 6).
+
+The single-agent counterpart of ``swarm_v0``: the arena of the paper's Fig 6, where every
+walker stands on the same plate and one Gamma drives them all. :class:`PlateCore` is an
+:class:`~cilia_envs.envs.core.EnvCore` over a :class:`~cilia_envs.swarm.SwarmCore` of B arenas
+(the physics, the mode classifier and the drawing are the swarm's, not copied): it broadcasts
+the one action to every walker of an arena, summarises the arena into a fixed-size,
+permutation-invariant observation and runs the commanded spinning fraction. The single env
+(:class:`CiliaSwarmEnv`) and the native vector env (:class:`CiliaSwarmVectorEnv`) are the
+walker envs' adapters (:mod:`~cilia_envs.envs.adapters`) over that core, so the SB3 adapter
+(:func:`~cilia_envs.envs.sb3.make_sb3_vec_env`) takes ``"CiliaSwarm-v0"`` as it takes the
+walker envs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
+from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
+from cilia_envs.envs.controls import gamma_cost, nudge_cost
+from cilia_envs.envs.core import EnvCore, check_positive
+from cilia_envs.physics.designs import Design
+from cilia_envs.physics.vibration import GammaMap
+from cilia_envs.swarm import SwarmConfig, SwarmCore
+
+#: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
+PLATE_TASKS = ("spin_fraction", "none")
+#: Per-walker motion scores are clipped at this before they are averaged (observation 4, 5).
+SCORE_CAP = 3.0
+#: Names of the summary entries of the observation, in order (the task's entries follow).
+SUMMARY = (
+    "spin_fraction",
+    "translate_fraction",
+    "static_fraction",
+    "chirality",
+    "mean_omega_score",
+    "mean_speed_score",
+    "polar_order",
+    "radius_mean",
+    "radius_std",
+    "contact_fraction",
+    "gamma",
+)
+#: Names of the "spin_fraction" task's observation entries.
+TASK_OBS = ("commanded_fraction", "time_since_command")
+
+
+@dataclass(frozen=True)
+class SwarmPlateConfig:
+    """Arguments of CiliaSwarm-v0 (each env kwarg is one field; see :class:`CiliaSwarmEnv`).
+
+    The scene's fields (``n_walkers`` to ``vibration``) are :class:`~cilia_envs.swarm.SwarmConfig`'s
+    and are checked by it; the others set the task.
+
+    Attributes:
+        n_walkers: walkers W on the plate (>= 1; default 10, the paper's Fig 6 setting).
+        design: named design or :class:`~cilia_envs.physics.designs.Design` (``"square10"``).
+        arena_radius_cm: radius of the arena's wall (cm; paper 18, a 36 cm disk).
+        gamma_max: Gamma at action 1 (> 0).
+        nudges: add a global nudge (one body force (x, y) and torque, the same on every walker).
+        force_max: largest nudge force per component (``gamma V_ref``, > 0).
+        torque_max: largest nudge torque over the moment of inertia (rad per ``t0``, > 0).
+        control_dt: control interval (s, > 0).
+        physics_dt: engine step (s, > 0; swarm_v0's 1 ms); ``control_dt / physics_dt`` an integer.
+        init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
+        vibration: the Gamma map; None: the design's preset (swarm_v0's).
+        trail_length: past centre positions drawn per walker (>= 0; kept only when rendering).
+        task: ``"spin_fraction"`` (default) or ``"none"`` (passive).
+        command_levels: the commanded spinning fractions drawn from (each in [0, 1], at least
+            one; a change draws another level than the current one when there are several).
+        hold_min_s / hold_max_s: a command lasts a time drawn uniformly in this range (s,
+            ``control_dt <= hold_min_s <= hold_max_s``).
+        band: the fraction is "at the command" while ``|f - c| <= band`` (``info["in_band"]``,
+            the evaluation's time-at-level; in [0, 1)).
+        gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
+        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
+    """
+
+    n_walkers: int = 10
+    design: str | Design = "square10"
+    arena_radius_cm: float = 18.0
+    gamma_max: float = 6.0
+    nudges: bool = False
+    force_max: float = 0.5
+    torque_max: float = 1.0
+    control_dt: float = 0.1
+    physics_dt: float = 0.001
+    init: str = "random"
+    vibration: GammaMap | None = None
+    trail_length: int = 50
+    task: str = "spin_fraction"
+    command_levels: tuple[float, ...] = (0.1, 0.3, 0.5)
+    hold_min_s: float = 50.0
+    hold_max_s: float = 100.0
+    band: float = 0.1
+    gamma_cost: float = 0.01
+    nudge_cost: float = 0.05
+
+    def __post_init__(self) -> None:
+        self.swarm_config()  # the scene's fields: SwarmConfig's checks and messages
+        if self.task not in PLATE_TASKS:
+            raise ValueError(f"task must be one of {PLATE_TASKS}, got {self.task!r}")
+        levels = self.command_levels
+        if not isinstance(levels, (tuple, list)) or len(levels) == 0:
+            raise ValueError(
+                f"command_levels must be a non-empty tuple of fractions, got {levels!r}"
+            )
+        for level in levels:
+            real = isinstance(level, (int, float)) and not isinstance(level, bool)
+            if not real or not math.isfinite(level) or not 0.0 <= level <= 1.0:
+                raise ValueError(f"command_levels must lie in [0, 1], got {levels!r}")
+        object.__setattr__(self, "command_levels", tuple(float(x) for x in levels))
+        check_positive("hold_min_s", self.hold_min_s)
+        check_positive("hold_max_s", self.hold_max_s)
+        if self.hold_min_s < self.control_dt:
+            raise ValueError(
+                f"hold_min_s must be >= control_dt = {self.control_dt} s, got {self.hold_min_s!r}"
+            )
+        if self.hold_max_s < self.hold_min_s:
+            raise ValueError(
+                f"hold_max_s must be >= hold_min_s = {self.hold_min_s} s, got {self.hold_max_s!r}"
+            )
+        check_positive("band", self.band, allow_zero=True)
+        if self.band >= 1.0:
+            raise ValueError(f"band must be in [0, 1), got {self.band!r}")
+        check_positive("gamma_cost", self.gamma_cost, allow_zero=True)
+        check_positive("nudge_cost", self.nudge_cost, allow_zero=True)
+
+    def swarm_config(self, render: bool = True) -> SwarmConfig:
+        """The scene as swarm_v0's config: passive task, one plate, no neighbour observation."""
+        return SwarmConfig(
+            n_walkers=self.n_walkers,
+            design=self.design,
+            arena_radius_cm=self.arena_radius_cm,
+            gamma_max=self.gamma_max,
+            shared_plate=True,
+            nudges=self.nudges,
+            force_max=self.force_max,
+            torque_max=self.torque_max,
+            k_neighbors=0,
+            control_dt=self.control_dt,
+            physics_dt=self.physics_dt,
+            task="none",
+            gamma_cost=0.0,
+            nudge_cost=0.0,
+            init=self.init,
+            trail_length=self.trail_length if render else 0,
+            vibration=self.vibration,
+        )
+
+    @property
+    def hold_steps(self) -> tuple[int, int]:
+        """``(least, most)`` control intervals a command lasts."""
+        least = max(1, round(self.hold_min_s / self.control_dt))
+        return least, max(least, round(self.hold_max_s / self.control_dt))
+
+
+def plate_summary(
+    modes: NDArray[np.int8],
+    speed_score: NDArray[np.float64],
+    omega_score: NDArray[np.float64],
+    velocity: NDArray[np.float64],
+    position: NDArray[np.float64],
+    radius: float,
+    contact: NDArray[np.bool_],
+) -> NDArray[np.float64]:
+    """``(B, 10)``: the permutation-invariant entries 0–9 of the observation (:data:`SUMMARY`).
+
+    Args:
+        modes: ``(B, W)`` :class:`~cilia_envs.analysis.modes.Mode` of each walker.
+        speed_score: ``(B, W)`` the classifier's translation score ``|V| / v_ref``
+            (:func:`~cilia_envs.analysis.modes.motion_scores`).
+        omega_score: ``(B, W)`` its spin score ``omega / (v_ref omega_v)``.
+        velocity: ``(B, W, 3)`` interval-mean ``V_x, V_y, omega`` (``V_ref``, rad per ``t0``).
+        position: ``(B, W, 2)`` centres (``l0``, arena centre at the origin).
+        radius: the ring's radius R (``l0``).
+        contact: ``(B, W)`` wall or walker force during the interval.
+
+    Returns:
+        Per arena: fractions spinning (either sense), translating, static; chirality
+        ``(n_ccw - n_cw) / W``; means of ``min(|omega score|, SCORE_CAP)`` and of
+        ``min(speed score, SCORE_CAP)``; the polar order ``|mean_i V_i / |V_i||`` (walkers at
+        rest count as zero vectors); the mean and the standard deviation of ``r_i / R``; the
+        fraction in contact.
+    """
+    cw = modes == Mode.ROTATION_CW
+    ccw = modes == Mode.ROTATION_CCW
+    speed = np.hypot(velocity[..., 0], velocity[..., 1])
+    safe = np.where(speed > 0.0, speed, 1.0)
+    heading = np.where((speed > 0.0)[..., None], velocity[..., :2] / safe[..., None], 0.0)
+    radial = np.hypot(position[..., 0], position[..., 1]) / radius
+    return np.stack(
+        [
+            (cw | ccw).mean(axis=1),
+            (modes == Mode.TRANSLATION).mean(axis=1),
+            (modes == Mode.STATIC).mean(axis=1),
+            ccw.mean(axis=1) - cw.mean(axis=1),
+            np.minimum(np.abs(omega_score), SCORE_CAP).mean(axis=1),
+            np.minimum(speed_score, SCORE_CAP).mean(axis=1),
+            np.hypot(*heading.mean(axis=1).T),
+            radial.mean(axis=1),
+            radial.std(axis=1),
+            contact.mean(axis=1),
+        ],
+        axis=1,
+    )
+
+
+class PlateCore(EnvCore):
+    """B arenas of W walkers on B plates (one Gamma per arena): the EnvCore of CiliaSwarm-v0.
+
+    Attributes (besides :class:`~cilia_envs.envs.core.EnvCore`'s; ``(B,)`` unless noted):
+        swarm: the :class:`~cilia_envs.swarm.SwarmCore` that owns the physics and the modes.
+        summary: ``(B, 10)`` the last interval's :func:`plate_summary`.
+        command: commanded spinning fraction; command_since: interval of its last change;
+        next_change: interval at which it changes next.
+        spin_fraction, in_band: the last interval's fraction spinning and ``|f - c| <= band``.
+    """
+
+    def __init__(self, config: SwarmPlateConfig, n_envs: int = 1, render: bool = False) -> None:
+        self.config = cfg = config
+        self.n_envs = B = int(n_envs)
+        if B < 1:
+            raise ValueError(f"num_envs must be >= 1, got {n_envs!r}")
+        self.swarm = SwarmCore(cfg.swarm_config(render), B)
+        self.n_walkers = cfg.n_walkers
+        self.n_actions = 4 if cfg.nudges else 1
+        self.n_task_obs = len(TASK_OBS) if cfg.task == "spin_fraction" else 0
+        self._allocate_outputs(B, 2)
+        self.summary = np.zeros((B, len(SUMMARY) - 1))
+        self.command = np.zeros(B)
+        self.command_since = np.zeros(B, dtype=np.int64)
+        self.next_change = np.zeros(B, dtype=np.int64)
+        self.spin_fraction = np.zeros(B)
+        self.in_band = np.zeros(B, dtype=bool)
+        self.reward = np.zeros(B)
+        self._levels = np.array(cfg.command_levels)
+        self._bounds = self._make_bounds()
+
+    # -- EnvCore interface ---------------------------------------------------------------------
+    @property
+    def position_limit(self) -> float:
+        """The ring's radius (``l0``)."""
+        return self.swarm.boundary.radius
+
+    def _make_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        low = [0.0, 0.0, 0.0, -1.0] + [0.0] * 7 + [0.0] * self.n_task_obs
+        high = [1.0] * 4 + [SCORE_CAP, SCORE_CAP] + [1.0] * 5 + [1.0] * self.n_task_obs
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+    def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of one arena's observation (the env docstring's table)."""
+        return self._bounds
+
+    def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
+        """New episodes in ``indices``: placement and noise (the swarm's), then the command."""
+        indices = np.asarray(indices, dtype=np.intp)
+        self.swarm.reset_arenas(indices, list(rngs), None)
+        for b, rng in zip(indices, rngs, strict=True):
+            self.rngs[b] = rng
+            self.command[b] = self._levels[int(rng.integers(len(self._levels)))]
+            self.next_change[b] = self._hold(rng)
+        self.command_since[indices] = 0
+        self.steps[indices] = 0
+        self.time_s[indices] = 0.0
+        self.gamma[indices] = 0.0
+        self.diverged[indices] = False
+        self.in_band[indices] = False
+        self.reward[indices] = 0.0
+        self._summarise(indices)
+
+    def _hold(self, rng: np.random.Generator) -> int:
+        least, most = self.config.hold_steps
+        return int(rng.integers(least, most + 1))
+
+    def step(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """One interval of every arena; rewards against the command in force during it.
+
+        The command changes after the interval whose end reaches ``next_change`` (only in
+        ``active`` arenas, which alone draw from their generators).
+        """
+        cfg = self.config
+        B, W = self.n_envs, self.n_walkers
+        actions = np.asarray(actions, dtype=np.float64)
+        if not np.all(np.isfinite(actions)):
+            raise ValueError(f"action must be finite, got {actions.tolist()}")
+        actions = np.clip(actions, -1.0, 1.0)
+        self.swarm.step(np.repeat(actions[:, None, :], W, axis=1))
+        self.steps = self.swarm.steps.copy()
+        self.time_s = self.steps * cfg.control_dt
+        self.gamma = self.swarm.gamma[:, 0].copy()
+        self.diverged = self.swarm.diverged.copy()
+        self._summarise(np.arange(B))
+        self.in_band = np.abs(self.spin_fraction - self.command) <= cfg.band + 1e-12
+        if cfg.task == "none":
+            self.reward = np.zeros(B)
+        else:
+            cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
+            if cfg.nudges:
+                cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
+            error = np.abs(self.spin_fraction - self.command)
+            self.reward = np.where(active, -error - cost, 0.0)
+            for b in np.flatnonzero(active & (self.steps >= self.next_change)):
+                rng = self.rngs[b]
+                others = self._levels[self._levels != self.command[b]]
+                pool = others if others.size else self._levels
+                self.command[b] = pool[int(rng.integers(pool.size))]
+                self.command_since[b] = self.steps[b]
+                self.next_change[b] = self.steps[b] + self._hold(rng)
+        return self.reward, self.diverged.copy()
+
+    def _summarise(self, indices: NDArray[np.intp]) -> None:
+        """Recompute the summary of arenas ``indices`` from the swarm's current outputs."""
+        swarm = self.swarm
+        speed, omega = motion_scores_rows(
+            swarm.velocity.reshape(-1, 3),
+            swarm.drive.reshape(-1).astype(np.float64),
+            float(swarm.omega_v),
+            MODE_SCALE_FLOOR,
+        )
+        shape = (self.n_envs, self.n_walkers)
+        summary = plate_summary(
+            swarm.modes,
+            speed.reshape(shape),
+            omega.reshape(shape),
+            swarm.velocity,
+            swarm.position,
+            swarm.boundary.radius,
+            swarm.contact,
+        )
+        self.summary[indices] = summary[indices]
+        self.spin_fraction[indices] = summary[indices, 0]
+        self.position[indices] = swarm.position[indices].mean(axis=1)
+
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, 11 + task)`` float32: :data:`SUMMARY`, then the task's :data:`TASK_OBS`."""
+        cfg = self.config
+        parts = [self.summary, (self.gamma / cfg.gamma_max)[:, None]]
+        if self.n_task_obs:
+            since = (self.steps - self.command_since) * cfg.control_dt / cfg.hold_max_s
+            parts += [self.command[:, None], np.minimum(since, 1.0)[:, None]]
+        low, high = self._bounds
+        obs = np.concatenate(parts, axis=1)
+        return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
+
+    def infos(self) -> dict[str, NDArray[Any]]:
+        """Per-arena info arrays: the env docstring's ``info`` keys."""
+        out = {
+            "gamma": self.gamma.copy(),
+            "spin_fraction": self.spin_fraction.copy(),
+            "time": self.time_s.astype(np.float64),
+            "diverged": self.diverged.copy(),
+        }
+        if self.config.task == "spin_fraction":
+            out["commanded_fraction"] = self.command.copy()
+            out["in_band"] = self.in_band.copy()
+        return out
+
+    def draw(self, b: int) -> NDArray[np.uint8]:
+        """RGB frame of arena ``b`` (swarm_v0's drawing)."""
+        return self.swarm.draw(b)
+
+    # -- next-step autoreset: undo one interval of the arenas just reset -----------------------
+    def _arrays(self) -> dict[str, tuple[Any, str, int]]:
+        """``key -> (owner, attribute, rows per arena)`` of every per-arena array."""
+        found: dict[str, tuple[Any, str, int]] = {}
+        for label, owner in (("plate", self), ("swarm", self.swarm)):
+            for name, value in vars(owner).items():
+                per_arena = isinstance(value, np.ndarray) and value.ndim > 0
+                if per_arena and not name.startswith("_") and value.shape[0] == self.n_envs:
+                    found[f"{label}.{name}"] = (owner, name, 1)
+        for name, value in vars(self.swarm.state).items():
+            if isinstance(value, np.ndarray):
+                found[f"state.{name}"] = (self.swarm.state, name, self.n_walkers)
+        return found
+
+    def snapshot(self) -> dict[str, NDArray[Any]]:
+        """Copies of every per-arena array of the plate, the swarm and the engine state."""
+        return {k: getattr(o, n).copy() for k, (o, n, _) in self._arrays().items()}
+
+    def restore(self, indices: NDArray[np.intp], saved: dict[str, NDArray[Any]]) -> None:
+        """Put arenas ``indices`` back to ``saved`` (rows ``b W .. b W + W - 1`` of the engine)."""
+        for key, (owner, name, rows) in self._arrays().items():
+            target = getattr(owner, name)
+            for b in np.asarray(indices, dtype=np.intp):
+                part = slice(b * rows, (b + 1) * rows)
+                target[part] = saved[key][part]
+
+
+class _NoSavedState:
+    """CiliaSwarm-v0 does not save and restore its state yet (see the env docstring)."""
+
+    def get_state(self) -> Any:
+        """Not supported: raises ``NotImplementedError``."""
+        raise NotImplementedError("CiliaSwarm-v0 has no get_state/set_state yet")
+
+    def set_state(self, saved: Any) -> None:
+        """Not supported: raises ``NotImplementedError``."""
+        raise NotImplementedError("CiliaSwarm-v0 has no get_state/set_state yet")
+
+
+class CiliaSwarmEnv(_NoSavedState, CoreEnv):
+    """Many ciliary walkers on one vibrated plate; the agent sets the plate's Gamma.
+
+    ## Description
+    The experiment of the paper's Fig 6 (Mohanty, Baconnier et al., *Multimodal motion and
+    behavior switching of multistable ciliary walkers*) as a single-agent control problem:
+    ``n_walkers`` (default 10) isotropic 10x10 walkers in a 36 cm disk arena all stand on
+    **the same plate**, so one Gamma drives them all; what differs between walkers is what
+    collisions with the wall and with each other do to them. The agent sets the plate's Gamma
+    every control interval (with ``nudges=True`` also one gentle body force and torque, the
+    same for every walker: a plate tilt and twist) to hold the **fraction of walkers
+    spinning** at a commanded level that changes during the episode. The physics, the mode
+    classifier and the drawing are swarm_v0's (:class:`~cilia_envs.swarm.SwarmCore`, built with
+    ``shared_plate=True``); this env only maps the action, summarises the arena and runs the
+    task.
+
+    ## Action Space
+    ``Box(-1, 1, (1,) or (4,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
+    shape raise ``ValueError``. Every walker gets the same controls.
+
+    | Index | Action                    | Mapping                           | Unit               |
+    |-------|---------------------------|-----------------------------------|--------------------|
+    | 0     | the plate's Gamma         | ``Gamma = gamma_max (a + 1) / 2`` | -                  |
+    | 1, 2  | global force x, y (nudges)| ``F = force_max a``               | ``gamma V_ref``    |
+    | 3     | global torque (nudges)    | ``T_ext = torque_max I a``        | ``gamma V_ref l0`` |
+
+    ## Observation Space
+    ``Box(float32)`` of fixed size, whatever ``n_walkers``: summaries over the walkers of the
+    last control interval (what a camera over the plate gives), each invariant under a
+    permutation of the walkers.
+
+    | Index | Observation                                                          | Min | Max |
+    |-------|----------------------------------------------------------------------|-----|-----|
+    | 0     | fraction of walkers spinning (ROTATION_CW or ROTATION_CCW)           | 0   | 1   |
+    | 1     | fraction translating                                                 | 0   | 1   |
+    | 2     | fraction static                                                      | 0   | 1   |
+    | 3     | chirality ``(n_ccw - n_cw) / n``                                     | -1  | 1   |
+    | 4     | mean of ``min(|omega| / (v_ref omega_v), 3)`` (the classifier's spin score) | 0 | 3 |
+    | 5     | mean of ``min(|V| / v_ref, 3)`` (its translation score)              | 0   | 3   |
+    | 6     | polar order ``|mean_i V_i / |V_i||``                                 | 0   | 1   |
+    | 7     | mean ``r_i / R`` (R: the arena's ring)                               | 0   | 1   |
+    | 8     | standard deviation of ``r_i / R``                                    | 0   | 1   |
+    | 9     | fraction of walkers touching the wall or another walker             | 0   | 1   |
+    | 10    | the last interval's ``Gamma / gamma_max``                            | 0   | 1   |
+    | 11    | spin_fraction task: commanded fraction                               | 0   | 1   |
+    | 12    | spin_fraction task: time since the command changed / ``hold_max_s`` (capped) | 0 | 1 |
+
+    ``v_ref = max(a(Gamma), 0.1)`` and ``omega_v`` (the vortex rate) are the mode classifier's
+    scales. Why summaries and not a sorted or padded list of poses: the task is a function of
+    the count of spinning walkers, one Gamma acts on all walkers alike, and a walker's mode
+    changes at collisions, so the fractions (0–3), the scores they are thresholded from (4, 5)
+    and the collision-rate proxies (order 6, radial distribution 7–8, contacts 9) are what the
+    controller can use; they are exactly permutation-invariant and continuous, whereas a list
+    sorted by any key jumps when two walkers swap rank and a padded list ties the policy to
+    one ``n``. A policy trained here runs at any ``n_walkers``.
+
+    ## Rewards
+    ``task="spin_fraction"`` (default): a commanded fraction ``c`` is drawn from
+    ``command_levels`` (default 0.1, 0.3, 0.5) at reset and changes to another level after
+    ``hold_min_s``–``hold_max_s`` (default 50–100 s, uniform). Each interval gives
+    ``-|f - c| - gamma_cost Gamma / gamma_max - nudge_cost mean(a_nudge^2)``, ``f`` the fraction
+    spinning at the end of the interval (observation 0, ``info["spin_fraction"]``) and ``c``
+    the command in force during it (the command drawn at the end of an interval is observed
+    before the next). ``info["in_band"]`` is ``|f - c| <= band`` (default 0.1, one walker of
+    ten), the time-at-level the evaluation counts; the dense ``-|f - c|`` rewards getting
+    closer before the band is reached. ``task="none"``: 0 (passive runs, for statistics).
+
+    ## Starting State
+    swarm_v0's: walkers at rest on random sites of a lattice inside the arena, ``phi = 0``,
+    cilia angles uniform in [0, 2 pi) (``init="aligned"`` / ``"vortex"``: all translating /
+    spinning), Gamma = 0. Too many walkers for the arena raise ``ValueError``.
+
+    ## Episode End
+    Truncation after 2000 steps (200 s; registered ``max_episode_steps``), about two to three
+    commands. Termination only if the engine detects a numerical divergence
+    (``info["diverged"]``).
+
+    ## Arguments
+    ``gym.make("CiliaSwarm-v0", **kwargs)``; each kwarg is a field of
+    :class:`SwarmPlateConfig`, an unknown name raises ``TypeError`` and an out-of-range value
+    ``ValueError`` naming the field:
+
+    | Argument | Default | Meaning |
+    |----------|---------|---------|
+    | ``n_walkers`` | 10 | walkers on the plate |
+    | ``design`` | ``"square10"`` | walker design |
+    | ``arena_radius_cm`` | 18.0 | arena radius (cm) |
+    | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
+    | ``nudges`` | False | add a global force and torque |
+    | ``force_max`` / ``torque_max`` | 0.5 / 1.0 | nudge bounds |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.001 s | control interval / engine step |
+    | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
+    | ``vibration`` | ``VibrationMap.isotropic(0.3)`` | the Gamma map |
+    | ``trail_length`` | 50 | rendered trail (steps; kept only with a ``render_mode``) |
+    | ``task`` | ``"spin_fraction"`` | ``"spin_fraction"`` or ``"none"`` |
+    | ``command_levels`` | (0.1, 0.3, 0.5) | commanded fractions |
+    | ``hold_min_s`` / ``hold_max_s`` | 50 / 100 | command duration range (s) |
+    | ``band`` | 0.1 | at-level tolerance on the fraction |
+    | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
+
+    ``info``: ``gamma``, ``spin_fraction``, ``time`` (s), ``diverged``, and for the
+    spin_fraction task ``commanded_fraction`` and ``in_band``. ``env.unwrapped.core.swarm`` is
+    the :class:`~cilia_envs.swarm.SwarmCore` (each walker's ``modes``, ``position``,
+    ``velocity``).
+
+    ## Vectorized environment
+    ``gym.make_vec("CiliaSwarm-v0", num_envs=8, vectorization_mode="vector_entry_point")``
+    gives :class:`CiliaSwarmVectorEnv`: the 8 arenas are the batch of one swarm core, so all
+    80 walkers advance in one compiled engine call per step; autoreset modes next-step
+    (default), same-step and disabled, as the walker envs. Sub-env b seeded ``s`` replays this
+    env seeded ``s + b``. ``cilia_envs.envs.sb3.make_sb3_vec_env("CiliaSwarm-v0", ...)`` is the
+    SB3 ``VecEnv``.
+
+    ## Saving and restoring
+    Not yet: ``get_state()`` / ``set_state()`` raise ``NotImplementedError``.
+
+    ## Physics
+    swarm_v0's (:class:`~cilia_envs.swarm.SwarmParallelEnv`): Eqs. (rigid_2D) of the SI per
+    walker with the ring's pinned WCA particles and WCA contacts between units of different
+    walkers, Euler–Maruyama at ``dt = physics_dt / t0`` (1 ms = 0.0036 ``t0``), every walker
+    driven by the same ``a(Gamma)`` and noise ``D_e(Gamma)`` of the isotropic Gamma map. The
+    mode of each walker is CiliaWalker2D-v0's step-by-step classifier on its interval
+    velocities.
+
+    ## Deviations from the paper
+    - The paper's Fig 6 is passive (Gamma fixed at 1.5); the commanded spinning fraction is a
+      control task built on it.
+    - The global nudge has no counterpart in the experiment (a tilted or twisted plate).
+    - swarm_v0's: no measured walker-walker law (units repel by the ring's WCA law), and the
+      Gamma map is the envs' calibrated power law.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    core_class = PlateCore
+    config_class = SwarmPlateConfig
+
+
+class CiliaSwarmVectorEnv(_NoSavedState, CoreVectorEnv):
+    """Native vector version of :class:`CiliaSwarmEnv`: B arenas in one swarm core."""
+
+    core_class = PlateCore
+    config_class = SwarmPlateConfig

@@ -1,0 +1,248 @@
+"""CiliaSwarm-v0 (cilia_envs/swarm_plate.py): checkers, the summary, the task, vector = single."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import cilia_envs
+from cilia_envs import swarm_v0
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.swarm_plate import SUMMARY, TASK_OBS, CiliaSwarmEnv, SwarmPlateConfig, plate_summary
+
+ID = "CiliaSwarm-v0"
+#: Short command holds, so that a few dozen steps see several command changes.
+QUICK = {"hold_min_s": 0.3, "hold_max_s": 0.6}
+
+
+def gamma_action(gamma: float, gamma_max: float = 6.0) -> np.ndarray:
+    return np.array([2.0 * gamma / gamma_max - 1.0], np.float32)
+
+
+def test_registered_apart_from_the_walker_ids():
+    assert ID in cilia_envs.SWARM_ENV_IDS
+    assert ID not in cilia_envs.ENV_IDS
+    spec = gym.spec(ID)
+    assert spec.max_episode_steps == 2000
+    assert spec.vector_entry_point is not None
+
+
+def test_gymnasium_check_env():
+    check_env(gym.make(ID, n_walkers=4).unwrapped, skip_render_check=True)
+
+
+def test_sb3_check_env_and_vec_env():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    from cilia_envs.envs.sb3 import make_sb3_vec_env
+
+    sb3_check_env(gym.make(ID, n_walkers=3), warn=True)
+    venv = make_sb3_vec_env(ID, num_envs=2, seed=1, n_walkers=3, max_episode_steps=3)
+    obs = venv.reset()
+    assert obs.shape == (2, len(SUMMARY) + len(TASK_OBS))
+    for _ in range(3):
+        obs, _, dones, infos = venv.step(np.zeros((2, 1), np.float32))
+    assert dones.all()
+    assert "terminal_observation" in infos[0]
+    assert "episode" in infos[0]  # VecMonitor's episode record
+
+
+def test_summary_against_a_direct_computation_from_the_swarm():
+    """Observation and reward recomputed from SwarmCore's modes, positions and Gamma."""
+    env = gym.make(ID, **QUICK)
+    env.reset(seed=3)
+    core = env.unwrapped.core
+    swarm = core.swarm
+    checked = 0
+    for t in range(40):
+        gamma = 1.0 + 4.0 * (t % 10) / 10
+        command_before = core.command[0]
+        obs, reward, *_, info = env.step(gamma_action(gamma))
+        modes = swarm.modes[0]
+        spin = np.isin(modes, (Mode.ROTATION_CW, Mode.ROTATION_CCW)).mean()
+        assert obs[0] == pytest.approx(spin)
+        assert info["spin_fraction"] == pytest.approx(spin)
+        assert obs[1] == pytest.approx(np.mean(modes == Mode.TRANSLATION))
+        assert obs[2] == pytest.approx(np.mean(modes == Mode.STATIC))
+        chirality = np.mean(modes == Mode.ROTATION_CCW) - np.mean(modes == Mode.ROTATION_CW)
+        assert obs[3] == pytest.approx(chirality, abs=1e-6)
+        r = [np.hypot(x, y) / swarm.boundary.radius for x, y in swarm.position[0]]
+        assert obs[7] == pytest.approx(np.mean(r), abs=1e-6)
+        assert obs[8] == pytest.approx(np.std(r), abs=1e-6)
+        assert obs[9] == pytest.approx(np.mean(swarm.contact[0]))
+        assert obs[10] == pytest.approx(gamma / 6.0, abs=1e-6)
+        assert info["gamma"] == pytest.approx(gamma, abs=1e-6)
+        assert obs[11] == pytest.approx(info["commanded_fraction"])
+        expected = -abs(spin - command_before) - 0.01 * gamma / 6.0
+        assert reward == pytest.approx(expected, abs=1e-9)
+        assert info["in_band"] == (abs(spin - info["commanded_fraction"]) <= 0.1 + 1e-12) or (
+            info["commanded_fraction"] != command_before
+        )
+        checked += int(spin > 0)
+    assert checked > 0, "no walker spun: the spinning entries were never tested away from 0"
+
+
+def test_plate_summary_on_hand_made_walkers():
+    modes = np.array([[Mode.ROTATION_CW, Mode.ROTATION_CCW, Mode.TRANSLATION, Mode.STATIC]])
+    speed = np.array([[0.0, 0.0, 5.0, 0.0]])  # 5 is capped at 3
+    omega = np.array([[-1.0, 2.0, 0.0, 0.0]])
+    velocity = np.array([[[1.0, 0.0, 0], [2.0, 0.0, 0], [0.0, 3.0, 0], [0.0, 0.0, 0]]])
+    position = np.array([[[3.0, 4.0], [0.0, 0.0], [-5.0, 0.0], [0.0, 10.0]]])
+    contact = np.array([[True, False, False, False]])
+    got = plate_summary(modes, speed, omega, velocity, position, 10.0, contact)[0]
+    r = np.array([0.5, 0.0, 0.5, 1.0])
+    want = [0.5, 0.25, 0.25, 0.0, 0.75, 0.75, np.hypot(2, 1) / 4, r.mean(), r.std(), 0.25]
+    np.testing.assert_allclose(got, want)
+
+
+def test_same_physics_as_swarm_v0_on_a_shared_plate():
+    """The plate env is swarm_v0 with one Gamma for all: same seed, same walkers, bit for bit."""
+    plate = gym.make(ID, n_walkers=5, task="none").unwrapped
+    swarm = swarm_v0.parallel_env(n_walkers=5, shared_plate=True, task="none")
+    plate.reset(seed=11)
+    swarm.reset(seed=11)
+    for t in range(25):
+        gamma = 1.5 + (t % 5)
+        plate.step(gamma_action(gamma))
+        swarm.step(dict.fromkeys(swarm.possible_agents, gamma_action(gamma)))
+    np.testing.assert_array_equal(plate.core.swarm.state.y, swarm.core.state.y)
+    np.testing.assert_array_equal(plate.core.swarm.modes, swarm.core.modes)
+
+
+def test_commands_change_to_another_level_within_the_hold_range():
+    env = gym.make(ID, n_walkers=3, command_levels=(0.0, 0.5, 1.0), **QUICK)
+    _, info = env.reset(seed=5)
+    commands = [info["commanded_fraction"]]
+    for _ in range(60):
+        *_, info = env.step(gamma_action(2.0))
+        commands.append(info["commanded_fraction"])
+    changes = np.flatnonzero(np.diff(commands)) + 1
+    assert len(changes) >= 5
+    assert set(commands) <= {0.0, 0.5, 1.0}
+    holds = np.diff(changes)
+    assert holds.min() >= 3  # 0.3-0.6 s at 0.1 s
+    assert holds.max() <= 6
+    assert changes[0] <= 6
+
+
+def test_seeded_runs_replay_bit_for_bit():
+    def run(seed):
+        env = gym.make(ID, n_walkers=4, **QUICK)
+        out = [env.reset(seed=seed)[0]]
+        for t in range(15):
+            out.append(env.step(gamma_action(1.0 + 0.3 * t))[0])
+        return np.array(out)
+
+    np.testing.assert_array_equal(run(2), run(2))
+    assert not np.array_equal(run(2), run(3))
+
+
+def test_vector_env_replays_single_envs_across_an_autoreset():
+    """Sub-env b seeded s replays the single env seeded s + b, next-step autoreset included."""
+    B, T, limit = 2, 14, 6
+    kwargs = {"n_walkers": 3, **QUICK}
+    vec = gym.make_vec(
+        ID, num_envs=B, vectorization_mode="vector_entry_point", max_episode_steps=limit, **kwargs
+    )
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (T, B, 1)).astype(np.float32)
+    obs, _ = vec.reset(seed=7)
+    got_obs, got_rew = [obs], []
+    for t in range(T):
+        obs, rew, _, _, _ = vec.step(actions[t])
+        got_obs.append(obs)
+        got_rew.append(rew)
+    for b in range(B):
+        env = CiliaSwarmEnv(**kwargs)
+        want_obs, want_rew = [env.reset(seed=7 + b)[0]], []
+        steps = 0
+        for t in range(T):
+            if steps == limit:  # the vector env resets this sub-env and ignores the action
+                want_obs.append(env.reset()[0])
+                want_rew.append(0.0)
+                steps = 0
+                continue
+            obs, rew, *_ = env.step(actions[t, b])
+            want_obs.append(obs)
+            want_rew.append(rew)
+            steps += 1
+        np.testing.assert_array_equal(np.array(got_obs)[:, b], np.array(want_obs))
+        np.testing.assert_array_equal(np.array(got_rew)[:, b], np.array(want_rew))
+
+
+def test_passive_task_and_nudges():
+    env = gym.make(ID, n_walkers=3, task="none", nudges=True)
+    assert env.observation_space.shape == (len(SUMMARY),)
+    assert env.action_space.shape == (4,)
+    env.reset(seed=0)
+    _, reward, *_, info = env.step(np.array([0.0, 1.0, 0.0, 0.0], np.float32))
+    assert reward == 0.0
+    assert "commanded_fraction" not in info
+    # the nudge is global: every walker got the same force, so all moved along +x on average
+    assert env.unwrapped.core.swarm.velocity[0, :, 0].min() > 0
+
+
+def test_nudge_cost_enters_the_reward():
+    env = gym.make(ID, n_walkers=3, nudges=True, gamma_cost=0.0, nudge_cost=0.3)
+    env.reset(seed=0)
+    core = env.unwrapped.core
+    command = core.command[0]
+    _, reward, *_ = env.step(np.array([-1.0, 1.0, -1.0, 0.0], np.float32))
+    assert reward == pytest.approx(-abs(core.spin_fraction[0] - command) - 0.3 * 2 / 3)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"n_walkers": 0}, ValueError, "n_walkers must be an integer >= 1"),
+        ({"n_walkers": 2.5}, ValueError, "n_walkers"),
+        ({"n_walkers": 400}, ValueError, "do not fit"),
+        ({"gamma_max": -1.0}, ValueError, "gamma_max"),
+        ({"task": "spin"}, ValueError, "task must be one of"),
+        ({"command_levels": ()}, ValueError, "command_levels must be a non-empty"),
+        ({"command_levels": (0.2, 1.5)}, ValueError, r"command_levels must lie in \[0, 1\]"),
+        ({"command_levels": (0.2, float("nan"))}, ValueError, "command_levels"),
+        ({"command_levels": 0.3}, ValueError, "command_levels"),
+        ({"hold_min_s": 0.0}, ValueError, "hold_min_s must be a finite number > 0"),
+        ({"hold_min_s": 0.05}, ValueError, "hold_min_s must be >= control_dt"),
+        ({"hold_min_s": 20.0, "hold_max_s": 10.0}, ValueError, "hold_max_s must be >= hold_min_s"),
+        ({"band": 1.0}, ValueError, r"band must be in \[0, 1\)"),
+        ({"band": -0.1}, ValueError, "band must be a finite number >= 0"),
+        ({"gamma_cost": float("inf")}, ValueError, "gamma_cost"),
+        ({"nudge_cost": -1}, ValueError, "nudge_cost"),
+        ({"init": "spinning"}, ValueError, "init must be one of"),
+        ({"physics_dt": 0.03}, ValueError, "control_dt / physics_dt"),
+        ({"shared_plate": False}, TypeError, "unknown argument"),
+        ({"n_walker": 3}, TypeError, "unknown argument"),
+    ],
+)
+def test_constructor_inputs_are_validated(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        gym.make(ID, **kwargs)
+
+
+def test_config_levels_become_a_tuple_of_floats():
+    assert SwarmPlateConfig(command_levels=[0, 1]).command_levels == (0.0, 1.0)
+
+
+def test_bad_actions_raise():
+    env = gym.make(ID, n_walkers=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan], np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(2, np.float32))
+
+
+def test_render_and_unsupported_saving():
+    env = gym.make(ID, n_walkers=3, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(gamma_action(2.0))
+    frame = env.render()
+    assert frame.dtype == np.uint8
+    assert frame.shape == (500, 500, 3)
+    with pytest.raises(NotImplementedError, match="get_state"):
+        env.unwrapped.get_state()
