@@ -62,6 +62,7 @@ nav:
       - CiliaWalker1D-v0: envs/CiliaWalker1D-v0.md
       - CiliaWalker2D-v0: envs/CiliaWalker2D-v0.md
       - CiliaSingleCilium-v0: envs/CiliaSingleCilium-v0.md
+      - CiliaSwarm-v0: envs/CiliaSwarm-v0.md
       - The Gamma map: envs/vibration.md
       - Gamma protocols (control): envs/control.md
   - Saving and restoring: saving.md
@@ -81,6 +82,7 @@ nav:
       - cilia_envs.analysis: api/analysis.md
       - cilia_envs.envs: api/envs.md
       - cilia_envs.swarm: api/swarm.md
+      - cilia_envs.swarm_plate: api/swarm_plate.md
       - cilia_envs.stats: api/stats.md
       - cilia_envs.accuracy: api/accuracy.md
       - cilia_envs.sweep: api/sweep.md
