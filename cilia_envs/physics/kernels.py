@@ -24,6 +24,10 @@ polarizations are kept in [-1, 1] by reflection at the bounds after every stage.
 A system whose body state becomes non-finite, whose speed exceeds ``SPEED_LIMIT``, or that
 leaves its arena stops advancing and gets ``status[b] = k`` (the 1-based step of the call at
 which it was detected); the Python layer turns that into :class:`SimulationDiverged`.
+
+The kernels write every array operation as an explicit loop: an array expression or a slice
+assignment (``v0[:] = veff``) makes numba compile its broadcast checks and their error
+messages, which took 4.5 of the 12 s of the 2D kernel's first compilation.
 """
 
 from __future__ import annotations
@@ -418,7 +422,9 @@ def _advance_2d_impl(
     size = y.shape[1]
     n = design[2].shape[0]
     n_arenas = n_rows // n_walkers
-    inv_tau = 1.0 / tau_n
+    inv_tau = np.empty(n_rows)
+    for r in range(n_rows):
+        inv_tau[r] = 1.0 / tau_n[r]
     per_step = drive.shape[1] > 1
     for a in prange(n_arenas):
         first = a * n_walkers
@@ -434,9 +440,9 @@ def _advance_2d_impl(
         f1 = np.empty((n_walkers, size))
         ystar = np.empty((n_walkers, size))
         xi = np.zeros((n_walkers, n))
-        amp = np.sqrt(
-            2.0 * noise[first : first + n_walkers] * dt / tau_n[first : first + n_walkers]
-        )
+        amp = np.empty(n_walkers)
+        for w in range(n_walkers):
+            amp[w] = math.sqrt(2.0 * noise[first + w] * dt / tau_n[first + w])
         scratch = (
             np.empty((n_walkers, n)),
             np.empty((n_walkers, n)),
@@ -465,7 +471,9 @@ def _advance_2d_impl(
                         for j in range(3):
                             ys[w, 3 + j] = veff[w, j]
             else:
-                v0[:] = veff
+                for w in range(n_walkers):
+                    for j in range(3):
+                        v0[w, j] = veff[w, j]
                 for w in range(n_walkers):
                     for j in range(size):
                         ystar[w, j] = ys[w, j] + dt * f0[w, j]

@@ -219,7 +219,12 @@ class VibrationMap:
         g = _checked_gamma(gamma)
         a, d = np.empty(g.shape), np.empty(g.shape)
         flat_a, flat_d = a.reshape(-1), d.reshape(-1)  # views: the outputs are contiguous
-        _power_law_array(np.ascontiguousarray(g).reshape(-1), self.kernel_params(), flat_a, flat_d)
+        flat_g, params = np.ascontiguousarray(g).reshape(-1), self.kernel_params()
+        if flat_g.size <= _SCALAR_CALLS_UP_TO:
+            for i, gamma_i in enumerate(flat_g):
+                flat_a[i], flat_d[i] = power_law(float(gamma_i), params)
+        else:
+            _power_law_array(flat_g, params, flat_a, flat_d)
         return a[()], d[()]
 
     def drive(self, gamma: ArrayLike) -> NDArray[np.float64]:
@@ -296,6 +301,13 @@ def power_law(gamma, params):  # pragma: no cover (compiled; checked against Num
     a = math.sqrt(u) if p == 0.5 else u**p
     d = min(params[3] * u ** params[4], params[5]) if u > 0.0 else 0.0
     return a, d
+
+
+#: Inputs up to this size are mapped by calls of the compiled :func:`power_law` itself, which
+#: the envs' compiled step needs anyway: an env's construction then compiles nothing of its
+#: own (a second, array specialisation costs a second at a cold start); larger ones by
+#: :func:`_power_law_array`. Both run the same compiled code, so the results are identical.
+_SCALAR_CALLS_UP_TO = 64
 
 
 @njit(cache=True)

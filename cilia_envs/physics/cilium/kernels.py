@@ -332,6 +332,8 @@ def advance(X, V, t, amp, c, dt, n_steps, stride, rec_top, rec_chain, status, st
                     rec_top[b, r, 1] = Xb[1, 1]
                     rec_top[b, r, 2] = Vb[1, 0]
                     rec_top[b, r, 3] = Vb[1, 1]
-                    if keep_chain:
-                        rec_chain[b, r] = Xb
+                    if keep_chain:  # element by element: an array assignment compiles
+                        for i in range(n):  # numba's broadcast checks (seconds at first use)
+                            rec_chain[b, r, i, 0] = Xb[i, 0]
+                            rec_chain[b, r, i, 1] = Xb[i, 1]
         t[b] = t0 + steps_done[b] * dt
