@@ -89,3 +89,4 @@ nav:
       - cilia_envs.schedules: api/schedules.md
       - cilia_envs.rendering: api/rendering.md
       - cilia_envs.errors: api/errors.md
+      - cilia_envs.validation: api/validation.md

@@ -50,6 +50,7 @@ from scipy import stats
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import motion_matches
+from cilia_envs.validation import check_positive
 
 #: Per-episode measures, in the order tables list them.
 MEASURES = (
@@ -99,8 +100,7 @@ class EvalProtocol:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
-        if not (math.isfinite(self.success_hold_s) and self.success_hold_s > 0):
-            raise ValueError(f"success_hold_s must be finite and > 0, got {self.success_hold_s!r}")
+        check_positive("success_hold_s", self.success_hold_s)
 
 
 class _Meter:

@@ -16,7 +16,6 @@ nudges. Example::
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -24,12 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-
-def _finite(name: str, value: float, lower: float = -math.inf) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v < lower:
-        raise ValueError(f"{name} must be finite and >= {lower}, got {value!r}")
-    return v
+from cilia_envs.validation import check_real
 
 
 class GammaSchedule:
@@ -56,7 +50,7 @@ class Constant(GammaSchedule):
     value: float
 
     def __post_init__(self) -> None:
-        _finite("value", self.value, 0.0)
+        check_real("value", self.value, at_least=0.0)
 
     def gamma(self, t: ArrayLike) -> NDArray[np.float64]:
         """``value`` at every time ``t`` (s)."""
@@ -76,8 +70,8 @@ class Steps(GammaSchedule):
     values: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        times = tuple(_finite("times", t) for t in self.times)
-        values = tuple(_finite("values", v, 0.0) for v in self.values)
+        times = tuple(check_real("times", t) for t in self.times)
+        values = tuple(check_real("values", v, at_least=0.0) for v in self.values)
         if not times or len(times) != len(values):
             raise ValueError("times and values must be non-empty and of equal length")
         if any(b <= a for a, b in itertools.pairwise(times)):
@@ -101,10 +95,10 @@ class Ramp(GammaSchedule):
     end_value: float
 
     def __post_init__(self) -> None:
-        if _finite("end", self.end) <= _finite("start", self.start):
+        if check_real("end", self.end) <= check_real("start", self.start):
             raise ValueError(f"end must exceed start, got start={self.start}, end={self.end}")
-        _finite("start_value", self.start_value, 0.0)
-        _finite("end_value", self.end_value, 0.0)
+        check_real("start_value", self.start_value, at_least=0.0)
+        check_real("end_value", self.end_value, at_least=0.0)
 
     def gamma(self, t: ArrayLike) -> NDArray[np.float64]:
         """``start_value`` before ``start``, ``end_value`` after ``end``, linear between."""
@@ -123,11 +117,15 @@ class PulseTrain(GammaSchedule):
     start: float = 0.0
 
     def __post_init__(self) -> None:
-        _finite("base", self.base, 0.0)
-        _finite("peak", self.peak, 0.0)
-        if not 0 < _finite("width", self.width, 0.0) <= _finite("period", self.period, 0.0):
+        check_real("base", self.base, at_least=0.0)
+        check_real("peak", self.peak, at_least=0.0)
+        if (
+            not 0
+            < check_real("width", self.width, at_least=0.0)
+            <= check_real("period", self.period, at_least=0.0)
+        ):
             raise ValueError(f"need 0 < width <= period, got {self.width}, {self.period}")
-        _finite("start", self.start)
+        check_real("start", self.start)
 
     def gamma(self, t: ArrayLike) -> NDArray[np.float64]:
         """``peak`` while ``(t - start) mod period < width`` (``t >= start``), else ``base``."""
@@ -155,15 +153,17 @@ class QuenchTrain(GammaSchedule):
     start: float = 0.0
 
     def __post_init__(self) -> None:
-        _finite("hold", self.hold, 0.0)
-        _finite("peak", self.peak, 0.0)
-        busy = _finite("stop_s", self.stop_s, 0.0) + _finite("shake_s", self.shake_s, 0.0)
-        if not 0 < busy <= _finite("period", self.period, 0.0):
+        check_real("hold", self.hold, at_least=0.0)
+        check_real("peak", self.peak, at_least=0.0)
+        busy = check_real("stop_s", self.stop_s, at_least=0.0) + check_real(
+            "shake_s", self.shake_s, at_least=0.0
+        )
+        if not 0 < busy <= check_real("period", self.period, at_least=0.0):
             raise ValueError(
                 f"need 0 < stop_s + shake_s <= period, got {self.stop_s} + {self.shake_s} and "
                 f"{self.period}"
             )
-        _finite("start", self.start)
+        check_real("start", self.start)
 
     def gamma(self, t: ArrayLike) -> NDArray[np.float64]:
         """Gamma at times ``t`` (s)."""
@@ -218,7 +218,7 @@ class SchedulePolicy:
         self, schedule: GammaSchedule, gamma_max: float, action_shape: Sequence[int]
     ) -> None:
         self.schedule = schedule
-        self.gamma_max = _finite("gamma_max", gamma_max, 0.0)
+        self.gamma_max = check_real("gamma_max", gamma_max, at_least=0.0)
         self.action_shape = tuple(action_shape)
 
     def action_for(self, t: ArrayLike) -> NDArray[np.float32]:

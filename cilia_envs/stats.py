@@ -59,6 +59,7 @@ from cilia_envs.physics.boundaries import (
     si_pinned_count,
 )
 from cilia_envs.physics.designs import Design, UnitKind, get_design
+from cilia_envs.validation import check_positive
 
 #: Scene names and the unit kinds they simulate.
 SCENES = ("track", "track-bidirectional", "arena")
@@ -130,13 +131,9 @@ class SceneConfig:
                 f"{WCA_FORMS}, got {self.wall_force!r}, {self.wca_form!r}"
             )
         for name in ("duration", "sample_every", "trapped_threshold"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+            check_positive(name, getattr(self, name))
         for name in ("transient", "min_dwell"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+            check_positive(name, getattr(self, name), allow_zero=True)
         if not isinstance(self.systems, int) or self.systems < 1:
             raise ValueError(f"systems must be a positive integer, got {self.systems!r}")
         if not isinstance(self.n_pinned, int) or not (self.n_pinned == 0 or self.n_pinned >= 3):

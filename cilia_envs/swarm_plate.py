@@ -25,10 +25,11 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
-from cilia_envs.envs.core import EnvCore, check_positive
+from cilia_envs.envs.core import EnvCore
 from cilia_envs.physics.designs import Design
 from cilia_envs.physics.vibration import GammaMap
 from cilia_envs.swarm import SwarmConfig, SwarmCore
+from cilia_envs.validation import check_positive
 
 #: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
 PLATE_TASKS = ("spin_fraction", "none")

@@ -518,9 +518,9 @@ def test_scene_size_errors_name_the_argument(env_id, name, value, match):
 @pytest.mark.parametrize(
     ("options", "match"),
     [
-        ({"dt": 0.0}, "dt must be finite and > 0.0, got"),
-        ({"dt": math.nan}, "dt must be finite and > 0.0, got"),
-        ({"dt": -0.01}, "dt must be finite and > 0.0, got"),
+        ({"dt": 0.0}, "dt must be a finite number > 0, got"),
+        ({"dt": math.nan}, "dt must be a finite number > 0, got"),
+        ({"dt": -0.01}, "dt must be a finite number > 0, got"),
         ({"seed": -1}, "seed must be an integer >= 0"),
         ({"seed": 1.5}, "seed must be an integer >= 0"),
     ],

@@ -3,7 +3,7 @@
 Layers, bottom up (``docs/development.md``, "Layers"):
 
 0. the package root (``cilia_envs/__init__.py``: registrations by string), ``errors``, ``_cache``,
-   ``run_info``;
+   ``run_info``, ``validation``;
 1. ``physics`` and ``analysis``, which do not import each other;
 2. ``envs`` and ``rendering``;
 3. ``swarm`` (and ``swarm_v0``), ``stats``, ``sweep``, ``schedules``, ``accuracy``;
@@ -29,6 +29,7 @@ LAYERS = {
     "cilia_envs.errors": 0,
     "cilia_envs._cache": 0,
     "cilia_envs.run_info": 0,
+    "cilia_envs.validation": 0,
     "cilia_envs.physics": 1,
     "cilia_envs.analysis": 1,
     "cilia_envs.envs": 2,

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.ndimage import gaussian_filter1d
 
-from cilia_envs.analysis._validate import finite_1d, increasing, positive, same_size
+from cilia_envs.validation import check_positive, finite_1d, increasing, same_size
 
 #: Columns a tracking CSV must have (more are allowed and ignored).
 TRACKING_COLUMNS: tuple[str, ...] = ("time", "x", "y", "theta")
@@ -112,7 +112,7 @@ def body_frame_velocities(
     trajectory = Trajectory(t=t, x=x, y=y, theta=theta)
     pose = [trajectory.x, trajectory.y, np.unwrap(trajectory.theta)]
     if smoothing_sigma is not None:
-        sigma = positive("smoothing_sigma", smoothing_sigma)
+        sigma = check_positive("smoothing_sigma", smoothing_sigma)
         pose = [gaussian_filter1d(coordinate, sigma, mode="nearest") for coordinate in pose]
     vx, vy, omega = (np.gradient(coordinate, trajectory.t) for coordinate in pose)
     cos, sin = np.cos(pose[2]), np.sin(pose[2])

@@ -45,7 +45,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from cilia_envs.analysis._validate import finite_1d, positive, same_size
+from cilia_envs.validation import check_positive, finite_1d, same_size
 
 #: Default score to enter a mode (half-way to the centre of its lobe).
 DEFAULT_ENTER = 0.5
@@ -82,7 +82,7 @@ class ModeDefinition:
 
     def dwell_samples(self, sample_every: float) -> int:
         """``min_dwell`` in samples of spacing ``sample_every`` (> 0), rounded to the nearest."""
-        return round(self.min_dwell / positive("sample_every", sample_every))
+        return round(self.min_dwell / check_positive("sample_every", sample_every))
 
     def describe(self) -> str:
         """One line naming the rule, e.g. for ``cilia-envs stats``."""
@@ -177,8 +177,8 @@ def _classify(
     leave: float,
     min_dwell: int,
 ) -> NDArray[np.int8]:
-    enter = positive("enter", enter)
-    leave = positive("leave", leave)
+    enter = check_positive("enter", enter)
+    leave = check_positive("leave", leave)
     if leave > enter:
         raise ValueError(f"need 0 < leave <= enter, got leave={leave} > enter={enter}")
     if isinstance(min_dwell, bool) or not isinstance(min_dwell, int | np.integer) or min_dwell < 0:
@@ -224,8 +224,8 @@ def classify_2d(
     same_size(speed=speeds, omega=rates)
     if speeds.min() < 0:
         raise ValueError(f"speed must be >= 0 (it is |V|), got a minimum of {speeds.min()}")
-    v_scale = positive("v_ref", v_ref)
-    omega_scale = positive("omega_ref", omega_ref)
+    v_scale = check_positive("v_ref", v_ref)
+    omega_scale = check_positive("omega_ref", omega_ref)
     scores = np.column_stack((speeds / v_scale, -rates / omega_scale, rates / omega_scale))
     labels = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
     return _classify(scores, labels, Mode.STATIC, enter, leave, min_dwell)
@@ -263,7 +263,7 @@ def classify_1d(
     velocities = finite_1d("vx", vx)
     if rest not in (Mode.TRAPPED, Mode.STATIC):
         raise ValueError(f"rest must be Mode.TRAPPED or Mode.STATIC, got {rest!r}")
-    scores = (np.abs(velocities) / positive("v_ref", v_ref))[:, None]
+    scores = (np.abs(velocities) / check_positive("v_ref", v_ref))[:, None]
     return _classify(scores, (Mode.TRANSLATION,), Mode(rest), enter, leave, min_dwell)
 
 

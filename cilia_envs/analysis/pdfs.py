@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cilia_envs.analysis._validate import bin_spec, finite_1d, same_size, value_range
+from cilia_envs.validation import bin_spec, finite_1d, same_size, value_range
 
 Range = tuple[float, float]
 

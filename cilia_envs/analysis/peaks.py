@@ -53,8 +53,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.ndimage import gaussian_filter1d
 from scipy.signal import find_peaks, peak_prominences
 
-from cilia_envs.analysis._validate import finite_1d, positive
 from cilia_envs.analysis.pdfs import Range, histogram_1d
+from cilia_envs.validation import check_positive, finite_1d
 
 #: Default number of bins of the histograms (the paper's figures use 50-100).
 DEFAULT_BINS = 100
@@ -141,7 +141,7 @@ def smoothed_pdf(
     """
     if isinstance(bins, bool) or not isinstance(bins, int | np.integer) or bins < 3:
         raise ValueError(f"bins must be an integer >= 3 for peak detection, got {bins!r}")
-    width = positive("smoothing_bins", smoothing_bins, allow_zero=True)
+    width = check_positive("smoothing_bins", smoothing_bins, allow_zero=True)
     edges, counts = histogram_1d(samples, bins, range)
     count = int(counts.sum())
     dx = float(edges[1] - edges[0])
@@ -194,7 +194,7 @@ def find_peaks_1d(
     """
     if not 0 <= rel_prominence < 1:
         raise ValueError(f"rel_prominence must be in [0, 1), got {rel_prominence!r}")
-    z = positive("noise_z", noise_z, allow_zero=True)
+    z = check_positive("noise_z", noise_z, allow_zero=True)
     if refine not in REFINEMENTS:
         raise ValueError(f"refine must be one of {REFINEMENTS}, got {refine!r}")
     pdf = smoothed_pdf(samples, bins, range, smoothing_bins)
@@ -322,7 +322,7 @@ def cruise_speed_peak(
     values = finite_1d("speed", speed)
     if values.min() < 0:
         raise ValueError(f"speed must be >= 0 (it is |V|), got a minimum of {values.min()}")
-    floor = positive("min_speed", min_speed, allow_zero=True)
+    floor = check_positive("min_speed", min_speed, allow_zero=True)
     if range is None and values.max() > 0:
         range = (0.0, float(values.max()))
     peaks = find_peaks_1d(values, bins, range, smoothing_bins, rel_prominence, noise_z, refine)
@@ -363,7 +363,7 @@ def rotation_peaks(
         ValueError: on invalid inputs.
     """
     values = finite_1d("omega", omega)
-    floor = positive("min_rate", min_rate, allow_zero=True)
+    floor = check_positive("min_rate", min_rate, allow_zero=True)
     extent = float(np.abs(values).max())
     if range is None and extent > 0:
         range = (-extent, extent)

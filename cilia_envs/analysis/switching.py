@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cilia_envs.analysis._validate import finite_1d, increasing, positive, same_size
 from cilia_envs.analysis.modes import LOCOMOTION_MODES, Mode, validate_modes
+from cilia_envs.validation import check_positive, finite_1d, increasing, same_size
 
 
 @dataclass(frozen=True)
@@ -115,8 +115,8 @@ def switching_rate(events: SwitchEvents, total_time: float, per: float = 1000.0)
     Raises:
         ValueError: if ``total_time`` or ``per`` is not > 0.
     """
-    duration = positive("total_time", total_time)
-    return len(events) * positive("per", per) / duration
+    duration = check_positive("total_time", total_time)
+    return len(events) * check_positive("per", per) / duration
 
 
 def dwell_times(
@@ -178,7 +178,7 @@ def near_collision_fraction(
         raise ValueError(f"contact must be 1D, got shape {touching.shape}")
     same_size(contact=touching, t=times)
     increasing("t", times)
-    half_width = positive("window", window, allow_zero=True)
+    half_width = check_positive("window", window, allow_zero=True)
     if events.size == 0:
         return math.nan
     contact_times = times[touching]

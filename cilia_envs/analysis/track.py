@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cilia_envs.analysis._validate import finite_1d, positive
 from cilia_envs.analysis.pdfs import pdf_1d
+from cilia_envs.validation import check_positive, finite_1d
 
 
 def trapped_fraction(vx: ArrayLike, threshold: float) -> float:
@@ -31,7 +31,7 @@ def trapped_fraction(vx: ArrayLike, threshold: float) -> float:
         ValueError: on empty or non-finite ``vx`` or a threshold that is not > 0.
     """
     velocities = finite_1d("vx", vx)
-    return float(np.mean(np.abs(velocities) < positive("threshold", threshold)))
+    return float(np.mean(np.abs(velocities) < check_positive("threshold", threshold)))
 
 
 def second_moment(vx: ArrayLike) -> float:
@@ -64,5 +64,5 @@ def vx_pdf(
     velocities = finite_1d("vx", vx)
     if limit is None:
         limit = float(np.abs(velocities).max()) or 1.0  # all zero: any symmetric range will do
-    half_width = positive("limit", limit)
+    half_width = check_positive("limit", limit)
     return pdf_1d(velocities, bins, (-half_width, half_width))

@@ -14,11 +14,12 @@ from cilia_envs.analysis.modes import Mode, update_modes
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action
-from cilia_envs.envs.core import EnvCore, check_positive, check_whole_multiple, finite_clipped
+from cilia_envs.envs.core import EnvCore, check_whole_multiple, finite_clipped
 from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
 from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, CiliumState, advance, initial_state
 from cilia_envs.physics.cilium.stability import check_stability
 from cilia_envs.rendering import draw_cilium
+from cilia_envs.validation import check_positive
 
 #: Velocities are observed in units of this speed (m/s; the regime table's fastest cruise).
 SPEED_SCALE = 0.1

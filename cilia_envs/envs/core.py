@@ -9,7 +9,6 @@ The helpers build and check the frozen config dataclasses the envs take their kw
 from __future__ import annotations
 
 import contextlib
-import math
 from collections.abc import Iterator, Sequence
 from dataclasses import fields
 from typing import Any
@@ -20,14 +19,6 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Task
 from cilia_envs.physics.designs import Design
-
-
-def check_positive(name: str, value: float, allow_zero: bool = False) -> None:
-    """Raise ``ValueError`` naming ``name`` unless ``value`` is a finite number > 0 (or >= 0)."""
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or value < 0 or (value == 0 and not allow_zero):
-        relation = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be a finite number {relation}, got {value!r}")
 
 
 def check_whole_multiple(control_dt: float, unit: float, name: str) -> None:

@@ -33,7 +33,6 @@ command is due. A user's subclass keeps ``code = -1`` and implements :meth:`Task
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -44,6 +43,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.validation import check_positive, check_real
 
 #: :attr:`Task.code` of a task stepped in Python (a user's subclass).
 PYTHON_TASK = -1
@@ -340,10 +340,8 @@ class ShuttleTask(Task):
     def __post_init__(self) -> None:
         if not (0.0 < self.reach <= 1.0):
             raise ValueError(f"reach must be in (0, 1], got {self.reach!r}")
-        if not (math.isfinite(self.arrival_bonus) and self.arrival_bonus >= 0):
-            raise ValueError(f"arrival_bonus must be finite and >= 0, got {self.arrival_bonus!r}")
-        if not (math.isfinite(self.dwell_s) and self.dwell_s >= 0):
-            raise ValueError(f"dwell_s must be finite and >= 0, got {self.dwell_s!r}")
+        check_positive("arrival_bonus", self.arrival_bonus, allow_zero=True)
+        check_positive("dwell_s", self.dwell_s, allow_zero=True)
 
     @property
     def target(self) -> NDArray[np.float64]:
@@ -404,12 +402,9 @@ class CommandTask(Task):
     hold_max_s: float = 40.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.hold_min_s) and self.hold_min_s > 0):
-            raise ValueError(f"hold_min_s must be finite and > 0, got {self.hold_min_s!r}")
-        if not (math.isfinite(self.hold_max_s) and self.hold_max_s >= self.hold_min_s):
-            raise ValueError(
-                f"hold_max_s must be finite and >= hold_min_s, got {self.hold_max_s!r}"
-            )
+        check_real(
+            "hold_max_s", self.hold_max_s, at_least=check_positive("hold_min_s", self.hold_min_s)
+        )
 
     @property
     def command(self) -> NDArray[np.int64]:
@@ -494,8 +489,7 @@ class MotionSwitchTask(CommandTask):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not (math.isfinite(self.missing_cap_s) and self.missing_cap_s > 0):
-            raise ValueError(f"missing_cap_s must be finite and > 0, got {self.missing_cap_s!r}")
+        check_positive("missing_cap_s", self.missing_cap_s)
 
     def allocate(self, n_envs: int) -> None:
         """Command, time of the next change, missing clock ``t_m``."""

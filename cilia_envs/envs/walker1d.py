@@ -9,11 +9,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.core import check_positive, scene_argument
+from cilia_envs.envs.core import scene_argument
 from cilia_envs.envs.walker_core import WalkerConfig, WalkerCore
 from cilia_envs.physics.boundaries import Track
 from cilia_envs.physics.designs import Design
 from cilia_envs.rendering import BODY_MARGIN, draw_track
+from cilia_envs.validation import check_positive
 
 #: Distance (``l0``) from a wall within which a stopped walker counts as trapped there.
 TRAPPED_DISTANCE = 0.25

@@ -10,12 +10,13 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.core import check_positive, scene_argument
+from cilia_envs.envs.core import scene_argument
 from cilia_envs.envs.tasks import Motion
 from cilia_envs.envs.walker_core import WalkerConfig, WalkerCore
 from cilia_envs.physics.boundaries import DiskArena
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.rendering import BODY_MARGIN, draw_arena, walker_label
+from cilia_envs.validation import check_positive
 
 
 @dataclass(frozen=True)

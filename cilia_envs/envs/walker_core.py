@@ -35,7 +35,7 @@ from cilia_envs.envs.compiled import (
     observe_rows,
     prepare_interval,
 )
-from cilia_envs.envs.core import EnvCore, check_positive, check_whole_multiple
+from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.stability import check_contact_stability
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
@@ -49,6 +49,7 @@ from cilia_envs.physics.active_solid import (
 from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
+from cilia_envs.validation import check_positive
 
 
 @dataclass(frozen=True)

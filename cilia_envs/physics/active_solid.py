@@ -41,17 +41,11 @@ from cilia_envs.physics.schemes import (
     impact_step_limit,
     scheme_code,
 )
+from cilia_envs.validation import check_positive
 
 INITIAL_CONDITIONS = ("random", "aligned", "vortex")
 #: Batches at least this large use the multi-threaded kernel.
 PARALLEL_MIN_SYSTEMS = 4
-
-
-def _check_finite(name: str, value: float, lower: float, strict: bool) -> None:
-    ok = math.isfinite(value) and (value > lower if strict else value >= lower)
-    if not ok:
-        relation = ">" if strict else ">="
-        raise ValueError(f"{name} must be finite and {relation} {lower}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -73,10 +67,10 @@ class ActiveSolidParams:
     scheme: str = "euler"
 
     def __post_init__(self) -> None:
-        _check_finite("inertia (M)", self.inertia, 0.0, strict=False)
-        _check_finite("tau_n", self.tau_n, 0.0, strict=True)
-        _check_finite("noise (D)", self.noise, 0.0, strict=False)
-        _check_finite("dt", self.dt, 0.0, strict=True)
+        check_positive("inertia (M)", self.inertia, allow_zero=True)
+        check_positive("tau_n", self.tau_n)
+        check_positive("noise (D)", self.noise, allow_zero=True)
+        check_positive("dt", self.dt)
         scheme_code(self.scheme)
         check_step_stability(self.dt, self.inertia, self.tau_n, max_speed=1.0)
 
@@ -843,7 +837,7 @@ def vortex_rotation_rate(design: Design | str, tau_n: float) -> float:
     contributing no mean torque.
     """
     d = get_design(design)
-    _check_finite("tau_n", tau_n, 0.0, strict=True)
+    check_positive("tau_n", tau_n)
     r = np.hypot(d.positions[:, 0], d.positions[:, 1])
     polar = d.kinds == UnitKind.POLAR
     lag = np.sqrt(np.clip(r**2 - tau_n**2, 0.0, None))

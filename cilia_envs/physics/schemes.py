@@ -40,6 +40,8 @@ import math
 
 import numpy as np
 
+from cilia_envs.validation import check_positive
+
 #: Scheme names and the integer codes the kernels take.
 SCHEMES: dict[str, int] = {"euler": 0, "heun": 1}
 
@@ -74,8 +76,7 @@ def check_step_stability(dt: float, inertia: float, tau_n: float, max_speed: flo
             f"dt = {dt} is unstable for tau_n = {tau_n} at speed {max_speed:g}: the alignment "
             f"needs dt < 2 tau_n / speed = {2 * tau_n / max_speed:g}"
         )
-    if not math.isfinite(dt) or dt <= 0:
-        raise ValueError(f"dt must be finite and > 0, got {dt!r}")
+    check_positive("dt", dt)
 
 
 def _amplification(z: np.ndarray, scheme: str) -> np.ndarray:

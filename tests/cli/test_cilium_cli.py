@@ -64,10 +64,10 @@ def test_cilium_text_output(capsys: pytest.CaptureFixture[str]) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--set", "k_N=-1"], "k_N=-1.0 is invalid"),
-        (["--set", "kN=1"], "'kN=1' is invalid"),
-        (["--gamma", "-2"], "gamma=-2.0 is invalid"),
-        (["--duration", "0"], "duration=0.0 is invalid"),
+        (["--set", "k_N=-1"], "k_N must be a finite number > 0, got -1.0"),
+        (["--set", "kN=1"], "an assignment must be FIELD=VALUE"),
+        (["--gamma", "-2"], "gamma must be finite and >= 0, got -2.0"),
+        (["--duration", "0"], "duration must be a finite number > 0, got 0.0"),
     ],
 )
 def test_cilium_bad_input_is_a_usage_error(

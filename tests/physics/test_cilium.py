@@ -62,9 +62,9 @@ def random_y(p: CiliumParams, rng: np.random.Generator, sink: float) -> np.ndarr
     ],
 )
 def test_bad_parameter_is_named(field: str, value: object) -> None:
-    with pytest.raises(ValueError, match=f"^{field}=") as info:
+    with pytest.raises(ValueError, match=f"^{field} must be ") as info:
         CiliumParams(**{field: value})
-    assert "must be" in str(info.value)
+    assert str(info.value).endswith(f", got {value!r}")
 
 
 def test_unknown_parameter_is_a_type_error() -> None:
@@ -310,7 +310,7 @@ def test_loaded_contacts_stick_exactly_only_with_the_set_valued_law(law: str) ->
 
 
 def test_ode_solvers_refuse_the_set_valued_law() -> None:
-    with pytest.raises(ValueError, match=r"^friction_law="):
+    with pytest.raises(ValueError, match=r"^friction_law must be 'regularized'"):
         simulate_ivp(CiliumParams(friction_law="set-valued"), 1.0, 0.01)
 
 
@@ -423,9 +423,9 @@ def test_reference_divergence_is_reported() -> None:
 def test_non_finite_state_is_rejected() -> None:
     st = initial_state(P, 1)
     st.X[0, 5, 0] = np.nan
-    with pytest.raises(ValueError, match=r"^state=X"):
+    with pytest.raises(ValueError, match=r"^state.X must be finite"):
         simulate(P, 1.0, 0.01, state=st)
-    with pytest.raises(ValueError, match=r"^state=X"):
+    with pytest.raises(ValueError, match=r"^state.X must be finite"):
         advance(P, st, 1.0, 10)
 
 
@@ -441,12 +441,12 @@ def test_non_finite_state_is_rejected() -> None:
 )
 def test_bad_simulation_inputs_are_named(kwargs: dict, name: str) -> None:
     args = {"gamma": 1.0, "duration": 0.01} | kwargs
-    with pytest.raises(ValueError, match=f"^{name}="):
+    with pytest.raises(ValueError, match=f"^{name} must be "):
         simulate(P, args.pop("gamma"), args.pop("duration"), **args)
 
 
 def test_unknown_solver_is_named_with_the_allowed_ones() -> None:
-    with pytest.raises(ValueError, match=r"^solver='Euler' is invalid: .*'RK45', 'DOP853'"):
+    with pytest.raises(ValueError, match=r"^solver must be one of 'RK45', 'DOP853'.*, got 'Euler'"):
         simulate_ivp(P, 1.0, 0.01, solver="Euler")
 
 

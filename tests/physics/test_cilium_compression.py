@@ -68,5 +68,5 @@ def test_stiffer_bending_buckles_later() -> None:
     [("scale", 0.0), ("compression", 1.0), ("n_points", 1), ("bow", 0.0), ("refine", 0)],
 )
 def test_bad_protocol_is_named(field: str, value: float) -> None:
-    with pytest.raises(ValueError, match=f"^{field}="):
+    with pytest.raises(ValueError, match=f"^{field} must be .*, got {value!r}$"):
         CompressionTest(**{field: value})

@@ -22,6 +22,7 @@ import scipy.optimize
 
 from cilia_envs.physics.cilium import reference as ref
 from cilia_envs.physics.cilium.params import CiliumParams
+from cilia_envs.validation import check_int, check_positive, check_real, fail
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,18 +51,13 @@ class CompressionTest:
     k_N: float = 1.0e5  # noqa: N815 (the paper's symbol)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.scale) and self.scale > 0):
-            raise ValueError(f"scale={self.scale!r} is invalid: must be finite and > 0")
-        if not (0 < self.compression < 1):
-            raise ValueError(f"compression={self.compression!r} is invalid: must be in (0, 1)")
-        if not (isinstance(self.n_points, int) and self.n_points >= 2):
-            raise ValueError(f"n_points={self.n_points!r} is invalid: must be an int >= 2")
-        if not (isinstance(self.refine, int) and self.refine >= 1):
-            raise ValueError(f"refine={self.refine!r} is invalid: must be an int >= 1")
-        if not (np.isfinite(self.bow) and 0 < abs(self.bow) < 0.1):
-            raise ValueError(f"bow={self.bow!r} is invalid: must satisfy 0 < |bow| < 0.1")
-        if not (np.isfinite(self.k_N) and self.k_N > 0):
-            raise ValueError(f"k_N={self.k_N!r} is invalid: must be finite and > 0")
+        check_positive("scale", self.scale)
+        check_real("compression", self.compression, above=0.0, below=1.0)
+        check_int("n_points", self.n_points, at_least=2)
+        check_int("refine", self.refine, at_least=1)
+        if check_real("bow", self.bow, above=-0.1, below=0.1) == 0.0:
+            fail("bow", "non-zero with |bow| < 0.1", self.bow)
+        check_positive("k_N", self.k_N)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -14,6 +14,15 @@ from typing import Literal
 
 import numpy as np
 
+from cilia_envs.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_positive,
+    check_real,
+    fail,
+)
+
 MassSplit = Literal["half", "segment"]
 BendingSite = Literal["node", "midpoint"]
 FrictionLaw = Literal["regularized", "set-valued"]
@@ -22,12 +31,6 @@ _MASS_SPLITS = ("half", "segment")
 _BENDING_SITES = ("node", "midpoint")
 #: The ground friction laws (see :attr:`CiliumParams.friction_law`).
 FRICTION_LAWS = ("regularized", "set-valued")
-
-
-def _check(name: str, value: float, ok: bool, allowed: str) -> None:
-    """Raise ``ValueError`` naming the field, its value and the allowed range unless ``ok``."""
-    if not ok:
-        raise ValueError(f"{name}={value!r} is invalid: must be {allowed}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,10 +109,7 @@ class CiliumParams:
     walls: bool = True
 
     def __post_init__(self) -> None:
-        n = self.n_nodes
-        _check(
-            "n_nodes", n, isinstance(n, int) and not isinstance(n, bool) and n >= 3, "an int >= 3"
-        )
+        check_int("n_nodes", self.n_nodes, at_least=3)
         for name in (
             "length",
             "width_base",
@@ -123,28 +123,14 @@ class CiliumParams:
             "friction_reg",
             "track_length",
         ):
-            value = getattr(self, name)
-            _check(name, value, _finite(value) and value > 0, "finite and > 0")
+            check_positive(name, getattr(self, name))
         for name in ("mu_g", "c_damp", "load_mass", "load_force", "k_W"):
-            value = getattr(self, name)
-            _check(name, value, _finite(value) and value >= 0, "finite and >= 0")
-        _check("z0", self.z0, _finite(self.z0), "finite")
-        _check(
-            "mass_split", self.mass_split, self.mass_split in _MASS_SPLITS, f"one of {_MASS_SPLITS}"
-        )
-        _check(
-            "bending_site",
-            self.bending_site,
-            self.bending_site in _BENDING_SITES,
-            f"one of {_BENDING_SITES}",
-        )
-        _check(
-            "friction_law",
-            self.friction_law,
-            self.friction_law in FRICTION_LAWS,
-            f"one of {FRICTION_LAWS}",
-        )
-        _check("walls", self.walls, isinstance(self.walls, bool), "a bool")
+            check_positive(name, getattr(self, name), allow_zero=True)
+        check_real("z0", self.z0)
+        check_choice("mass_split", self.mass_split, _MASS_SPLITS)
+        check_choice("bending_site", self.bending_site, _BENDING_SITES)
+        check_choice("friction_law", self.friction_law, FRICTION_LAWS)
+        check_bool("walls", self.walls)
 
     # ----------------------------------------------------------------------------- presets
     @classmethod
@@ -182,9 +168,7 @@ class CiliumParams:
         for item in assignments:
             name, sep, text = item.partition("=")
             if not sep or name not in names:
-                raise ValueError(
-                    f"{item!r} is invalid: must be FIELD=VALUE with FIELD one of {', '.join(names)}"
-                )
+                fail("an assignment", f"FIELD=VALUE with FIELD one of {', '.join(names)}", item)
             changes[name] = _parse(text, type(getattr(self, name)))
         return dataclasses.replace(self, **changes)
 
@@ -193,7 +177,7 @@ class CiliumParams:
 
         ``scaled(5.0)`` is the Instron sample of SI 1.C (30 mm long, 6 mm to 1 mm wide, 7.5 mm).
         """
-        _check("factor", factor, _finite(factor) and factor > 0, "finite and > 0")
+        check_positive("factor", factor)
         return dataclasses.replace(
             self,
             length=self.length * factor,
@@ -279,14 +263,10 @@ def _parse(text: str, kind: type) -> object:
     """``text`` as a value of the field's type (bool from true/false, int, float or str)."""
     if kind is bool:
         if text.lower() not in ("true", "false"):
-            raise ValueError(f"{text!r} is invalid: must be true or false")
+            fail("a bool field", "true or false", text)
         return text.lower() == "true"
     if kind is int:
         return int(text)
     if kind is float:
         return float(text)
     return text
-
-
-def _finite(value: object) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)

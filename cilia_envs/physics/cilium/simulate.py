@@ -16,7 +16,6 @@ state included) and stop with :class:`~cilia_envs.errors.SimulationDiverged`, ne
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from typing import Literal
 
@@ -26,6 +25,7 @@ from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics.cilium import kernels
 from cilia_envs.physics.cilium.params import CiliumParams
 from cilia_envs.physics.cilium.reference import full_positions, make_rhs
+from cilia_envs.validation import check_choice, check_int, check_positive, check_real, fail
 
 Method = Literal["semi-implicit", "rk45-paper"]
 #: Default step of the fast scheme, s (see docs/cilium.md for the work-precision study).
@@ -100,10 +100,8 @@ def initial_state(
     uniformly in [-1, 1] from ``rng`` (its sign picks the buckling direction), or u = 1 when
     ``rng`` is None. The tip sits at z = z0, the plate height at t = 0.
     """
-    if batch < 1:
-        raise ValueError(f"batch={batch!r} is invalid: must be >= 1")
-    if not (math.isfinite(bow) and abs(bow) < 0.1):
-        raise ValueError(f"bow={bow!r} is invalid: must be finite with |bow| < 0.1")
+    check_int("batch", batch, at_least=1)
+    check_real("bow", bow, above=-0.1, below=0.1)
     n, seg = p.n_nodes, p.segment_length
     s = np.arange(n) * seg
     u = np.ones(batch) if rng is None else rng.uniform(-1.0, 1.0, batch)
@@ -118,7 +116,7 @@ def _gammas(gamma: float | np.ndarray, batch: int) -> np.ndarray:
     g = np.broadcast_to(np.asarray(gamma, dtype=float), (batch,)).copy()
     bad = ~np.isfinite(g) | (g < 0)
     if bad.any():
-        raise ValueError(f"gamma={float(g[bad][0])!r} is invalid: must be finite and >= 0")
+        fail("gamma", "finite and >= 0", float(g[bad][0]))
     return g
 
 
@@ -155,13 +153,9 @@ def advance(
     Raises:
         SimulationDiverged: a system became non-finite or over-stretched (``status`` None).
     """
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt={dt!r} is invalid: must be finite and > 0")
-    if n_steps < 0:
-        raise ValueError(f"n_steps={n_steps!r} is invalid: must be >= 0")
-    stride = max(n_steps, 1) if stride is None else stride
-    if stride < 1:
-        raise ValueError(f"stride={stride!r} is invalid: must be >= 1")
+    check_positive("dt", dt)
+    check_int("n_steps", n_steps, at_least=0)
+    stride = max(n_steps, 1) if stride is None else check_int("stride", stride, at_least=1)
     B = state.batch
     g = _gammas(gamma, B)
     _check_finite(state)
@@ -172,7 +166,7 @@ def advance(
     if status is None:
         status = np.zeros(B, dtype=np.int64)
     elif status.shape != (B,) or status.dtype != np.int64:
-        raise ValueError(f"status={status.shape} {status.dtype} is invalid: must be ({B},) int64")
+        fail("status", f"a ({B},) int64 array", got=f"{status.shape} {status.dtype}")
     done = np.zeros(B, dtype=np.int64)
     c = kernels.chain_consts(p)
     kernels.advance(
@@ -193,15 +187,14 @@ def advance(
 def _check_finite(state: CiliumState) -> None:
     for name in ("X", "V", "t"):
         if not np.all(np.isfinite(getattr(state, name))):
-            raise ValueError(f"state={name} is invalid: must be finite")
+            fail(f"state.{name}", "finite", got="NaN or inf entries")
 
 
 def _record_stride(record_dt: float, dt: float) -> int:
-    if not (math.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt={dt!r} is invalid: must be finite and > 0")
+    check_positive("dt", dt)
     stride = round(record_dt / dt)
     if stride < 1 or abs(stride * dt - record_dt) > 1e-9 * record_dt:
-        raise ValueError(f"record_dt={record_dt!r} is invalid: must be a multiple of dt={dt!r}")
+        fail("record_dt", f"a whole multiple of dt={dt!r}", record_dt)
     return stride
 
 
@@ -240,7 +233,7 @@ def simulate(
             p, gamma, duration, record_dt=record_dt, state=state, rng=rng, record_chain=record_chain
         )
     if method != "semi-implicit":
-        raise ValueError(f"method={method!r} is invalid: must be 'semi-implicit' or 'rk45-paper'")
+        fail("method", "'semi-implicit' or 'rk45-paper'", method)
     state, g, record_dt, n_rec = _prepare(p, gamma, duration, record_dt, state, rng)
     stride = _record_stride(record_dt, dt)
     top0 = _top_of(state)
@@ -266,11 +259,9 @@ def simulate(
 
 
 def _prepare(p, gamma, duration, record_dt, state, rng):
-    if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration={duration!r} is invalid: must be finite and > 0")
+    duration = check_positive("duration", duration)
     record_dt = 0.1 / p.frequency if record_dt is None else record_dt
-    if not (math.isfinite(record_dt) and 0 < record_dt <= duration):
-        raise ValueError(f"record_dt={record_dt!r} is invalid: must be in (0, duration]")
+    check_real("record_dt", record_dt, above=0.0, at_most=duration)
     if state is None:
         B = np.asarray(gamma).size
         state = initial_state(p, B, rng=rng)
@@ -303,15 +294,15 @@ def simulate_ivp(
     one. Only the regularised friction law has a right-hand side (``ValueError`` otherwise).
     Arguments otherwise as in :func:`simulate`.
     """
-    if solver not in _SOLVERS:
-        raise ValueError(f"solver={solver!r} is invalid: must be one of {_SOLVERS}")
+    check_choice("solver", solver, _SOLVERS)
     if p.friction_law != "regularized":
-        raise ValueError(
-            f"friction_law={p.friction_law!r} is invalid for an ODE solver: must be "
-            "'regularized' (a set-valued law needs the semi-implicit scheme, simulate())"
+        fail(
+            "friction_law",
+            "'regularized' for an ODE solver (a set-valued law needs the semi-implicit "
+            "scheme, simulate())",
+            p.friction_law,
         )
-    if rhs not in ("numpy", "numba"):
-        raise ValueError(f"rhs={rhs!r} is invalid: must be 'numpy' or 'numba'")
+    check_choice("rhs", rhs, ("numpy", "numba"))
     state, g, record_dt, n_rec = _prepare(p, gamma, duration, record_dt, state, rng)
     n = p.n_nodes
     B = state.batch
