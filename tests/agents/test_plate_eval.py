@@ -1,0 +1,64 @@
+"""agents/plate_eval.py: CiliaSwarm-v0's plate controllers scored under the evaluation protocol."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from agents import plate_eval
+from agents.baselines import schedule_baseline
+from agents.protocol import EvalProtocol
+from cilia_envs.schedules import Constant
+
+KWARGS = {"n_walkers": 3, "hold_min_s": 0.2, "hold_max_s": 0.4}
+
+
+def test_shake_while_off_the_band():
+    rule = plate_eval.ShakeWhileOffBand(gamma_max=6.0, n_actions=1, hold=1.5, shake=6.0)
+    actions = rule(np.zeros((3, 13), np.float32), {"in_band": np.array([True, False, True])})
+    np.testing.assert_allclose(actions[:, 0], [-0.5, 1.0, -0.5])
+
+
+def test_measures_against_a_direct_loop_over_single_envs():
+    protocol = EvalProtocol(n_episodes=3, seed=40, batch=2)  # two batches: 2 + 1 episodes
+    got = plate_eval.run_plate_episodes(
+        schedule_baseline(Constant(2.0)), KWARGS, protocol, max_steps=8
+    )
+    action = np.array([2 * 2.0 / 6 - 1], np.float32)
+    for i in range(3):
+        env = gym.make(plate_eval.ENV_ID, max_episode_steps=8, **KWARGS)
+        _, info = env.reset(seed=40 + i)
+        in_band, errors, total, done = [], [], 0.0, False
+        while not done:
+            command = info["commanded_fraction"]
+            _, reward, terminated, truncated, info = env.step(action)
+            in_band.append(info["in_band"])
+            errors.append(abs(info["spin_fraction"] - command))
+            total += reward
+            done = terminated or truncated
+        assert len(in_band) == 8
+        assert got["time_in_band"][i] == pytest.approx(np.mean(in_band))
+        assert got["mean_error"][i] == pytest.approx(np.mean(errors))
+        assert got["return"][i] == pytest.approx(total)
+        assert got["mean_gamma"][i] == pytest.approx(2.0)
+        assert got["gamma_energy"][i] == pytest.approx(4.0 * 0.1 * 8)
+
+
+def test_command_line_writes_every_policy(tmp_path):
+    out = tmp_path / "scores.json"
+    argv = ["--gammas", "2", "--episodes", "2", "--batch", "2", "--max-steps", "4"]
+    assert plate_eval.main([*argv, "--env-kwargs", "n_walkers:2", "--out", str(out)]) == 0
+    scores = json.loads(out.read_text())["scores"]
+    assert len(scores) == 2  # the constant and the feedback rule
+    for score in scores.values():
+        assert score["summary"]["time_in_band"]["n"] == 2
+        assert all(0.0 <= x <= 1.0 for x in score["episodes"]["time_in_band"])
+
+
+@pytest.mark.parametrize("argv", [["--episodes", "0"], ["--batch", "0"], ["--max-steps", "0"]])
+def test_bad_arguments_are_refused(argv):
+    with pytest.raises(SystemExit):
+        plate_eval.parse_args(argv)
