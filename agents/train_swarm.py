@@ -4,10 +4,11 @@ Usage (from the repository root; needs the ``rl`` extra, which includes SuperSui
 
     # train: every walker of every arena is one sub-env of one SB3 VecEnv
     PYTHONPATH=. python agents/train_swarm.py train [--n-timesteps 200000] [--arenas 4] \
-        [--env-kwargs n_walkers:4 target_mode:rotation] [--seed 0] [--out runs/swarm]
-    # score a trained policy beside the two baselines (no nudges; the local rule)
+        [--env-kwargs n_walkers:6 force_max:0.2] [--seed 0] [--out runs/swarm/ppo_seed0]
+    # score trained policies (--model is repeatable) beside the two baselines (no nudges; the
+    # local rule), or alone with --skip-baselines
     PYTHONPATH=. python agents/train_swarm.py evaluate --model runs/swarm/ppo_seed0/model.zip \
-        [--episodes 100] [--seed 1000000]
+        [--skip-baselines] [--episodes 100] [--seed 1000000]
 
 This is the usual PettingZoo route into SB3. SuperSuit's ``pettingzoo_env_to_vec_env_v1``
 turns one ``swarm_v0.parallel_env`` (n walkers) into a vector env of n sub-envs, one per
@@ -277,7 +278,10 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--out", type=Path, default=None, help="run folder (runs/swarm/ppo_seed<s>)")
     e = sub.add_parser("evaluate", help="score a policy beside the baselines")
-    e.add_argument("--model", type=Path, default=None, help="a model.zip (none: baselines only)")
+    e.add_argument(
+        "--model", type=Path, action="append", default=[], help="a model.zip (repeatable)"
+    )
+    e.add_argument("--skip-baselines", action="store_true", help="score the models only")
     e.add_argument("--episodes", type=int, default=100)
     e.add_argument("--max-cycles", type=int, default=None, help="steps per episode")
     e.add_argument("--seed", type=int, default=1_000_000)
@@ -303,12 +307,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     sb3, _ = _sb3_and_supersuit()
     gamma_max = float(env_kwargs.get("gamma_max", 6.0))
-    policies = {
-        "no_nudges": no_nudges(gamma_max=gamma_max),
-        "local_rule": local_rule(gamma_max=gamma_max),
-    }
-    if args.model is not None:
-        policies["ppo"] = sb3_policy(sb3.PPO.load(args.model))
+    policies: dict[str, WalkerPolicy] = {}
+    if not args.skip_baselines:
+        policies["no_nudges"] = no_nudges(gamma_max=gamma_max)
+        policies["local_rule"] = local_rule(gamma_max=gamma_max)
+    for k, path in enumerate(args.model):
+        name = "ppo" if len(args.model) == 1 else f"ppo[{k}] {path.parent.name}"
+        policies[name] = sb3_policy(sb3.PPO.load(path, device="cpu"))
     scores = {
         name: evaluate(policy, env_kwargs, args.episodes, args.seed, args.max_cycles)
         for name, policy in policies.items()

@@ -108,6 +108,10 @@ def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
     assert set(written) == {"no_nudges", "local_rule", "ppo"}
     for score in written.values():
         assert all(0.0 <= f <= 1.0 for f in score["episodes"]["commanded_fraction"])
+    model = ["--model", str(run / "model.zip")]
+    argv = ["evaluate", *model, *model, "--skip-baselines", "--episodes", "1", "--out", str(scores)]
+    assert train_swarm.main([*argv, *kwargs]) == 0
+    assert set(json.loads(scores.read_text())["scores"]) == {"ppo[0] run", "ppo[1] run"}
 
 
 @pytest.mark.parametrize(
