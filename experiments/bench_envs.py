@@ -9,7 +9,8 @@ All in one run, on one machine state: for each registered id,
   steps and wall-check records), which the env's overhead is measured against;
 * the compiled kernel alone: the same physics through
   :meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_kernel` (no per-call checks), the
-  floor any env built on the engine pays per step (the walker envs call it this way);
+  floor any env built on the engine pays per step (the walker envs call it this way); for the
+  single cilium the chain's kernel with its arrays built once;
 * the native vector env at B = 1, 16, 256 (env-steps/s = B x calls/s) beside the raw engine
   at the same B;
 * ``gym.make("CartPole-v1")`` as the yardstick of a cheap Python env step;
@@ -41,6 +42,8 @@ import numpy as np
 import cilia_envs
 from cilia_envs.physics.active_solid import ActiveSolid
 from cilia_envs.physics.cilium import advance, initial_state
+from cilia_envs.physics.cilium.kernels import advance as chain_kernel
+from cilia_envs.physics.cilium.kernels import chain_consts
 from cilia_envs.run_info import git_commit, machine, package_versions
 
 Runner = Callable[[int], None]
@@ -201,8 +204,43 @@ def first_call_seconds(env_id: str) -> dict[str, float]:
     return {"cold": times[0], "cached": times[1]}
 
 
+def cilium_kernel_runner(env_id: str, num_envs: int) -> Runner:
+    """The chain's compiled kernel alone, arrays and constants built once, at Gamma = 3."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    cfg = vec.unwrapped.config
+    p = cfg.params
+    state = initial_state(p, num_envs)
+    chain = chain_consts(p)
+    amplitude = np.full(num_envs, float(p.amplitude(3.0)))
+    n, stride = cfg.n_substeps, cfg.wall_stride
+    records = np.zeros((num_envs, n // stride, 4))
+    no_chain = np.zeros((num_envs, 0, p.n_nodes, 2))
+    status, done = np.zeros(num_envs, dtype=np.int64), np.zeros(num_envs, dtype=np.int64)
+
+    def run(k):
+        for _ in range(k):
+            chain_kernel(
+                state.X,
+                state.V,
+                state.t,
+                amplitude,
+                chain,
+                cfg.physics_dt,
+                n,
+                stride,
+                records,
+                no_chain,
+                status,
+                done,
+            )
+
+    return run
+
+
 #: The raw-engine runner of each id (the walkers share the active-solid engine).
 ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
+#: The bare-kernel runner of each id.
+KERNELS = {"CiliaSingleCilium-v0": cilium_kernel_runner}
 
 
 def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -> dict:
@@ -218,8 +256,7 @@ def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -
             "raw engine": engine(env_id, 1),
             "CartPole-v1 gym.make": cartpole_runner(),
         }
-        if env_id not in ENGINES:  # the walkers: also the bare compiled kernel
-            runners["kernel"] = kernel_runner(env_id, 1)
+        runners["kernel"] = KERNELS.get(env_id, kernel_runner)(env_id, 1)
         calls = {name: n for name in runners}
         calls["CartPole-v1 gym.make"] = 20 * n
         for name, secs in interleaved(runners, calls, repeats).items():

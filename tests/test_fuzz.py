@@ -170,7 +170,8 @@ WALKER_INVALID = {
     "noize": (0.1,),
 }
 CILIUM_INVALID = {
-    **dict.fromkeys(("gamma_max", "control_dt", "physics_dt"), BAD_NUMBERS),
+    **dict.fromkeys(("gamma_max", "control_dt"), BAD_NUMBERS),
+    "physics_dt": tuple(v for v in BAD_NUMBERS if v is not None),  # None: the env picks it
     "gamma_cost": (-0.1, math.nan, "0"),
     "init": ("vortex", 3, None),
     "params": (None, 3, "default"),

@@ -10,14 +10,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import Mode, update_modes
+from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.controls import gamma_cost, gamma_of_action
-from cilia_envs.envs.core import EnvCore, check_whole_multiple, finite_clipped
-from cilia_envs.envs.tasks import ShuttleTask, Task, make_task
-from cilia_envs.physics.cilium import DEFAULT_DT, CiliumParams, CiliumState, advance, initial_state
-from cilia_envs.physics.cilium.stability import check_stability
+from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_interval, observe_rows
+from cilia_envs.envs.controls import gamma_cost
+from cilia_envs.envs.core import EnvCore, check_whole_multiple
+from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
+from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state
+from cilia_envs.physics.cilium.kernels import chain_consts
+from cilia_envs.physics.cilium.stability import check_stability, crushing_gamma, step_limit
 from cilia_envs.rendering import draw_cilium
 from cilia_envs.validation import check_positive
 
@@ -40,6 +42,12 @@ WALL_CHECKS_PER_PERIOD = 20
 #: Dwell at the commanded end of the default task (s).
 DWELL_S = 2.0
 INITIAL_CONDITIONS = ("random", "aligned")
+#: The env's largest chain step (s): four times the physics' ``DEFAULT_DT`` (1.25e-5 s), 500
+#: steps per control interval. From the work-precision study (``docs/cilium.md``): the regime
+#: at every Gamma of the table is the same, the cruise speed within 0.1 % below Gamma 2 and
+#: 0.6-0.8 % lower at Gamma 2.4-3 (a resolved first-order bias), <V_x^2> within 2-4 %; 4x fewer
+#: chain steps per env step. ``physics_dt=1.25e-5`` gives the finer step.
+ENV_PHYSICS_DT = 5e-5
 
 
 @dataclass(frozen=True)
@@ -55,7 +63,10 @@ class CiliumConfig:
         control_dt: control interval (s): a positive whole number of half plate periods
             ``1 / (2 f)``, so Gamma changes only where the plate crosses zero.
         physics_dt: step of the semi-implicit scheme (s, > 0); ``control_dt / physics_dt``
-            must be an integer.
+            must be an integer. None (default): ``control_dt / k`` for the smallest whole
+            ``k`` that gives at most :data:`ENV_PHYSICS_DT` and lies within the chain's step
+            limit at ``gamma_max`` (5e-5 s for the default cilium at ``gamma_max`` 6; a
+            heavier top body, ``CiliumParams.load_as_mass()``, gets a finer step).
         task: ``"default"`` (shuttle with a ``DWELL_S`` dwell), ``"shuttle"``, ``"none"`` or a
             :class:`~cilia_envs.envs.tasks.Task`.
         gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
@@ -67,7 +78,7 @@ class CiliumConfig:
     params: CiliumParams = field(default_factory=CiliumParams)
     gamma_max: float = 6.0
     control_dt: float = 0.025
-    physics_dt: float = DEFAULT_DT
+    physics_dt: float | None = None
     task: str | Task = "default"
     gamma_cost: float = 0.0025
     init: str = "random"
@@ -76,8 +87,11 @@ class CiliumConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.params, CiliumParams):
             raise ValueError(f"params must be a CiliumParams, got {type(self.params).__name__}")
-        for name in ("gamma_max", "control_dt", "physics_dt"):
+        for name in ("gamma_max", "control_dt"):
             check_positive(name, getattr(self, name))
+        if self.physics_dt is None:
+            object.__setattr__(self, "physics_dt", self._default_physics_dt())
+        check_positive("physics_dt", self.physics_dt)
         check_positive("gamma_cost", self.gamma_cost, allow_zero=True)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
@@ -87,6 +101,14 @@ class CiliumConfig:
         for name, unit in (("half plate period", half_period), ("physics_dt", self.physics_dt)):
             check_whole_multiple(self.control_dt, unit, name)
         check_stability(self.params, self.gamma_max, self.physics_dt, ("gamma_max", "physics_dt"))
+
+    def _default_physics_dt(self) -> float:
+        """``control_dt / k``, ``k`` the fewest steps within ``ENV_PHYSICS_DT`` and the limit."""
+        largest = ENV_PHYSICS_DT
+        if self.gamma_max < crushing_gamma(self.params):  # else check_stability names Gamma
+            largest = min(largest, step_limit(self.params, self.gamma_max))
+        k = math.ceil(self.control_dt / largest * (1.0 - 1e-12))
+        return self.control_dt / k
 
     @property
     def n_substeps(self) -> int:
@@ -135,6 +157,43 @@ class CiliumCore(EnvCore):
         low = np.concatenate([[-1.0, 0.0, -v, -v, -v, -1.0, -1.0], t_low])
         high = np.concatenate([[1.0, HEIGHT_BOUND, v, v, v, 1.0, 1.0], t_high])
         self._bounds = (low.astype(np.float32), high.astype(np.float32))
+        self._allocate_interval(n)
+
+    def _allocate_interval(self, n: int) -> None:
+        """The arrays and constants of the compiled interval (:mod:`.cilium_interval`)."""
+        cfg, p = self.config, self.params
+        consts = np.zeros(1, dtype=CONSTANTS)
+        for name, value in (
+            ("gamma_max", cfg.gamma_max),
+            ("gamma_cost", cfg.gamma_cost),
+            ("g", p.g),
+            ("omega_squared", (2.0 * math.pi * p.frequency) ** 2),
+            ("two_pi_f", 2.0 * math.pi * p.frequency),
+            ("control_dt", cfg.control_dt),
+            ("position_limit", self.position_limit),
+            ("wall_zone", WALL_ZONE),
+            ("walls", p.walls),
+            ("mode_speed", MODE_SPEED),
+            ("speed_scale", SPEED_SCALE),
+            ("z0", p.z0),
+            ("length", p.length),
+        ):
+            consts[name] = value
+        self._consts = consts
+        self._chain = chain_consts(p)
+        self._records = np.zeros((n, cfg.n_substeps // cfg.wall_stride, 4))
+        self._no_chain = np.zeros((n, 0, p.n_nodes, 2))
+        self._status = np.zeros(n, dtype=np.int64)
+        self._steps_done = np.zeros(n, dtype=np.int64)
+        self._saved = self.state.copy()
+        self.amplitude = np.zeros(n)
+        self._reward = np.zeros(n)
+        self._due = np.zeros(n, dtype=bool)
+        self._obs = np.zeros((n, len(self._bounds[0])), dtype=np.float32)
+        self._obs_bounds = np.stack(self._bounds)
+        self._task_params = self.task.kernel_params(self)
+        self._task_obs_params = self.task.observation_params()
+        self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
 
     @property
     def position_limit(self) -> float:
@@ -169,6 +228,27 @@ class CiliumCore(EnvCore):
         self.diverged[indices] = False
         self.window[indices] = x[:, None]
         trails.restart(self.trail, indices, x[:, None])
+        self._observe_rows(indices)
+
+    def _observe_rows(self, rows: NDArray[np.intp]) -> None:
+        """Write the observation of ``rows`` (the compiled one; a NumPy task's entries here)."""
+        observe_rows(
+            np.asarray(rows, dtype=np.int64),
+            self._consts,
+            self.state.X,
+            self.state.V,
+            self.state.t,
+            self.position,
+            self.velocity,
+            self._task_obs_params,
+            self.task.state,
+            self._obs,
+            self._obs_bounds,
+        )
+        if self.task.code == PYTHON_TASK and self.task.n_obs:
+            low, high = self._bounds[0][7:], self._bounds[1][7:]
+            task_obs = self.task.observe(self.n_envs)[rows]
+            self._obs[rows, 7:] = np.clip(task_obs, low, high).astype(np.float32)
 
     def snapshot(self) -> CiliumState:
         """A copy of the chains' state (:class:`~cilia_envs.physics.cilium.CiliumState`)."""
@@ -185,39 +265,62 @@ class CiliumCore(EnvCore):
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Advance every cilium by one control interval; return rewards and terminations.
 
-        A cilium whose chain diverges (non-finite or over-stretched) is put back to its state
-        at the start of the interval, flagged in :attr:`diverged`, and terminates.
+        One compiled call (:func:`~cilia_envs.envs.cilium_interval.cilium_interval`; its
+        docstring lists the steps). A cilium whose chain diverges (non-finite or
+        over-stretched) is put back to its state at the start of the interval, flagged in
+        :attr:`diverged`, and terminates. A task written in NumPy is stepped here, after it.
         """
-        cfg, p = self.config, self.params
-        actions = finite_clipped(actions)
-        self.gamma = gamma_of_action(actions[:, 0], cfg.gamma_max)
-        before = self.state.copy()
-        status = np.zeros(self.n_envs, dtype=np.int64)
-        top, _ = advance(
-            p,
-            self.state,
-            self.gamma,
-            cfg.n_substeps,
+        cfg, task = self.config, self.task
+        actions = np.ascontiguousarray(actions, dtype=np.float64)
+        bad = cilium_interval(
+            actions,
+            self._consts,
+            self.state.X,
+            self.state.V,
+            self.state.t,
+            self._chain,
             cfg.physics_dt,
-            stride=cfg.wall_stride,
-            status=status,
+            self._n_substeps,
+            self._wall_stride,
+            self._records,
+            self._no_chain,
+            self._status,
+            self._steps_done,
+            self._saved.X,
+            self._saved.V,
+            self._saved.t,
+            self.position,
+            self.displacement,
+            self.velocity,
+            self.gamma,
+            self.amplitude,
+            self.steps,
+            self.time_s,
+            self.modes,
+            self.wall_contact,
+            self.diverged,
+            self.window,
+            self.trail,
+            self._task_params,
+            task.state,
+            self._task_obs_params,
+            active,
+            self._reward,
+            self._due,
+            self._obs,
+            self._obs_bounds,
         )
-        self.diverged = status != 0
-        if self.diverged.any():
-            self.restore_chains(np.flatnonzero(self.diverged), before)
-        x = self.state.X[:, 1, 0]
-        self.displacement = x[:, None] - self.position
-        self.position = x[:, None].copy()
-        self.velocity = self.displacement[:, 0] / cfg.control_dt
-        beyond = np.abs(top[:, :, 0]).max(axis=1, initial=0.0) > self.position_limit
-        self.wall_contact = p.walls & ~self.diverged & (beyond | (np.abs(x) > self.position_limit))
-        self.steps = self.steps + 1
-        self.time_s = self.steps * cfg.control_dt
-        self.modes = self._classify()
-        trails.record(self.trail, x[:, None], self.steps)
-        reward, terminated = self.task.step(self, active)
-        if self.task.charged:
+        if bad >= 0:
+            raise ValueError(f"action must be finite, got {actions.tolist()}")
+        if task.code != PYTHON_TASK:
+            if self._due.any():
+                for b in np.flatnonzero(self._due):
+                    task.on_due(int(b), self.rngs[b])
+            return self._reward.copy(), self.diverged.copy()
+        reward, terminated = task.step(self, active)
+        if task.charged:
             reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
+        self._observe_rows(np.arange(self.n_envs))
         return np.where(active, reward, 0.0), terminated | self.diverged
 
     def restore_chains(self, indices: NDArray[np.intp], saved: CiliumState) -> None:
@@ -225,45 +328,14 @@ class CiliumCore(EnvCore):
         for name in ("X", "V", "t"):
             getattr(self.state, name)[indices] = getattr(saved, name)[indices]
 
-    def _classify(self) -> NDArray[np.int8]:
-        """TRANSLATION from the mean speed over the window, else TRAPPED at a wall or STATIC.
-
-        The statistics' Schmitt trigger (:func:`~cilia_envs.analysis.modes.update_modes`) on
-        ``|x(t) - x(t - w)| / (w MODE_SPEED)``, ``w`` the last ``MODE_WINDOW_S`` (or the
-        episode so far when shorter); a resting top body within ``WALL_ZONE`` of a wall while
-        the plate shakes is TRAPPED there.
-        """
-        self.window = np.roll(self.window, -1, axis=1)
-        self.window[:, -1] = self.position[:, 0]
-        lag = np.minimum(self.steps, self.window_steps)
-        rows = np.arange(self.n_envs)
-        speed = np.abs(self.window[:, -1] - self.window[rows, -1 - lag]) / (
-            lag * self.config.control_dt
-        )
-        prior = np.where(self.modes == Mode.TRANSLATION, Mode.TRANSLATION, Mode.TRAPPED)
-        modes = update_modes(prior.astype(np.int8), speed / MODE_SPEED, None)
-        near_wall = np.abs(self.position[:, 0]) >= self.position_limit - WALL_ZONE
-        rest = np.where(near_wall & (self.gamma > 0), Mode.TRAPPED, Mode.STATIC)
-        return np.where(modes == Mode.TRANSLATION, modes, rest).astype(np.int8)
-
     # -- outputs -------------------------------------------------------------------------------
     def observe(self) -> NDArray[np.float32]:
-        """``(B, obs_dim)`` float32 observations (see the env's Observation Space)."""
-        p = self.params
-        phase = 2.0 * math.pi * p.frequency * self.state.t
-        top_v = self.state.V[:, 1, :] / SPEED_SCALE
-        pose = np.column_stack(
-            [
-                self.position[:, 0] / self.position_limit,
-                (self.state.X[:, 1, 1] - p.z0) / p.length,
-                self.velocity / SPEED_SCALE,
-                top_v,
-                np.cos(phase),
-                np.sin(phase),
-            ]
-        )
-        obs = np.concatenate([pose, self.task.observe(self.n_envs)], axis=1)
-        return np.clip(obs, *self._bounds).astype(np.float32)
+        """``(B, obs_dim)`` float32 observations (see the env's Observation Space; a copy)."""
+        return self._obs.copy()
+
+    def observation(self, b: int) -> NDArray[np.float32]:
+        """Sub-env ``b``'s observation (a copy)."""
+        return self._obs[b].copy()
 
     def infos(self) -> dict[str, NDArray[Any]]:
         """Per-sub-env info arrays (the keys of the single env's ``info``)."""
@@ -274,6 +346,17 @@ class CiliumCore(EnvCore):
             "wall_contact": self.wall_contact.copy(),
             "diverged": self.diverged.copy(),
             **self.task.info(),
+        }
+
+    def info(self, b: int) -> dict[str, Any]:
+        """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
+        return {
+            "gamma": float(self.gamma[b]),
+            "mode": int(self.modes[b]),
+            "time": float(self.time_s[b]),
+            "wall_contact": bool(self.wall_contact[b]),
+            "diverged": bool(self.diverged[b]),
+            **self.task.info_of(b),
         }
 
     def draw(self, b: int) -> NDArray[np.uint8]:
@@ -368,7 +451,7 @@ class CiliaSingleCiliumEnv(CoreEnv):
     | ``params`` | ``CiliumParams()`` | the model and its reading of the paper |
     | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
     | ``control_dt`` | 0.025 s | control interval, whole half periods (one period) |
-    | ``physics_dt`` | 1.25e-5 s | step of the semi-implicit scheme (2000 per interval) |
+    | ``physics_dt`` | None | chain step: 5e-5 s (500 per interval), finer if ``gamma_max`` needs |
     | ``task`` | ``"default"`` | shuttle with a 2 s dwell, ``"shuttle"``, ``"none"`` or a Task |
     | ``gamma_cost`` | 0.0025 | reward cost per interval at ``gamma_max`` (0.1 per second) |
     | ``init`` | ``"random"`` | ``"random"`` or ``"aligned"`` initial bow |

@@ -86,6 +86,9 @@ class WrappedMap:
 ISO = VibrationMap.isotropic()
 BIDI = VibrationMap.bidirectional()
 W1, W2, CIL = "CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0"
+#: The single cilium's step when the scenarios were recorded (the env's default then; the
+#: default became 5e-5 s, issue 15): pinned, so they still replay the same numerics.
+CIL_DT = 1.25e-5
 
 #: name -> scenario. ``kind``: ``single`` (gym.make), ``vector`` (the native vector env,
 #: ``num_envs`` etc. in ``vector``), ``swarm`` (swarm_v0.parallel_env). ``resets``: step ->
@@ -201,14 +204,19 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         kwargs=dict(vibration=WrappedMap(ISO), task="modes_handed", nudges=True),
     ),
     "cilium_shuttle": dict(
-        kind="single", id=CIL, seed=1, steps=30, resets={20: 3}, kwargs=dict(task="shuttle")
+        kind="single",
+        id=CIL,
+        seed=1,
+        steps=30,
+        resets={20: 3},
+        kwargs=dict(task="shuttle", physics_dt=CIL_DT),
     ),
     "cilium_dwell_none": dict(
         kind="single",
         id=CIL,
         seed=2,
         steps=20,
-        kwargs=dict(task=ShuttleTask(dwell_s=0.05), init="aligned"),
+        kwargs=dict(task=ShuttleTask(dwell_s=0.05), init="aligned", physics_dt=CIL_DT),
     ),
     "render_w1d": dict(
         kind="single",
@@ -235,7 +243,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=6,
         frames=(0, 6),
         render_mode="rgb_array",
-        kwargs=dict(task="shuttle"),
+        kwargs=dict(task="shuttle", physics_dt=CIL_DT),
     ),
     "vec_w1d_next_step": dict(
         kind="vector",
@@ -296,7 +304,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=16,
         steps=12,
         vector=dict(num_envs=2, max_episode_steps=5, autoreset_mode="NextStep"),
-        kwargs=dict(task="shuttle"),
+        kwargs=dict(task="shuttle", physics_dt=CIL_DT),
     ),
     "vec_cilium_same_step": dict(
         kind="vector",
@@ -304,7 +312,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=17,
         steps=10,
         vector=dict(num_envs=2, max_episode_steps=4, autoreset_mode="SameStep"),
-        kwargs=dict(task="none"),
+        kwargs=dict(task="none", physics_dt=CIL_DT),
     ),
     "swarm": dict(
         kind="swarm",

@@ -73,9 +73,10 @@ def test_env_runs_the_cilium_kernel_at_the_chosen_gamma():
     env = gym.make(ID, init="aligned", task="none")
     env.reset(seed=0)
     state = initial_state(P, 1)
+    cfg = env.unwrapped.config
     for gamma in (1.5, 3.0, 0.0, 2.25):
         obs, *_, info = env.step(_action(gamma))
-        advance(P, state, gamma, 2000)
+        advance(P, state, gamma, cfg.n_substeps, cfg.physics_dt)
         assert info["gamma"] == pytest.approx(gamma, abs=1e-6)
     core = env.unwrapped.core
     np.testing.assert_allclose(core.state.X[0], state.X[0], rtol=0, atol=1e-12)
@@ -217,5 +218,21 @@ def test_config_fields_read_as_attributes():
     env = gym.make(ID, params=CiliumParams.load_as_mass(), gamma_max=4.0)
     assert env.unwrapped.params.load_mass == 8.2e-3
     assert env.unwrapped.gamma_max == 4.0
-    assert CiliumConfig().n_substeps == 2000
+    assert CiliumConfig().n_substeps == 500  # 25 ms of 5e-5 s steps
+    assert CiliumConfig(physics_dt=1.25e-5).n_substeps == 2000
     assert env.unwrapped.metadata["render_fps"] == pytest.approx(40.0)
+
+
+def test_default_step_is_the_largest_within_the_bound_and_divides_the_interval():
+    """physics_dt=None: control_dt / k for the fewest k within 5e-5 s and the step limit."""
+    from cilia_envs.envs.cilium import ENV_PHYSICS_DT
+    from cilia_envs.physics.cilium.stability import step_limit
+
+    for params, gamma_max in ((P, 6.0), (P, 20.0), (CiliumParams.load_as_mass(), 4.0)):
+        cfg = CiliumConfig(params=params, gamma_max=gamma_max)
+        limit = min(ENV_PHYSICS_DT, step_limit(params, gamma_max))
+        k = cfg.n_substeps
+        assert cfg.control_dt / k == pytest.approx(cfg.physics_dt, rel=1e-12)
+        assert cfg.physics_dt <= limit * (1 + 1e-12)
+        assert cfg.control_dt / (k - 1) > limit  # one step fewer would break a bound
+    assert CiliumConfig().physics_dt == ENV_PHYSICS_DT

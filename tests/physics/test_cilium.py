@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -272,6 +273,33 @@ def test_set_valued_friction_decelerates_at_mu_g_and_stops() -> None:
     # the regularised law fades as (1 - exp(-beta v)) and never stops
     v_reg, _ = slide_block(False, drive=0.0, v0=v0, n=400)
     assert v_reg[-1] > 1e-3
+
+
+def _newton_friction_velocity(p: float, a: float, d: float, beta: float) -> float:
+    """The regularised law's Newton loop of the kernel, transcribed in plain Python."""
+    if p == 0.0:
+        return 0.0
+    target, u = abs(p), 0.0
+    for _ in range(40):
+        e = math.exp(-beta * u)
+        step = (a * u + d * (1.0 - e) - target) / (a + d * beta * e)
+        u -= step
+        if abs(step) <= 1e-13 * u + 1e-300:
+            break
+    return u if p > 0.0 else -u
+
+
+def test_off_the_plate_the_friction_solve_gives_the_newton_loops_bits() -> None:
+    """Off the plate (d = 0) the solve skips the Newton loop's exp, not one bit of its result."""
+    rng = np.random.default_rng(5)
+    ps = np.concatenate([rng.normal(0, 1e-3, 2000), [1e-310, -1e-310, 5e-324, 1.0, -1.0]])
+    for p, a in zip(ps, rng.uniform(1e-5, 1e-2, ps.size), strict=True):
+        got = kernels.implicit_friction_velocity(p, a, 0.0, 10.0, False)
+        assert got == _newton_friction_velocity(p, a, 0.0, 10.0), (p, a)
+    loaded = zip(ps[:200], rng.uniform(1e-4, 1e-2, 200), rng.exponential(1e-3, 200), strict=True)
+    for p, a, d in loaded:
+        got = kernels.implicit_friction_velocity(p, a, d, 10.0, False)
+        assert got == pytest.approx(_newton_friction_velocity(p, a, d, 10.0), rel=1e-12)
 
 
 @pytest.mark.parametrize("set_valued", [False, True])

@@ -227,6 +227,11 @@ def implicit_friction_velocity(p, a, d, beta, set_valued):
     if set_valued:
         u = max(target - d, 0.0) / a
         return u if p > 0.0 else -u
+    if d == 0.0:  # off the plate: the Newton loop below without its exp (d (1 - e) is 0),
+        u = target / a  # the same two steps, so the same bits; the second only corrects
+        if u > 1e-13 * u + 1e-300:  # the rounding of the first
+            u -= (a * u - target) / a
+        return u if p > 0.0 else -u
     u = 0.0
     for _ in range(_NEWTON_MAX):
         e = math.exp(-beta * u)

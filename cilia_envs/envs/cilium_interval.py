@@ -1,0 +1,228 @@
+"""The single-cilium env's control interval, compiled: action -> Gamma -> chain -> outputs.
+
+One call of :func:`cilium_interval` does for B cilia what
+:class:`~cilia_envs.envs.cilium.CiliumCore` documents for a step:
+
+1. ``Gamma = gamma_max (a + 1) / 2`` from the clipped action (:mod:`cilia_envs.envs.controls`)
+   and the plate amplitude ``A = Gamma g / (2 pi f)^2``;
+2. the chain's semi-implicit kernel (:func:`cilia_envs.physics.cilium.kernels.advance`) for
+   ``control_dt / physics_dt`` steps, the top body recorded every ``wall_stride`` steps; a chain
+   that diverges is put back to its state before the interval and flagged;
+3. the top body's position, displacement and mean velocity over the interval, wall contact
+   (any recorded ``|x|`` beyond the half track), the step clock;
+4. the mode: the window of the last ``MODE_WINDOW_S`` positions gives the mean speed, the 1D
+   rule of :func:`~cilia_envs.analysis.modes.next_mode` (the statistics' Schmitt trigger, a
+   resting cilium near a wall of a shaken plate is TRAPPED) turns it into a mode;
+5. the rendered trail, a compiled task's reward (:func:`~cilia_envs.envs.tasks.task_interval`;
+   a task written in NumPy is applied by the core after the call) minus the Gamma cost;
+6. the float32 observation (:func:`observe_rows`, also what a reset shows).
+
+The arrays are the core's own, updated in place, so one call per interval is all the env costs
+beyond the chain (the earlier NumPy post-processing cost 30 CartPole steps per step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode
+from cilia_envs.envs import controls
+from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_observation
+from cilia_envs.physics.cilium import kernels
+
+_gamma_of_action = njit(cache=True)(controls.gamma_of_action)
+_gamma_cost = njit(cache=True)(controls.gamma_cost)
+
+#: Fields of the ``consts`` record of :func:`cilium_interval` (one row of this dtype).
+CONSTANTS = np.dtype(
+    [
+        ("gamma_max", np.float64),  # Gamma at action 1
+        ("gamma_cost", np.float64),  # reward cost of Gamma = gamma_max, per interval
+        ("g", np.float64),  # gravity (m/s^2), for A = Gamma g / (2 pi f)^2
+        ("omega_squared", np.float64),  # (2 pi f)^2 (1/s^2)
+        ("two_pi_f", np.float64),  # 2 pi f (rad/s), the observed plate phase
+        ("control_dt", np.float64),  # control interval (s)
+        ("position_limit", np.float64),  # half track (m)
+        ("wall_zone", np.float64),  # a resting top body this close to a wall is TRAPPED (m)
+        ("walls", np.bool_),  # the track has walls
+        ("mode_speed", np.float64),  # reference speed of the mode scores (m/s)
+        ("speed_scale", np.float64),  # observed velocities in units of this (m/s)
+        ("z0", np.float64),  # plate height at rest (m)
+        ("length", np.float64),  # cilium length L (m)
+    ]
+)
+
+
+@njit(cache=True)
+def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in groups)
+    actions,
+    consts,
+    X,
+    V,
+    t,
+    chain,
+    dt,
+    n_steps,
+    stride,
+    records,
+    no_chain,
+    status,
+    steps_done,
+    saved_X,
+    saved_V,
+    saved_t,
+    position,
+    displacement,
+    velocity,
+    gamma,
+    amplitude,
+    steps,
+    time_s,
+    modes,
+    wall_contact,
+    diverged,
+    window,
+    trail,
+    task_params,
+    task_state,
+    obs_params,
+    active,
+    reward,
+    due,
+    obs,
+    bounds,
+):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
+    """One control interval of every cilium; returns the flat index of a non-finite action or -1.
+
+    Args:
+        actions: ``(B, 1)`` float64 actions as given (clipped to [-1, 1] here).
+        consts: one row of :data:`CONSTANTS`.
+        X, V, t, chain, dt, n_steps, stride: the chain kernel's state, constants and step.
+        records: ``(B, n_steps // stride, 4)`` top-body records; ``no_chain`` the kernel's
+            ``(B, 0, N, 2)`` chain record (none kept).
+        status, steps_done: ``(B,)`` int64 kernel outputs.
+        saved_X, saved_V, saved_t: the state before the interval (to undo a divergence).
+        position, displacement: ``(B, 1)``; velocity, gamma, amplitude, time_s: ``(B,)``;
+            steps: ``(B,)`` int64; modes: ``(B,)`` int8; wall_contact, diverged: ``(B,)`` bool.
+        window: ``(B, W + 1)`` last positions, oldest first (the mode's window).
+        trail: ``(B, L, 1)`` rendered trail (:mod:`cilia_envs.envs.trails`), L may be 0.
+        task_params, task_state: the task's :meth:`~cilia_envs.envs.tasks.Task.kernel_params`
+            and state; ``task_params[0] == PYTHON_TASK`` leaves reward and due to the core;
+            ``obs_params`` its :meth:`~cilia_envs.envs.tasks.Task.observation_params`.
+        active: ``(B,)`` bool, the sub-envs whose reward counts.
+        reward: ``(B,)`` output rewards; due: ``(B,)`` bool, the task asks for ``on_due``.
+        obs, bounds: ``(B, n_obs)`` float32 observations and their ``(2, n_obs)`` bounds.
+    """
+    n_sys = X.shape[0]
+    for b in range(n_sys):
+        if not math.isfinite(actions[b, 0]):
+            return b * actions.shape[1]
+    c = consts[0]
+    for b in range(n_sys):
+        a = min(max(actions[b, 0], -1.0), 1.0)
+        gamma[b] = _gamma_of_action(a, c.gamma_max)
+        amplitude[b] = gamma[b] * c.g / c.omega_squared
+        for i in range(X.shape[1]):
+            for k in range(2):
+                saved_X[b, i, k] = X[b, i, k]
+                saved_V[b, i, k] = V[b, i, k]
+        saved_t[b] = t[b]
+        status[b] = 0
+    kernels.advance(
+        X, V, t, amplitude, chain, dt, n_steps, stride, records, no_chain, status, steps_done
+    )
+    compiled_task = int(task_params[0]) != PYTHON_TASK
+    charged = task_params[1] > 0.0
+    scores = np.zeros(1)
+    last = window.shape[1] - 1
+    for b in range(n_sys):
+        diverged[b] = status[b] != 0
+        if diverged[b]:
+            for i in range(X.shape[1]):
+                for k in range(2):
+                    X[b, i, k] = saved_X[b, i, k]
+                    V[b, i, k] = saved_V[b, i, k]
+            t[b] = saved_t[b]
+        x = X[b, 1, 0]
+        displacement[b, 0] = x - position[b, 0]
+        position[b, 0] = x
+        velocity[b] = displacement[b, 0] / c.control_dt
+        beyond = 0.0
+        for r in range(records.shape[1]):
+            beyond = max(beyond, abs(records[b, r, 0]))
+        hit = beyond > c.position_limit or abs(x) > c.position_limit
+        wall_contact[b] = c.walls and not diverged[b] and hit
+        steps[b] += 1
+        time_s[b] = steps[b] * c.control_dt
+        for j in range(last):
+            window[b, j] = window[b, j + 1]
+        window[b, last] = x
+        lag = min(steps[b], last)
+        speed = abs(window[b, last] - window[b, last - lag]) / (lag * c.control_dt)
+        near_wall = abs(x) >= c.position_limit - c.wall_zone
+        modes[b] = next_mode(
+            1,
+            modes[b],
+            speed / c.mode_speed,
+            0.0,
+            near_wall,
+            gamma[b] > 0.0,
+            MODE_ENTER,
+            MODE_LEAVE,
+            scores,
+        )
+        if trail.shape[1] > 0:
+            trail[b, steps[b] % trail.shape[1], 0] = x
+        r, d = 0.0, False
+        if compiled_task:
+            r, d = task_interval(
+                task_params, task_state, b, x, displacement[b, 0], modes[b], time_s[b], active[b]
+            )
+            if charged:
+                r = r - _gamma_cost(gamma[b], c.gamma_max, c.gamma_cost)
+        reward[b] = r if active[b] else 0.0
+        due[b] = d
+    observe_rows(
+        np.arange(n_sys), consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
+    )
+    return -1
+
+
+@njit(cache=True)
+def observe_rows(
+    rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
+):  # pragma: no cover (compiled)
+    """The observation of ``rows`` (see the env's Observation Space), clipped, as float32.
+
+    ``x / (L_track / 2)``, ``(z - z0) / L``, mean ``V_x`` and the top body's ``v_x, v_z`` over
+    ``SPEED_SCALE``, ``cos`` and ``sin`` of the plate phase ``2 pi f t``, then a compiled
+    task's entries (a NumPy task's are the core's).
+    """
+    c = consts[0]
+    compiled_task = int(obs_params[0]) != PYTHON_TASK
+    for b in rows:
+        phase = c.two_pi_f * t[b]
+        pose = (
+            position[b, 0] / c.position_limit,
+            (X[b, 1, 1] - c.z0) / c.length,
+            velocity[b] / c.speed_scale,
+            V[b, 1, 0] / c.speed_scale,
+            V[b, 1, 1] / c.speed_scale,
+            math.cos(phase),
+            math.sin(phase),
+        )
+        for j in range(7):
+            obs[b, j] = _clip(pose[j], bounds, j)
+        if compiled_task:
+            for k in range(obs.shape[1] - 7):
+                value = task_observation(obs_params, task_state, b, k)
+                obs[b, 7 + k] = _clip(value, bounds, 7 + k)
+
+
+@njit(cache=True, inline="always")
+def _clip(value, bounds, j):
+    """``value`` clipped to ``bounds[:, j]`` as float32 (NumPy's ``clip`` then ``astype``)."""
+    return np.float32(min(max(value, bounds[0, j]), bounds[1, j]))
