@@ -272,7 +272,7 @@ class CiliumCore(EnvCore):
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad = cilium_interval(
+        bad, n_due = cilium_interval(
             actions,
             self._consts,
             self.state.X,
@@ -313,7 +313,7 @@ class CiliumCore(EnvCore):
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.tolist()}")
         if task.code != PYTHON_TASK:
-            if self._due.any():
+            if n_due:
                 for b in np.flatnonzero(self._due):
                     task.on_due(int(b), self.rngs[b])
             return self._reward.copy(), self.diverged.copy()

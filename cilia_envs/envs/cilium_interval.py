@@ -95,7 +95,10 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
     obs,
     bounds,
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
-    """One control interval of every cilium; returns the flat index of a non-finite action or -1.
+    """One control interval of every cilium; returns ``(bad, n_due)``.
+
+    ``bad`` is the flat index of a non-finite action (nothing is advanced) or -1, ``n_due`` the
+    number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`.
 
     Args:
         actions: ``(B, 1)`` float64 actions as given (clipped to [-1, 1] here).
@@ -119,7 +122,7 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
     n_sys = X.shape[0]
     for b in range(n_sys):
         if not math.isfinite(actions[b, 0]):
-            return b * actions.shape[1]
+            return b * actions.shape[1], 0
     c = consts[0]
     for b in range(n_sys):
         a = min(max(actions[b, 0], -1.0), 1.0)
@@ -137,6 +140,7 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
     compiled_task = int(task_params[0]) != PYTHON_TASK
     charged = task_params[1] > 0.0
     scores = np.zeros(1)
+    n_due = 0
     last = window.shape[1] - 1
     for b in range(n_sys):
         diverged[b] = status[b] != 0
@@ -185,10 +189,11 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
                 r = r - _gamma_cost(gamma[b], c.gamma_max, c.gamma_cost)
         reward[b] = r if active[b] else 0.0
         due[b] = d
+        n_due += 1 if d else 0
     observe_rows(
         np.arange(n_sys), consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
     )
-    return -1
+    return -1, n_due
 
 
 @njit(cache=True)
