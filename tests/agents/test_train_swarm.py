@@ -120,3 +120,20 @@ def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
 def test_bad_arguments_are_refused(argv):
     with pytest.raises(SystemExit):
         train_swarm.parse_args(argv)
+
+
+def test_the_committed_policies_act_in_the_env_they_were_trained_on():
+    """agents/models/swarm_v0 (docs/agents.md's table): same env arguments, valid actions."""
+    from stable_baselines3 import PPO
+
+    folder = train_swarm.Path(__file__).resolve().parents[2] / "agents" / "models" / "swarm_v0"
+    for seed in range(3):
+        run = folder / f"ppo_seed{seed}"
+        args = json.loads((run / "args.json").read_text())
+        assert args["env_kwargs"] == train_swarm.DEFAULT_ENV_KWARGS
+        assert args["seed"] == seed
+        model = PPO.load(run / "model.zip", device="cpu")
+        kwargs = {**args["env_kwargs"], "max_cycles": 3}
+        assert model.observation_space == swarm_v0.parallel_env(**kwargs).observation_space("x")
+        score = train_swarm.evaluate(train_swarm.sb3_policy(model), kwargs, 1, 0)
+        assert 0.0 <= score["episodes"]["commanded_fraction"][0] <= 1.0
