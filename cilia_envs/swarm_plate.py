@@ -397,19 +397,7 @@ class PlateCore(EnvCore):
                 target[part] = saved[key][part]
 
 
-class _NoSavedState:
-    """CiliaSwarm-v0 does not save and restore its state yet (see the env docstring)."""
-
-    def get_state(self) -> Any:
-        """Not supported: raises ``NotImplementedError``."""
-        raise NotImplementedError("CiliaSwarm-v0 has no get_state/set_state yet")
-
-    def set_state(self, saved: Any) -> None:
-        """Not supported: raises ``NotImplementedError``."""
-        raise NotImplementedError("CiliaSwarm-v0 has no get_state/set_state yet")
-
-
-class CiliaSwarmEnv(_NoSavedState, CoreEnv):
+class CiliaSwarmEnv(CoreEnv):
     """Many ciliary walkers on one vibrated plate; the agent sets the plate's Gamma.
 
     ## Description
@@ -523,7 +511,11 @@ class CiliaSwarmEnv(_NoSavedState, CoreEnv):
     SB3 ``VecEnv``.
 
     ## Saving and restoring
-    Not yet: ``get_state()`` / ``set_state()`` raise ``NotImplementedError``.
+    ``get_state()`` gives a picklable, versioned ``EnvState`` (the swarm core and its engine
+    state with the walkers' noise streams, the plate's command and outputs, the seeded
+    generators; the vector env's autoreset flags too); ``set_state(state)`` restores it into an
+    env made with the same arguments, and the same actions then replay bit for bit
+    (``docs/saving.md``).
 
     ## Physics
     swarm_v0's (:class:`~cilia_envs.swarm.SwarmParallelEnv`): Eqs. (rigid_2D) of the SI per
@@ -548,7 +540,7 @@ class CiliaSwarmEnv(_NoSavedState, CoreEnv):
     config_class = SwarmPlateConfig
 
 
-class CiliaSwarmVectorEnv(_NoSavedState, CoreVectorEnv):
+class CiliaSwarmVectorEnv(CoreVectorEnv):
     """Native vector version of :class:`CiliaSwarmEnv`: B arenas in one swarm core."""
 
     core_class = PlateCore

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -237,12 +239,50 @@ def test_bad_actions_raise():
         env.step(np.zeros(2, np.float32))
 
 
-def test_render_and_unsupported_saving():
+def test_render():
     env = gym.make(ID, n_walkers=3, render_mode="rgb_array")
     env.reset(seed=0)
     env.step(gamma_action(2.0))
     frame = env.render()
     assert frame.dtype == np.uint8
     assert frame.shape == (500, 500, 3)
-    with pytest.raises(NotImplementedError, match="get_state"):
-        env.unwrapped.get_state()
+
+
+def _continue(env, state, actions):
+    env.set_state(pickle.loads(pickle.dumps(state)))
+    return [env.step(a) for a in actions]
+
+
+def test_saved_state_replays_the_continuation_bit_for_bit():
+    """After set_state the same actions give the same steps, byte for byte.
+
+    The state holds the swarm core, its engine state and noise streams, the plate's command
+    and outputs (and the vector env's autoreset flags).
+    """
+    rng = np.random.default_rng(0)
+    env = gym.make(ID, n_walkers=4).unwrapped
+    env.reset(seed=3)
+    for _ in range(3):
+        env.step(gamma_action(rng.uniform(0, 6)))
+    saved = env.get_state()
+    actions = [gamma_action(rng.uniform(0, 6)) for _ in range(6)]
+    first, again = _continue(env, saved, actions), _continue(env, saved, actions)
+    for one, two in zip(first, again, strict=True):
+        np.testing.assert_array_equal(one[0], two[0])
+        assert one[1:4] == two[1:4]
+        assert one[4] == two[4]
+    vec = gym.make_vec(
+        ID, num_envs=2, vectorization_mode="vector_entry_point", n_walkers=3, max_episode_steps=4
+    )
+    vec.reset(seed=1)
+    vec.step(np.zeros((2, 1), np.float32))
+    saved = vec.get_state()
+    actions = [rng.uniform(-1, 1, (2, 1)).astype(np.float32) for _ in range(6)]  # an autoreset
+    first, again = _continue(vec, saved, actions), _continue(vec, saved, actions)
+    for one, two in zip(first, again, strict=True):
+        for x, y in zip(one[:4], two[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+    other = gym.make(ID, n_walkers=5).unwrapped
+    other.reset(seed=0)
+    with pytest.raises(ValueError, match="n_walkers"):
+        other.set_state(env.get_state())

@@ -1,7 +1,7 @@
 """Save and restore an env: the state behind ``get_state()`` / ``set_state(state)``.
 
-Every env of the package (the three Gymnasium envs, their native vector envs and
-``swarm_v0``) has ``get_state()``, which returns an :class:`EnvState`, and
+Every env of the package (the Gymnasium envs, CiliaSwarm-v0 included, their native vector envs
+and ``swarm_v0``) has ``get_state()``, which returns an :class:`EnvState`, and
 ``set_state(state)``, which puts the env back to it. Restoring a state and stepping with the
 same actions reproduces the original continuation bit for bit: observations, rewards,
 terminations, infos and the noise, because the state holds everything a step reads:
@@ -50,8 +50,9 @@ ENV_FIELDS = {
     "vector": ("_np_random", "_np_random_seed", "_rngs", "_steps", "_done"),
     "swarm": ("_np_random", "agents"),
 }
-#: The objects under a core whose arrays and generators a state holds.
-CORE_PARTS = ("core", "core.state", "core.task")
+#: The objects under a core whose arrays and generators a state holds (a part a core does not
+#: have is skipped: ``core.swarm`` is the plate env's swarm core).
+CORE_PARTS = ("core", "core.state", "core.task", "core.swarm", "core.swarm.state")
 
 
 @dataclass(frozen=True)
