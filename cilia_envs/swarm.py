@@ -41,6 +41,7 @@ from cilia_envs.physics.active_solid import (
 )
 from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
 from cilia_envs.physics.designs import Design, get_design
+from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, check_gamma_map, default_map
 from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm
 
@@ -67,8 +68,13 @@ class SwarmConfig:
         k_neighbors: nearest walkers in each observation (>= 0; at most W - 1 are used).
         control_dt: control interval (s, > 0).
         physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
-            Default 1 ms (``dt = 0.0036 t0``), five times finer than the single-walker envs':
-            walkers meeting corner to corner at Gamma >= 4 diverge at 2–5 ms.
+            Default 5 ms (``dt = 0.018 t0``), the single-walker envs' step; checked at
+            construction against the walker-collision bound of ``scheme``.
+        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`); default
+            ``"symplectic"`` (symplectic Euler: the pose moves with the updated velocity),
+            whose contact bound is ``2 sqrt(M / k)`` instead of Euler's ``1 / k``. Euler at
+            5 ms diverges when walkers meet corner to corner at Gamma >= 4; ``"euler"`` with
+            ``physics_dt=0.001`` is the env before version 0.2.
         task: ``"mode"`` (cooperative) or ``"none"`` (passive).
         gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
@@ -89,7 +95,8 @@ class SwarmConfig:
     torque_max: float = 1.0
     k_neighbors: int = 3
     control_dt: float = 0.1
-    physics_dt: float = 0.001
+    physics_dt: float = 0.005
+    scheme: str = "symplectic"
     task: str = "mode"
     gamma_cost: float = 0.01
     nudge_cost: float = 0.05
@@ -127,6 +134,7 @@ class SwarmConfig:
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
         if self.task not in TASKS:
             raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
+        scheme_code(self.scheme)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
         ratio = self.control_dt / self.physics_dt
@@ -168,7 +176,9 @@ class SwarmCore:
         #: ring radius: the body's edge, BODY_MARGIN beyond its units, meets the wall
         ring = cfg.arena_radius_cm / vib.length_unit_cm + sigma - BODY_MARGIN
         self.boundary = DiskArena(ring, n_pinned=si_pinned_count(ring))
-        params = ActiveSolidParams(inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt)
+        params = ActiveSolidParams(
+            inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt, scheme=cfg.scheme
+        )
         self.solid = ActiveSolid(
             self.design,
             params,
@@ -480,7 +490,8 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     | ``nudges`` | False | add force and torque actions |
     | ``force_max`` / ``torque_max`` | 0.5 / 1.0 | nudge bounds |
     | ``k_neighbors`` | 3 | neighbours observed |
-    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.001 s | control interval / engine step |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``scheme`` | ``"symplectic"`` | engine scheme (``"euler"``, ``"heun"``, ``"symplectic"``) |
     | ``task`` | ``"mode"`` | ``"mode"`` or ``"none"`` |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
@@ -511,9 +522,14 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         theta_u'           = (1/tau_n) n_u^perp . (V_i + w_i r_u^perp)
                              + sqrt(2 D_e(Gamma_i) / tau_n) xi_u
 
-    Euler–Maruyama at ``dt = physics_dt / t0`` (0.0036 by default: the WCA core between two
-    walkers' units is far stiffer than the ring's averaged push, and with ``M_e = 4`` a
-    collision at Gamma = 4–6 blew up steps of 0.007–0.018 within 20–100 s). ``M = M_e = 4``
+    Symplectic Euler at ``dt = physics_dt / t0`` (0.018 by default): each step updates the
+    velocities from the forces at the current pose, then moves the pose with the new
+    velocities (the unit angles take the Euler step). The WCA core between two walkers' units
+    is far stiffer than the ring's averaged push; Euler, which gains energy on every
+    under-resolved contact, needs ``dt < 1 / k`` there (0.012 at Gamma = 6, and with
+    ``M_e = 4`` a collision at Gamma = 4–6 blew up steps of 0.007–0.018 within 20–100 s), the
+    symplectic step only ``dt < 2 sqrt(M / k)`` at the collision's deepest stiffness (0.031
+    for two corners meeting head-on at Gamma = 6; ``docs/physics.md``). ``M = M_e = 4``
     and, by the isotropic Gamma map, ``a(Gamma) = u^0.5``, ``D_e = a min(0.1 u, 0.35)``,
     ``u = Gamma - 1``: in the paper's units ``M(Gamma) = 4 u^0.5`` and
     ``D(Gamma) = min(0.1 u, 0.35)`` (``M = 2.83``, ``D = 0.05`` at the paper's Gamma = 1.5).
@@ -531,7 +547,8 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     - The Gamma map is the envs' calibrated power law, not a measured one.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version (before 0.2.0 released: Euler–Maruyama at 1 ms; now symplectic
+      Euler at 5 ms, the old engine by ``scheme="euler", physics_dt=0.001``).
     """
 
     viewer_title = "swarm_v0"

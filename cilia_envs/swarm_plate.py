@@ -69,7 +69,8 @@ class SwarmPlateConfig:
         force_max: largest nudge force per component (``gamma V_ref``, > 0).
         torque_max: largest nudge torque over the moment of inertia (rad per ``t0``, > 0).
         control_dt: control interval (s, > 0).
-        physics_dt: engine step (s, > 0; swarm_v0's 1 ms); ``control_dt / physics_dt`` an integer.
+        physics_dt: engine step (s, > 0; swarm_v0's 5 ms); ``control_dt / physics_dt`` an integer.
+        scheme: the engine's scheme (swarm_v0's ``"symplectic"``).
         init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
         vibration: the Gamma map; None: the design's preset (swarm_v0's).
         trail_length: past centre positions drawn per walker (>= 0; kept only when rendering).
@@ -92,7 +93,8 @@ class SwarmPlateConfig:
     force_max: float = 0.5
     torque_max: float = 1.0
     control_dt: float = 0.1
-    physics_dt: float = 0.001
+    physics_dt: float = 0.005
+    scheme: str = "symplectic"
     init: str = "random"
     vibration: GammaMap | None = None
     trail_length: int = 50
@@ -148,6 +150,7 @@ class SwarmPlateConfig:
             k_neighbors=0,
             control_dt=self.control_dt,
             physics_dt=self.physics_dt,
+            scheme=self.scheme,
             task="none",
             gamma_cost=0.0,
             nudge_cost=0.0,
@@ -487,7 +490,8 @@ class CiliaSwarmEnv(CoreEnv):
     | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
     | ``nudges`` | False | add a global force and torque |
     | ``force_max`` / ``torque_max`` | 0.5 / 1.0 | nudge bounds |
-    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.001 s | control interval / engine step |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``scheme`` | ``"symplectic"`` | engine scheme (``"euler"``, ``"heun"``, ``"symplectic"``) |
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
     | ``vibration`` | ``VibrationMap.isotropic(0.3)`` | the Gamma map |
     | ``trail_length`` | 50 | rendered trail (steps; kept only with a ``render_mode``) |
@@ -520,7 +524,7 @@ class CiliaSwarmEnv(CoreEnv):
     ## Physics
     swarm_v0's (:class:`~cilia_envs.swarm.SwarmParallelEnv`): Eqs. (rigid_2D) of the SI per
     walker with the ring's pinned WCA particles and WCA contacts between units of different
-    walkers, Euler–Maruyama at ``dt = physics_dt / t0`` (1 ms = 0.0036 ``t0``), every walker
+    walkers, symplectic Euler at ``dt = physics_dt / t0`` (5 ms = 0.018 ``t0``), every walker
     driven by the same ``a(Gamma)`` and noise ``D_e(Gamma)`` of the isotropic Gamma map. The
     mode of each walker is CiliaWalker2D-v0's step-by-step classifier on its interval
     velocities.
@@ -533,7 +537,8 @@ class CiliaSwarmEnv(CoreEnv):
       Gamma map is the envs' calibrated power law.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version (before 0.2.0 released: Euler–Maruyama at 1 ms; now symplectic
+      Euler at 5 ms, the old engine by ``scheme="euler", physics_dt=0.001``).
     """
 
     core_class = PlateCore

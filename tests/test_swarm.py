@@ -12,8 +12,8 @@ from cilia_envs.rendering import draw_swarm
 from cilia_envs.swarm import SwarmConfig, SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
-#: the API and seeding checks do not need the 1 ms step of hard collisions
-FAST = {**SMALL, "physics_dt": 0.00125}  # inside the walker-collision bound with nudges
+#: the default 5 ms symplectic step is inside the walker-collision bound with nudges
+FAST = SMALL
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6
 PAPER_ACTION = np.array([2 * 1.5 / 6.0 - 1.0], dtype=np.float32)
 
@@ -194,7 +194,8 @@ def test_cooperative_reward_is_the_fraction_in_the_commanded_mode():
 def test_default_gamma_map_is_the_10x10_walkers_isotropic_map():
     env = swarm_v0.parallel_env(**SMALL)
     assert env.core.vibration == VibrationMap.isotropic(spacing_cm=0.3)
-    assert env.core.dt == pytest.approx(0.001 / (0.3 / 1.08))  # physics_dt / t0
+    assert env.core.dt == pytest.approx(0.005 / (0.3 / 1.08))  # physics_dt / t0
+    assert env.core.solid.params.scheme == "symplectic"
     # the ring sits where the body's edge meets the 8 cm wall: 8 / 0.3 + sigma - margin
     assert env.core.boundary.radius == pytest.approx(8.0 / 0.3 + 0.9 - 0.5)
     with pytest.raises(TypeError, match="GammaMap"):
@@ -220,7 +221,7 @@ def test_draw_swarm_draws_every_walker():
 
 @pytest.mark.slow
 def test_default_step_survives_strong_vibration_collisions():
-    # 10 aligned walkers at Gamma = 6 collide hard; 2-5 ms steps diverged within 20-100 s
+    # 10 aligned walkers at Gamma = 6 collide hard; Euler's 2-5 ms steps diverged in 20-100 s
     env = swarm_v0.parallel_env(n_walkers=10, init="aligned", task="none", max_cycles=1000)
     env.reset(seed=0)
     full = {a: np.ones(1, dtype=np.float32) for a in env.agents}

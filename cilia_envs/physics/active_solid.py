@@ -540,12 +540,24 @@ class ActiveSolid:
             flight = 2.0 * (arena.radius - arena.sigma - self.design.radius) / speed
             limits.append(
                 (
-                    impact_step_limit(inertia, k_imp, flight),
+                    self._impact_limit(inertia, k_imp, flight),
                     f"an impact on the arena ring at speed {speed:.3g}, M = "
                     f"{inertia:g} (stiffness {k_imp:.3g})",
                 )
             )
         return limits
+
+    def _impact_limit(self, inertia: float, stiffness: float, flight: float) -> float:
+        """The step limit of an impact reaching ``stiffness``, for this engine's scheme.
+
+        Euler and Heun gain energy on an under-resolved contact, so their bound is the bounce
+        balance (:func:`impact_step_limit`); symplectic Euler contracts phase-space area and
+        gains none, so for it an impact only needs the linearised contact at its deepest
+        stiffness to be stable (:func:`contact_step_limit`).
+        """
+        if self.params.scheme == "symplectic":
+            return contact_step_limit(inertia, stiffness, "symplectic")
+        return impact_step_limit(inertia, stiffness, flight)
 
     def _pair_limits(
         self, arena: DiskArena, inertia: float, speed: float, positions: np.ndarray, polar: bool
@@ -571,7 +583,7 @@ class ActiveSolid:
             flight = (arena.radius - arena.sigma - self.design.radius) / speed
             limits.append(
                 (
-                    impact_step_limit(inertia, k_imp, flight),
+                    self._impact_limit(inertia, k_imp, flight),
                     f"a head-on collision of two walkers at speed {speed:.3g}, M = "
                     f"{inertia:g} (stiffness {k_imp:.3g})",
                 )

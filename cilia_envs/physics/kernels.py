@@ -48,6 +48,7 @@ POLAR = 0
 BISTABLE = 1
 EULER = 0
 HEUN = 1
+SYMPLECTIC = 2
 #: Speeds above this (in units of V0) are taken as a numerical blow-up.
 SPEED_LIMIT = 1.0e4
 
@@ -169,6 +170,13 @@ def _advance_1d_impl(
             v0 = _drift_1d(yb, f0, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
             if scheme == EULER:
                 for j in range(size):
+                    yb[j] += dt * f0[j]
+                if m == 0.0:
+                    yb[1] = v0
+            elif scheme == SYMPLECTIC:
+                yb[1] += dt * f0[1]
+                yb[0] += dt * (yb[1] if m > 0.0 else f0[0])  # moves with the new velocity
+                for j in range(2, size):
                     yb[j] += dt * f0[j]
                 if m == 0.0:
                     yb[1] = v0
@@ -470,6 +478,18 @@ def _advance_2d_impl(
                     if inertia[first + w] == 0.0:
                         for j in range(3):
                             ys[w, 3 + j] = veff[w, j]
+            elif scheme == SYMPLECTIC:
+                for w in range(n_walkers):
+                    momentum = inertia[first + w] > 0.0
+                    for j in range(3):
+                        if momentum:  # velocity first, then the pose moves with the new one
+                            ys[w, 3 + j] += dt * f0[w, 3 + j]
+                            ys[w, j] += dt * ys[w, 3 + j]
+                        else:
+                            ys[w, j] += dt * f0[w, j]
+                            ys[w, 3 + j] = veff[w, j]
+                    for j in range(6, size):
+                        ys[w, j] += dt * f0[w, j]
             else:
                 for w in range(n_walkers):
                     for j in range(3):

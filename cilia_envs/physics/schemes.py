@@ -8,6 +8,11 @@ angles ``theta_i`` and polarizations ``m_i`` with a constant amplitude ``sqrt(2 
 * ``"heun"`` — stochastic Heun (trapezoidal predictor–corrector with the same increment):
   ``y* = y_n + dt f(y_n) + g dW_n``, ``y_{n+1} = y_n + dt/2 [f(y_n) + f(y*)] + g dW_n``.
   Deterministic order 2; for additive noise strong order 1 and weak order 2.
+* ``"symplectic"`` — symplectic (semi-implicit) Euler for the momentum: the velocities
+  ``V, omega`` take the Euler step, then the pose ``X, Y, phi`` moves with the *new*
+  velocities, ``x_{n+1} = x_n + dt v_{n+1}``; the unit angles and polarizations take the Euler
+  step with ``V_n`` and the same noise. One drift evaluation per step, as Euler; weak and strong
+  order 1. For ``M = 0`` (no momentum) it is Euler.
 
 The velocity relaxation ``M V' = F - V`` has the amplification factor ``1 - z`` (Euler) or
 ``1 - z + z^2/2`` (Heun) per step, ``z = dt / M``; both stay below 1 in modulus only for
@@ -23,6 +28,11 @@ oscillates (``4 M k > 1``), ``dt < 4 M / (1 + sqrt(1 - 4 M k))`` otherwise, ``dt
 into the ring (:meth:`~cilia_envs.physics.boundaries.DiskArena.contact_stiffness`): this is the
 limit a strong drive (large Gamma) or a coarse ``dt`` breaks.
 
+Symplectic Euler on the same contact has the step matrix of :func:`symplectic_step_matrix`,
+whose determinant ``1 - dt/M`` is below 1: it contracts phase-space area and never gains
+energy, and it is stable up to ``dt = (sqrt(1 + 4 M k) - 1) / k``, about ``2 sqrt(M / k)``: for
+the walkers' stiff WCA contacts (``M = 4``, ``k`` = 80 at Gamma = 6) 35 times Euler's ``1 / k``.
+
 An inertial walker (``M > 0``) also *hits* the ring: arriving at speed ``V`` it presses deeper
 than its static load, to a stiffness ``k_imp`` (:meth:`~cilia_envs.physics.boundaries.DiskArena.
 impact_stiffness`). Euler gains energy on an under-resolved oscillation (``|1 + z|^2 = 1 - dt/M +
@@ -32,6 +42,8 @@ the energy grows by ``exp(pi omega dt)``. Between bounces friction takes it back
 the flights lose leaves faster than it came, bounce after bounce, and escapes the ring: that is
 the divergence seen. :func:`impact_step_limit` asks the gain to be at most half the loss,
 ``pi omega dt <= T / M`` (``docs/physics.md``: the measured onset lies at 1.5-2 times that step).
+Symplectic Euler has no such gain; its impact bound is the linear one at ``k_imp``
+(:meth:`~cilia_envs.physics.active_solid.ActiveSolid.contact_step_limit`).
 """
 
 from __future__ import annotations
@@ -43,10 +55,10 @@ import numpy as np
 from cilia_envs.validation import check_positive
 
 #: Scheme names and the integer codes the kernels take.
-SCHEMES: dict[str, int] = {"euler": 0, "heun": 1}
+SCHEMES: dict[str, int] = {"euler": 0, "heun": 1, "symplectic": 2}
 
 #: Deterministic order of accuracy of each scheme (checked by the convergence tests).
-ORDER: dict[str, int] = {"euler": 1, "heun": 2}
+ORDER: dict[str, int] = {"euler": 1, "heun": 2, "symplectic": 1}
 
 
 def scheme_code(name: str) -> int:
@@ -97,6 +109,8 @@ def contact_step_limit(inertia: float, stiffness: float, scheme: str = "euler") 
         ``k = 0`` and ``M = 0``. Found by bracketing and bisection on the exact amplification.
     """
     scheme_code(scheme)
+    if scheme == "symplectic" and inertia > 0:
+        return _symplectic_contact_limit(inertia, stiffness)
     if inertia > 0:
         lam = np.roots([inertia, 1.0, stiffness]).astype(complex)
     elif stiffness > 0:
@@ -113,6 +127,31 @@ def contact_step_limit(inertia: float, stiffness: float, scheme: str = "euler") 
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if stable(mid) else (lo, mid)
     return lo
+
+
+def symplectic_step_matrix(inertia: float, stiffness: float, dt: float) -> np.ndarray:
+    """One symplectic-Euler step of ``M x'' + x' + k x = 0`` on ``(x, v)``, ``M > 0``.
+
+    ``v_{n+1} = v_n + dt (-k x_n - v_n) / M``, then ``x_{n+1} = x_n + dt v_{n+1}``.
+    """
+    a = dt / inertia
+    return np.array(
+        [[1.0 - a * dt * stiffness, dt * (1.0 - a)], [-a * stiffness, 1.0 - a]], dtype=float
+    )
+
+
+def _symplectic_contact_limit(inertia: float, stiffness: float) -> float:
+    """Largest ``dt`` keeping both eigenvalues of :func:`symplectic_step_matrix` inside 1.
+
+    The determinant is ``1 - dt/M`` (the step contracts phase-space area: unlike Euler it
+    never gains energy on an oscillation) and the trace ``2 - dt/M - dt^2 k/M``. Both
+    eigenvalues lie inside the unit circle for ``dt < 2 M`` and ``trace > -(1 + det)``, i.e.
+    ``k dt^2 + 2 dt - 4 M < 0``: ``dt < (sqrt(1 + 4 M k) - 1) / k``, about ``2 sqrt(M / k)``
+    for a stiff contact (Euler's ``dt < 1 / k`` is ``2 sqrt(M k)`` times smaller).
+    """
+    if stiffness <= 0:
+        return 2.0 * inertia
+    return min(2.0 * inertia, (math.sqrt(1.0 + 4.0 * inertia * stiffness) - 1.0) / stiffness)
 
 
 def impact_step_limit(inertia: float, stiffness: float, flight: float) -> float:

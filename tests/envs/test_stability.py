@@ -100,12 +100,31 @@ CROWD = {"n_walkers": 8, "arena_radius_cm": 9.0}
 def test_walker_collisions_bound_the_swarm_but_not_a_lone_walker():
     from cilia_envs import swarm_v0
 
-    message = _swarm_rejection(gamma_max=100.0, **CROWD)
+    message = _swarm_rejection(gamma_max=40.0, **CROWD)
     assert "collision of two walkers" in message
-    swarm_v0.parallel_env(gamma_max=100.0, n_walkers=1)  # the ring alone admits it
+    swarm_v0.parallel_env(gamma_max=40.0, n_walkers=1)  # the ring alone admits it
+    # Euler's bound (the bounce balance) is the stricter: it rejects Gamma = 100 for a lone
+    # walker only at 5 ms, the symplectic step only beyond 53 there and 100 at 3.45 ms
+    euler = {"scheme": "euler", "physics_dt": 0.001}
+    assert "collision of two walkers" in _swarm_rejection(gamma_max=100.0, **CROWD, **euler)
+    swarm_v0.parallel_env(gamma_max=100.0, n_walkers=1, **euler)
 
 
+@pytest.mark.parametrize("scheme", [{}, {"scheme": "euler", "physics_dt": 0.001}])
 @pytest.mark.parametrize("fraction", [1.0, 0.9])
-def test_the_swarm_at_and_inside_its_bound_does_not_diverge(fraction):
-    gamma_max = fraction * _largest(_swarm_rejection(gamma_max=100.0, **CROWD), "gamma_max")
-    assert _swarm_divergences(gamma_max=gamma_max, **CROWD) == 0
+def test_the_swarm_at_and_inside_its_bound_does_not_diverge(fraction, scheme):
+    message = _swarm_rejection(gamma_max=100.0, **CROWD, **scheme)
+    gamma_max = fraction * _largest(message, "gamma_max")
+    assert _swarm_divergences(gamma_max=gamma_max, **CROWD, **scheme) == 0
+
+
+def test_euler_diverges_at_the_symplectic_default_step(monkeypatch):
+    # Why the swarm steps with symplectic Euler: at its 5 ms default (Gamma = 6, crowded)
+    # Euler-Maruyama blows up collisions (its bound is 3.4 ms), the symplectic step does not,
+    # even at Gamma = 40, three times beyond its own bound (13.65)
+    import cilia_envs.swarm
+
+    monkeypatch.setattr(cilia_envs.swarm, "check_contact_stability", lambda *args: None)
+    assert _swarm_divergences(gamma_max=6.0, scheme="euler", **CROWD) > 0
+    assert _swarm_divergences(gamma_max=6.0, **CROWD) == 0
+    assert _swarm_divergences(gamma_max=40.0, **CROWD) == 0

@@ -42,6 +42,10 @@ def reference_1d(
         f0, v0 = rhs(y)
         if scheme == "euler":
             new, vel = y + dt * f0, v0
+        elif scheme == "symplectic":  # the velocity first, the position with the new one
+            new, vel = y + dt * f0, v0
+            if M > 0:
+                new[0] = y[0] + dt * new[1]
         else:
             pred = y + dt * f0
             pred[2:] += amp * xi
@@ -147,6 +151,10 @@ def reference_2d(
         f0, (v0, w0) = rhs(y)
         if scheme == "euler":
             new, vel, w = y + dt * f0, v0, w0
+        elif scheme == "symplectic":  # the velocities first, the pose with the new ones
+            new, vel, w = y + dt * f0, v0, w0
+            if M > 0:
+                new[:3] = y[:3] + dt * new[3:6]
         else:
             pred = y + dt * f0
             pred[6:] += amp * xi

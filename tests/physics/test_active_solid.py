@@ -77,7 +77,7 @@ def test_external_force_alone_drives_at_its_magnitude():
 
 
 # --- independent reference implementation ----------------------------------------------------
-@pytest.mark.parametrize("scheme", ["euler", "heun"])
+@pytest.mark.parametrize("scheme", ["euler", "heun", "symplectic"])
 @pytest.mark.parametrize(
     ("design", "inertia"), [("square5", 3.0), ("bidirectional5", 3.0), ("square5", 0.0)]
 )
@@ -108,7 +108,7 @@ def test_1d_kernel_matches_numpy_reference(scheme, design, inertia):
     np.testing.assert_allclose(state.units[0], ref[-1, 2:], rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("scheme", ["euler", "heun"])
+@pytest.mark.parametrize("scheme", ["euler", "heun", "symplectic"])
 @pytest.mark.parametrize(
     ("design", "inertia", "arena"),
     [
@@ -145,7 +145,7 @@ def test_2d_kernel_matches_numpy_reference(scheme, design, inertia, arena):
 
 
 # --- convergence order -----------------------------------------------------------------------
-@pytest.mark.parametrize(("scheme", "order"), [("euler", 1), ("heun", 2)])
+@pytest.mark.parametrize(("scheme", "order"), [("euler", 1), ("heun", 2), ("symplectic", 1)])
 def test_deterministic_convergence_order(scheme, order):
     """D = 0, free space: halving dt divides the error at t = 4 by 2^order."""
 
@@ -157,14 +157,14 @@ def test_deterministic_convergence_order(scheme, order):
         solid.advance(state, round(4.0 / dt))
         return state.y[0].copy()
 
-    exact = final(1e-4 if scheme == "euler" else 5e-4)
+    exact = final(5e-4 if scheme == "heun" else 1e-4)
     errors = [np.max(np.abs(final(dt) - exact)) for dt in (0.04, 0.02, 0.01)]
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     np.testing.assert_allclose(np.log2(ratios), order, atol=0.25)
 
 
 # --- skipping what is not needed -------------------------------------------------------------
-@pytest.mark.parametrize("scheme", ["euler", "heun"])
+@pytest.mark.parametrize("scheme", ["euler", "heun", "symplectic"])
 def test_culled_ring_equals_brute_force_bit_for_bit(scheme):
     params = ActiveSolidParams(inertia=1.0, noise=0.2, scheme=scheme)
     arena = DiskArena(radius=12.0)

@@ -10,12 +10,14 @@ from cilia_envs.physics.schemes import (
     contact_step_limit,
     impact_step_limit,
     scheme_code,
+    symplectic_step_matrix,
 )
 
 
 def test_scheme_codes_and_orders_cover_the_same_schemes():
-    assert set(SCHEMES) == set(ORDER) == {"euler", "heun"}
+    assert set(SCHEMES) == set(ORDER) == {"euler", "heun", "symplectic"}
     assert scheme_code("heun") == 1
+    assert scheme_code("symplectic") == 2
     with pytest.raises(ValueError, match="one of"):
         scheme_code("rk4")
 
@@ -67,3 +69,30 @@ def test_impact_step_limit_balances_the_bounce_gain_and_the_flight_loss():
     gain = math.pi * math.sqrt(k / inertia) * dt  # log energy gain of one contact
     assert gain == pytest.approx(0.5 * 2 * flight / inertia)  # half the flight's friction loss
     assert impact_step_limit(0.0, k, flight) == math.inf
+
+
+@pytest.mark.parametrize(("inertia", "k"), [(4.0, 81.5), (1.0, 50.0), (4.0, 1.67e4), (0.5, 0.1)])
+def test_symplectic_contact_limit_is_where_the_step_matrix_leaves_the_unit_circle(inertia, k):
+    dt = contact_step_limit(inertia, k, "symplectic")
+
+    def radius(step):
+        return np.max(np.abs(np.linalg.eigvals(symplectic_step_matrix(inertia, k, step))))
+
+    assert radius(0.999 * dt) < 1.0 < radius(1.001 * dt) or dt == 2 * inertia
+    assert np.linalg.det(symplectic_step_matrix(inertia, k, dt)) == pytest.approx(1 - dt / inertia)
+    # about 2 sqrt(M / k) for a stiff contact, 2 sqrt(M k) times Euler's 1 / k
+    if 4 * inertia * k > 100:
+        assert dt == pytest.approx(2 * math.sqrt(inertia / k), rel=0.1)
+        assert dt / contact_step_limit(inertia, k, "euler") > math.sqrt(inertia * k)
+
+
+def test_symplectic_overdamped_limit_is_eulers():
+    assert contact_step_limit(0.0, 25.0, "symplectic") == contact_step_limit(0.0, 25.0, "euler")
+
+
+def test_symplectic_step_matrix_matches_one_kernel_step():
+    # the matrix is the kernel's update on the linear contact x'' = (-k x - v) / M
+    inertia, k, dt, x, v = 2.0, 30.0, 0.05, 0.3, -0.7
+    v_new = v + dt * (-k * x - v) / inertia
+    expected = [x + dt * v_new, v_new]
+    np.testing.assert_allclose(symplectic_step_matrix(inertia, k, dt) @ [x, v], expected)
