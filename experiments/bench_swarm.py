@@ -16,9 +16,15 @@ the states after 100 steps (they must agree bit for bit) and the number of conta
 Beside it, arenas batched (B = 4, the vector form) at n = 10 to show where the cores go: arenas
 are the parallel axis, the walkers of one arena are looped on one core.
 
+The envs, old engine against new (``--envs``): ``swarm_v0`` at n = 8 and ``CiliaSwarm-v0`` at
+n = 10 (uniform random actions, default arena), each with the engine of before version 0.2
+(Euler–Maruyama at 1 ms) and of now (symplectic Euler at 5 ms), timed in interleaved rounds
+(:func:`bench_envs.interleaved`): env-steps and agent-steps per second and the ratio, medians
+over rounds.
+
 Usage::
 
-    python experiments/bench_swarm.py [--quick] [--out results]
+    python experiments/bench_swarm.py [--quick] [--envs] [--out results]
 
 Writes ``bench_swarm.json`` and ``.csv`` into ``--out`` with the machine, versions and commit;
 ``docs/benchmarks.md`` (section "Swarm") quotes a run of it.
@@ -38,11 +44,17 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_active_solid import median_rate, metadata
+from bench_envs import interleaved
 
 from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
 from cilia_envs.physics.boundaries import DiskArena, si_pinned_count
 
 WALKERS = (1, 2, 5, 10, 20, 30, 40, 50)
+#: The swarm envs' engine before version 0.2 and now.
+ENV_ENGINES = {
+    "before (euler, 1 ms)": {"scheme": "euler", "physics_dt": 0.001},
+    "now (symplectic, 5 ms)": {"scheme": "symplectic", "physics_dt": 0.005},
+}
 PARAMS = ActiveSolidParams(inertia=1.0, noise=0.2)
 
 
@@ -123,6 +135,65 @@ def batched(n: int, n_systems: int, repeats: int, target_s: float) -> float:
     return median_rate(lambda: solid.advance(state, steps), steps * n * n_systems, repeats)
 
 
+def swarm_v0_runner(n_walkers: int, engine: dict):
+    """``run(k)``: k parallel steps of swarm_v0 at uniform random actions (resets at the end)."""
+    from cilia_envs import swarm_v0
+
+    env = swarm_v0.parallel_env(n_walkers=n_walkers, **engine)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            actions = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents}
+            env.step(actions)
+            if not env.agents:
+                env.reset()
+
+    return run
+
+
+def plate_runner(n_walkers: int, engine: dict):
+    """``run(k)``: k steps of ``gym.make("CiliaSwarm-v0")`` at uniform random actions."""
+    import gymnasium as gym
+
+    import cilia_envs  # noqa: F401 (registers the envs)
+
+    env = gym.make("CiliaSwarm-v0", n_walkers=n_walkers, **engine)
+    env.reset(seed=0)
+    env.action_space.seed(0)
+
+    def run(k: int) -> None:
+        for _ in range(k):
+            _, _, term, trunc, _ = env.step(env.action_space.sample())
+            if term or trunc:
+                env.reset()
+
+    return run
+
+
+def env_rates(repeats: int, calls: int) -> list[dict]:
+    """Env- and agent-steps/s of both swarm envs with each of :data:`ENV_ENGINES`, interleaved."""
+    rows = []
+    for env_id, n, make in (("swarm_v0", 8, swarm_v0_runner), ("CiliaSwarm-v0", 10, plate_runner)):
+        runners = {label: make(n, engine) for label, engine in ENV_ENGINES.items()}
+        seconds = interleaved(runners, dict.fromkeys(runners, calls), repeats)
+        before = np.array(seconds[next(iter(ENV_ENGINES))])
+        for label in ENV_ENGINES:
+            rate = float(np.median(1.0 / np.array(seconds[label])))
+            rows.append(
+                {
+                    "env": env_id,
+                    "n_walkers": n,
+                    "engine": label,
+                    "env_steps_per_s": rate,
+                    "agent_steps_per_s": rate * (n if env_id == "swarm_v0" else 1),
+                    "ratio_to_before": float(np.median(before / np.array(seconds[label]))),
+                }
+            )
+    return rows
+
+
 def run(quick: bool = False) -> dict:
     """Every measurement; returns ``{"rows": [...], "scaling": {...}}``."""
     repeats = 3 if quick else 5
@@ -150,11 +221,26 @@ def run(quick: bool = False) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="three sizes, shorter repeats")
+    parser.add_argument("--envs", action="store_true", help="only the envs, old engine vs new")
     parser.add_argument("--out", type=Path, default=Path("results"))
     args = parser.parse_args(argv)
-    results = run(quick=args.quick)
     meta = metadata()
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.envs:
+        rows = env_rates(repeats=3 if args.quick else 5, calls=20 if args.quick else 200)
+        (args.out / "bench_swarm_envs.json").write_text(
+            json.dumps({"meta": meta, "rows": rows}, indent=2)
+        )
+        print(" | ".join(f"{k}={v}" for k, v in meta.items()))
+        print("| env | n | engine | env-steps/s | agent-steps/s | ratio to before |")
+        print("|---|---|---|---|---|---|")
+        for r in rows:
+            print(
+                f"| {r['env']} | {r['n_walkers']} | {r['engine']} | {r['env_steps_per_s']:.4g} "
+                f"| {r['agent_steps_per_s']:.4g} | {r['ratio_to_before']:.2f}x |"
+            )
+        return 0
+    results = run(quick=args.quick)
     (args.out / "bench_swarm.json").write_text(json.dumps({"meta": meta, **results}, indent=2))
     keys = list(results["rows"][0])
     with open(args.out / "bench_swarm.csv", "w", newline="") as fh:
