@@ -7,13 +7,15 @@ they record the same things under the same names:
   package asked for (None when it is not installed);
 * :func:`machine`: platform, processor, CPU count, load average and numba's thread count;
 * :func:`git_commit`: the commit of the source tree the package was imported from (None for an
-  installed copy outside a git checkout).
+  installed copy outside a git checkout);
+* :func:`write_record`: a result as JSON with all three (the experiment scripts' ``--json``).
 """
 
 from __future__ import annotations
 
 import functools
 import importlib.metadata
+import json
 import os
 import platform
 import subprocess
@@ -66,3 +68,21 @@ def git_commit(short: bool = False) -> str | None:
         return None
     commit = done.stdout.strip()
     return commit if done.returncode == 0 and commit else None
+
+
+def write_record(path: str | Path, **fields: Any) -> Path:
+    """Write ``fields`` with the run's ``git_commit``, ``machine`` and ``versions`` as JSON.
+
+    The experiment scripts' ``--json`` output: the parent folders are created, values JSON
+    cannot encode are written as their ``str``. Returns the path.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    record = {
+        **fields,
+        "git_commit": git_commit(),
+        "machine": machine(),
+        "versions": package_versions(),
+    }
+    path.write_text(json.dumps(record, indent=1, default=str))
+    return path

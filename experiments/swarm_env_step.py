@@ -22,7 +22,6 @@ the engine calls' and the classifier's, compilation excluded (one warm-up interv
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,7 +32,7 @@ from tqdm import tqdm
 from cilia_envs.accuracy.estimates import standard_error
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.analysis.switching import switching_events
-from cilia_envs.run_info import git_commit, machine, package_versions
+from cilia_envs.run_info import write_record
 from cilia_envs.swarm import SwarmConfig, SwarmCore
 from cilia_envs.validation import check_positive
 
@@ -188,16 +187,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     rows = measure(args.gammas, args.engines, args.walkers, args.arenas, args.duration, args.seed)
     print("\n".join(markdown(rows)))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        record = {
-            "args": {k: v for k, v in vars(args).items() if k != "json"},
-            "rows": rows,
-            "differences": differences(rows),
-            "commit": git_commit(),
-            "machine": machine(),
-            "versions": package_versions(),
-        }
-        args.json.write_text(json.dumps(record, indent=1, default=str))
+        args_record = {k: v for k, v in vars(args).items() if k != "json"}
+        write_record(args.json, args=args_record, rows=rows, differences=differences(rows))
 
 
 if __name__ == "__main__":

@@ -44,3 +44,15 @@ def test_sweeps_and_training_runs_record_the_same_versions():
     recorded = train.versions()
     assert recorded["git_commit"] == run_info.git_commit()
     assert recorded["cilia_envs"] == cilia_envs.__version__
+
+
+def test_write_record_adds_the_commit_machine_and_versions(tmp_path):
+    import json
+
+    path = run_info.write_record(tmp_path / "deep" / "out.json", rows=[1, 2], where=tmp_path)
+    saved = json.loads(path.read_text())
+    assert saved["rows"] == [1, 2]
+    assert saved["where"] == str(tmp_path)  # what JSON cannot encode is written as str
+    assert saved["git_commit"] == run_info.git_commit()
+    assert saved["versions"] == run_info.package_versions()
+    assert saved["machine"]["cpus"] == run_info.machine()["cpus"]

@@ -41,7 +41,7 @@ from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics.schemes import ORDER
 from cilia_envs.stats import SceneConfig, simulate, summarize, warm_up
 
-#: Weak order of the engine's schemes for its additive noise (Euler 1, Heun 2; the
+#: Weak order of the engine's schemes for its additive noise (Euler 1, Heun 2, symplectic 1; the
 #: deterministic orders of :data:`~cilia_envs.physics.schemes.ORDER`).
 WEAK_ORDER: dict[str, float] = {k: float(v) for k, v in ORDER.items()}
 #: Weak order of the cilium's semi-implicit scheme (first order, ``docs/cilium.md``).

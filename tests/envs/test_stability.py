@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import cilia_envs  # noqa: F401 (registers the envs)
+from experiments import swarm_stability
 
 
 def _rejection(**kwargs) -> str:
@@ -75,25 +76,6 @@ def _swarm_rejection(**kwargs) -> str:
     return str(info.value)
 
 
-def _swarm_divergences(steps: int = 200, **kwargs) -> int:
-    """Diverged steps of a swarm driven at extreme actions (80% full Gamma, else off)."""
-    from cilia_envs import swarm_v0
-
-    env = swarm_v0.parallel_env(**kwargs)
-    env.reset(seed=0)
-    rng, diverged = np.random.default_rng(0), 0
-    for t in range(steps):
-        actions = {
-            a: np.where(rng.random(env.action_space(a).shape) < 0.8, 1.0, -1.0).astype(np.float32)
-            for a in env.agents
-        }
-        infos = env.step(actions)[4]
-        diverged += sum(bool(info.get("diverged", False)) for info in infos.values())
-        if not env.agents:
-            env.reset(seed=t)
-    return diverged
-
-
 CROWD = {"n_walkers": 8, "arena_radius_cm": 9.0}
 
 
@@ -115,16 +97,15 @@ def test_walker_collisions_bound_the_swarm_but_not_a_lone_walker():
 def test_the_swarm_at_and_inside_its_bound_does_not_diverge(fraction, scheme):
     message = _swarm_rejection(gamma_max=100.0, **CROWD, **scheme)
     gamma_max = fraction * _largest(message, "gamma_max")
-    assert _swarm_divergences(gamma_max=gamma_max, **CROWD, **scheme) == 0
+    assert swarm_stability.divergences(gamma_max=gamma_max, **CROWD, **scheme) == 0
 
 
-def test_euler_diverges_at_the_symplectic_default_step(monkeypatch):
+def test_euler_diverges_at_the_symplectic_default_step():
     # Why the swarm steps with symplectic Euler: at its 5 ms default (Gamma = 6, crowded)
-    # Euler-Maruyama blows up collisions (its bound is 3.4 ms), the symplectic step does not,
-    # even at Gamma = 40, three times beyond its own bound (13.65)
-    import cilia_envs.swarm
-
-    monkeypatch.setattr(cilia_envs.swarm, "check_contact_stability", lambda *args: None)
-    assert _swarm_divergences(gamma_max=6.0, scheme="euler", **CROWD) > 0
-    assert _swarm_divergences(gamma_max=6.0, **CROWD) == 0
-    assert _swarm_divergences(gamma_max=40.0, **CROWD) == 0
+    # Euler-Maruyama blows up collisions (its bound is 2.9 at this step), the symplectic step
+    # does not, even at Gamma = 40, three times beyond its own bound (13.65)
+    with swarm_stability.unchecked():
+        assert swarm_stability.divergences(gamma_max=6.0, scheme="euler", **CROWD) > 0
+        assert swarm_stability.divergences(gamma_max=6.0, **CROWD) == 0
+        assert swarm_stability.divergences(gamma_max=40.0, **CROWD) == 0
+    assert swarm_stability.admitted_gamma("symplectic", 0.005, CROWD) == 13.65
