@@ -4,7 +4,7 @@ Usage (from the repository root)::
 
     PYTHONPATH=. python agents/plate_eval.py [--gammas 1.5 2.5 4 6] \
         [--runs runs/ppo/CiliaSwarm-v0_seed0] [--episodes 100] [--seed 1000000] [--batch 10] \
-        [--max-steps 2000] [--out scores.json]
+        [--max-steps 2000] [--out scores.json] [--plot protocol.png]
 
 The episodes follow :class:`agents.protocol.EvalProtocol`: episode ``i`` is reset with seed
 ``seed + i`` and runs the env's registered length (or ``--max-steps``). Episodes run ``batch`` at
@@ -20,6 +20,8 @@ a time on the native vector env with autoreset disabled. The same policy interfa
   protocol.
 
 :func:`~agents.protocol.summarize` gives the mean, the standard deviation and the 95% CI.
+``--plot`` draws, for each policy, its Gamma and the commanded and actual spinning fraction
+over the first protocol episode (:func:`trace_plate_episode`, :func:`agents.plots.plot_protocols`).
 """
 
 from __future__ import annotations
@@ -101,7 +103,33 @@ def run_plate_episodes(
     return {k: np.concatenate([p[k] for p in parts]) for k in PLATE_MEASURES}
 
 
-def _run_batch(venv: Any, policy: Any, seeds: Sequence[int]) -> dict[str, NDArray[np.float64]]:
+def trace_plate_episode(
+    make_policy: PolicyFactory,
+    env_kwargs: Mapping[str, Any] | None = None,
+    seed: int = EvalProtocol().seed,
+    max_steps: int | None = None,
+) -> dict[str, Any]:
+    """One episode's Gamma, actions, command and spinning fraction per interval (for plots).
+
+    The trace :func:`agents.plots.plot_protocols` draws (``command_name`` is
+    ``"commanded_fraction"``, ``mode`` the fraction spinning); the episode is the protocol's
+    episode seeded ``seed``, run as :func:`run_plate_episodes` runs it.
+    """
+    venv = make_plate_env(1, dict(env_kwargs or {}), max_steps)
+    policy = make_policy(venv)
+    if hasattr(policy, "reset"):
+        policy.reset([seed])
+    trace: dict[str, list] = {"time": [], "gamma": [], "actions": [], "command": [], "mode": []}
+    _run_batch(venv, policy, [seed], trace)
+    band = float(venv.unwrapped.config.band)
+    venv.close()
+    return {**trace, "command_name": "commanded_fraction", "band": band}
+
+
+def _run_batch(
+    venv: Any, policy: Any, seeds: Sequence[int], trace: dict[str, list] | None = None
+) -> dict[str, NDArray[np.float64]]:
+    """Step the batch to its episodes' ends; sums per episode; sub-env 0 into ``trace``."""
     base = venv.unwrapped
     dt = float(base.control_dt)
     obs, info = venv.reset(seed=list(seeds))
@@ -115,6 +143,15 @@ def _run_batch(venv: Any, policy: Any, seeds: Sequence[int]) -> dict[str, NDArra
         obs, reward, terminated, truncated, info = venv.step(actions)
         gamma = np.asarray(info["gamma"])
         error = np.abs(np.asarray(info["spin_fraction"]) - command)
+        if trace is not None and active[0]:
+            for key, value in (
+                ("time", np.asarray(info["time"])[0]),
+                ("gamma", gamma[0]),
+                ("actions", actions[0].tolist()),
+                ("command", command[0]),
+                ("mode", np.asarray(info["spin_fraction"])[0]),
+            ):
+                trace[key].append(value)
         for key, value in (
             ("in_band", np.asarray(info["in_band"], dtype=float)),
             ("error", error),
@@ -173,6 +210,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p.add_argument("--batch", type=int, default=10, help="episodes side by side")
     p.add_argument("--max-steps", type=int, default=None, help="steps per episode [2000]")
     p.add_argument("--out", type=Path, default=None, help="write the scores as JSON here")
+    p.add_argument(
+        "--plot", type=Path, default=None, help="draw each policy's first protocol episode here"
+    )
     args = p.parse_args(argv)
     for name in ("episodes", "batch", "max_steps"):
         value = getattr(args, name)
@@ -203,6 +243,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         record = {"env_kwargs": env_kwargs, "max_steps": args.max_steps, "scores": scores}
         args.out.write_text(json.dumps(record, indent=1))
+    if args.plot is not None:
+        from agents.plots import plot_protocols
+
+        traces = {
+            f"{name} (episode seed {args.seed})": trace_plate_episode(
+                make, env_kwargs, args.seed, args.max_steps
+            )
+            for name, make in policies.items()
+        }
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_protocols(traces, args.plot)
     return 0
 
 

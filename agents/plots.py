@@ -145,7 +145,12 @@ def plot_curves(settings: Mapping[str, Mapping[str, Any]], path: Path) -> None:
 
 
 def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
-    """Gamma(t) (and the torque action) above the commanded and actual modes, per trace."""
+    """Gamma(t) (and the torque action) above the commanded and actual modes, per trace.
+
+    A trace has ``time``, ``gamma``, ``actions``, ``command_name``, ``command`` and ``mode``
+    (for ``command_name="commanded_fraction"``, CiliaSwarm-v0's, ``mode`` is the fraction
+    spinning and ``band`` the at-level tolerance).
+    """
     plt = _pyplot()
     fig, axes = plt.subplots(
         2 * len(traces), 1, figsize=(9, 2.6 * len(traces)), sharex=True, squeeze=False
@@ -196,6 +201,22 @@ def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
             bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded")
             bottom.step(t, motion, where="pre", color="tab:green", lw=1, label="motion")
             bottom.set_yticks([0.0, 0.5, 1.0], ["translate", "neither", "spin"])
+        elif trace["command_name"] == "commanded_fraction":  # CiliaSwarm-v0: fraction spinning
+            command, band = np.asarray(trace["command"]), float(trace["band"])
+            bottom.fill_between(
+                t,
+                command - band,
+                command + band,
+                step="pre",
+                color="tab:green",
+                alpha=0.15,
+                lw=0,
+                label="band around the command",
+            )
+            bottom.step(t, command, where="pre", color="k", lw=2, label="commanded fraction")
+            bottom.step(t, trace["mode"], where="pre", color="tab:green", lw=1, label="spinning")
+            bottom.set_ylim(-0.05, 1.05)
+            bottom.set_ylabel("fraction spinning")
         else:
             bottom.step(t, trace["command"], where="pre", color="k", lw=2, label="commanded")
             bottom.step(t, trace["mode"], where="pre", color="tab:green", lw=1, label="mode")

@@ -62,3 +62,26 @@ def test_command_line_writes_every_policy(tmp_path):
 def test_bad_arguments_are_refused(argv):
     with pytest.raises(SystemExit):
         plate_eval.parse_args(argv)
+
+
+def test_trace_follows_the_episode_the_protocol_scores(tmp_path):
+    trace = plate_eval.trace_plate_episode(
+        plate_eval.ShakeWhileOffBand.factory(), KWARGS, seed=40, max_steps=6
+    )
+    env = gym.make(plate_eval.ENV_ID, max_episode_steps=6, **KWARGS)
+    _, info = env.reset(seed=40)
+    rule = plate_eval.ShakeWhileOffBand(gamma_max=6.0, n_actions=1)
+    for k in range(6):  # the same rule on one env, step by step
+        command = info["commanded_fraction"]
+        action = rule(None, {"in_band": np.array([info.get("in_band", False)])})[0]
+        _, _, _, _, info = env.step(action)
+        assert trace["gamma"][k] == pytest.approx(info["gamma"])
+        assert trace["command"][k] == pytest.approx(command)
+        assert trace["mode"][k] == pytest.approx(info["spin_fraction"])
+        assert trace["time"][k] == pytest.approx(info["time"])
+    assert trace["command_name"] == "commanded_fraction"
+    assert trace["band"] == pytest.approx(0.1)
+    path = tmp_path / "protocol.png"
+    argv = ["--gammas", "2", "--episodes", "1", "--batch", "1", "--max-steps", "3"]
+    assert plate_eval.main([*argv, "--env-kwargs", "n_walkers:2", "--plot", str(path)]) == 0
+    assert path.stat().st_size > 10_000
