@@ -2,11 +2,12 @@
 
 Each cell drives ``swarm_v0`` for ``--intervals`` control intervals at extreme actions (every
 walker's Gamma at full with probability 0.8, else off; seeded) and counts the walker-intervals
-flagged diverged (an arena that diverges is reset and goes on). Two scenes: ``crowd``, 8
-walkers in a 9 cm disk, and ``aligned``, the default 10 walkers in the 18 cm disk started with
-aligned cilia, so they cross the arena at full speed and collide. The construction check is
-bypassed (``--bypass-check``, the default) to find the onset; each cell also prints the
-largest Gamma the check admits at that scheme and step. ``docs/physics.md`` quotes a run.
+flagged diverged (an arena that diverges is reset and goes on). "refused" marks a cell where
+the engine's own alignment check, ``dt |V| / tau_n < 2``, rejects the step at that Gamma. Two
+scenes: ``crowd``, 8 walkers in a 9 cm disk, and ``aligned``, the default 10 walkers in the
+18 cm disk started with aligned cilia, so they cross the arena at full speed and collide. The
+envs' construction check is bypassed (:func:`unchecked`) to find the onset; each row also gives
+the largest Gamma that check admits at its scheme and step. ``docs/physics.md`` quotes a run.
 
     PYTHONPATH=. python experiments/swarm_stability.py [--engines euler:0.001 ...] \
         [--gammas 6 10 20 40 100] [--intervals 300] [--json out.json]
@@ -58,6 +59,20 @@ def divergences(intervals: int = 200, seed: int = 0, **kwargs: object) -> int:
     return diverged
 
 
+def _cell(intervals: int, **kwargs: object) -> int | None:
+    """:func:`divergences`, or None where the engine refuses the step outright.
+
+    ``ActiveSolid.advance`` checks the alignment limit ``dt |V| / tau_n < 2`` at every call
+    (no bypass): a coarse step at a large Gamma is refused, not run.
+    """
+    try:
+        return divergences(intervals, **kwargs)
+    except ValueError as error:
+        if "alignment" not in str(error):
+            raise
+        return None
+
+
 @contextmanager
 def unchecked() -> Iterator[None]:
     """Construct swarms without the construction-time contact check (to find the onset)."""
@@ -91,7 +106,7 @@ def sweep(
         for name in scenes:
             scene = dict(SCENES[name], scheme=scheme, physics_dt=dt, control_dt=max(0.1, dt))
             with unchecked():
-                counts = {g: divergences(intervals, gamma_max=g, **scene) for g in gammas}
+                counts = {g: _cell(intervals, gamma_max=g, **scene) for g in gammas}
             rows.append(
                 {
                     "scheme": scheme,
@@ -116,12 +131,16 @@ def markdown(rows: list[dict]) -> list[str]:
     engines = dict.fromkeys((r["scheme"], r["physics_dt"]) for r in rows)
     for scheme, dt in engines:
         mine = [r for r in rows if (r["scheme"], r["physics_dt"]) == (scheme, dt)]
-        cells = [" / ".join(str(r["diverged"][g]) for r in mine) for g in gammas]
+        cells = [" / ".join(_count(r["diverged"][g]) for r in mine) for g in gammas]
         admitted = mine[0]["admitted_gamma"]
         lines.append(
             f"| {scheme}, {dt * 1e3:g} ms | " + " | ".join(cells) + f" | <= {admitted:g} |"
         )
     return lines
+
+
+def _count(diverged: int | None) -> str:
+    return "refused" if diverged is None else str(diverged)
 
 
 def _engine(text: str) -> tuple[str, float]:

@@ -35,3 +35,10 @@ def test_unchecked_restores_the_construction_check():
     with ss.unchecked():
         assert cilia_envs.swarm.check_contact_stability is not check
     assert cilia_envs.swarm.check_contact_stability is check
+
+
+def test_a_step_the_engine_refuses_is_marked_not_counted():
+    # 50 ms at Gamma 40: dt |V| / tau_n = 0.18 x 6.2 / 0.5 > 2, refused by every call
+    rows = ss.sweep([("symplectic", 0.05)], [40.0], intervals=2, scenes=["crowd"])
+    assert rows[0]["diverged"] == {40.0: None}
+    assert "refused" in ss.markdown(rows)[2]
