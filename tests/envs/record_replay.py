@@ -89,6 +89,8 @@ W1, W2, CIL = "CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0"
 #: The single cilium's step when the scenarios were recorded (the env's default then; the
 #: default became 5e-5 s, issue 15): pinned, so they still replay the same numerics.
 CIL_DT = 1.25e-5
+#: The swarm's engine when its scenarios were recorded (now symplectic Euler at 5 ms).
+SWARM_ENGINE = {"scheme": "euler", "physics_dt": 0.001}
 
 #: name -> scenario. ``kind``: ``single`` (gym.make), ``vector`` (the native vector env,
 #: ``num_envs`` etc. in ``vector``), ``swarm`` (swarm_v0.parallel_env). ``resets``: step ->
@@ -330,6 +332,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
             nudges=True,
             arena_radius_cm=6.0,
             trail_length=10,
+            **SWARM_ENGINE,
         ),
     ),
     "swarm_shared_none": dict(
@@ -341,6 +344,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
             task="none",
             n_walkers=2,
             shared_plate=True,
+            **SWARM_ENGINE,
         ),
     ),
 }
