@@ -120,7 +120,7 @@ def sweep(
 
 
 def markdown(rows: list[dict]) -> list[str]:
-    """Table: one line per engine, each Gamma's cell "crowd / aligned" diverged counts."""
+    """Table: one line per engine; cells "crowd / aligned" (the admitted Gamma once if equal)."""
     gammas = list(rows[0]["diverged"])
     lines = [
         "| scheme, physics_dt | "
@@ -132,10 +132,8 @@ def markdown(rows: list[dict]) -> list[str]:
     for scheme, dt in engines:
         mine = [r for r in rows if (r["scheme"], r["physics_dt"]) == (scheme, dt)]
         cells = [" / ".join(_count(r["diverged"][g]) for r in mine) for g in gammas]
-        admitted = mine[0]["admitted_gamma"]
-        lines.append(
-            f"| {scheme}, {dt * 1e3:g} ms | " + " | ".join(cells) + f" | <= {admitted:g} |"
-        )
+        admitted = " / ".join(dict.fromkeys(f"{r['admitted_gamma']:g}" for r in mine))
+        lines.append(f"| {scheme}, {dt * 1e3:g} ms | " + " | ".join(cells) + f" | <= {admitted} |")
     return lines
 
 
