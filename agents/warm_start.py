@@ -41,7 +41,15 @@ def _trap_at_target(venv: gym.vector.VectorEnv) -> TrapAtTarget:
 TEACHERS: dict[str, Callable[[], PolicyFactory]] = {
     "shake-while-wrong": lambda: ShakeWhileWrong.factory(),
     "trap-at-target": lambda: _trap_at_target,
+    "shake-while-off-band": lambda: _shake_while_off_band(),
 }
+
+
+def _shake_while_off_band() -> PolicyFactory:
+    """CiliaSwarm-v0's feedback rule (hold Gamma 1.5 in the band, shake at 6 off it)."""
+    from agents.plate_eval import ShakeWhileOffBand
+
+    return ShakeWhileOffBand.factory()
 
 
 @dataclass(frozen=True)

@@ -45,3 +45,24 @@ CiliaSingleCilium-v0:
   policy_kwargs:
     net_arch: [64, 64]
     log_std_init: -2.0
+
+# The plate controller, hold the fraction spinning at a command (issue 13 §1): a clone of
+# shake-while-off-band (Gamma 1.5 while |f - c| <= 0.1, else 6; both read from the
+# observation's entries 0 and 11), deciding every control interval as the rule does, then the
+# same cautious PPO phase. From scratch (ppo_swarm.yml) PPO stayed below the best constant
+# Gamma (docs/swarm.md).
+CiliaSwarm-v0:
+  n_envs: 8
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 4
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: !!float 1e-5
+  clip_range: 0.05
+  ent_coef: 0.0
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -2.0

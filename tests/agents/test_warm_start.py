@@ -94,10 +94,26 @@ def test_bad_arguments_are_named():
 
 
 def test_train_rejects_an_unknown_teacher_and_sac():
-    assert set(TEACHERS) == {"shake-while-wrong", "trap-at-target"}
+    assert set(TEACHERS) == {"shake-while-wrong", "trap-at-target", "shake-while-off-band"}
     spec = load_hyperparams("ppo", "CiliaWalker2D-v0", HYPERPARAMS_DIR / "ppo_warm.yml")
     with pytest.raises(ValueError, match="warm_start must be one of"):
         train.warm_start_model(None, spec, "copy-the-oracle", 0)
     sac = load_hyperparams("sac", "CiliaWalker2D-v0")
     with pytest.raises(ValueError, match="needs --algo ppo"):
         train.warm_start_model(None, sac, "shake-while-wrong", 0)
+
+
+def test_the_plate_teacher_acts_on_what_its_clone_observes():
+    # shake-while-off-band reads info["in_band"], the band test against the command of the
+    # interval just run; the clone sees the observation, whose entries 0 (fraction spinning)
+    # and 11 (command) give the same test except where the command has just changed
+    demos = collect(
+        "CiliaSwarm-v0", TEACHERS["shake-while-off-band"](), env_kwargs={"n_walkers": 4}, n_envs=1
+    )
+    obs = demos.observations
+    off = np.abs(obs[:, 0] - obs[:, 11]) > 0.1 + 1e-9
+    expected = np.where(off, 1.0, 2 * 1.5 / 6.0 - 1.0)  # Gamma 6 off the band, 1.5 in it
+    same_command = obs[1:, 11] == obs[:-1, 11]
+    assert same_command.mean() > 0.99
+    np.testing.assert_allclose(demos.actions[1:, 0][same_command], expected[1:][same_command])
+    assert 0.05 < off.mean() < 0.95  # both branches are exercised
