@@ -4,7 +4,7 @@ Usage (from the repository root)::
 
     PYTHONPATH=. python agents/plate_eval.py [--gammas 1.5 2.5 4 6] \
         [--runs runs/ppo/CiliaSwarm-v0_seed0] [--episodes 100] [--seed 1000000] [--batch 10] \
-        [--max-steps 2000] [--out scores.json] [--plot protocol.png]
+        [--max-steps 2000] [--out scores.json] [--plot protocol.png] [--skip-baselines]
 
 The episodes follow :class:`agents.protocol.EvalProtocol`: episode ``i`` is reset with seed
 ``seed + i`` and runs the env's registered length (or ``--max-steps``). Episodes run ``batch`` at
@@ -204,6 +204,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--gammas", type=float, nargs="*", default=[1.5, 2.5, 4.0, 6.0])
     p.add_argument("--runs", type=Path, nargs="*", default=[], help="agents/train.py run folders")
+    p.add_argument(
+        "--skip-baselines", action="store_true", help="score the runs only (no constants, no rule)"
+    )
     p.add_argument("--env-kwargs", nargs="*", default=[], help="CiliaSwarm-v0 arguments")
     p.add_argument("--episodes", type=int, default=100)
     p.add_argument("--seed", type=int, default=1_000_000)
@@ -225,7 +228,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Score the baselines and any run folders; print a table, optionally write JSON."""
     args = parse_args(argv)
     env_kwargs = parse_env_kwargs(args.env_kwargs)
-    policies = baselines(args.gammas)
+    policies = {} if args.skip_baselines else baselines(args.gammas)
+    if not policies and not args.runs:
+        raise SystemExit("plate_eval: --skip-baselines needs --runs")
     if args.runs:
         from agents.evaluate import model_policy
 

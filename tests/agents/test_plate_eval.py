@@ -85,3 +85,8 @@ def test_trace_follows_the_episode_the_protocol_scores(tmp_path):
     argv = ["--gammas", "2", "--episodes", "1", "--batch", "1", "--max-steps", "3"]
     assert plate_eval.main([*argv, "--env-kwargs", "n_walkers:2", "--plot", str(path)]) == 0
     assert path.stat().st_size > 10_000
+
+
+def test_skip_baselines_needs_runs():
+    with pytest.raises(SystemExit, match="needs --runs"):
+        plate_eval.main(["--skip-baselines", "--episodes", "1"])
