@@ -217,6 +217,8 @@ def test_nudge_cost_enters_the_reward():
         ({"nudge_cost": -1}, ValueError, "nudge_cost"),
         ({"init": "spinning"}, ValueError, "init must be one of"),
         ({"physics_dt": 0.03}, ValueError, "control_dt / physics_dt"),
+        ({"scheme": "rk4"}, ValueError, r"scheme must be one of \['euler', 'heun', 'symplectic'\]"),
+        ({"scheme": "euler"}, ValueError, "would diverge.*physics_dt <= 0.00"),  # Euler at 5 ms
         ({"shared_plate": False}, TypeError, "unknown argument"),
         ({"n_walker": 3}, TypeError, "unknown argument"),
     ],
