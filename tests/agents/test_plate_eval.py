@@ -90,3 +90,19 @@ def test_trace_follows_the_episode_the_protocol_scores(tmp_path):
 def test_skip_baselines_needs_runs():
     with pytest.raises(SystemExit, match="needs --runs"):
         plate_eval.main(["--skip-baselines", "--episodes", "1"])
+
+
+@pytest.mark.parametrize("name", [f"ppo{w}_seed{s}" for w in ("", "_warm") for s in range(3)])
+def test_the_committed_plate_controllers_act_in_their_env(name):
+    """agents/models/CiliaSwarm-v0 (docs/swarm.md's table): they load and score an episode."""
+    from pathlib import Path
+
+    from agents.evaluate import model_policy
+
+    run = Path(__file__).resolve().parents[2] / "agents" / "models" / plate_eval.ENV_ID / name
+    assert (run / "model.zip").is_file()
+    protocol = EvalProtocol(n_episodes=1, seed=5, batch=1)
+    policy = model_policy(run, plate_eval.ENV_ID, {})
+    scores = plate_eval.run_plate_episodes(policy, {}, protocol, max_steps=12)
+    assert 0.0 <= scores["time_in_band"][0] <= 1.0
+    assert 0.0 <= scores["mean_gamma"][0] <= 6.0

@@ -1,0 +1,11 @@
+cilia_envs: 0.1.0
+python: 3.11.7
+numpy: 2.4.6
+numba: 0.68.1
+gymnasium: 1.4.0
+torch: 2.13.0+cpu
+stable-baselines3: 2.9.2
+rl-zoo3: 2.9.2
+tensorboard: 2.22.0
+machine: Linux-6.18.44-fc-v2771-x86_64-with-glibc2.36
+git_commit: 342e3aebdfb9aef21a0d940186adf8154aa0eab7
