@@ -235,7 +235,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from agents.evaluate import model_policy
 
         for run in args.runs:
-            policies[f"PPO {run.name}"] = model_policy(run, ENV_ID, env_kwargs)
+            label = f"PPO {run.as_posix()}"  # the whole path: two runs may share a name
+            if label in policies:
+                raise SystemExit(f"plate_eval: --runs names {run} twice")
+            policies[label] = model_policy(run, ENV_ID, env_kwargs)
     protocol = EvalProtocol(n_episodes=args.episodes, seed=args.seed, batch=args.batch)
     scores = evaluate_all(policies, env_kwargs, protocol, args.max_steps)
     for name, score in scores.items():

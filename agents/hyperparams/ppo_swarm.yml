@@ -4,7 +4,7 @@
 # A command holds 500-1000 control steps and a walker changes mode at collisions (seconds apart),
 # so, as for CiliaWalker2D-v0, each action is held for 10 intervals (1 s, ActionRepeat) and
 # gamma 0.98 per decision is a ~50 s horizon. n_envs arenas of ten walkers run in one engine call.
-# The budget is a first setting, not a tuned one (no run of it is reported yet).
+# The budget is a first setting, not a tuned one (three seeds of it are reported in docs/swarm.md).
 CiliaSwarm-v0:
   n_envs: 8
   n_timesteps: !!float 2e5

@@ -106,3 +106,13 @@ def test_the_committed_plate_controllers_act_in_their_env(name):
     scores = plate_eval.run_plate_episodes(policy, {}, protocol, max_steps=12)
     assert 0.0 <= scores["time_in_band"][0] <= 1.0
     assert 0.0 <= scores["mean_gamma"][0] <= 6.0
+
+
+def test_the_same_run_twice_is_refused():
+    from pathlib import Path
+
+    run = (
+        Path(__file__).resolve().parents[2] / "agents" / "models" / plate_eval.ENV_ID / "ppo_seed0"
+    )
+    with pytest.raises(SystemExit, match="twice"):
+        plate_eval.main(["--skip-baselines", "--runs", str(run), str(run), "--episodes", "1"])
