@@ -96,3 +96,10 @@ def test_symplectic_step_matrix_matches_one_kernel_step():
     v_new = v + dt * (-k * x - v) / inertia
     expected = [x + dt * v_new, v_new]
     np.testing.assert_allclose(symplectic_step_matrix(inertia, k, dt) @ [x, v], expected)
+
+
+def test_the_kernels_use_the_same_scheme_codes():
+    from cilia_envs.physics import kernels
+
+    codes = {"euler": kernels.EULER, "heun": kernels.HEUN, "symplectic": kernels.SYMPLECTIC}
+    assert codes == SCHEMES
