@@ -27,6 +27,7 @@ from tqdm import tqdm
 import cilia_envs.swarm
 from cilia_envs.run_info import write_record
 from cilia_envs.swarm import SwarmParallelEnv
+from experiments.swarm_env_step import parse_engine
 
 SCENES: dict[str, dict] = {
     "crowd": {"n_walkers": 8, "arena_radius_cm": 9.0},
@@ -141,15 +142,10 @@ def _count(diverged: int | None) -> str:
     return "refused" if diverged is None else str(diverged)
 
 
-def _engine(text: str) -> tuple[str, float]:
-    scheme, _, dt = text.partition(":")
-    return scheme, float(dt)
-
-
 def main(argv: Sequence[str] | None = None) -> None:
     """Command-line entry point (see the module docstring)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--engines", type=_engine, nargs="+", default=list(ENGINES))
+    parser.add_argument("--engines", type=parse_engine, nargs="+", default=list(ENGINES))
     parser.add_argument("--gammas", type=float, nargs="+", default=[6.0, 10.0, 20.0, 40.0, 100.0])
     parser.add_argument("--intervals", type=int, default=300)
     parser.add_argument("--json", type=Path, default=None)
