@@ -228,6 +228,49 @@ def plot_protocols(traces: Mapping[str, Mapping[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def plot_walker_protocols(traces: Mapping[tuple[str, str], Mapping[str, Any]], path: Path) -> None:
+    """swarm_v0's per-walker protocols: each walker's nudges above the fraction in the mode.
+
+    ``traces`` maps ``(policy name, commanded mode)`` to a trace of
+    :func:`agents.train_swarm.trace_episode`. One column per commanded mode, two rows per
+    policy: each walker's torque action (solid) and force-action magnitude (dotted), then the
+    fraction of walkers in the commanded mode, with the episode's time average in the title.
+    """
+    plt = _pyplot()
+    names = list(dict.fromkeys(name for name, _ in traces))
+    modes = list(dict.fromkeys(mode for _, mode in traces))
+    fig, axes = plt.subplots(
+        2 * len(names),
+        len(modes),
+        figsize=(5 * len(modes), 2.4 * len(names)),
+        sharex=True,
+        squeeze=False,
+    )
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for (name, mode), trace in traces.items():
+        row, col = 2 * names.index(name), modes.index(mode)
+        top, bottom = axes[row, col], axes[row + 1, col]
+        t, actions = np.asarray(trace["time"]), np.asarray(trace["actions"])
+        for w in range(actions.shape[1]):
+            colour = colours[w % len(colours)]
+            top.step(t, actions[:, w, 3], where="pre", color=colour, lw=0.8)
+            force = np.hypot(actions[:, w, 1], actions[:, w, 2])
+            top.step(t, force, where="pre", color=colour, lw=0.8, ls=":")
+        top.set_ylim(-1.1, 1.5)
+        top.set_ylabel("torque, |force|")
+        score = float(trace["commanded_fraction"])
+        top.set_title(f"{name}: {mode} commanded (fraction {score:.2f})", fontsize=9)
+        fraction = np.asarray(trace["in_target"]).mean(axis=1)
+        bottom.step(t, fraction, where="pre", color="tab:green", lw=1)
+        bottom.set_ylim(-0.05, 1.05)
+        bottom.set_ylabel(f"fraction {mode}", fontsize=8)
+    for col in range(len(modes)):
+        axes[-1, col].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def motion_band(modes: np.ndarray) -> np.ndarray:
     """0 while translating, 1 while rotating (either sense), 0.5 otherwise (for the plot)."""
     motion = motion_of(modes)

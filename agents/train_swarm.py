@@ -8,7 +8,8 @@ Usage (from the repository root; needs the ``rl`` extra, which includes SuperSui
     # score trained policies (--model is repeatable) beside the two baselines (no nudges; the
     # local rule), or alone with --skip-baselines
     PYTHONPATH=. python agents/train_swarm.py evaluate --model runs/swarm/ppo_seed0/model.zip \
-        [--skip-baselines] [--episodes 100] [--seed 1000000]
+        [--skip-baselines] [--episodes 100] [--seed 1000000] \
+        [--plot docs/figures/swarm_v0_protocol.png]
 
 This is the usual PettingZoo route into SB3. SuperSuit's ``pettingzoo_env_to_vec_env_v1``
 turns one ``swarm_v0.parallel_env`` (n walkers) into a vector env of n sub-envs, one per
@@ -190,6 +191,38 @@ def sb3_policy(model: Any) -> WalkerPolicy:
 
 
 # -- evaluation ------------------------------------------------------------------------------
+def _play(
+    env: Any, policy: WalkerPolicy, seed: int, target: str, trace: dict[str, list] | None = None
+) -> tuple[float, float]:
+    """One episode; returns its commanded fraction and mean-over-walkers return.
+
+    With ``trace``, each step appends the Gamma the plate got (``"gamma"``), the ``(W, 4)``
+    actions (``"actions"``) and which walkers were in the commanded mode (``"in_target"``).
+    """
+    obs, _ = env.reset(seed=seed, options={"target_mode": target})
+    in_target, total = [], 0.0
+    while env.agents:
+        acts = policy(np.stack([obs[a] for a in env.possible_agents]))
+        obs, rewards, *_ = env.step(dict(zip(env.possible_agents, acts, strict=True)))
+        hit = env.core.in_target()[0]
+        in_target.append(float(hit.mean()))
+        total += float(np.mean(list(rewards.values())))
+        if trace is not None:
+            trace["gamma"].append(float(env.core.gamma[0].mean()))
+            trace["actions"].append(np.asarray(acts, np.float64))
+            trace["in_target"].append(hit.copy())
+    return float(np.mean(in_target)), total
+
+
+def _episode_env(env_kwargs: Mapping[str, Any], max_cycles: int | None) -> Any:
+    from cilia_envs import swarm_v0
+
+    kwargs = dict(env_kwargs)
+    if max_cycles is not None:
+        kwargs["max_cycles"] = max_cycles
+    return swarm_v0.parallel_env(**kwargs)
+
+
 def evaluate(
     policy: WalkerPolicy,
     env_kwargs: Mapping[str, Any],
@@ -203,32 +236,54 @@ def evaluate(
     commanded mode (the shared reward without its costs), and ``return``, the mean over walkers
     of the summed rewards. The commanded mode alternates with the episode index (even:
     translation, odd: rotation), so both modes are scored equally often. Returns the per-episode
-    values and :func:`~agents.protocol.summarize`'s mean, std and 95% CI.
+    values and :func:`~agents.protocol.summarize`'s mean, std and 95% CI, over all episodes and
+    over each commanded mode's (``"summary_by_mode"``).
     """
-    from cilia_envs import swarm_v0
     from cilia_envs.swarm import TARGET_MODES
 
-    kwargs = dict(env_kwargs)
-    if max_cycles is not None:
-        kwargs["max_cycles"] = max_cycles
-    env = swarm_v0.parallel_env(**kwargs)
+    env = _episode_env(env_kwargs, max_cycles)
     fractions, returns = [], []
     for i in range(episodes):
-        target = TARGET_MODES[i % len(TARGET_MODES)]
-        obs, _ = env.reset(seed=seed + i, options={"target_mode": target})
-        in_target, total = [], 0.0
-        while env.agents:
-            stacked = np.stack([obs[a] for a in env.possible_agents])
-            acts = policy(stacked)
-            obs, rewards, *_ = env.step(dict(zip(env.possible_agents, acts, strict=True)))
-            in_target.append(float(env.core.in_target()[0].mean()))
-            total += float(np.mean(list(rewards.values())))
-        fractions.append(float(np.mean(in_target)))
+        fraction, total = _play(env, policy, seed + i, TARGET_MODES[i % len(TARGET_MODES)])
+        fractions.append(fraction)
         returns.append(total)
     episodes_out = {"commanded_fraction": np.array(fractions), "return": np.array(returns)}
+    by_mode = {
+        mode: summarize({k: v[k_mode :: len(TARGET_MODES)] for k, v in episodes_out.items()})
+        for k_mode, mode in enumerate(TARGET_MODES)
+        if episodes > k_mode
+    }
     return {
         "episodes": {k: v.tolist() for k, v in episodes_out.items()},
         "summary": summarize(episodes_out),
+        "summary_by_mode": by_mode,
+    }
+
+
+def trace_episode(
+    policy: WalkerPolicy,
+    env_kwargs: Mapping[str, Any],
+    seed: int,
+    target: str,
+    max_cycles: int | None = None,
+) -> dict[str, Any]:
+    """One episode's per-step record for :func:`agents.plots.plot_walker_protocols`.
+
+    ``time`` (s, the end of each control interval), ``gamma`` (the plate's), ``actions``
+    ``(T, W, 4)`` (Gamma entry, force x, force y, torque, each in ``[-1, 1]``), ``in_target``
+    ``(T, W)`` bool, ``target`` and ``commanded_fraction`` (as :func:`evaluate` scores it).
+    """
+    env = _episode_env(env_kwargs, max_cycles)
+    trace: dict[str, list] = {"gamma": [], "actions": [], "in_target": []}
+    fraction, _ = _play(env, policy, seed, target, trace)
+    steps = len(trace["gamma"])
+    return {
+        "time": env.core.config.control_dt * np.arange(1, steps + 1),
+        "gamma": np.asarray(trace["gamma"]),
+        "actions": np.stack(trace["actions"]),
+        "in_target": np.stack(trace["in_target"]),
+        "target": target,
+        "commanded_fraction": fraction,
     }
 
 
@@ -286,6 +341,12 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     e.add_argument("--max-cycles", type=int, default=None, help="steps per episode")
     e.add_argument("--seed", type=int, default=1_000_000)
     e.add_argument("--out", type=Path, default=None, help="write the scores as JSON here")
+    e.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        help="draw each policy's first translation and rotation episodes into this PNG",
+    )
     for q in (t, e):
         q.add_argument("--env-kwargs", nargs="*", default=[], help="swarm_v0 arguments, name:value")
     args = p.parse_args(argv)
@@ -320,7 +381,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     for name, score in scores.items():
         s = score["summary"]["commanded_fraction"]
-        print(f"{name:12s} commanded fraction {s['mean']:.3f} +- {s['ci95']:.3f} (n = {s['n']})")
+        per_mode = ", ".join(
+            f"{mode} {v['commanded_fraction']['mean']:.3f}"
+            for mode, v in score["summary_by_mode"].items()
+        )
+        print(
+            f"{name:12s} commanded fraction {s['mean']:.3f} +- {s['ci95']:.3f} "
+            f"(n = {s['n']}; {per_mode})"
+        )
+    if args.plot is not None:
+        from agents.plots import plot_walker_protocols
+        from cilia_envs.swarm import TARGET_MODES
+
+        traces = {
+            (name, mode): trace_episode(policy, env_kwargs, args.seed + k, mode, args.max_cycles)
+            for name, policy in policies.items()
+            for k, mode in enumerate(TARGET_MODES)
+        }
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_walker_protocols(traces, args.plot)
+        print(f"wrote {args.plot}")
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"env_kwargs": env_kwargs, "scores": scores}, indent=1))

@@ -15,6 +15,7 @@ from agents.plots import (
     merge,
     motion_band,
     plot,
+    plot_walker_protocols,
     read_curve,
     setting_label,
 )
@@ -138,3 +139,30 @@ def test_the_protocol_panel_shows_the_best_learned_policy(tmp_path, monkeypatch)
     settings = {"2d": {"runs": [], "results": [_result("constant Gamma = 1", 1.0), weaker, clone]}}
     plot(settings, tmp_path, prefix="b")
     assert list(drawn) == ["2d: behaviour clone of shake-while-wrong"]
+
+
+def _walker_trace(target, steps=30, walkers=3):
+    rng = np.random.default_rng(0)
+    return {
+        "time": 0.1 * np.arange(1, steps + 1),
+        "gamma": np.full(steps, 1.5),
+        "actions": rng.uniform(-1, 1, (steps, walkers, 4)),
+        "in_target": rng.random((steps, walkers)) < 0.5,
+        "target": target,
+        "commanded_fraction": 0.5,
+    }
+
+
+def test_walker_protocols_get_two_rows_per_policy_and_a_column_per_mode(tmp_path):
+    shapes = []
+    for names in (["rule"], ["rule", "ppo"]):
+        traces = {(n, m): _walker_trace(m) for n in names for m in ("translation", "rotation")}
+        path = tmp_path / f"{len(names)}.png"
+        plot_walker_protocols(traces, path)
+        shapes.append(matplotlib.image.imread(path).shape)
+    (h1, w1, _), (h2, w2, _) = shapes
+    assert w1 == w2
+    assert h2 == pytest.approx(2 * h1, rel=0.02)
+    one_mode = {("rule", "rotation"): _walker_trace("rotation")}
+    plot_walker_protocols(one_mode, tmp_path / "one.png")
+    assert matplotlib.image.imread(tmp_path / "one.png").shape[1] == pytest.approx(w1 / 2, rel=0.02)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import matplotlib.image
 import numpy as np
 import pytest
 
@@ -88,7 +89,25 @@ def test_evaluation_against_a_direct_count_of_the_modes():
             )
             fractions.append(np.mean([m in wanted for m in modes]))
         assert got["episodes"]["commanded_fraction"][i] == pytest.approx(np.mean(fractions))
+        by_mode = got["summary_by_mode"][mode]["commanded_fraction"]
+        assert by_mode["n"] == 1
+        assert by_mode["mean"] == pytest.approx(np.mean(fractions))
     assert got["summary"]["commanded_fraction"]["n"] == 2
+
+
+def test_the_trace_is_the_scored_episode_step_by_step():
+    policy = train_swarm.local_rule()
+    score = train_swarm.evaluate(policy, SMALL, episodes=2, seed=7)
+    for i, mode in enumerate(("translation", "rotation")):
+        trace = train_swarm.trace_episode(policy, SMALL, seed=7 + i, target=mode)
+        steps, walkers = SMALL["max_cycles"], SMALL["n_walkers"]
+        assert trace["actions"].shape == (steps, walkers, 4)
+        assert trace["in_target"].shape == (steps, walkers)
+        np.testing.assert_allclose(trace["time"], 0.1 * np.arange(1, steps + 1))
+        np.testing.assert_allclose(trace["gamma"], train_swarm.BASELINE_GAMMA)
+        fraction = trace["in_target"].mean()
+        assert trace["commanded_fraction"] == pytest.approx(fraction)
+        assert score["episodes"]["commanded_fraction"][i] == pytest.approx(fraction)
 
 
 def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
@@ -102,8 +121,10 @@ def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
         assert (run / name).is_file()
     assert json.loads((run / "timing.json").read_text())["agent_steps"] == 16
     scores = tmp_path / "scores.json"
+    figure = tmp_path / "protocol.png"
     argv = ["evaluate", "--model", str(run / "model.zip"), "--episodes", "2", "--out", str(scores)]
-    assert train_swarm.main([*argv, *kwargs]) == 0
+    assert train_swarm.main([*argv, "--plot", str(figure), *kwargs]) == 0
+    assert matplotlib.image.imread(figure).shape[1] > 0
     written = json.loads(scores.read_text())["scores"]
     assert set(written) == {"no_nudges", "local_rule", "ppo"}
     for score in written.values():
