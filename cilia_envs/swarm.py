@@ -2,20 +2,22 @@
 
 The scene of the paper's Fig 6 as a multi-agent environment. :class:`SwarmCore` holds B arenas
 of W walkers as the batch of one :class:`~cilia_envs.physics.active_solid.ActiveSolid` (walker
-``w`` of arena ``b`` in row ``b W + w``) and does every per-interval computation on arrays;
+``w`` of arena ``b`` in row ``b W + w``) and runs each control interval as one compiled call
+(:mod:`cilia_envs.swarm_interval`: controls, engine, outputs, modes, rewards) on its arrays;
 :class:`SwarmParallelEnv` is the PettingZoo ``ParallelEnv`` on one arena (B = 1) and the
 turn-based form is derived from it with ``parallel_to_aec`` (:func:`raw_env`, :func:`env`).
 PettingZoo is imported here only, so ``import cilia_envs`` stays light.
 
 It reuses the single-walker envs' pieces: the Gamma map (the 10x10 walker's
 ``VibrationMap.isotropic(spacing_cm=0.3)`` by default), the step-by-step mode classifier
-(:func:`~cilia_envs.analysis.modes.update_modes`), the unit forces and the drawing
+(:func:`~cilia_envs.analysis.modes.next_mode`), the unit forces and the drawing
 (:func:`~cilia_envs.rendering.draw_swarm`). The env docstring (:class:`SwarmParallelEnv`)
 documents the spaces, rewards and physics.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -27,13 +29,13 @@ from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
 from pettingzoo.utils import parallel_to_aec, wrappers
 
-from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows, update_modes
+from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
-from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 from cilia_envs.envs.core import checked_action, make_config
-from cilia_envs.envs.stability import check_contact_stability
+from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
+    PARALLEL_MIN_SYSTEMS,
     ActiveSolid,
     ActiveSolidParams,
     unit_forces,
@@ -42,8 +44,16 @@ from cilia_envs.physics.active_solid import (
 from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.schemes import scheme_code
-from cilia_envs.physics.vibration import GammaMap, check_gamma_map, default_map
+from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
 from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm
+from cilia_envs.swarm_interval import (
+    finish_swarm,
+    in_target_rows,
+    make_constants,
+    observe_swarm,
+    prepare_swarm,
+    swarm_interval,
+)
 
 #: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
 TASKS = ("none", "mode")
@@ -161,7 +171,11 @@ class SwarmCore:
         position: centre positions (``l0``); velocity: mean ``V_x, V_y, omega`` over the last
         interval (``V_ref``, rad per ``t0``); gamma, drive; modes (:class:`Mode` int8);
         contact (wall or walker force during the interval); diverged ``(B,)``; steps ``(B,)``;
-        target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task).
+        target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task); reward
+        ``(B, W)`` of the last interval.
+
+    The arrays are updated in place (the compiled interval and the bound engine kernel hold
+    them), so code that keeps one across steps must copy it.
     """
 
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
@@ -192,33 +206,123 @@ class SwarmCore:
         )
         self._template.initial_state(0)  # raises now if W walkers cannot be placed apart
         nudge = cfg.force_max * math.sqrt(2) if cfg.nudges else 0.0
+        self._max_drive, self._max_force = float(np.max(vib.controls(cfg.gamma_max)[0])), nudge
+        self.solid.check_stability(self._max_drive + nudge)  # the bound kernel checks nothing
         check_contact_stability(
             self.solid,
             vib.time_unit_s,
             cfg.gamma_max,
             lambda g: [float(np.max(vib.controls(g)[0])) + nudge],
         )
-        max_drive = float(np.max(vib.controls(cfg.gamma_max)[0]))
         torque = cfg.torque_max if cfg.nudges else 0.0
         #: observed velocities are clipped at twice the largest the controls can sustain
-        self.speed_bound = 2.0 * (max_drive + (cfg.force_max * math.sqrt(2) if cfg.nudges else 0))
-        self.rate_bound = 2.0 * (max_drive * self.design.max_rotation_rate + torque)
+        self.speed_bound = 2.0 * (self._max_drive + nudge)
+        self.rate_bound = 2.0 * (self._max_drive * self.design.max_rotation_rate + torque)
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
         self.n_task_obs = len(TARGET_MODES) if cfg.task == "mode" else 0
         self._obs_bounds = self.obs_bounds()
-        self._state_bounds = self.state_bounds()
         self.state = self.solid.initial_state(0, cfg.init)
         self.position = np.zeros((B, W, 2))
         self.velocity = np.zeros((B, W, 3))
         self.gamma = np.zeros((B, W))
-        self.drive = np.zeros((B, W))
         self.modes = np.full((B, W), Mode.STATIC, dtype=np.int8)
         self.contact = np.zeros((B, W), dtype=bool)
         self.diverged = np.zeros(B, dtype=bool)
         self.steps = np.zeros(B, dtype=np.int64)
         self.target = np.zeros(B, dtype=np.int64)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
+        self.reward = np.zeros((B, W))
+        self._set_up_compiled()
+
+    def _set_up_compiled(self) -> None:
+        """The arrays and constants of the compiled interval (:mod:`cilia_envs.swarm_interval`).
+
+        Every array is the core's own and is updated in place, so a saved state restores into
+        the arrays the bound kernel holds (:mod:`~cilia_envs.envs.state`).
+        """
+        cfg, B, W = self.config, self.n_arenas, self.n_walkers
+        rows = B * W
+        self._use_table = type(self.vibration) is VibrationMap
+        self._map_params = self.vibration.kernel_params() if self._use_table else np.zeros(6)
+        self._consts = make_constants(
+            gamma_max=cfg.gamma_max,
+            force_max=cfg.force_max,
+            torque_scale=cfg.torque_max * self.design.inertia,
+            gamma_cost=cfg.gamma_cost,
+            nudge_cost=cfg.nudge_cost,
+            n_nudges=self.n_actions - 1,
+            shared_plate=cfg.shared_plate,
+            use_table=self._use_table,
+            span=cfg.n_substeps * self.dt,
+            rotation_rate=float(self.omega_v),
+            score_floor=MODE_SCALE_FLOOR,
+            enter=MODE_ENTER,
+            leave=MODE_LEAVE,
+            radius=self.boundary.radius,
+            rewarded=cfg.task == "mode",
+            n_task_obs=self.n_task_obs,
+            neighbors=cfg.neighbors,
+        )
+        self._drive = np.zeros((rows, 1))
+        self._noise = np.zeros(rows)
+        self._force = np.zeros((rows, 2))
+        self._torque = np.zeros(rows)
+        self._records = np.zeros((rows, 1, 7))
+        self._before = np.zeros((rows, 3))
+        self._costs = np.zeros((B, W, 2))
+        self._obs = np.zeros((B, W, self._obs_bounds[0].size), dtype=np.float32)
+        self._obs_table = np.stack(self._obs_bounds)
+        self._bind()
+
+    def _bind(self) -> None:
+        """The engine kernel bound to the core's arrays, and the fused interval if serial."""
+        args = self.solid.bound_args(
+            self.state,
+            self.config.n_substeps,
+            drive=self._drive,
+            noise=self._noise,
+            force=self._force,
+            torque=self._torque,
+            records=self._records,
+        )
+        self._kernel = functools.partial(self.solid.kernel, *args)
+        self._fused = None
+        if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
+            self._fused = functools.partial(
+                swarm_interval,
+                self._consts,
+                self._map_params,
+                self._before,
+                self.gamma,
+                self._costs,
+                self.state.time,
+                self.position,
+                self.velocity,
+                self.modes,
+                self.contact,
+                self.diverged,
+                self.steps,
+                self.target,
+                self.trail,
+                self.reward,
+                *args,
+            )
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the bound calls (they would unpickle bound to copies)."""
+        state = self.__dict__.copy()
+        del state["_kernel"], state["_fused"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind()
+
+    @property
+    def drive(self) -> NDArray[np.float64]:
+        """``(B, W)`` drive amplitude ``a`` of the last interval (a view of the engine's)."""
+        return self._drive.reshape(self.n_arenas, self.n_walkers)
 
     # -- sizes and bounds ----------------------------------------------------------------------
     def _own_bounds(self) -> tuple[list[float], list[float]]:
@@ -260,137 +364,121 @@ class SwarmCore:
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)
         self.position[indices] = pose[indices, :, :2]
-        for name in ("velocity", "gamma", "drive", "steps"):
+        for name in ("velocity", "gamma", "drive", "steps", "reward"):
             getattr(self, name)[indices] = 0
         self.modes[indices] = Mode.STATIC
         self.contact[indices] = False
         self.diverged[indices] = False
         trails.restart(self.trail, indices, self.position[indices])
 
-    def controls(self, actions: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-        """Engine ``(drive, noise, force, torque)`` per row from clipped ``(B, W, A)`` actions.
-
-        ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with ``shared_plate``);
-        ``F = force_max (a_i1, a_i2)``; ``T = torque_max I a_i3``.
-        """
-        cfg = self.config
-        gamma = gamma_of_action(actions[..., 0], cfg.gamma_max)
-        if cfg.shared_plate:
-            gamma = np.repeat(gamma.mean(axis=1, keepdims=True), self.n_walkers, axis=1)
-        self.gamma = gamma
-        drive, noise = self.vibration.controls(gamma)
-        self.drive = np.asarray(drive, dtype=np.float64).reshape(gamma.shape)
-        rows = self.n_arenas * self.n_walkers
-        force = np.zeros((rows, 2))
-        torque = np.zeros(rows)
-        if cfg.nudges:
-            force = cfg.force_max * actions[..., 1:3].reshape(rows, 2)
-            torque = cfg.torque_max * self.design.inertia * actions[..., 3].reshape(rows)
-        return self.drive.reshape(rows), np.asarray(noise).reshape(rows), force, torque
-
     def step(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance every arena by one control interval; return ``(B, W)`` rewards."""
-        cfg = self.config
-        B, W = self.n_arenas, self.n_walkers
-        drive, noise, force, torque = self.controls(actions)
-        before = self.state.y[:, :3].copy()
-        rec = self.solid.advance(
-            self.state,
-            cfg.n_substeps,
-            drive=drive,
-            noise=noise,
-            force=force,
-            torque=torque,
-            record_every=cfg.n_substeps,
-            on_divergence="flag",
-        )
-        diverged = (self.state.status != 0).reshape(B, W)
-        self.diverged = diverged.any(axis=1)
-        after = np.nan_to_num(self.state.y[:, :3])
-        change = np.where(diverged.reshape(-1, 1), 0.0, after - before).reshape(B, W, 3)
-        self.position = np.where(diverged[..., None], self.position, after[:, :2].reshape(B, W, 2))
-        self.velocity = change / (cfg.n_substeps * self.dt)
-        self.contact = rec.contact[:, -1].reshape(B, W) & ~diverged
-        self.steps = self.steps + 1
-        trails.record(self.trail, self.position, self.steps)
-        self._classify()
-        return self.rewards(actions)
+        """Advance every arena by one control interval; return the ``(B, W)`` rewards.
 
-    def _classify(self) -> None:
-        """Advance every walker's mode by this interval, as CiliaWalker2D-v0 classifies.
-
-        The walker envs' scores (:func:`~cilia_envs.analysis.modes.motion_scores`: ``|V| /
-        v_ref`` and ``omega / (v_ref omega_v)``, ``v_ref = max(a, 0.1)``, the cruise speed and
-        vortex rate at this interval's drive) into the statistics' Schmitt trigger stepped one
-        sample (:func:`~cilia_envs.analysis.modes.update_modes`).
+        ``actions``: ``(B, W, A)``, clipped to [-1, 1] here; a non-finite entry is a
+        ``ValueError`` and nothing is advanced. The controls (see the env docstring):
+        ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with
+        ``shared_plate``), the map's drive and noise at Gamma, ``F = force_max (a_i1, a_i2)``,
+        ``T = torque_max I a_i3``. One compiled call for a serial batch with a
+        :class:`~cilia_envs.physics.vibration.VibrationMap`; else the same three steps with
+        the map applied in Python (:mod:`cilia_envs.swarm_interval`). The rewards array is
+        the core's (overwritten by the next step).
         """
-        speed, omega = motion_scores_rows(
-            self.velocity.reshape(-1, 3),
-            self.drive.reshape(-1).astype(np.float64),
-            float(self.omega_v),
-            MODE_SCALE_FLOOR,
+        actions = np.ascontiguousarray(actions, dtype=np.float64)
+        if actions.shape != (self.n_arenas, self.n_walkers, self.n_actions):
+            raise ValueError(
+                f"actions must have shape {(self.n_arenas, self.n_walkers, self.n_actions)}, "
+                f"got {actions.shape}"
+            )
+        if self._fused is not None:
+            self._raise_if_not_finite(self._fused(actions), actions)
+            return self.reward
+        bad = prepare_swarm(
+            actions,
+            self._consts,
+            self._map_params,
+            self.state.y,
+            self._before,
+            self.gamma,
+            self._costs,
+            self._drive,
+            self._noise,
+            self._force,
+            self._torque,
         )
-        modes = update_modes(self.modes.ravel(), speed, omega)
-        self.modes = modes.reshape(self.n_arenas, self.n_walkers)
+        self._raise_if_not_finite(bad, actions)
+        if not self._use_table:
+            drive, noise = checked_map_controls(
+                self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
+            )
+            self._drive[:, 0] = drive.reshape(-1)
+            self._noise[:] = noise.reshape(-1)
+        self._kernel()
+        finish_swarm(
+            self.state.y,
+            self.state.status,
+            self.state.time,
+            self._records,
+            self._before,
+            self._consts,
+            self._drive,
+            self._costs,
+            self.position,
+            self.velocity,
+            self.modes,
+            self.contact,
+            self.diverged,
+            self.steps,
+            self.target,
+            self.trail,
+            self.reward,
+        )
+        return self.reward
+
+    def _raise_if_not_finite(self, bad: int, actions: NDArray[np.float64]) -> None:
+        if bad >= 0:
+            b, w = divmod(bad // self.n_actions, self.n_walkers)
+            raise ValueError(
+                f"action of walker_{w} (arena {b}) must be finite, got {actions[b, w].tolist()}"
+            )
 
     def in_target(self) -> NDArray[np.bool_]:
         """``(B, W)`` walkers in their arena's commanded mode (rotation: either sense)."""
-        translating = self.modes == Mode.TRANSLATION
-        spinning = (self.modes == Mode.ROTATION_CW) | (self.modes == Mode.ROTATION_CCW)
-        return np.where((self.target == 0)[:, None], translating, spinning)
-
-    def rewards(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``(B, W)`` rewards of the task (see the env docstring's Rewards)."""
-        cfg = self.config
-        if cfg.task == "none":
-            return np.zeros((self.n_arenas, self.n_walkers))
-        shared = self.in_target().mean(axis=1, keepdims=True)
-        nudge = 0.0
-        if cfg.nudges:
-            squares = np.sum(actions[..., 1:] ** 2, axis=-1)
-            nudge = nudge_cost(squares, actions.shape[-1] - 1, cfg.nudge_cost)
-        return shared - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost) - nudge
+        out = np.empty(self.modes.shape, dtype=bool)
+        in_target_rows(self.modes, self.target, out)
+        return out
 
     # -- observations --------------------------------------------------------------------------
-    def own(self) -> NDArray[np.float64]:
-        """``(B, W, 7)``: ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega`` (CiliaWalker2D-v0)."""
-        phi = np.nan_to_num(self.state.phi).reshape(self.n_arenas, self.n_walkers)
-        R = self.boundary.radius
-        return np.concatenate(
-            [self.position / R, np.cos(phi)[..., None], np.sin(phi)[..., None], self.velocity],
-            axis=-1,
-        )
-
     def task_obs(self) -> NDArray[np.float64]:
         """``(B, n_task_obs)`` one-hot commanded mode (empty for the passive task)."""
         return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
 
     def observe(self) -> NDArray[np.float32]:
-        """``(B, W, 8 + 4 k + task)`` float32: own, wall distance, k nearest walkers, task."""
-        B, W, k = self.n_arenas, self.n_walkers, self.config.neighbors
-        R = self.boundary.radius
-        own = self.own()
-        wall = 1.0 - np.hypot(self.position[..., 0], self.position[..., 1]) / R
-        rel_pos = self.position[:, None, :, :] - self.position[:, :, None, :]  # [b, i, j] = j - i
-        rel_vel = self.velocity[:, None, :, :2] - self.velocity[:, :, None, :2]
-        dist = np.hypot(rel_pos[..., 0], rel_pos[..., 1])
-        dist[:, np.arange(W), np.arange(W)] = np.inf  # a walker is not its own neighbour
-        nearest = np.argsort(dist, axis=-1, kind="stable")[..., :k]
-        take = np.take_along_axis
-        near_pos = take(rel_pos, nearest[..., None], axis=2) / R
-        near_vel = take(rel_vel, nearest[..., None], axis=2)
-        neighbours = np.concatenate([near_pos, near_vel], axis=-1).reshape(B, W, 4 * k)
-        task = np.repeat(self.task_obs()[:, None, :], W, axis=1)
-        obs = np.concatenate([own, wall[..., None], neighbours, task], axis=-1)
-        low, high = self._obs_bounds
-        return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
+        """``(B, W, 8 + 4 k + task)`` float32: own, wall distance, k nearest walkers, task.
+
+        Computed from the current outputs (:func:`~cilia_envs.swarm_interval.observe_swarm`);
+        the array returned is a new one.
+        """
+        observe_swarm(
+            self.state.y,
+            self.position,
+            self.velocity,
+            self.target,
+            self._consts,
+            self._obs_table,
+            self._obs,
+        )
+        return self._obs.copy()
 
     def global_state(self) -> NDArray[np.float32]:
-        """``(B, 7 W + task)`` float32: every walker's own entries, then the task's."""
-        flat = self.own().reshape(self.n_arenas, -1)
-        low, high = self._state_bounds
-        state = np.concatenate([flat, self.task_obs()], axis=1)
-        return np.clip(np.nan_to_num(state), low, high).astype(np.float32)
+        """``(B, 7 W + task)`` float32: every walker's own entries, then the task's.
+
+        The first seven entries and the task entries of the walkers' observations (the same
+        values, clipped to the same bounds).
+        """
+        obs = self.observe()
+        own = obs[..., :7].reshape(self.n_arenas, -1)
+        task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
+        return np.concatenate([own, task], axis=1)
 
     def draw(self, b: int, size: int = 500) -> NDArray[np.uint8]:
         """RGB frame of arena ``b``: every walker, its cilia arrows and its trail."""
@@ -606,6 +694,7 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """Apply every agent's action for one control interval."""
         act = np.zeros((1, self.config.n_walkers, self._core.n_actions))
+        shape = self._action_space.shape
         unknown = sorted(set(actions) - set(self.possible_agents), key=str)
         if unknown:
             raise ValueError(
@@ -615,11 +704,8 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         for i, agent in enumerate(self.possible_agents):
             if agent not in actions:
                 raise ValueError(f"missing action of {agent}; every live agent acts each step")
-            a = checked_action(actions[agent], self._action_space.shape, f"action of {agent}")
-            if not np.all(np.isfinite(a)):
-                raise ValueError(f"action of {agent} must be finite, got {actions[agent]!r}")
-            act[0, i] = np.clip(a, -1.0, 1.0)
-        reward = self._core.step(act)[0]
+            act[0, i] = checked_action(actions[agent], shape, f"action of {agent}")
+        reward = self._core.step(act)[0]  # checks finiteness, clips to [-1, 1]
         terminated = bool(self._core.diverged[0])
         truncated = bool(self._core.steps[0] >= self.max_cycles)
         obs, infos = self._observations(), self._infos()

@@ -6,7 +6,7 @@ Layers, bottom up (``docs/development.md``, "Layers"):
    ``run_info``, ``validation``;
 1. ``physics`` and ``analysis``, which do not import each other;
 2. ``envs`` and ``rendering``;
-3. ``swarm`` (and ``swarm_v0``, ``swarm_plate``), ``stats``, ``sweep``, ``schedules``, ``accuracy``;
+3. ``swarm`` (and ``swarm_v0``, ``swarm_plate``, ``swarm_interval``), ``stats``, ``sweep``, ``schedules``, ``accuracy``;
 4. ``figures``, ``cli`` (and ``__main__``);
 5. ``agents`` and ``experiments``.
 
@@ -36,6 +36,7 @@ LAYERS = {
     "cilia_envs.rendering": 2,
     "cilia_envs.swarm": 3,
     "cilia_envs.swarm_v0": 3,
+    "cilia_envs.swarm_interval": 3,
     "cilia_envs.swarm_plate": 3,
     "cilia_envs.stats": 3,
     "cilia_envs.sweep": 3,

@@ -204,7 +204,7 @@ def prepare_interval(
 
 
 @njit(cache=True, inline="always")
-def _nan_to_num(v):
+def nan_to_num_value(v):
     """NumPy's ``nan_to_num`` of one float: NaN -> 0, +-inf -> +-the largest float."""
     if math.isnan(v):
         return 0.0
@@ -334,25 +334,25 @@ def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  #
     for b in rows:
         out[b, info_column] = task_info_value(task_params, task_state, b)
         if dim == 2:
-            phi = _nan_to_num(y[b, 2])
-            obs[b, 0] = _clip(out[b, 0] / scale, bounds, 0)
-            obs[b, 1] = _clip(out[b, 1] / scale, bounds, 1)
-            obs[b, 2] = _clip(math.cos(phi), bounds, 2)
-            obs[b, 3] = _clip(math.sin(phi), bounds, 3)
-            obs[b, 4] = _clip(out[b, 4], bounds, 4)
-            obs[b, 5] = _clip(out[b, 5], bounds, 5)
-            obs[b, 6] = _clip(out[b, 6], bounds, 6)
+            phi = nan_to_num_value(y[b, 2])
+            obs[b, 0] = clip_entry(out[b, 0] / scale, bounds, 0)
+            obs[b, 1] = clip_entry(out[b, 1] / scale, bounds, 1)
+            obs[b, 2] = clip_entry(math.cos(phi), bounds, 2)
+            obs[b, 3] = clip_entry(math.sin(phi), bounds, 3)
+            obs[b, 4] = clip_entry(out[b, 4], bounds, 4)
+            obs[b, 5] = clip_entry(out[b, 5], bounds, 5)
+            obs[b, 6] = clip_entry(out[b, 6], bounds, 6)
         else:
-            obs[b, 0] = _clip(out[b, 0] / scale, bounds, 0)
-            obs[b, 1] = _clip(out[b, 2], bounds, 1)
+            obs[b, 0] = clip_entry(out[b, 0] / scale, bounds, 0)
+            obs[b, 1] = clip_entry(out[b, 2], bounds, 1)
         if compiled_task:
             for k in range(c.n_task_obs):
                 value = task_observation(task_params, task_state, b, k)
-                obs[b, n_pose + k] = _clip(value, bounds, n_pose + k)
+                obs[b, n_pose + k] = clip_entry(value, bounds, n_pose + k)
 
 
 @njit(cache=True, inline="always")
-def _clip(value, bounds, j):
+def clip_entry(value, bounds, j):
     """``value`` with NaN as 0, clipped to ``bounds[:, j]``, as float32."""
     v = 0.0 if math.isnan(value) else value
     return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))

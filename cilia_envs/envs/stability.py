@@ -12,8 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+from numpy.typing import NDArray
+
 from cilia_envs.physics.active_solid import ActiveSolid
 from cilia_envs.physics.schemes import round_down
+from cilia_envs.physics.vibration import GammaMap
 
 
 def check_contact_stability(
@@ -49,3 +53,30 @@ def check_contact_stability(
         f"diverge: {what} needs dt <= {limit:.4g} model time units; allowed: physics_dt <= "
         f"{largest_dt:g} s at this gamma_max, or {gamma_hint}"
     )
+
+
+def checked_map_controls(
+    gamma_map: GammaMap,
+    gamma: NDArray[np.float64],
+    solid: ActiveSolid,
+    checked_drive: float,
+    max_force: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A map's ``(drive, noise)`` at ``gamma``, checked as the engine checks its controls.
+
+    For maps that are not a :class:`~cilia_envs.physics.vibration.VibrationMap` (whose
+    controls the compiled steps compute and the construction bounds): ``ValueError`` unless
+    both are finite and ``>= 0``; a drive beyond ``checked_drive`` (what the constructor
+    checked) is checked against the step's stability bound
+    (:meth:`~cilia_envs.physics.active_solid.ActiveSolid.check_stability`) with the nudge
+    force ``max_force``.
+    """
+    drive, noise = (np.asarray(c, dtype=np.float64) for c in gamma_map.controls(gamma))
+    if not (np.all(np.isfinite(drive)) and np.all(drive >= 0) and np.all(noise >= 0)):
+        raise ValueError(
+            f"the vibration map {gamma_map!r} gave drive {drive} and noise {noise} at Gamma "
+            f"{gamma}; both must be finite and >= 0"
+        )
+    if np.max(drive) > checked_drive:
+        solid.check_stability(float(np.max(drive)) + max_force)
+    return drive, noise

@@ -36,7 +36,7 @@ from cilia_envs.envs.compiled import (
     prepare_interval,
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
-from cilia_envs.envs.stability import check_contact_stability
+from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
 from cilia_envs.physics.active_solid import (
@@ -525,15 +525,9 @@ class WalkerCore(EnvCore):
         """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
         gamma = self.gamma
         for gamma_map, idx in self._map_groups:
-            drive, noise = (np.asarray(c, dtype=np.float64) for c in gamma_map.controls(gamma[idx]))
-            if not (np.all(np.isfinite(drive)) and np.all(drive >= 0) and np.all(noise >= 0)):
-                raise ValueError(
-                    f"the vibration map {gamma_map!r} gave drive {drive} and "
-                    f"noise {noise} at Gamma {gamma[idx]}; both must be finite "
-                    "and >= 0"
-                )
-            if np.max(drive) > self._max_drive:  # beyond what the constructor checked
-                self.solid.check_stability(float(np.max(drive)) + self._max_force)
+            drive, noise = checked_map_controls(
+                gamma_map, gamma[idx], self.solid, self._max_drive, self._max_force
+            )
             self._drive[idx, 0] = drive
             self._noise[idx] = noise
         self.drive[:] = self._drive[:, 0]

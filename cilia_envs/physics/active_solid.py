@@ -698,7 +698,9 @@ class ActiveSolid:
         :func:`~cilia_envs.physics.schemes.check_step_stability` for the largest drive and
         force), typically once for the bounds of its inputs. Divergence is flagged in
         ``state.status`` (``on_divergence="flag"``); one sample is recorded at the end into
-        ``records[:, 0]``; ``state.time`` is left to the caller.
+        ``records[:, 0]``; ``state.time`` is left to the caller, and so is, with several
+        walkers per arena, the arena's freeze (:meth:`advance` spreads a diverged walker's
+        status to its arena's other rows; :mod:`cilia_envs.swarm_interval` does it too).
 
         Args:
             state: the state advanced in place by every call.
@@ -730,8 +732,6 @@ class ActiveSolid:
                 )
         if drive.shape[1] not in (1, n_steps):
             raise ValueError(f"drive must have 1 or {n_steps} columns, got {drive.shape[1]}")
-        if self.dim == 2 and self.walkers > 1:
-            raise ValueError("bound_args is for one walker per arena (walkers=1)")
         return self.kernel_args(
             state,
             n_steps,

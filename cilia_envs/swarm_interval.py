@@ -1,0 +1,457 @@
+"""The swarm's control interval, compiled: actions -> controls -> engine -> outputs.
+
+One control interval of :class:`~cilia_envs.swarm.SwarmCore` (B arenas of W walkers, walker
+``w`` of arena ``b`` in engine row ``r = b W + w``) is three compiled steps, fused into one call
+(:func:`swarm_interval`) when the engine runs its serial kernel and the Gamma map is a
+:class:`~cilia_envs.physics.vibration.VibrationMap`:
+
+1. :func:`prepare_swarm`: check the ``(B, W, A)`` actions (finite), clip them to [-1, 1], map
+   ``a_0`` to ``Gamma_i = gamma_max (a_0 + 1) / 2`` (:mod:`cilia_envs.envs.controls`), average
+   it over the arena for a shared plate, map Gamma to the engine's drive ``a`` and noise
+   ``a D`` (:func:`~cilia_envs.physics.vibration.power_law`), scale the nudges to the body force
+   ``F = force_max (a_1, a_2)`` and torque ``T = torque_max I a_3``, and keep the costs
+   ``gamma_cost Gamma / gamma_max`` and ``nudge_cost mean(a_nudge^2)`` and the pose;
+2. the engine's 2D kernel (:mod:`cilia_envs.physics.kernels`), bound to the core's arrays by
+   :meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_args`;
+3. :func:`finish_swarm`: a diverged walker freezes its arena (its status spreads to the
+   arena's other rows, as :meth:`~cilia_envs.physics.active_solid.ActiveSolid.advance` does),
+   the healthy clocks advance, then per walker the position (kept where diverged), the mean
+   velocity ``(y_end - y_start) / span`` (0 where diverged), the contact flag, the step count,
+   the trail (:mod:`cilia_envs.envs.trails`' layout), the mode (the walker envs' scores
+   :func:`~cilia_envs.analysis.modes.motion_scores` into the statistics' Schmitt trigger,
+   :func:`~cilia_envs.analysis.modes.next_mode`) and the cooperative reward (the arena's
+   fraction of walkers in the commanded mode minus the walker's own costs).
+
+:func:`observe_swarm` writes the float32 observations from these outputs (the core calls it
+when an env asks, after a step or a reset).
+
+The arithmetic is NumPy's, operation for operation (the shared plate's mean is NumPy's pairwise
+sum, :func:`numpy_mean`; the k nearest walkers are a stable sort's), so the outputs are the same
+bits as the NumPy post-processing this replaced (the recorded scenarios of ``tests/envs`` replay
+bit for bit, and ``tests/test_swarm_interval.py`` compares it with a NumPy step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from cilia_envs.analysis.modes import Mode, motion_scores, next_mode
+from cilia_envs.envs import controls
+from cilia_envs.envs.compiled import clip_entry, nan_to_num_value
+from cilia_envs.physics.kernels import advance_2d_serial
+from cilia_envs.physics.vibration import power_law
+
+_gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
+_gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
+_nudge_cost = njit(cache=True, inline="always")(controls.nudge_cost)
+
+#: Fields of the ``consts`` record of the compiled calls (one row of this dtype).
+CONSTANTS = np.dtype(
+    [
+        ("gamma_max", np.float64),  # Gamma at action 1
+        ("force_max", np.float64),  # nudge force at action 1 (gamma V_ref)
+        ("torque_scale", np.float64),  # nudge torque at action 1: torque_max I
+        ("gamma_cost", np.float64),  # reward cost of Gamma = gamma_max, per interval
+        ("nudge_cost", np.float64),  # reward cost of a mean squared nudge action of 1
+        ("n_nudges", np.int64),  # nudge entries of an action (0 or 3)
+        ("shared_plate", np.bool_),  # one Gamma per arena: the mean of its walkers' requests
+        ("use_table", np.bool_),  # the map is a VibrationMap: drive and noise computed here
+        ("span", np.float64),  # model time of one interval, n_substeps dt (t0)
+        ("rotation_rate", np.float64),  # the design's vortex rotation rate omega_v
+        ("score_floor", np.float64),  # smallest reference speed of the mode scores (V_ref)
+        ("enter", np.float64),  # mode classifier's enter threshold
+        ("leave", np.float64),  # mode classifier's leave threshold
+        ("radius", np.float64),  # arena (ring) radius R: positions are observed / R (l0)
+        ("rewarded", np.bool_),  # the "mode" task: rewards are computed (else 0)
+        ("n_task_obs", np.int64),  # one-hot entries of the commanded mode in the observation
+        ("neighbors", np.int64),  # nearest walkers each observation lists
+    ]
+)
+
+
+def make_constants(**values: float) -> np.ndarray:
+    """``consts`` for the compiled calls: one row of :data:`CONSTANTS`, every field given."""
+    missing = sorted(set(CONSTANTS.names) - set(values))
+    unknown = sorted(set(values) - set(CONSTANTS.names))
+    if missing or unknown:
+        raise TypeError(
+            f"constants need exactly {CONSTANTS.names}; missing {missing}, unknown {unknown}"
+        )
+    consts = np.zeros(1, dtype=CONSTANTS)
+    for name, value in values.items():
+        consts[name] = value
+    return consts
+
+
+@njit(cache=True, inline="always")
+def _block_sum(values, start, n):  # pragma: no cover (compiled)
+    """NumPy's pairwise sum of a block of at most 128 terms (see :func:`numpy_sum`)."""
+    if n < 8:
+        total = 0.0
+        for i in range(n):
+            total += values[start + i]
+        return total
+    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
+    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
+    whole = n - n % 8
+    for i in range(start + 8, start + whole, 8):
+        r0 += values[i]
+        r1 += values[i + 1]
+        r2 += values[i + 2]
+        r3 += values[i + 3]
+        r4 += values[i + 4]
+        r5 += values[i + 5]
+        r6 += values[i + 6]
+        r7 += values[i + 7]
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for i in range(start + whole, start + n):
+        total += values[i]
+    return total
+
+
+@njit(cache=True)
+def numpy_sum(values, start, n):  # pragma: no cover (compiled; tested against NumPy)
+    """``np.sum(values[start:start + n])`` with NumPy's pairwise summation, bit for bit.
+
+    Below 8 terms a running sum; up to 128, eight interleaved partial sums added as
+    ``((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))``, then the tail; above, the two halves
+    (the first a multiple of 8 long) summed so and added. The halving runs on an explicit stack
+    (a recursive function is not safe in numba's cache).
+    """
+    if n <= 128:
+        return _block_sum(values, start, n)
+    # tasks: (start, n) to sum, or n = -1 for "add the two sums on top of the value stack"
+    task_start = np.empty(128, dtype=np.int64)
+    task_n = np.empty(128, dtype=np.int64)
+    sums = np.empty(64)
+    tasks, done = 1, 0
+    task_start[0], task_n[0] = start, n
+    while tasks:
+        tasks -= 1
+        s, m = task_start[tasks], task_n[tasks]
+        if m < 0:
+            right = sums[done - 1]
+            done -= 1
+            sums[done - 1] = sums[done - 1] + right
+        elif m <= 128:
+            sums[done] = _block_sum(values, s, m)
+            done += 1
+        else:
+            half = m // 2
+            half -= half % 8
+            task_start[tasks], task_n[tasks] = 0, -1
+            task_start[tasks + 1], task_n[tasks + 1] = s + half, m - half
+            task_start[tasks + 2], task_n[tasks + 2] = s, half
+            tasks += 3
+    return sums[0]
+
+
+@njit(cache=True, inline="always")
+def in_target_mode(mode, target):  # pragma: no cover (compiled)
+    """Whether ``mode`` is the commanded one: target 0 translation, 1 rotation (either sense)."""
+    if target == 0:
+        return mode == Mode.TRANSLATION
+    return mode == Mode.ROTATION_CW or mode == Mode.ROTATION_CCW
+
+
+@njit(cache=True)
+def in_target_rows(modes, target, out):  # pragma: no cover (compiled)
+    """``out[b, w]``: walker ``w`` of arena ``b`` is in its arena's commanded mode."""
+    for b in range(modes.shape[0]):
+        for w in range(modes.shape[1]):
+            out[b, w] = in_target_mode(modes[b, w], target[b])
+
+
+@njit(cache=True)
+def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in groups)
+    actions, consts, map_params, y, before, gamma, costs, drive, noise, force, torque
+):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+    """Controls of one interval (step 1 of the module docstring); returns -1 or a bad index.
+
+    Args:
+        actions: ``(B, W, A)`` float64 actions as given; the flat index of the first
+            non-finite entry is returned and nothing is written.
+        consts: one row of :data:`CONSTANTS`; map_params: the map's
+            :meth:`~cilia_envs.physics.vibration.VibrationMap.kernel_params` (read when
+            ``use_table``).
+        y: ``(B W, S)`` engine state; before: ``(B W, 3)`` receives its pose columns.
+        gamma: ``(B, W)`` Gamma per walker; costs: ``(B, W, 2)`` Gamma and nudge costs.
+        drive, noise, force, torque: the kernel's ``(B W, 1)``, ``(B W,)``, ``(B W, 2)``,
+            ``(B W,)`` controls (drive and noise written only when ``use_table``).
+    """
+    B, W, A = actions.shape
+    for b in range(B):
+        for w in range(W):
+            for j in range(A):
+                if not math.isfinite(actions[b, w, j]):
+                    return (b * W + w) * A + j
+    c = consts[0]
+    for b in range(B):
+        for w in range(W):
+            a0 = min(max(actions[b, w, 0], -1.0), 1.0)
+            gamma[b, w] = _gamma_of_action(a0, c.gamma_max)
+        if c.shared_plate:
+            mean = numpy_sum(gamma[b], 0, W) / W
+            for w in range(W):
+                gamma[b, w] = mean
+        for w in range(W):
+            r = b * W + w
+            g = gamma[b, w]
+            if c.use_table:
+                a, d = power_law(g, map_params)
+                drive[r, 0] = a
+                noise[r] = a * d
+            costs[b, w, 0] = _gamma_cost(g, c.gamma_max, c.gamma_cost)
+            costs[b, w, 1] = 0.0
+            if c.n_nudges:
+                squares = 0.0
+                for j in range(c.n_nudges):
+                    aj = min(max(actions[b, w, 1 + j], -1.0), 1.0)
+                    squares += aj * aj
+                    if j < 2:
+                        force[r, j] = c.force_max * aj
+                    else:
+                        torque[r] = c.torque_scale * aj
+                costs[b, w, 1] = _nudge_cost(squares, c.n_nudges, c.nudge_cost)
+            for j in range(3):
+                before[r, j] = y[r, j]
+    return -1
+
+
+@njit(cache=True)
+def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in groups)
+    y,
+    status,
+    time,
+    records,
+    before,
+    consts,
+    drive,
+    costs,
+    position,
+    velocity,
+    modes,
+    contact,
+    diverged,
+    steps,
+    target,
+    trail,
+    reward,
+):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+    """Outputs after the engine's interval (step 3 of the module docstring).
+
+    Args:
+        y, status, time, records: the engine state and its one end-of-interval record
+            ``(B W, 1, 7)`` (column 6: contact).
+        before: ``(B W, 3)`` pose at the start; consts: :data:`CONSTANTS`.
+        drive: ``(B W, 1)`` the interval's drive (the mode scores' reference speed).
+        costs: ``(B, W, 2)`` from :func:`prepare_swarm`.
+        position ``(B, W, 2)``, velocity ``(B, W, 3)``, modes ``(B, W)`` int8, contact
+            ``(B, W)`` bool, diverged ``(B,)`` bool, steps ``(B,)`` int64: updated.
+        target: ``(B,)`` commanded mode index; trail: ``(B, W, L, 2)``.
+        reward: ``(B, W)``.
+    """
+    B, W = position.shape[0], position.shape[1]
+    c = consts[0]
+    span = c.span
+    scores = np.zeros(3)
+    length = trail.shape[2]
+    for b in range(B):
+        worst = 0
+        for w in range(W):
+            worst = max(worst, status[b * W + w])
+        diverged[b] = worst != 0
+        steps[b] += 1
+        slot = steps[b] % length if length else 0
+        hits = 0
+        for w in range(W):
+            r = b * W + w
+            status[r] = worst
+            frozen = worst != 0
+            if not frozen:
+                time[r] += span
+                position[b, w, 0] = y[r, 0]
+                position[b, w, 1] = y[r, 1]
+            for j in range(3):
+                change = 0.0 if frozen else y[r, j] - before[r, j]
+                velocity[b, w, j] = change / span
+            contact[b, w] = records[r, 0, 6] > 0.5 and not frozen
+            if length:
+                trail[b, w, slot, 0] = position[b, w, 0]
+                trail[b, w, slot, 1] = position[b, w, 1]
+            speed_score, omega_score = motion_scores(
+                velocity[b, w, 0],
+                velocity[b, w, 1],
+                velocity[b, w, 2],
+                drive[r, 0],
+                c.rotation_rate,
+                c.score_floor,
+            )
+            modes[b, w] = next_mode(
+                2, modes[b, w], speed_score, omega_score, True, True, c.enter, c.leave, scores
+            )
+            hits += 1 if in_target_mode(modes[b, w], target[b]) else 0
+        shared = hits / W
+        for w in range(W):
+            if c.rewarded:
+                reward[b, w] = shared - costs[b, w, 0] - costs[b, w, 1]
+            else:
+                reward[b, w] = 0.0
+
+
+@njit(cache=True)
+def observe_swarm(
+    y, position, velocity, target, consts, bounds, obs
+):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+    """Every walker's float32 observation ``obs[b, w]`` (the env docstring's table).
+
+    Positions are finite (a diverged walker keeps its last one), so the distances are too.
+
+    ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega``; the wall distance ``1 - |X| / R``; for
+    each of the ``neighbors`` nearest other walkers (by centre distance, ties to the lower
+    index), its position and planar velocity relative to this walker's, positions ``/ R``;
+    the commanded mode one-hot (``n_task_obs`` entries). NaN reads as 0; every entry is
+    clipped to ``bounds`` ``(2, n_obs)``.
+    """
+    B, W = position.shape[0], position.shape[1]
+    c = consts[0]
+    R = c.radius
+    k = c.neighbors
+    best_d = np.empty(max(k, 1))
+    best_j = np.empty(max(k, 1), dtype=np.int64)
+    for b in range(B):
+        for i in range(W):
+            o = obs[b, i]
+            phi = nan_to_num_value(y[b * W + i, 2])
+            px, py = position[b, i, 0], position[b, i, 1]
+            o[0] = clip_entry(px / R, bounds, 0)
+            o[1] = clip_entry(py / R, bounds, 1)
+            o[2] = clip_entry(math.cos(phi), bounds, 2)
+            o[3] = clip_entry(math.sin(phi), bounds, 3)
+            for j in range(3):
+                o[4 + j] = clip_entry(velocity[b, i, j], bounds, 4 + j)
+            o[7] = clip_entry(1.0 - math.hypot(px, py) / R, bounds, 7)
+            filled = 0
+            for j in range(W):
+                if j == i:
+                    continue
+                d = math.hypot(position[b, j, 0] - px, position[b, j, 1] - py)
+                slot = filled
+                while slot > 0 and d < best_d[slot - 1]:  # stable: ties keep index order
+                    slot -= 1
+                if slot >= k:
+                    continue
+                last = min(filled, k - 1)
+                for m in range(last, slot, -1):
+                    best_d[m] = best_d[m - 1]
+                    best_j[m] = best_j[m - 1]
+                best_d[slot] = d
+                best_j[slot] = j
+                filled = min(filled + 1, k)
+            for m in range(k):
+                j = best_j[m]
+                e = 8 + 4 * m
+                o[e] = clip_entry((position[b, j, 0] - px) / R, bounds, e)
+                o[e + 1] = clip_entry((position[b, j, 1] - py) / R, bounds, e + 1)
+                o[e + 2] = clip_entry(velocity[b, j, 0] - velocity[b, i, 0], bounds, e + 2)
+                o[e + 3] = clip_entry(velocity[b, j, 1] - velocity[b, i, 1], bounds, e + 3)
+            e = 8 + 4 * k
+            for m in range(c.n_task_obs):
+                o[e + m] = clip_entry(1.0 if m == target[b] else 0.0, bounds, e + m)
+
+
+@njit(cache=True)
+def swarm_interval(
+    consts,
+    map_params,
+    before,
+    gamma,
+    costs,
+    time,
+    position,
+    velocity,
+    modes,
+    contact,
+    diverged,
+    steps,
+    target,
+    trail,
+    reward,
+    y,
+    rng,
+    status,
+    n_walkers,
+    design,
+    inertia,
+    tau_n,
+    noise,
+    drive,
+    force,
+    torque,
+    ring,
+    pair,
+    flags,
+    escape_radius,
+    dt,
+    scheme,
+    n_steps,
+    record_every,
+    records,
+    actions,
+):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
+    """:func:`prepare_swarm`, the serial 2D kernel and :func:`finish_swarm` in one call.
+
+    The arguments: the core's arrays, the engine kernel's own (the fields of
+    ``kernels.Advance2DArgs``, in order, as ``ActiveSolid.bound_args`` builds them), then the
+    actions. Returns :func:`prepare_swarm`'s bad index (nothing is advanced when >= 0) or -1.
+    """
+    bad = prepare_swarm(
+        actions, consts, map_params, y, before, gamma, costs, drive, noise, force, torque
+    )
+    if bad >= 0:
+        return bad
+    advance_2d_serial(
+        y,
+        rng,
+        status,
+        n_walkers,
+        design,
+        inertia,
+        tau_n,
+        noise,
+        drive,
+        force,
+        torque,
+        ring,
+        pair,
+        flags,
+        escape_radius,
+        dt,
+        scheme,
+        n_steps,
+        record_every,
+        records,
+    )
+    finish_swarm(
+        y,
+        status,
+        time,
+        records,
+        before,
+        consts,
+        drive,
+        costs,
+        position,
+        velocity,
+        modes,
+        contact,
+        diverged,
+        steps,
+        target,
+        trail,
+        reward,
+    )
+    return -1
