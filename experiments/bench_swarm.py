@@ -20,11 +20,14 @@ The envs, old engine against new (``--envs``): ``swarm_v0`` at n = 8 and ``Cilia
 n = 10 (uniform random actions, default arena), each with the engine of before version 0.2
 (Euler–Maruyama at 1 ms) and of now (symplectic Euler at 5 ms), timed in interleaved rounds
 (:func:`bench_envs.interleaved`): env-steps and agent-steps per second and the ratio, medians
-over rounds.
+over rounds. ``--against COMMIT`` adds the envs of an earlier commit at that commit's own
+defaults (a worktree of it, timed in a worker process in the same rounds,
+:mod:`checkout_runner`) and takes it as the baseline: the side-by-side comparison with the
+code an issue was filed against.
 
 Usage::
 
-    python experiments/bench_swarm.py [--quick] [--envs] [--out results]
+    python experiments/bench_swarm.py [--quick] [--envs [--against COMMIT]] [--out results]
 
 Writes ``bench_swarm.json`` and ``.csv`` into ``--out`` with the machine, versions and commit;
 ``docs/benchmarks.md`` (section "Swarm") quotes a run of it.
@@ -33,6 +36,7 @@ Writes ``bench_swarm.json`` and ``.csv`` into ``--out`` with the machine, versio
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
@@ -45,6 +49,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_active_solid import median_rate, metadata
 from bench_envs import interleaved
+from checkout_runner import CheckoutRunner, checkout, step_runner
 
 from cilia_envs.physics.active_solid import ActiveSolid, ActiveSolidParams
 from cilia_envs.physics.boundaries import DiskArena, si_pinned_count
@@ -135,51 +140,32 @@ def batched(n: int, n_systems: int, repeats: int, target_s: float) -> float:
     return median_rate(lambda: solid.advance(state, steps), steps * n * n_systems, repeats)
 
 
-def swarm_v0_runner(n_walkers: int, engine: dict):
-    """``run(k)``: k parallel steps of swarm_v0 at uniform random actions (resets at the end)."""
-    from cilia_envs import swarm_v0
+def env_rates(repeats: int, calls: int, against: Path | None = None) -> list[dict]:
+    """Env- and agent-steps/s of both swarm envs with each of :data:`ENV_ENGINES`, interleaved.
 
-    env = swarm_v0.parallel_env(n_walkers=n_walkers, **engine)
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-
-    def run(k: int) -> None:
-        for _ in range(k):
-            actions = {a: rng.uniform(-1, 1, 1).astype(np.float32) for a in env.agents}
-            env.step(actions)
-            if not env.agents:
-                env.reset()
-
-    return run
-
-
-def plate_runner(n_walkers: int, engine: dict):
-    """``run(k)``: k steps of ``gym.make("CiliaSwarm-v0")`` at uniform random actions."""
-    import gymnasium as gym
-
-    import cilia_envs  # noqa: F401 (registers the envs)
-
-    env = gym.make("CiliaSwarm-v0", n_walkers=n_walkers, **engine)
-    env.reset(seed=0)
-    env.action_space.seed(0)
-
-    def run(k: int) -> None:
-        for _ in range(k):
-            _, _, term, trunc, _ = env.step(env.action_space.sample())
-            if term or trunc:
-                env.reset()
-
-    return run
-
-
-def env_rates(repeats: int, calls: int) -> list[dict]:
-    """Env- and agent-steps/s of both swarm envs with each of :data:`ENV_ENGINES`, interleaved."""
+    With ``against`` (a checkout of an earlier commit, :func:`checkout_runner.checkout`), that
+    code's env at its own defaults is timed in the same rounds, in a worker process, and is
+    the baseline of the ratios; else the first of :data:`ENV_ENGINES` is.
+    """
     rows = []
-    for env_id, n, make in (("swarm_v0", 8, swarm_v0_runner), ("CiliaSwarm-v0", 10, plate_runner)):
-        runners = {label: make(n, engine) for label, engine in ENV_ENGINES.items()}
-        seconds = interleaved(runners, dict.fromkeys(runners, calls), repeats)
-        before = np.array(seconds[next(iter(ENV_ENGINES))])
-        for label in ENV_ENGINES:
+    for env_id, n in (("swarm_v0", 8), ("CiliaSwarm-v0", 10)):
+        runners: dict = {}
+        workers = []
+        if against is not None:
+            if env_id != "swarm_v0" and not (against / "cilia_envs" / "swarm_plate.py").exists():
+                continue  # the earlier commit has no such env
+            worker = CheckoutRunner(against, env_id, {"n_walkers": n})
+            workers.append(worker)
+            runners[f"checkout {against.name} (its defaults)"] = worker
+        for label, engine in ENV_ENGINES.items():
+            runners[label] = step_runner(env_id, {"n_walkers": n, **engine})
+        try:
+            seconds = interleaved(runners, dict.fromkeys(runners, calls), repeats)
+        finally:
+            for worker in workers:
+                worker.close()
+        before = np.array(seconds[next(iter(runners))])
+        for label in runners:
             rate = float(np.median(1.0 / np.array(seconds[label])))
             rows.append(
                 {
@@ -222,12 +208,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="three sizes, shorter repeats")
     parser.add_argument("--envs", action="store_true", help="only the envs, old engine vs new")
+    parser.add_argument(
+        "--against",
+        default=None,
+        metavar="COMMIT",
+        help="with --envs: also time the envs of this commit (its defaults), as the baseline",
+    )
     parser.add_argument("--out", type=Path, default=Path("results"))
     args = parser.parse_args(argv)
     meta = metadata()
     args.out.mkdir(parents=True, exist_ok=True)
     if args.envs:
-        rows = env_rates(repeats=3 if args.quick else 5, calls=20 if args.quick else 200)
+        with contextlib.ExitStack() as stack:
+            against = stack.enter_context(checkout(args.against)) if args.against else None
+            if against is not None:
+                meta["against"] = args.against
+            rows = env_rates(3 if args.quick else 5, 20 if args.quick else 200, against)
         (args.out / "bench_swarm_envs.json").write_text(
             json.dumps({"meta": meta, "rows": rows}, indent=2)
         )
