@@ -239,3 +239,17 @@ def test_the_observation_is_a_copy_of_the_cores_buffer():
         core._obs,
     )
     np.testing.assert_array_equal(core._obs, second)
+
+
+def test_a_pickled_core_steps_its_own_arrays_like_the_original():
+    import pickle
+
+    core, _ = _pair(1, nudges=True)
+    core.step(np.full((1, 3, 4), 0.3))
+    copy = pickle.loads(pickle.dumps(core))
+    actions = np.random.default_rng(1).uniform(-1, 1, (5, 1, 3, 4))
+    for a in actions:
+        np.testing.assert_array_equal(copy.step(a), core.step(a))
+    np.testing.assert_array_equal(copy.state.y, core.state.y)
+    np.testing.assert_array_equal(copy.position, core.position)
+    assert not np.shares_memory(copy.position, core.position)
