@@ -31,6 +31,7 @@ from pettingzoo.utils import parallel_to_aec, wrappers
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
+from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.core import checked_action, make_config
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.physics.active_solid import (
@@ -47,9 +48,9 @@ from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
 from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm
 from cilia_envs.swarm_interval import (
+    CONSTANTS,
     finish_swarm,
     in_target_rows,
-    make_constants,
     observe_swarm,
     prepare_swarm,
     swarm_interval,
@@ -246,6 +247,7 @@ class SwarmCore:
         self._use_table = type(self.vibration) is VibrationMap
         self._map_params = self.vibration.kernel_params() if self._use_table else np.zeros(6)
         self._consts = make_constants(
+            CONSTANTS,
             gamma_max=cfg.gamma_max,
             force_max=cfg.force_max,
             torque_scale=cfg.torque_max * self.design.inertia,
@@ -287,6 +289,18 @@ class SwarmCore:
             records=self._records,
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
+        #: the per-walker outputs, in the order finish_swarm and swarm_interval take them
+        self._outputs = (
+            self.position,
+            self.velocity,
+            self.modes,
+            self.contact,
+            self.diverged,
+            self.steps,
+            self.target,
+            self.trail,
+            self.reward,
+        )
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
             self._fused = functools.partial(
@@ -297,22 +311,14 @@ class SwarmCore:
                 self.gamma,
                 self._costs,
                 self.state.time,
-                self.position,
-                self.velocity,
-                self.modes,
-                self.contact,
-                self.diverged,
-                self.steps,
-                self.target,
-                self.trail,
-                self.reward,
+                *self._outputs,
                 *args,
             )
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle without the bound calls (they would unpickle bound to copies)."""
+        """Pickle without the bound calls and the outputs' tuple (rebuilt by :meth:`_bind`)."""
         state = self.__dict__.copy()
-        del state["_kernel"], state["_fused"]
+        del state["_kernel"], state["_fused"], state["_outputs"]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -422,15 +428,7 @@ class SwarmCore:
             self._consts,
             self._drive,
             self._costs,
-            self.position,
-            self.velocity,
-            self.modes,
-            self.contact,
-            self.diverged,
-            self.steps,
-            self.target,
-            self.trail,
-            self.reward,
+            *self._outputs,
         )
         return self.reward
 

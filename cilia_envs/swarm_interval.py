@@ -48,7 +48,8 @@ _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
 _gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
 _nudge_cost = njit(cache=True, inline="always")(controls.nudge_cost)
 
-#: Fields of the ``consts`` record of the compiled calls (one row of this dtype).
+#: Fields of the ``consts`` record of the compiled calls (one row of this dtype, made by
+#: :func:`cilia_envs.envs.compiled.make_constants`).
 CONSTANTS = np.dtype(
     [
         ("gamma_max", np.float64),  # Gamma at action 1
@@ -70,20 +71,6 @@ CONSTANTS = np.dtype(
         ("neighbors", np.int64),  # nearest walkers each observation lists
     ]
 )
-
-
-def make_constants(**values: float) -> np.ndarray:
-    """``consts`` for the compiled calls: one row of :data:`CONSTANTS`, every field given."""
-    missing = sorted(set(CONSTANTS.names) - set(values))
-    unknown = sorted(set(values) - set(CONSTANTS.names))
-    if missing or unknown:
-        raise TypeError(
-            f"constants need exactly {CONSTANTS.names}; missing {missing}, unknown {unknown}"
-        )
-    consts = np.zeros(1, dtype=CONSTANTS)
-    for name, value in values.items():
-        consts[name] = value
-    return consts
 
 
 @njit(cache=True, inline="always")

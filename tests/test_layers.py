@@ -6,7 +6,8 @@ Layers, bottom up (``docs/development.md``, "Layers"):
    ``run_info``, ``validation``;
 1. ``physics`` and ``analysis``, which do not import each other;
 2. ``envs`` and ``rendering``;
-3. ``swarm`` (and ``swarm_v0``, ``swarm_plate``, ``swarm_interval``), ``stats``, ``sweep``, ``schedules``, ``accuracy``;
+3. ``swarm`` (and ``swarm_v0``, ``swarm_plate``, ``swarm_interval``), ``stats``, ``sweep``,
+   ``schedules``, ``accuracy``;
 4. ``figures``, ``cli`` (and ``__main__``);
 5. ``agents`` and ``experiments``.
 

@@ -18,15 +18,12 @@ from cilia_envs.analysis.modes import (
     update_modes,
 )
 from cilia_envs.envs import trails
+from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
+from cilia_envs.physics.kernels import Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.swarm import TARGET_MODES, SwarmConfig, SwarmCore
-from cilia_envs.swarm_interval import (
-    CONSTANTS,
-    make_constants,
-    numpy_sum,
-    observe_swarm,
-)
+from cilia_envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 7.0, "k_neighbors": 2, "trail_length": 4}
 
@@ -215,11 +212,21 @@ def test_nearest_walkers_at_equal_distances_are_taken_in_index_order():
 
 def test_constants_are_named_and_complete():
     fields = {name: 1 for name in CONSTANTS.names}
-    assert make_constants(**fields)[0]["neighbors"] == 1
+    assert make_constants(CONSTANTS, **fields)[0]["neighbors"] == 1
     with pytest.raises(TypeError, match="missing \\['radius'\\]"):
-        make_constants(**{k: v for k, v in fields.items() if k != "radius"})
+        make_constants(CONSTANTS, **{k: v for k, v in fields.items() if k != "radius"})
     with pytest.raises(TypeError, match="unknown \\['speed'\\]"):
-        make_constants(**fields, speed=1.0)
+        make_constants(CONSTANTS, **fields, speed=1.0)
+
+
+def test_the_fused_interval_takes_the_kernel_record_in_order():
+    """Its kernel parameters are the physics record's fields, in order, then the actions."""
+    import inspect
+
+    names = list(inspect.signature(swarm_interval.py_func).parameters)
+    first = names.index("y")
+    assert names[first : first + len(Advance2DArgs._fields)] == list(Advance2DArgs._fields)
+    assert names[first + len(Advance2DArgs._fields) :] == ["actions"]
 
 
 def test_the_observation_is_a_copy_of_the_cores_buffer():

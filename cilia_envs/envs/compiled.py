@@ -61,15 +61,20 @@ CONSTANTS = np.dtype(
 )
 
 
-def make_constants(**values: float) -> np.ndarray:
-    """``consts`` for the compiled calls: one row of :data:`CONSTANTS`, every field given."""
-    missing = sorted(set(CONSTANTS.names) - set(values))
-    unknown = sorted(set(values) - set(CONSTANTS.names))
+def make_constants(dtype: np.dtype = CONSTANTS, /, **values: float) -> np.ndarray:
+    """``consts`` for compiled calls: one row of ``dtype`` (:data:`CONSTANTS` by default).
+
+    Every field of ``dtype`` must be given, by name; a missing or unknown one is a
+    ``TypeError`` naming it. The swarm's interval has its own record
+    (:data:`cilia_envs.swarm_interval.CONSTANTS`).
+    """
+    missing = sorted(set(dtype.names) - set(values))
+    unknown = sorted(set(values) - set(dtype.names))
     if missing or unknown:
         raise TypeError(
-            f"constants need exactly {CONSTANTS.names}; missing {missing}, unknown {unknown}"
+            f"constants need exactly {dtype.names}; missing {missing}, unknown {unknown}"
         )
-    consts = np.zeros(1, dtype=CONSTANTS)
+    consts = np.zeros(1, dtype=dtype)
     for name, value in values.items():
         consts[name] = value
     return consts
