@@ -83,6 +83,7 @@ nav:
       - cilia_envs.envs: api/envs.md
       - cilia_envs.swarm: api/swarm.md
       - cilia_envs.swarm_plate: api/swarm_plate.md
+      - cilia_envs.swarm_interval: api/swarm_interval.md
       - cilia_envs.stats: api/stats.md
       - cilia_envs.accuracy: api/accuracy.md
       - cilia_envs.sweep: api/sweep.md

@@ -236,8 +236,8 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
         before: ``(B W, 3)`` pose at the start; consts: :data:`CONSTANTS`.
         drive: ``(B W, 1)`` the interval's drive (the mode scores' reference speed).
         costs: ``(B, W, 2)`` from :func:`prepare_swarm`.
-        position ``(B, W, 2)``, velocity ``(B, W, 3)``, modes ``(B, W)`` int8, contact
-            ``(B, W)`` bool, diverged ``(B,)`` bool, steps ``(B,)`` int64: updated.
+        position, velocity, modes, contact, diverged, steps: updated, ``(B, W, 2)``,
+            ``(B, W, 3)``, ``(B, W)`` int8, ``(B, W)`` bool, ``(B,)`` bool, ``(B,)`` int64.
         target: ``(B,)`` commanded mode index; trail: ``(B, W, L, 2)``.
         reward: ``(B, W)``.
     """
