@@ -27,7 +27,10 @@ which it was detected); the Python layer turns that into :class:`SimulationDiver
 
 The kernels write every array operation as an explicit loop: an array expression or a slice
 assignment (``v0[:] = veff``) makes numba compile its broadcast checks and their error
-messages, which took 4.5 of the 12 s of the 2D kernel's first compilation.
+messages, which took 4.5 of the 12 s of the 2D kernel's first compilation. The helpers that
+only compiled code calls are ``register_jitable`` rather than ``njit``: numba then compiles no
+Python entry point for them (unboxing code for each array argument, ~10 ms of compilation per
+array), which cut the 2D env's cold first step by 0.7 s; their code is the same.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from collections import namedtuple
 
 import numpy as np
 from numba import njit, prange
+from numba.extending import register_jitable
 
 from cilia_envs.physics.boundaries import ring_force, wca_pair
 from cilia_envs.physics.fastmath import sincos
@@ -63,7 +67,7 @@ def _reflect_unit_interval(m):
     return min(1.0, max(-1.0, m))
 
 
-@njit(cache=True)
+@register_jitable
 def _reflect_bistable(y, row, offset, kinds):
     """Reflect the bistable polarizations of ``y[row]`` (units from ``offset``) into [-1, 1]."""
     for i in range(kinds.shape[0]):
@@ -76,7 +80,7 @@ def _reflect_bistable(y, row, offset, kinds):
 # ----------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@register_jitable
 def _drift_1d(y, f, sines, kinds, axis_x, inv_n, inertia, inv_tau, drive, force, limit):
     """Right-hand side of the 1D models into ``f``; returns the velocity used by the units.
 
@@ -237,7 +241,7 @@ advance_1d_parallel = njit(cache=True, parallel=True)(
 # ----------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@register_jitable
 def _frame_2d(ys, w, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
     """Lab offsets ``r_i`` and force directions of walker ``w``; returns sum f_i and its torque.
 
@@ -271,7 +275,7 @@ def _frame_2d(ys, w, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
     return px, py, tq
 
 
-@njit(cache=True)
+@register_jitable
 def _ring_on_walker(ys, w, rx, ry, body_radius, ring, cull, ext):
     """Add the pinned ring's force and torque on walker ``w`` to ``ext[w]``; True on contact."""
     qx, qy, radius, epsilon, sigma, r_cut, gradient = ring
@@ -292,7 +296,7 @@ def _ring_on_walker(ys, w, rx, ry, body_radius, ring, cull, ext):
     return contact
 
 
-@njit(cache=True)
+@register_jitable
 def _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact):
     """Add the WCA forces between units of different walkers of one arena to ``ext``.
 
@@ -334,7 +338,7 @@ def _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact):
                         contact[w2] = True
 
 
-@njit(cache=True)
+@register_jitable
 def _rates_2d(ys, fs, w, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_rhs):
     """Body and unit rates of walker ``w`` into ``fs[w]``; returns the velocities it uses."""
     if inertia > 0.0:
@@ -365,7 +369,7 @@ def _rates_2d(ys, fs, w, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_
     return vx, vy, om
 
 
-@njit(cache=True)
+@register_jitable
 def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
     """Right-hand side of Eqs. (rigid_2D) for every walker of one arena, into ``fs``.
 

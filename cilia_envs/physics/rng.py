@@ -6,6 +6,9 @@ from row ``b``, so a trajectory depends on its own seed and on nothing else: not
 size, not on the number of threads, not on the other systems. Standard normals are produced in
 by the ziggurat method.
 
+The two helpers of the normal draw are ``register_jitable`` (compiled into their callers, no
+Python entry point of their own: less to compile on a cold start).
+
 Seeding: system ``b`` of a batch seeded with ``seed`` uses ``SeedSequence(seed, spawn_key=(b,))``,
 so sub-system 0 of a vector of environments replays the single environment with the same seed.
 """
@@ -16,6 +19,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 _INV_2_52 = 2.0 / 9007199254740992.0  # maps 53 random bits onto [0, 2)
 _INV_2_53 = 1.0 / 9007199254740992.0  # maps 53 random bits onto [0, 1)
@@ -69,13 +73,13 @@ def _ziggurat_tables(
 _ZIG_X, _ZIG_RATIO, _ZIG_EDGE = _ziggurat_tables()
 
 
-@njit(cache=True)
+@register_jitable
 def _uniform_open(state):
     """Uniform on (0, 1] from the top 53 bits of one draw."""
     return ((next_uint64(state) >> np.uint64(11)) + np.uint64(1)) * _INV_2_53
 
 
-@njit(cache=True)
+@register_jitable
 def _ziggurat_slow(state, i, u):
     """Finish a ziggurat draw that failed the fast test: tail (layer 0), wedge, or redraw."""
     while True:
