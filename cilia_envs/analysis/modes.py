@@ -348,32 +348,44 @@ def motion_scores_rows(velocity, drive, rotation_rate, floor):
 
 
 @njit(cache=True, inline="always")
-def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, leave, scores):
-    """The mode after one interval (the envs' docstrings: 2D Schmitt trigger; 1D rest rule)."""
-    if dim == 2:
-        current = -1
-        if mode == Mode.TRANSLATION:
-            current = 0
-        elif mode == Mode.ROTATION_CW:
-            current = 1
-        elif mode == Mode.ROTATION_CCW:
-            current = 2
-        scores[0] = speed_score
-        scores[1] = -omega_score
-        scores[2] = omega_score
-        index = schmitt_step(scores, current, enter, leave)
-        if index == 0:
-            return Mode.TRANSLATION
-        if index == 1:
-            return Mode.ROTATION_CW
-        if index == 2:
-            return Mode.ROTATION_CCW
-        return Mode.STATIC
+def next_mode_2d(mode, speed_score, omega_score, enter, leave, scores):  # pragma: no cover
+    """:func:`next_mode` in 2D: the Schmitt trigger on (speed, -omega, omega) scores."""
+    current = -1
+    if mode == Mode.TRANSLATION:
+        current = 0
+    elif mode == Mode.ROTATION_CW:
+        current = 1
+    elif mode == Mode.ROTATION_CCW:
+        current = 2
+    scores[0] = speed_score
+    scores[1] = -omega_score
+    scores[2] = omega_score
+    index = schmitt_step(scores, current, enter, leave)
+    if index == 0:
+        return Mode.TRANSLATION
+    if index == 1:
+        return Mode.ROTATION_CW
+    if index == 2:
+        return Mode.ROTATION_CCW
+    return Mode.STATIC
+
+
+@njit(cache=True, inline="always")
+def next_mode_1d(mode, speed_score, near_wall, driven, enter, leave, scores):  # pragma: no cover
+    """:func:`next_mode` in 1D: the trigger on ``|speed|``; at rest, TRAPPED if driven at a wall."""
     scores[0] = abs(speed_score)
     index = schmitt_step(scores, 0 if mode == Mode.TRANSLATION else -1, enter, leave)
     if index == 0:
         return Mode.TRANSLATION
     return Mode.TRAPPED if near_wall and driven else Mode.STATIC
+
+
+@njit(cache=True, inline="always")
+def next_mode(dim, mode, speed_score, omega_score, near_wall, driven, enter, leave, scores):
+    """The mode after one interval (the envs' docstrings: 2D Schmitt trigger; 1D rest rule)."""
+    if dim == 2:
+        return next_mode_2d(mode, speed_score, omega_score, enter, leave, scores)
+    return next_mode_1d(mode, speed_score, near_wall, driven, enter, leave, scores)
 
 
 def update_modes(

@@ -1,20 +1,25 @@
 """The walker envs' per-interval work, compiled: action -> controls, engine state -> outputs.
 
 One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is three compiled steps
-(one call, :func:`interval_1d` / :func:`interval_2d`, for serial batches whose maps are
+(one call, ``_interval_1d`` / ``_interval_2d``, for serial batches whose maps are
 :class:`~cilia_envs.physics.vibration.VibrationMap`; three calls otherwise):
 
-1. :func:`prepare_interval`: check the actions (finite), clip them to [-1, 1], map
+1. ``_prepare_interval``: check the actions (finite), clip them to [-1, 1], map
    ``action[0]`` to ``Gamma = gamma_max (a + 1) / 2`` and Gamma to the engine's drive and noise
    (:func:`~cilia_envs.physics.vibration.power_law`, the table of each sub-env's
    :class:`~cilia_envs.physics.vibration.VibrationMap`), scale the nudges, compute the costs and
    keep the pose before the interval;
 2. the engine's kernel, bound once to the state and control arrays
    (:meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_kernel`);
-3. :func:`finish_interval`: pose, displacement and velocity over the interval, divergence, wall
+3. ``_finish_interval``: pose, displacement and velocity over the interval, divergence, wall
    contact, the locomotion mode (the statistics' Schmitt trigger,
-   :func:`~cilia_envs.analysis.modes.next_mode`), the trail, the task's reward
-   (:func:`~cilia_envs.envs.tasks.task_interval`) and the float32 observation, clipped.
+   :func:`~cilia_envs.analysis.modes.next_mode_2d` / ``next_mode_1d``), the trail, the task's
+   reward (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and the float32 observation
+   (``_observe_rows``), clipped.
+
+These five are templates: :func:`interval_functions` compiles, per scene dimension and task, a
+copy of each with the dimension (:data:`DIM`) and the task's rules fixed
+(:func:`~cilia_envs.physics.specialise.named_copy`), so a scene compiles only the code it runs.
 
 Everything a sub-env's interval produces lives in one ``(B, n)`` float array ``out`` whose
 columns :class:`Columns` names; the core exposes them as views (``core.position``...). A map
@@ -24,16 +29,25 @@ around these calls (slower, same results).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
 
-from cilia_envs.analysis.modes import motion_scores, next_mode
+from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import PYTHON_TASK, task_info_value, task_interval, task_observation
+from cilia_envs.envs.tasks import (
+    PYTHON_TASK,
+    TASK_KERNELS,
+    task_info_value,
+    task_interval,
+    task_observation,
+)
 from cilia_envs.physics.kernels import advance_1d_serial, advance_2d_serial
+from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
 
 #: The core's constants for the compiled calls, by name: ``consts`` is a NumPy structured array
@@ -145,6 +159,10 @@ _GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = (SCALARS.index(n) for n in SCA
 _COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in SCALARS[6:])
 
 
+#: The scene dimension the templates below are compiled for: each compiled copy
+#: (:func:`interval_functions`) sets it, 1 or 2, and numba drops the other dimension's branches.
+DIM = 0
+
 # the controls' mapping and costs (envs/controls.py), compiled for the per-interval step
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
 _gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
@@ -156,8 +174,7 @@ def _first_scalar(dim):
     return 2 * dim + (1 if dim == 1 else 3)
 
 
-@njit(cache=True)
-def prepare_interval(
+def _prepare_interval(
     actions, y, before, per_env, consts, out, drive, noise, force, torque
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
@@ -180,7 +197,7 @@ def prepare_interval(
             if not math.isfinite(actions[b, j]):
                 return b * k + j
     c = consts[0]
-    dim = c.dim
+    dim = DIM
     s0 = _first_scalar(dim)
     n_nudges = c.n_nudges
     gamma_max = c.gamma_max
@@ -218,8 +235,7 @@ def nan_to_num_value(v):
     return v
 
 
-@njit(cache=True)
-def finish_interval(
+def _finish_interval(
     y,
     status,
     time,
@@ -246,7 +262,7 @@ def finish_interval(
     """
     n_sys = y.shape[0]
     c = consts[0]
-    dim = c.dim
+    dim = DIM
     nv = 1 if dim == 1 else 3
     s0 = _first_scalar(dim)
     span = c.span
@@ -280,21 +296,13 @@ def finish_interval(
                 per_env[b, ROTATION_RATE],
                 c.score_floor,
             )
+            modes[b] = next_mode_2d(modes[b], speed_score, omega_score, c.enter, c.leave, scores)
         else:
             speed_score = vx / max(drive, c.score_floor)
-            omega_score = 0.0
-        near_wall = abs(out[b, 0]) >= c.near_wall
-        modes[b] = next_mode(
-            dim,
-            modes[b],
-            speed_score,
-            omega_score,
-            near_wall,
-            drive > 0.0,
-            c.enter,
-            c.leave,
-            scores,
-        )
+            near_wall = abs(out[b, 0]) >= c.near_wall
+            modes[b] = next_mode_1d(
+                modes[b], speed_score, near_wall, drive > 0.0, c.enter, c.leave, scores
+            )
         out[b, s0 + _MODE] = modes[b]
         length = trail.shape[1]
         if length > 0:
@@ -317,12 +325,11 @@ def finish_interval(
         terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0
-    observe_rows(np.arange(n_sys), y, out, consts, obs, bounds, task_params, task_state)
+    _observe_rows(np.arange(n_sys), y, out, consts, obs, bounds, task_params, task_state)
     return n_due
 
 
-@njit(cache=True)
-def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
+def _observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
     """Pose entries and, for a compiled task, the task's inputs of the observation of ``rows``.
 
     2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
@@ -331,7 +338,7 @@ def observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  #
     per sub-env with these eight arrays cost six times the work itself (reference counting).
     """
     c = consts[0]
-    dim = c.dim
+    dim = DIM
     scale = c.position_scale
     n_pose = 7 if dim == 2 else 2
     compiled_task = int(task_params[0]) != PYTHON_TASK
@@ -374,8 +381,7 @@ def clip_entry(value, bounds, j):
 # names here are the record's fields.
 
 
-@njit(cache=True)
-def interval_1d(
+def _interval_1d(
     before,
     per_env,
     consts,
@@ -408,12 +414,12 @@ def interval_1d(
     actions,
     active,
 ):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
-    """:func:`prepare_interval`, the serial 1D kernel, :func:`finish_interval`.
+    """``_prepare_interval``, the serial 1D kernel, ``_finish_interval``.
 
-    Returns ``(bad, n_due)``: ``bad`` as :func:`prepare_interval` (nothing is advanced when it
-    is >= 0), ``n_due`` as :func:`finish_interval`.
+    Returns ``(bad, n_due)``: ``bad`` as ``_prepare_interval`` (nothing is advanced when it
+    is >= 0), ``n_due`` as ``_finish_interval``.
     """
-    bad = prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
+    bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
     if bad >= 0:
         return bad, 0
     advance_1d_serial(
@@ -434,7 +440,7 @@ def interval_1d(
         record_every,
         records,
     )
-    n_due = finish_interval(
+    n_due = _finish_interval(
         y,
         status,
         time,
@@ -455,8 +461,7 @@ def interval_1d(
     return -1, n_due
 
 
-@njit(cache=True)
-def interval_2d(
+def _interval_2d(
     before,
     per_env,
     consts,
@@ -492,11 +497,11 @@ def interval_2d(
     actions,
     active,
 ):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
-    """:func:`prepare_interval`, the serial 2D kernel, :func:`finish_interval`.
+    """``_prepare_interval``, the serial 2D kernel, ``_finish_interval``.
 
-    Returns ``(bad, n_due)`` as :func:`interval_1d`.
+    Returns ``(bad, n_due)`` as ``_interval_1d``.
     """
-    bad = prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
+    bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
     if bad >= 0:
         return bad, 0
     advance_2d_serial(
@@ -521,7 +526,7 @@ def interval_2d(
         record_every,
         records,
     )
-    n_due = finish_interval(
+    n_due = _finish_interval(
         y,
         status,
         time,
@@ -540,3 +545,64 @@ def interval_2d(
         terminated,
     )
     return -1, n_due
+
+
+class IntervalFunctions(NamedTuple):
+    """The compiled calls of one scene's interval (:func:`interval_functions`).
+
+    Attributes:
+        prepare: the controls (``_prepare_interval``'s arguments and result).
+        finish: the outputs after the kernel (``_finish_interval``).
+        observe: the observation of some rows (``_observe_rows``), also after a reset.
+        fused: the three around the serial kernel in one call (``_interval_1d`` /
+            ``_interval_2d``).
+    """
+
+    prepare: Any
+    finish: Any
+    observe: Any
+    fused: Any
+
+
+@functools.cache
+def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
+    """The interval's compiled calls for scenes of dimension ``dim`` with the task ``task_code``.
+
+    Each is a copy of this module's template (:func:`~cilia_envs.physics.specialise.named_copy`)
+    with :data:`DIM` and the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) fixed,
+    so numba compiles only that dimension's and that task's code: the other branches cost a
+    cold start about 1.6 s in 1D and 0.4 s in 2D (``docs/benchmarks.md``). Compiled on first
+    use, cached on disk like every kernel; one set per process and ``(dim, task_code)``.
+
+    Args:
+        dim: 1 (the track) or 2 (the arena).
+        task_code: a :attr:`~cilia_envs.envs.tasks.Task.code` (``PYTHON_TASK`` for a task
+            stepped in Python).
+    """
+    if dim not in (1, 2):
+        raise ValueError(f"dim must be 1 or 2, got {dim!r}")
+    if task_code not in TASK_KERNELS:
+        raise ValueError(f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}")
+    rules = TASK_KERNELS[task_code]
+    scene = f"{dim}d_{rules.name}"
+    task = {
+        "task_interval": rules.interval,
+        "task_observation": rules.observation,
+        "task_info_value": rules.info,
+    }
+    prepare = njit(cache=True)(named_copy(_prepare_interval, f"prepare_interval_{dim}d", DIM=dim))
+    observe = njit(cache=True)(named_copy(_observe_rows, f"observe_rows_{scene}", DIM=dim, **task))
+    finish = njit(cache=True)(
+        named_copy(
+            _finish_interval, f"finish_interval_{scene}", DIM=dim, _observe_rows=observe, **task
+        )
+    )
+    fused = njit(cache=True)(
+        named_copy(
+            _interval_1d if dim == 1 else _interval_2d,
+            f"interval_{scene}",
+            _prepare_interval=prepare,
+            _finish_interval=finish,
+        )
+    )
+    return IntervalFunctions(prepare, finish, observe, fused)

@@ -36,7 +36,7 @@ import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, NamedTuple, Protocol
 
 import numpy as np
 from numba import njit
@@ -118,11 +118,55 @@ class TaskCore(Protocol):
 
 
 @njit(cache=True, inline="always")
+def shuttle_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
+    """:func:`task_interval` of the shuttle task (``params[0] == SHUTTLE_TASK``)."""
+    x_max, control_dt = params[5], params[6]
+    target = state[b, 0]
+    reward = target * dx / x_max
+    if not active:
+        return 0.0, False
+    there = target * x >= params[2] * x_max
+    state[b, 1] = state[b, 1] + control_dt if there else 0.0
+    # An interval spent there counts in full, so a dwell of k intervals needs k of them.
+    if there and state[b, 1] >= params[4] - 1e-9 * control_dt:
+        reward += params[3]
+        state[b, 0] = -target
+        state[b, 1] = 0.0
+    return reward, False
+
+
+@njit(cache=True, inline="always")
+def modes_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
+    """:func:`task_interval` of the handed mode-switching task (``MODES_TASK``)."""
+    if not active:
+        return 0.0, False
+    commanded = _FIRST_COMMANDABLE + int(state[b, 0])
+    return (1.0 if mode == commanded else 0.0), time_s >= state[b, 1]
+
+
+@njit(cache=True, inline="always")
+def motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
+    """:func:`task_interval` of the motion-switching task (``MOTION_TASK``)."""
+    if not active:
+        return 0.0, False
+    hit = mode in (_CW, _CCW) if int(state[b, 0]) == 1 else mode == _TRANSLATION
+    state[b, 2] = 0.0 if hit else state[b, 2] + params[2]
+    return (1.0 if hit else 0.0), time_s >= state[b, 1]
+
+
+@njit(cache=True, inline="always")
+def no_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
+    """:func:`task_interval` of no task and of a task stepped in Python: 0, never due."""
+    return 0.0, False
+
+
+@njit(cache=True, inline="always")
 def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover (compiled)
     """Reward of sub-env ``b`` for the interval just simulated; updates ``state[b]`` in place.
 
     ``params`` is :meth:`Task.kernel_params`: ``[code, charged, ...]``. Returns
-    ``(reward, due)``; ``due`` asks Python for :meth:`Task.on_due` (a random draw).
+    ``(reward, due)``; ``due`` asks Python for :meth:`Task.on_due` (a random draw). One
+    function per rule (:data:`TASK_KERNELS` names them by code, for code compiled for one task):
 
     * shuttle (``params = [1, charged, reach, bonus, dwell_s, x_max, control_dt]``, state
       ``[s, dwelt_s]``): ``s dx / x_max``, plus the bonus and ``s -> -s`` once
@@ -136,31 +180,38 @@ def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no 
     """
     code = int(params[0])
     if code == SHUTTLE_TASK:
-        x_max, control_dt = params[5], params[6]
-        target = state[b, 0]
-        reward = target * dx / x_max
-        if not active:
-            return 0.0, False
-        there = target * x >= params[2] * x_max
-        state[b, 1] = state[b, 1] + control_dt if there else 0.0
-        # An interval spent there counts in full, so a dwell of k intervals needs k of them.
-        if there and state[b, 1] >= params[4] - 1e-9 * control_dt:
-            reward += params[3]
-            state[b, 0] = -target
-            state[b, 1] = 0.0
-        return reward, False
+        return shuttle_interval(params, state, b, x, dx, mode, time_s, active)
     if code == MODES_TASK:
-        if not active:
-            return 0.0, False
-        commanded = _FIRST_COMMANDABLE + int(state[b, 0])
-        return (1.0 if mode == commanded else 0.0), time_s >= state[b, 1]
+        return modes_interval(params, state, b, x, dx, mode, time_s, active)
     if code == MOTION_TASK:
-        if not active:
-            return 0.0, False
-        hit = mode in (_CW, _CCW) if int(state[b, 0]) == 1 else mode == _TRANSLATION
-        state[b, 2] = 0.0 if hit else state[b, 2] + params[2]
-        return (1.0 if hit else 0.0), time_s >= state[b, 1]
-    return 0.0, False
+        return motion_interval(params, state, b, x, dx, mode, time_s, active)
+    return no_interval(params, state, b, x, dx, mode, time_s, active)
+
+
+@njit(cache=True, inline="always")
+def shuttle_observation(params, state, b, k):  # pragma: no cover (compiled)
+    """:func:`task_observation` of the shuttle task: ``s``."""
+    return state[b, 0]
+
+
+@njit(cache=True, inline="always")
+def modes_observation(params, state, b, k):  # pragma: no cover (compiled)
+    """:func:`task_observation` of the handed mode-switching task: the one-hot command."""
+    return 1.0 if k == int(state[b, 0]) else 0.0
+
+
+@njit(cache=True, inline="always")
+def motion_observation(params, state, b, k):  # pragma: no cover (compiled)
+    """:func:`task_observation` of the motion task: the one-hot command, then the capped miss."""
+    if k == 2:
+        return min(state[b, 2], params[3]) / params[3]
+    return 1.0 if k == int(state[b, 0]) else 0.0
+
+
+@njit(cache=True, inline="always")
+def no_observation(params, state, b, k):  # pragma: no cover (compiled)
+    """:func:`task_observation` of no task (it has no entries): 0."""
+    return 0.0
 
 
 @njit(cache=True, inline="always")
@@ -172,11 +223,29 @@ def task_observation(params, state, b, k):  # pragma: no cover (compiled)
     """
     code = int(params[0])
     if code == SHUTTLE_TASK:
-        return state[b, 0]
-    if code == MOTION_TASK and k == 2:
-        return min(state[b, 2], params[3]) / params[3]
-    if code in (MODES_TASK, MOTION_TASK):
-        return 1.0 if k == int(state[b, 0]) else 0.0
+        return shuttle_observation(params, state, b, k)
+    if code == MOTION_TASK:
+        return motion_observation(params, state, b, k)
+    if code == MODES_TASK:
+        return modes_observation(params, state, b, k)
+    return no_observation(params, state, b, k)
+
+
+@njit(cache=True, inline="always")
+def command_info(params, state, b):  # pragma: no cover (compiled)
+    """:func:`task_info_value` of the shuttle and motion tasks: ``state[b, 0]`` (s, Motion)."""
+    return state[b, 0]
+
+
+@njit(cache=True, inline="always")
+def modes_info(params, state, b):  # pragma: no cover (compiled)
+    """:func:`task_info_value` of the handed mode-switching task: the commanded Mode."""
+    return float(_FIRST_COMMANDABLE + int(state[b, 0]))
+
+
+@njit(cache=True, inline="always")
+def no_info(params, state, b):  # pragma: no cover (compiled)
+    """:func:`task_info_value` of no task: 0."""
     return 0.0
 
 
@@ -188,13 +257,35 @@ def task_info_value(params, state, b):  # pragma: no cover (compiled)
     :class:`Motion`.
     """
     code = int(params[0])
-    if code == SHUTTLE_TASK:
-        return state[b, 0]
+    if code in (SHUTTLE_TASK, MOTION_TASK):
+        return command_info(params, state, b)
     if code == MODES_TASK:
-        return float(_FIRST_COMMANDABLE + int(state[b, 0]))
-    if code == MOTION_TASK:
-        return state[b, 0]
-    return 0.0
+        return modes_info(params, state, b)
+    return no_info(params, state, b)
+
+
+class TaskKernels(NamedTuple):
+    """The compiled rules of one task code, for code compiled for that task only.
+
+    ``name`` is the task's ``task=`` spelling; the others are what :func:`task_interval`,
+    :func:`task_observation` and :func:`task_info_value` call for the code (same arguments and
+    results).
+    """
+
+    name: str
+    interval: Any
+    observation: Any
+    info: Any
+
+
+#: :class:`TaskKernels` by :attr:`Task.code` (``PYTHON_TASK`` and ``NO_TASK``: the zero rules).
+TASK_KERNELS = {
+    PYTHON_TASK: TaskKernels("python", no_interval, no_observation, no_info),
+    NO_TASK: TaskKernels("none", no_interval, no_observation, no_info),
+    SHUTTLE_TASK: TaskKernels("shuttle", shuttle_interval, shuttle_observation, command_info),
+    MODES_TASK: TaskKernels("modes_handed", modes_interval, modes_observation, modes_info),
+    MOTION_TASK: TaskKernels("modes", motion_interval, motion_observation, command_info),
+}
 
 
 @njit(cache=True)

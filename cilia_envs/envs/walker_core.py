@@ -28,12 +28,8 @@ from cilia_envs.envs.compiled import (
     ROTATION_RATE,
     SCALARS,
     Columns,
-    finish_interval,
-    interval_1d,
-    interval_2d,
+    interval_functions,
     make_constants,
-    observe_rows,
-    prepare_interval,
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
@@ -227,7 +223,8 @@ class WalkerCore(EnvCore):
         self._bind()
 
     def _bind(self) -> None:
-        """The engine kernel bound to this core's arrays, and the views of :attr:`out`."""
+        """The engine kernel bound to this core's arrays, the scene's compiled calls, the views."""
+        self._calls = interval_functions(self.dim, self.task.code)
         args = self.solid.bound_args(
             self.state,
             self.config.n_substeps,
@@ -256,14 +253,14 @@ class WalkerCore(EnvCore):
                 self.state.time,
             )
             if self.dim == 1:  # the 1D kernel has no torque; the nudges' mapping writes zeros
-                self._fused = functools.partial(interval_1d, *own, self._torque, *args)
+                self._fused = functools.partial(self._calls.fused, *own, self._torque, *args)
             else:
-                self._fused = functools.partial(interval_2d, *own, *args)
+                self._fused = functools.partial(self._calls.fused, *own, *args)
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_fused"):
+        for name in ("_kernel", "_reward", "_fused", "_calls"):
             del state[name]
         return state
 
@@ -423,7 +420,7 @@ class WalkerCore(EnvCore):
 
     def _write_observation(self, indices: NDArray[np.intp]) -> None:
         """The observation of ``indices`` from the current outputs (after a reset or restore)."""
-        observe_rows(
+        self._calls.observe(
             indices,
             self.state.y,
             self.out,
@@ -465,7 +462,7 @@ class WalkerCore(EnvCore):
             bad, n_due = self._fused(actions, active)
             _raise_if_not_finite(bad, actions)
         else:
-            bad = prepare_interval(
+            bad = self._calls.prepare(
                 actions,
                 self.state.y,
                 self._before,
@@ -481,7 +478,7 @@ class WalkerCore(EnvCore):
             if not self._vibration_table:
                 self._python_controls()
             self._kernel()
-            n_due = finish_interval(
+            n_due = self._calls.finish(
                 self.state.y,
                 self.state.status,
                 self.state.time,
@@ -503,7 +500,7 @@ class WalkerCore(EnvCore):
             due = np.flatnonzero(self._column("due"))
             for b in due:
                 self.task.on_due(int(b), self.rngs[b])
-            observe_rows(
+            self._calls.observe(
                 due,
                 self.state.y,
                 self.out,
@@ -595,7 +592,7 @@ class WalkerCore(EnvCore):
 
 
 def _raise_if_not_finite(bad: int, actions: NDArray[Any]) -> None:
-    """``ValueError`` naming the entry :func:`prepare_interval` found not finite (``bad >= 0``)."""
+    """``ValueError`` naming the entry the controls' call found not finite (``bad >= 0``)."""
     if bad >= 0:
         raise ValueError(
             f"action must be finite, got {actions.reshape(-1)[bad]!r} at flat "

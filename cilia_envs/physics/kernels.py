@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import types
 from collections import namedtuple
 
 import numpy as np
@@ -47,6 +46,7 @@ from numba.extending import register_jitable
 from cilia_envs.physics.boundaries import ring_force, wca_pair
 from cilia_envs.physics.fastmath import sincos
 from cilia_envs.physics.rng import fill_standard_normal
+from cilia_envs.physics.specialise import named_copy
 
 POLAR = 0
 BISTABLE = 1
@@ -214,25 +214,13 @@ def _advance_1d_impl(
                 contact = False
 
 
-def _compiled_twice(impl, name: str):
-    """A copy of ``impl`` named ``name``: its own numba cache entries.
-
-    numba keys a cached compilation on the function's name, line and bytecode and on the
-    signature, not on the compile options, so a serial and a ``parallel=True`` dispatcher of the
-    same function share cache files: one process's parallel code was loaded by another's serial
-    dispatcher and crashed. Each dispatcher therefore compiles its own named copy.
-    """
-    clone = types.FunctionType(
-        impl.__code__, impl.__globals__, name, impl.__defaults__, impl.__closure__
-    )
-    clone.__qualname__ = name
-    clone.__doc__ = impl.__doc__
-    return clone
-
-
-advance_1d_serial = njit(cache=True)(_compiled_twice(_advance_1d_impl, "advance_1d_serial"))
+# numba keys a cached compilation on the function's name, line and bytecode and on the signature,
+# not on the compile options, so a serial and a ``parallel=True`` dispatcher of the same function
+# would share cache files: one process's parallel code was loaded by another's serial dispatcher
+# and crashed. Each dispatcher therefore compiles its own named copy.
+advance_1d_serial = njit(cache=True)(named_copy(_advance_1d_impl, "advance_1d_serial"))
 advance_1d_parallel = njit(cache=True, parallel=True)(
-    _compiled_twice(_advance_1d_impl, "advance_1d_parallel")
+    named_copy(_advance_1d_impl, "advance_1d_parallel")
 )
 
 
@@ -537,9 +525,9 @@ def _advance_2d_impl(
                     contact[w] = False
 
 
-advance_2d_serial = njit(cache=True)(_compiled_twice(_advance_2d_impl, "advance_2d_serial"))
+advance_2d_serial = njit(cache=True)(named_copy(_advance_2d_impl, "advance_2d_serial"))
 advance_2d_parallel = njit(cache=True, parallel=True)(
-    _compiled_twice(_advance_2d_impl, "advance_2d_parallel")
+    named_copy(_advance_2d_impl, "advance_2d_parallel")
 )
 
 

@@ -27,8 +27,8 @@ from cilia_envs.analysis.modes import (
 )
 from cilia_envs.envs.compiled import (
     CONSTANTS,
-    interval_1d,
-    interval_2d,
+    _interval_1d,
+    _interval_2d,
     make_constants,
 )
 from cilia_envs.envs.tasks import (
@@ -310,11 +310,11 @@ def test_a_numpy_map_beyond_the_checked_drive_is_held_to_the_stability_bound():
 
 @pytest.mark.parametrize(
     ("interval", "record", "n_own"),
-    [(interval_1d, Advance1DArgs, 13), (interval_2d, Advance2DArgs, 12)],
+    [(_interval_1d, Advance1DArgs, 13), (_interval_2d, Advance2DArgs, 12)],
 )
 def test_fused_interval_takes_the_kernel_record_in_order(interval, record, n_own):
     """The one-call interval's kernel parameters are the physics record's fields, in order."""
-    names = list(inspect.signature(interval.py_func).parameters)
+    names = list(inspect.signature(interval).parameters)
     kernel = names[n_own : n_own + len(record._fields)]
     assert kernel == list(record._fields)
     assert names[n_own + len(record._fields) :] == ["actions", "active"]
@@ -334,3 +334,20 @@ def test_constants_are_named_and_complete():
         make_constants(**{k: v for k, v in values.items() if k != "dim"})
     with pytest.raises(TypeError, match="unknown \\['dims'\\]"):
         make_constants(**values, dims=2)
+
+
+def test_interval_functions_are_compiled_once_per_scene_and_task():
+    """One set of compiled calls per (dim, task code), named after both; bad keys rejected."""
+    from cilia_envs.envs.compiled import interval_functions
+    from cilia_envs.envs.tasks import MOTION_TASK, SHUTTLE_TASK
+
+    calls = interval_functions(1, SHUTTLE_TASK)
+    assert calls is interval_functions(1, SHUTTLE_TASK)
+    assert calls.finish.py_func.__name__ == "finish_interval_1d_shuttle"
+    assert interval_functions(2, MOTION_TASK).fused.py_func.__name__ == "interval_2d_modes"
+    env = gym.make("CiliaWalker2D-v0").unwrapped
+    assert env.core._calls is interval_functions(2, MOTION_TASK)
+    with pytest.raises(ValueError, match="dim must be 1 or 2"):
+        interval_functions(3, SHUTTLE_TASK)
+    with pytest.raises(ValueError, match="task_code must be one of"):
+        interval_functions(1, 42)
