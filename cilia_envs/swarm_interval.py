@@ -33,7 +33,9 @@ bit for bit, and ``tests/test_swarm_interval.py`` compares it with a NumPy step)
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -41,7 +43,8 @@ from numba import njit
 from cilia_envs.analysis.modes import Mode, motion_scores, next_mode
 from cilia_envs.envs import controls
 from cilia_envs.envs.compiled import clip_entry, nan_to_num_value
-from cilia_envs.physics.kernels import advance_2d_serial
+from cilia_envs.physics.kernels import compiled_kernel
+from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
 
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
@@ -350,8 +353,7 @@ def observe_swarm(
                 o[e + m] = clip_entry(1.0 if m == target[b] else 0.0, bounds, e + m)
 
 
-@njit(cache=True)
-def swarm_interval(
+def _swarm_interval(
     consts,
     map_params,
     before,
@@ -383,7 +385,6 @@ def swarm_interval(
     flags,
     escape_radius,
     dt,
-    scheme,
     n_steps,
     record_every,
     records,
@@ -400,7 +401,7 @@ def swarm_interval(
     )
     if bad >= 0:
         return bad
-    advance_2d_serial(
+    KERNEL(
         y,
         rng,
         status,
@@ -417,7 +418,6 @@ def swarm_interval(
         flags,
         escape_radius,
         dt,
-        scheme,
         n_steps,
         record_every,
         records,
@@ -442,3 +442,19 @@ def swarm_interval(
         reward,
     )
     return -1
+
+
+#: The serial engine kernel :func:`_swarm_interval` runs (each compiled copy sets its scheme's).
+KERNEL = None
+
+
+@functools.cache
+def swarm_interval(scheme: str) -> Any:
+    """The one-call interval for an engine stepping ``scheme``, compiled on first use.
+
+    A copy of :func:`_swarm_interval` with :data:`KERNEL` fixed to the serial 2D kernel of
+    ``scheme`` (:func:`~cilia_envs.physics.kernels.compiled_kernel`), named
+    ``swarm_interval_{scheme}`` (its own numba cache entries).
+    """
+    kernel = compiled_kernel(2, scheme, False)
+    return njit(cache=True)(named_copy(_swarm_interval, f"swarm_interval_{scheme}", KERNEL=kernel))

@@ -223,7 +223,7 @@ def test_the_fused_interval_takes_the_kernel_record_in_order():
     """Its kernel parameters are the physics record's fields, in order, then the actions."""
     import inspect
 
-    names = list(inspect.signature(swarm_interval.py_func).parameters)
+    names = list(inspect.signature(swarm_interval("symplectic").py_func).parameters)
     first = names.index("y")
     assert names[first : first + len(Advance2DArgs._fields)] == list(Advance2DArgs._fields)
     assert names[first + len(Advance2DArgs._fields) :] == ["actions"]

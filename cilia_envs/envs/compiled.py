@@ -46,7 +46,7 @@ from cilia_envs.envs.tasks import (
     task_interval,
     task_observation,
 )
-from cilia_envs.physics.kernels import advance_1d_serial, advance_2d_serial
+from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
 
@@ -162,6 +162,9 @@ _COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in 
 #: The scene dimension the templates below are compiled for: each compiled copy
 #: (:func:`interval_functions`) sets it, 1 or 2, and numba drops the other dimension's branches.
 DIM = 0
+#: The serial engine kernel the one-call templates run (each copy sets the scene's,
+#: :func:`~cilia_envs.physics.kernels.compiled_kernel`).
+KERNEL = None
 
 # the controls' mapping and costs (envs/controls.py), compiled for the per-interval step
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
@@ -407,7 +410,6 @@ def _interval_1d(
     force,
     limit,
     dt,
-    scheme,
     n_steps,
     record_every,
     records,
@@ -422,7 +424,7 @@ def _interval_1d(
     bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
     if bad >= 0:
         return bad, 0
-    advance_1d_serial(
+    KERNEL(
         y,
         rng,
         status,
@@ -435,7 +437,6 @@ def _interval_1d(
         force,
         limit,
         dt,
-        scheme,
         n_steps,
         record_every,
         records,
@@ -490,7 +491,6 @@ def _interval_2d(
     flags,
     escape_radius,
     dt,
-    scheme,
     n_steps,
     record_every,
     records,
@@ -504,7 +504,7 @@ def _interval_2d(
     bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
     if bad >= 0:
         return bad, 0
-    advance_2d_serial(
+    KERNEL(
         y,
         rng,
         status,
@@ -521,7 +521,6 @@ def _interval_2d(
         flags,
         escape_radius,
         dt,
-        scheme,
         n_steps,
         record_every,
         records,
@@ -565,20 +564,37 @@ class IntervalFunctions(NamedTuple):
 
 
 @functools.cache
-def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
-    """The interval's compiled calls for scenes of dimension ``dim`` with the task ``task_code``.
+def interval_functions(dim: int, task_code: int, scheme: str) -> IntervalFunctions:
+    """The interval's compiled calls for ``dim``-D scenes with the task ``task_code``.
 
     Each is a copy of this module's template (:func:`~cilia_envs.physics.specialise.named_copy`)
-    with :data:`DIM` and the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) fixed,
-    so numba compiles only that dimension's and that task's code: the other branches cost a
-    cold start about 1.6 s in 1D and 0.4 s in 2D (``docs/benchmarks.md``). Compiled on first
-    use, cached on disk like every kernel; one set per process and ``(dim, task_code)``.
+    with :data:`DIM`, the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and, in
+    the one-call interval, the engine's serial kernel for ``scheme`` (:data:`KERNEL`) fixed, so
+    numba compiles only that dimension's and that task's code: the other branches cost a cold
+    start about 1.6 s in 1D and 0.4 s in 2D (``docs/benchmarks.md``). Compiled on first use
+    and cached on disk like every kernel; one set per process and key.
 
     Args:
         dim: 1 (the track) or 2 (the arena).
         task_code: a :attr:`~cilia_envs.envs.tasks.Task.code` (``PYTHON_TASK`` for a task
             stepped in Python).
+        scheme: the engine's scheme (a name of :data:`~cilia_envs.physics.schemes.SCHEMES`).
     """
+    prepare, finish, observe = _scene_functions(dim, task_code)
+    kernel = compiled_kernel(dim, scheme, False)
+    name = f"interval_{dim}d_{TASK_KERNELS[task_code].name}_{scheme}"
+    template = _interval_1d if dim == 1 else _interval_2d
+    fused = njit(cache=True)(
+        named_copy(
+            template, name, _prepare_interval=prepare, _finish_interval=finish, KERNEL=kernel
+        )
+    )
+    return IntervalFunctions(prepare, finish, observe, fused)
+
+
+@functools.cache
+def _scene_functions(dim: int, task_code: int) -> tuple[Any, Any, Any]:
+    """The compiled ``prepare``, ``finish`` and ``observe`` of :func:`interval_functions`."""
     if dim not in (1, 2):
         raise ValueError(f"dim must be 1 or 2, got {dim!r}")
     if task_code not in TASK_KERNELS:
@@ -597,12 +613,4 @@ def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
             _finish_interval, f"finish_interval_{scene}", DIM=dim, _observe_rows=observe, **task
         )
     )
-    fused = njit(cache=True)(
-        named_copy(
-            _interval_1d if dim == 1 else _interval_2d,
-            f"interval_{scene}",
-            _prepare_interval=prepare,
-            _finish_interval=finish,
-        )
-    )
-    return IntervalFunctions(prepare, finish, observe, fused)
+    return prepare, finish, observe

@@ -292,7 +292,6 @@ class ActiveSolid:
         self.cull = bool(cull)
         self.dim = 1 if isinstance(boundary, Track) else 2
         self.dt = self.params.dt
-        self._scheme = scheme_code(self.params.scheme)
         self.inertia = np.array([p.inertia for p in plist])
         self.tau_n = np.array([p.tau_n for p in plist])
         # the binding systems of the stability limits: smallest positive M, smallest tau_n
@@ -332,19 +331,19 @@ class ActiveSolid:
                 else self.boundary.free_half_length(self.design.half_length_x)
             )
             return {"limit": limit}
-        pair = self.walker_contact.kernel_args()
-        pairs = self.walkers > 1
+        # one walker per arena: no pair contacts, and None tells numba to compile no pair loop
+        pair = self.walker_contact.kernel_args() if self.walkers > 1 else None
         if isinstance(self.boundary, DiskArena):
             arena = self.boundary
             arena.check_fits(self.design.radius)
             ring = arena.kernel_args()
             scale = 1.0 / self.design.n_units if arena.wall_force == "mean" else 1.0
             escape = arena.radius + self.design.radius + 2.0 * arena.r_cut
-            flags = (True, pairs, self.cull, scale)
+            flags = (True, self.cull, scale)
             return {"ring": ring, "pair": pair, "flags": flags, "escape_radius": escape}
         empty = np.zeros(1)
         ring = (empty, empty, 1.0, 1.0, 1.0, 0.0, False)
-        flags = (False, pairs, self.cull, 1.0 / self.design.n_units)
+        flags = (False, self.cull, 1.0 / self.design.n_units)
         return {"ring": ring, "pair": pair, "flags": flags, "escape_radius": math.inf}
 
     @property
@@ -747,9 +746,7 @@ class ActiveSolid:
     def kernel(self) -> Callable[..., None]:
         """The compiled kernel of this batch: serial, or threaded over systems for large B."""
         parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
-        if self.dim == 1:
-            return kernels.advance_1d_parallel if parallel else kernels.advance_1d_serial
-        return kernels.advance_2d_parallel if parallel else kernels.advance_2d_serial
+        return kernels.compiled_kernel(self.dim, self.params.scheme, parallel)
 
     def kernel_args(
         self,
@@ -780,7 +777,6 @@ class ActiveSolid:
             "force": force,
             "torque": torque,
             "dt": self.dt,
-            "scheme": self._scheme,
             "n_steps": int(n_steps),
             "record_every": int(record_every),
             "records": records,

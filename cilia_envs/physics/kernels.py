@@ -35,9 +35,11 @@ array), which cut the 2D env's cold first step by 0.7 s; their code is the same.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 from collections import namedtuple
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit, prange
@@ -46,13 +48,12 @@ from numba.extending import register_jitable
 from cilia_envs.physics.boundaries import ring_force, wca_pair
 from cilia_envs.physics.fastmath import sincos
 from cilia_envs.physics.rng import fill_standard_normal
+from cilia_envs.physics.schemes import SCHEMES, scheme_code
 from cilia_envs.physics.specialise import named_copy
 
 POLAR = 0
 BISTABLE = 1
-EULER = 0
-HEUN = 1
-SYMPLECTIC = 2
+EULER, HEUN, SYMPLECTIC = SCHEMES["euler"], SCHEMES["heun"], SCHEMES["symplectic"]
 #: Speeds above this (in units of V0) are taken as a numerical blow-up.
 SPEED_LIMIT = 1.0e4
 
@@ -144,7 +145,6 @@ def _advance_1d_impl(
     force,
     limit,
     dt,
-    scheme,
     n_steps,
     record_every,
     records,
@@ -172,12 +172,12 @@ def _advance_1d_impl(
                 fill_standard_normal(rng[b], xi)
             a = drive[b, k if per_step else 0]
             v0 = _drift_1d(yb, f0, sines, kinds, axis_x, inv_n, m, inv_tau, a, force[b, 0], limit)
-            if scheme == EULER:
+            if SCHEME == EULER:
                 for j in range(size):
                     yb[j] += dt * f0[j]
                 if m == 0.0:
                     yb[1] = v0
-            elif scheme == SYMPLECTIC:
+            elif SCHEME == SYMPLECTIC:
                 yb[1] += dt * f0[1]
                 yb[0] += dt * (yb[1] if m > 0.0 else f0[0])  # moves with the new velocity
                 for j in range(2, size):
@@ -212,16 +212,6 @@ def _advance_1d_impl(
                 records[b, r, 1] = yb[1]
                 records[b, r, 2] = 1.0 if contact else 0.0
                 contact = False
-
-
-# numba keys a cached compilation on the function's name, line and bytecode and on the signature,
-# not on the compile options, so a serial and a ``parallel=True`` dispatcher of the same function
-# would share cache files: one process's parallel code was loaded by another's serial dispatcher
-# and crashed. Each dispatcher therefore compiles its own named copy.
-advance_1d_serial = njit(cache=True)(named_copy(_advance_1d_impl, "advance_1d_serial"))
-advance_1d_parallel = njit(cache=True, parallel=True)(
-    named_copy(_advance_1d_impl, "advance_1d_parallel")
-)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -362,12 +352,14 @@ def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
     """Right-hand side of Eqs. (rigid_2D) for every walker of one arena, into ``fs``.
 
     ``scratch`` = (rx, ry, dirx, diry, ext, active, contact, veff) per walker; ``rows`` the
-    walkers' rows in the batch (for their parameters and controls).
+    walkers' rows in the batch (for their parameters and controls); ``pair`` the walker
+    contact's ``(epsilon, sigma, r_cut, gradient)``, or None for one walker per arena (numba
+    then compiles no pair loop); ``flags`` = (has_arena, cull, wall_scale).
     """
     bx, by, kinds, ax, ay, inertia_units, body_radius = design
     inertia, inv_tau, drive, force, torque = ctrl
     rxs, rys, dxs, dys, ext, active, contact, veff = scratch
-    has_arena, has_pairs, cull, wall_scale = flags
+    has_arena, cull, wall_scale = flags
     n_walkers = ys.shape[0]
     inv_n = 1.0 / kinds.shape[0]
     for w in range(n_walkers):
@@ -380,7 +372,7 @@ def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
         ext[w, 2] = 0.0
         if has_arena and _ring_on_walker(ys, w, rxs, rys, body_radius, ring, cull, ext):
             contact[w] = True
-    if has_pairs and n_walkers > 1:
+    if pair is not None:  # None for one walker per arena: numba then compiles no pair loop
         _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact)
     for w in range(n_walkers):
         r = rows[w]
@@ -413,7 +405,6 @@ def _advance_2d_impl(
     flags,
     escape_radius,
     dt,
-    scheme,
     n_steps,
     record_every,
     records,
@@ -463,14 +454,14 @@ def _advance_2d_impl(
                 if amp[w] > 0.0:
                     fill_standard_normal(rng[first + w], xi[w])
             _drift_arena(ys, f0, scratch, design, rows, ctrl, kd, ring, pair, flags)
-            if scheme == EULER:
+            if SCHEME == EULER:
                 for w in range(n_walkers):
                     for j in range(size):
                         ys[w, j] += dt * f0[w, j]
                     if inertia[first + w] == 0.0:
                         for j in range(3):
                             ys[w, 3 + j] = veff[w, j]
-            elif scheme == SYMPLECTIC:
+            elif SCHEME == SYMPLECTIC:
                 for w in range(n_walkers):
                     momentum = inertia[first + w] > 0.0
                     for j in range(3):
@@ -525,10 +516,41 @@ def _advance_2d_impl(
                     contact[w] = False
 
 
-advance_2d_serial = njit(cache=True)(named_copy(_advance_2d_impl, "advance_2d_serial"))
-advance_2d_parallel = njit(cache=True, parallel=True)(
-    named_copy(_advance_2d_impl, "advance_2d_parallel")
-)
+# ----------------------------------------------------------------------------------------------
+# One compiled kernel per dimension, scheme and threading
+# ----------------------------------------------------------------------------------------------
+
+#: The integration scheme a compiled copy of the templates above runs (:func:`compiled_kernel`
+#: fixes it in each copy; numba drops the other schemes' branches).
+SCHEME = EULER
+
+
+@functools.cache
+def compiled_kernel(dim: int, scheme: str, parallel: bool) -> Callable[..., None]:
+    """The kernel advancing ``dim``-D systems with ``scheme``, serial or threaded over systems.
+
+    A copy of ``_advance_1d_impl`` / ``_advance_2d_impl`` with :data:`SCHEME` fixed
+    (:func:`~cilia_envs.physics.specialise.named_copy`): a scene compiles only its own scheme,
+    which cut the 2D env's cold first step by about 0.7 s. Compiled on first call and cached
+    on disk; one dispatcher per process and key.
+
+    numba keys a cached compilation on the function's name, not on the compile options, so a
+    serial and a ``parallel=True`` dispatcher of one function would share cache files (one
+    process's parallel code was loaded by another's serial dispatcher and crashed): each copy
+    has its own name, ``advance_{dim}d_{scheme}_{serial|parallel}``.
+
+    Args:
+        dim: 1 (Eqs. rigid_1D) or 2 (Eqs. rigid_2D).
+        scheme: ``"euler"``, ``"heun"`` or ``"symplectic"``
+            (:data:`~cilia_envs.physics.schemes.SCHEMES`).
+        parallel: threads over systems (``prange``) when true.
+    """
+    if dim not in (1, 2):
+        raise ValueError(f"dim must be 1 or 2, got {dim!r}")
+    code = scheme_code(scheme)
+    impl = _advance_1d_impl if dim == 1 else _advance_2d_impl
+    name = f"advance_{dim}d_{scheme}_{'parallel' if parallel else 'serial'}"
+    return njit(cache=True, parallel=bool(parallel))(named_copy(impl, name, SCHEME=code))
 
 
 # ----------------------------------------------------------------------------------------------

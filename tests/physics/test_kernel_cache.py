@@ -5,20 +5,33 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from cilia_envs.physics import kernels
+from cilia_envs.physics.schemes import SCHEMES
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_serial_and_parallel_kernels_have_their_own_cache_files():
-    for serial, parallel in [
-        (kernels.advance_1d_serial, kernels.advance_1d_parallel),
-        (kernels.advance_2d_serial, kernels.advance_2d_parallel),
-    ]:
-        a = serial._cache._cache_file._index_name
-        b = parallel._cache._cache_file._index_name
-        assert a != b
-        assert serial.py_func.__code__ is parallel.py_func.__code__  # one implementation
+def test_every_kernel_copy_has_its_own_cache_files():
+    """Serial and parallel, and each scheme: own index files, one implementation per dimension."""
+    for dim in (1, 2):
+        copies = [
+            kernels.compiled_kernel(dim, scheme, parallel)
+            for scheme in SCHEMES
+            for parallel in (False, True)
+        ]
+        names = {k._cache._cache_file._index_name for k in copies}
+        assert len(names) == len(copies)
+        assert len({k.py_func.__code__ for k in copies}) == 1
+        assert kernels.compiled_kernel(dim, "euler", False) is copies[0]
+
+
+def test_compiled_kernel_rejects_an_unknown_dimension_or_scheme():
+    with pytest.raises(ValueError, match="dim must be 1 or 2"):
+        kernels.compiled_kernel(3, "euler", False)
+    with pytest.raises(ValueError, match="scheme must be one of"):
+        kernels.compiled_kernel(2, "rk4", False)
 
 
 def test_a_single_env_runs_from_a_cache_a_vector_env_filled(tmp_path):
