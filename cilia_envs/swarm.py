@@ -304,7 +304,7 @@ class SwarmCore:
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
             self._fused = functools.partial(
-                swarm_interval(self.solid.params.scheme),
+                swarm_interval(self.solid.params.scheme, self.solid.unit_mix),
                 self._consts,
                 self._map_params,
                 self._before,

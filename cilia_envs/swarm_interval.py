@@ -449,12 +449,13 @@ KERNEL = None
 
 
 @functools.cache
-def swarm_interval(scheme: str) -> Any:
-    """The one-call interval for an engine stepping ``scheme``, compiled on first use.
+def swarm_interval(scheme: str, units: int) -> Any:
+    """The one-call interval for an engine stepping ``scheme`` with the design's ``units``.
 
-    A copy of :func:`_swarm_interval` with :data:`KERNEL` fixed to the serial 2D kernel of
-    ``scheme`` (:func:`~cilia_envs.physics.kernels.compiled_kernel`), named
-    ``swarm_interval_{scheme}`` (its own numba cache entries).
+    A copy of :func:`_swarm_interval` with :data:`KERNEL` fixed to that serial 2D kernel
+    (:func:`~cilia_envs.physics.kernels.compiled_kernel`), named after it (its own numba cache
+    entries); compiled on first use.
     """
-    kernel = compiled_kernel(2, scheme, False)
-    return njit(cache=True)(named_copy(_swarm_interval, f"swarm_interval_{scheme}", KERNEL=kernel))
+    kernel = compiled_kernel(2, scheme, units, False)
+    name = f"swarm_interval_{kernel.py_func.__name__}"
+    return njit(cache=True)(named_copy(_swarm_interval, name, KERNEL=kernel))

@@ -20,7 +20,7 @@ from cilia_envs.analysis.modes import (
 from cilia_envs.envs import trails
 from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
-from cilia_envs.physics.kernels import Advance2DArgs
+from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.swarm import TARGET_MODES, SwarmConfig, SwarmCore
 from cilia_envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
@@ -223,7 +223,7 @@ def test_the_fused_interval_takes_the_kernel_record_in_order():
     """Its kernel parameters are the physics record's fields, in order, then the actions."""
     import inspect
 
-    names = list(inspect.signature(swarm_interval("symplectic").py_func).parameters)
+    names = list(inspect.signature(swarm_interval("symplectic", MIXED).py_func).parameters)
     first = names.index("y")
     assert names[first : first + len(Advance2DArgs._fields)] == list(Advance2DArgs._fields)
     assert names[first + len(Advance2DArgs._fields) :] == ["actions"]

@@ -345,25 +345,26 @@ def _observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  
     scale = c.position_scale
     n_pose = 7 if dim == 2 else 2
     compiled_task = int(task_params[0]) != PYTHON_TASK
+    n_entries = n_pose + (c.n_task_obs if compiled_task else 0)
     info_column = _first_scalar(dim) + _TASK_INFO
     for b in rows:
         out[b, info_column] = task_info_value(task_params, task_state, b)
-        if dim == 2:
-            phi = nan_to_num_value(y[b, 2])
-            obs[b, 0] = clip_entry(out[b, 0] / scale, bounds, 0)
-            obs[b, 1] = clip_entry(out[b, 1] / scale, bounds, 1)
-            obs[b, 2] = clip_entry(math.cos(phi), bounds, 2)
-            obs[b, 3] = clip_entry(math.sin(phi), bounds, 3)
-            obs[b, 4] = clip_entry(out[b, 4], bounds, 4)
-            obs[b, 5] = clip_entry(out[b, 5], bounds, 5)
-            obs[b, 6] = clip_entry(out[b, 6], bounds, 6)
-        else:
-            obs[b, 0] = clip_entry(out[b, 0] / scale, bounds, 0)
-            obs[b, 1] = clip_entry(out[b, 2], bounds, 1)
-        if compiled_task:
-            for k in range(c.n_task_obs):
-                value = task_observation(task_params, task_state, b, k)
-                obs[b, n_pose + k] = clip_entry(value, bounds, n_pose + k)
+        phi = nan_to_num_value(y[b, 2]) if dim == 2 else 0.0
+        # one loop, one clip_entry: each inlined call site is typed anew (compile time)
+        for j in range(n_entries):
+            if j >= n_pose:
+                value = task_observation(task_params, task_state, b, j - n_pose)
+            elif dim == 1:
+                value = out[b, 0] / scale if j == 0 else out[b, 2]
+            elif j < 2:
+                value = out[b, j] / scale
+            elif j == 2:
+                value = math.cos(phi)
+            elif j == 3:
+                value = math.sin(phi)
+            else:
+                value = out[b, j]
+            obs[b, j] = clip_entry(value, bounds, j)
 
 
 @njit(cache=True, inline="always")
@@ -564,25 +565,26 @@ class IntervalFunctions(NamedTuple):
 
 
 @functools.cache
-def interval_functions(dim: int, task_code: int, scheme: str) -> IntervalFunctions:
+def interval_functions(dim: int, task_code: int, scheme: str, units: int) -> IntervalFunctions:
     """The interval's compiled calls for ``dim``-D scenes with the task ``task_code``.
 
     Each is a copy of this module's template (:func:`~cilia_envs.physics.specialise.named_copy`)
-    with :data:`DIM`, the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and, in
-    the one-call interval, the engine's serial kernel for ``scheme`` (:data:`KERNEL`) fixed, so
-    numba compiles only that dimension's and that task's code: the other branches cost a cold
-    start about 1.6 s in 1D and 0.4 s in 2D (``docs/benchmarks.md``). Compiled on first use
-    and cached on disk like every kernel; one set per process and key.
+    with :data:`DIM`, the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and, in the
+    one-call interval, the engine's serial kernel for ``scheme`` and ``units`` (:data:`KERNEL`)
+    fixed, so numba compiles only the code of that scene (``docs/benchmarks.md``, cold start).
+    Compiled on first use and cached on disk like every kernel; one set per process and key.
 
     Args:
         dim: 1 (the track) or 2 (the arena).
         task_code: a :attr:`~cilia_envs.envs.tasks.Task.code` (``PYTHON_TASK`` for a task
             stepped in Python).
         scheme: the engine's scheme (a name of :data:`~cilia_envs.physics.schemes.SCHEMES`).
+        units: the design's unit mix
+            (:attr:`~cilia_envs.physics.active_solid.ActiveSolid.unit_mix`).
     """
     prepare, finish, observe = _scene_functions(dim, task_code)
-    kernel = compiled_kernel(dim, scheme, False)
-    name = f"interval_{dim}d_{TASK_KERNELS[task_code].name}_{scheme}"
+    kernel = compiled_kernel(dim, scheme, units, False)
+    name = f"interval_{TASK_KERNELS[task_code].name}_{kernel.py_func.__name__}"
     template = _interval_1d if dim == 1 else _interval_2d
     fused = njit(cache=True)(
         named_copy(

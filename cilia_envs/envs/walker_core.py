@@ -224,7 +224,9 @@ class WalkerCore(EnvCore):
 
     def _bind(self) -> None:
         """The engine kernel bound to this core's arrays, the scene's compiled calls, the views."""
-        self._calls = interval_functions(self.dim, self.task.code, self.solid.params.scheme)
+        self._calls = interval_functions(
+            self.dim, self.task.code, self.solid.params.scheme, self.solid.unit_mix
+        )
         args = self.solid.bound_args(
             self.state,
             self.config.n_substeps,

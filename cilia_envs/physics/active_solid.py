@@ -746,7 +746,12 @@ class ActiveSolid:
     def kernel(self) -> Callable[..., None]:
         """The compiled kernel of this batch: serial, or threaded over systems for large B."""
         parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
-        return kernels.compiled_kernel(self.dim, self.params.scheme, parallel)
+        return kernels.compiled_kernel(self.dim, self.params.scheme, self.unit_mix, parallel)
+
+    @property
+    def unit_mix(self) -> int:
+        """The design's units for the kernels: ``kernels.POLAR``, ``BISTABLE`` or ``MIXED``."""
+        return kernels.unit_mix(self.design.kinds)
 
     def kernel_args(
         self,

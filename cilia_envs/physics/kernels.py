@@ -71,8 +71,11 @@ def _reflect_unit_interval(m):
 @register_jitable
 def _reflect_bistable(y, row, offset, kinds):
     """Reflect the bistable polarizations of ``y[row]`` (units from ``offset``) into [-1, 1]."""
+    if UNITS == POLAR:  # nothing to reflect (and nothing compiled)
+        return
     for i in range(kinds.shape[0]):
-        if kinds[i] == BISTABLE:
+        bistable = kinds[i] == BISTABLE if UNITS == MIXED else True
+        if bistable:
             y[row, offset + i] = _reflect_unit_interval(y[row, offset + i])
 
 
@@ -91,7 +94,8 @@ def _drift_1d(y, f, sines, kinds, axis_x, inv_n, inertia, inv_tau, drive, force,
     push = 0.0
     for i in range(n):
         u = y[2 + i]
-        if kinds[i] == POLAR:
+        polar = kinds[i] == POLAR if UNITS == MIXED else UNITS == POLAR
+        if polar:
             sn, cs = sincos(u)
             sines[i] = sn
             push += cs
@@ -109,7 +113,8 @@ def _drift_1d(y, f, sines, kinds, axis_x, inv_n, inertia, inv_tau, drive, force,
     f[0] = v
     for i in range(n):
         u = y[2 + i]
-        if kinds[i] == POLAR:
+        polar = kinds[i] == POLAR if UNITS == MIXED else UNITS == POLAR
+        if polar:
             f[2 + i] = -inv_tau * v * sines[i]
         else:
             f[2 + i] = inv_tau * v * axis_x[i] * (1.0 - u * u)
@@ -236,7 +241,8 @@ def _frame_2d(ys, w, rx, ry, dirx, diry, bx, by, kinds, ax, ay):
         rx[w, i] = xi
         ry[w, i] = yi
         u = ys[w, 6 + i]
-        if kinds[i] == POLAR:
+        polar = kinds[i] == POLAR if UNITS == MIXED else UNITS == POLAR
+        if polar:
             ey, ex = sincos(u)
             nx = ex
             ny = ey
@@ -339,7 +345,8 @@ def _rates_2d(ys, fs, w, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_
     for i in range(kinds.shape[0]):
         uvx = vx - om * ry[w, i]
         uvy = vy + om * rx[w, i]
-        if kinds[i] == POLAR:
+        polar = kinds[i] == POLAR if UNITS == MIXED else UNITS == POLAR
+        if polar:
             fs[w, 6 + i] = inv_tau * (dirx[w, i] * uvy - diry[w, i] * uvx)
         else:
             u = ys[w, 6 + i]
@@ -517,40 +524,73 @@ def _advance_2d_impl(
 
 
 # ----------------------------------------------------------------------------------------------
-# One compiled kernel per dimension, scheme and threading
+# One compiled kernel per dimension, scheme, unit mix and threading
 # ----------------------------------------------------------------------------------------------
 
 #: The integration scheme a compiled copy of the templates above runs (:func:`compiled_kernel`
 #: fixes it in each copy; numba drops the other schemes' branches).
 SCHEME = EULER
+#: The units of the design a copy is compiled for: ``POLAR`` (all polar), ``BISTABLE`` (all
+#: bistable) or ``MIXED`` (per-unit ``kinds``); a pure design compiles one unit model only.
+MIXED = 2
+UNITS = MIXED
+
+_UNIT_NAMES = {POLAR: "polar", BISTABLE: "bistable", MIXED: "mixed"}
+#: The helpers that read :data:`UNITS` (and those that call them), callees first: each kernel
+#: copy compiles its own copies of them.
+_UNIT_HELPERS = {
+    1: (_reflect_bistable, _drift_1d),
+    2: (_reflect_bistable, _frame_2d, _rates_2d, _drift_arena),
+}
+
+
+def unit_mix(kinds: np.ndarray) -> int:
+    """``POLAR`` or ``BISTABLE`` when every unit of ``kinds`` is that kind, else ``MIXED``."""
+    kinds = np.asarray(kinds)
+    if kinds.size and np.all(kinds == POLAR):
+        return POLAR
+    if kinds.size and np.all(kinds == BISTABLE):
+        return BISTABLE
+    return MIXED
 
 
 @functools.cache
-def compiled_kernel(dim: int, scheme: str, parallel: bool) -> Callable[..., None]:
+def compiled_kernel(dim: int, scheme: str, units: int, parallel: bool) -> Callable[..., None]:
     """The kernel advancing ``dim``-D systems with ``scheme``, serial or threaded over systems.
 
-    A copy of ``_advance_1d_impl`` / ``_advance_2d_impl`` with :data:`SCHEME` fixed
-    (:func:`~cilia_envs.physics.specialise.named_copy`): a scene compiles only its own scheme,
-    which cut the 2D env's cold first step by about 0.7 s. Compiled on first call and cached
-    on disk; one dispatcher per process and key.
+    A copy of ``_advance_1d_impl`` / ``_advance_2d_impl`` (and of its helpers that depend on
+    the units) with :data:`SCHEME` and :data:`UNITS` fixed
+    (:func:`~cilia_envs.physics.specialise.named_copy`): a scene compiles only its own scheme
+    and unit model, which cut the 2D env's cold first step by about 0.7 s and the 1D env's by
+    0.5 s. Compiled on first call and cached on disk; one dispatcher per process and key.
 
     numba keys a cached compilation on the function's name, not on the compile options, so a
     serial and a ``parallel=True`` dispatcher of one function would share cache files (one
     process's parallel code was loaded by another's serial dispatcher and crashed): each copy
-    has its own name, ``advance_{dim}d_{scheme}_{serial|parallel}``.
+    has its own name, ``advance_{dim}d_{scheme}_{units}_{serial|parallel}``.
 
     Args:
         dim: 1 (Eqs. rigid_1D) or 2 (Eqs. rigid_2D).
         scheme: ``"euler"``, ``"heun"`` or ``"symplectic"``
             (:data:`~cilia_envs.physics.schemes.SCHEMES`).
+        units: ``POLAR``, ``BISTABLE`` or ``MIXED`` (:func:`unit_mix` of the design's kinds);
+            a pure value with units of the other kind gives wrong results, so let
+            :func:`unit_mix` choose it.
         parallel: threads over systems (``prange``) when true.
     """
     if dim not in (1, 2):
         raise ValueError(f"dim must be 1 or 2, got {dim!r}")
+    if units not in _UNIT_NAMES:
+        raise ValueError(f"units must be one of {sorted(_UNIT_NAMES)}, got {units!r}")
     code = scheme_code(scheme)
+    suffix = f"{dim}d_{scheme}_{_UNIT_NAMES[units]}"
+    fixed: dict[str, object] = {"SCHEME": code, "UNITS": units}
+    for helper in _UNIT_HELPERS[dim]:
+        name = helper.__name__
+        fixed[name] = register_jitable(named_copy(helper, f"{name}_{suffix}", **fixed))
     impl = _advance_1d_impl if dim == 1 else _advance_2d_impl
-    name = f"advance_{dim}d_{scheme}_{'parallel' if parallel else 'serial'}"
-    return njit(cache=True, parallel=bool(parallel))(named_copy(impl, name, SCHEME=code))
+    name = f"advance_{suffix}_{'parallel' if parallel else 'serial'}"
+    return njit(cache=True, parallel=bool(parallel))(named_copy(impl, name, **fixed))
 
 
 # ----------------------------------------------------------------------------------------------

@@ -336,25 +336,23 @@ def test_constants_are_named_and_complete():
         make_constants(**values, dims=2)
 
 
-def test_interval_functions_are_compiled_once_per_scene_task_and_scheme():
-    """One set of compiled calls per (dim, task code, scheme), named after them; bad keys fail."""
+def test_interval_functions_are_compiled_once_per_scene_task_and_kernel():
+    """One set of compiled calls per (dim, task, scheme, units), named after them; bad keys fail."""
     from cilia_envs.envs.compiled import interval_functions
     from cilia_envs.envs.tasks import MOTION_TASK, SHUTTLE_TASK
+    from cilia_envs.physics.kernels import BISTABLE, MIXED, POLAR
 
-    calls = interval_functions(1, SHUTTLE_TASK, "euler")
-    assert calls is interval_functions(1, SHUTTLE_TASK, "euler")
+    calls = interval_functions(1, SHUTTLE_TASK, "euler", BISTABLE)
+    assert calls is interval_functions(1, SHUTTLE_TASK, "euler", BISTABLE)
     assert calls.finish.py_func.__name__ == "finish_interval_1d_shuttle"
-    heun = interval_functions(1, SHUTTLE_TASK, "heun")
+    heun = interval_functions(1, SHUTTLE_TASK, "heun", MIXED)
     assert heun.finish is calls.finish  # only the one-call interval holds the kernel
-    assert heun.fused.py_func.__name__ == "interval_1d_shuttle_heun"
-    assert interval_functions(2, MOTION_TASK, "euler").fused.py_func.__name__ == (
-        "interval_2d_modes_euler"
-    )
+    assert heun.fused.py_func.__name__ == "interval_shuttle_advance_1d_heun_mixed_serial"
     env = gym.make("CiliaWalker2D-v0").unwrapped
-    assert env.core._calls is interval_functions(2, MOTION_TASK, "euler")
+    assert env.core._calls is interval_functions(2, MOTION_TASK, "euler", POLAR)
     with pytest.raises(ValueError, match="dim must be 1 or 2"):
-        interval_functions(3, SHUTTLE_TASK, "euler")
+        interval_functions(3, SHUTTLE_TASK, "euler", MIXED)
     with pytest.raises(ValueError, match="task_code must be one of"):
-        interval_functions(1, 42, "euler")
+        interval_functions(1, 42, "euler", MIXED)
     with pytest.raises(ValueError, match="scheme must be one of"):
-        interval_functions(1, SHUTTLE_TASK, "rk4")
+        interval_functions(1, SHUTTLE_TASK, "rk4", MIXED)

@@ -416,3 +416,37 @@ def test_bound_kernel_rejects_wrong_arrays():
             solid.bound_kernel(state, 10, **{**good, name: bad})
     with pytest.raises(ValueError, match="n_steps"):
         solid.bound_kernel(state, 0, **good)
+
+
+@pytest.mark.parametrize("scheme", ["euler", "heun", "symplectic"])
+@pytest.mark.parametrize(
+    ("dim", "design", "units"), [(1, "bidirectional5", "BISTABLE"), (2, "square5", "POLAR")]
+)
+def test_a_pure_design_kernel_equals_the_mixed_kernel_bit_for_bit(scheme, dim, design, units):
+    """The kernel compiled for all-polar or all-bistable units = the per-unit-kinds kernel."""
+    from cilia_envs.physics import kernels
+
+    boundary = Track(40.0) if dim == 1 else DiskArena(12.0)
+    params = ActiveSolidParams(inertia=1.0, noise=0.2, dt=0.01, scheme=scheme)
+    solid = ActiveSolid(design, params, boundary, n_systems=3)
+    assert solid.unit_mix == getattr(kernels, units)
+    mixed = kernels.compiled_kernel(dim, scheme, kernels.MIXED, False)
+    assert solid.kernel is not mixed
+    runs = []
+    for kernel in (solid.kernel, mixed):
+        state = solid.initial_state(5)
+        records = np.zeros((3, 1, 3 if dim == 1 else 7))
+        args = solid.kernel_args(
+            state,
+            300,
+            drive=np.full((3, 1), 0.9),
+            noise=np.full(3, 0.2),
+            force=np.zeros((3, dim)),
+            torque=np.zeros(3),
+            record_every=300,
+            records=records,
+        )
+        kernel(*args)
+        runs.append((state.y.copy(), records.copy()))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])

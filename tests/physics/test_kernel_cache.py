@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cilia_envs.physics import kernels
@@ -14,24 +15,34 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_every_kernel_copy_has_its_own_cache_files():
-    """Serial and parallel, and each scheme: own index files, one implementation per dimension."""
+    """Serial and parallel, each scheme and unit mix: own index files, one implementation."""
     for dim in (1, 2):
         copies = [
-            kernels.compiled_kernel(dim, scheme, parallel)
+            kernels.compiled_kernel(dim, scheme, units, parallel)
             for scheme in SCHEMES
+            for units in (kernels.POLAR, kernels.BISTABLE, kernels.MIXED)
             for parallel in (False, True)
         ]
         names = {k._cache._cache_file._index_name for k in copies}
         assert len(names) == len(copies)
         assert len({k.py_func.__code__ for k in copies}) == 1
-        assert kernels.compiled_kernel(dim, "euler", False) is copies[0]
+        assert kernels.compiled_kernel(dim, "euler", kernels.POLAR, False) is copies[0]
 
 
-def test_compiled_kernel_rejects_an_unknown_dimension_or_scheme():
+def test_compiled_kernel_rejects_an_unknown_dimension_scheme_or_unit_mix():
     with pytest.raises(ValueError, match="dim must be 1 or 2"):
-        kernels.compiled_kernel(3, "euler", False)
+        kernels.compiled_kernel(3, "euler", kernels.MIXED, False)
     with pytest.raises(ValueError, match="scheme must be one of"):
-        kernels.compiled_kernel(2, "rk4", False)
+        kernels.compiled_kernel(2, "rk4", kernels.MIXED, False)
+    with pytest.raises(ValueError, match="units must be one of"):
+        kernels.compiled_kernel(2, "euler", 7, False)
+
+
+def test_unit_mix_names_a_pure_design_and_mixed_otherwise():
+    assert kernels.unit_mix(np.zeros(4, np.int8)) == kernels.POLAR
+    assert kernels.unit_mix(np.ones(4, np.int8)) == kernels.BISTABLE
+    assert kernels.unit_mix(np.array([0, 1], np.int8)) == kernels.MIXED
+    assert kernels.unit_mix(np.zeros(0, np.int8)) == kernels.MIXED
 
 
 def test_a_single_env_runs_from_a_cache_a_vector_env_filled(tmp_path):
