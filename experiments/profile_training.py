@@ -26,13 +26,10 @@ PARTS = {
     "learn (PPO)": ("stable_baselines3/common/on_policy_algorithm.py", "learn"),
     "learn (SAC)": ("stable_baselines3/common/off_policy_algorithm.py", "learn"),
     "env: native vector env step": ("cilia_envs/envs/adapters.py", "step"),
-    # the walker cores call the engine kernel directly (ActiveSolid.bound_kernel), or inside
-    # one compiled call per interval for serial batches (envs/compiled.py _interval_*d: the
-    # profiler names a compiled copy by its template's code object)
+    # the walker cores call the engine kernel directly (ActiveSolid.bound_kernel); the profiler
+    # names a compiled copy (kernels.compiled_kernel) by its template's code object
     "env: physics kernel (2D)": ("cilia_envs/physics/kernels.py", "_advance_2d_impl"),
     "env: physics kernel (1D)": ("cilia_envs/physics/kernels.py", "_advance_1d_impl"),
-    "env: one-call interval (2D)": ("cilia_envs/envs/compiled.py", "_interval_2d"),
-    "env: one-call interval (1D)": ("cilia_envs/envs/compiled.py", "_interval_1d"),
     "SB3 adapter step_wait": ("cilia_envs/envs/sb3.py", "step_wait"),
     "rollout collection (PPO)": (
         "stable_baselines3/common/on_policy_algorithm.py",

@@ -1,8 +1,6 @@
 """The walker envs' per-interval work, compiled: action -> controls, engine state -> outputs.
 
-One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is three compiled steps
-(one call, ``_interval_1d`` / ``_interval_2d``, for serial batches whose maps are
-:class:`~cilia_envs.physics.vibration.VibrationMap`; three calls otherwise):
+One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is three compiled calls:
 
 1. ``_prepare_interval``: check the actions (finite), clip them to [-1, 1], map
    ``action[0]`` to ``Gamma = gamma_max (a + 1) / 2`` and Gamma to the engine's drive and noise
@@ -17,9 +15,12 @@ One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is thre
    reward (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and the float32 observation
    (``_observe_rows``), clipped.
 
-These five are templates: :func:`interval_functions` compiles, per scene dimension and task, a
-copy of each with the dimension (:data:`DIM`) and the task's rules fixed
-(:func:`~cilia_envs.physics.specialise.named_copy`), so a scene compiles only the code it runs.
+The first and the last are templates (with ``_observe_rows``): :func:`interval_functions`
+compiles, per scene dimension and task, a copy of each with the dimension (:data:`DIM`) and the
+task's rules fixed (:func:`~cilia_envs.physics.specialise.named_copy`), so a scene compiles only
+the code it runs. (Until this release, batches of fewer than four sub-envs ran the three as one
+compiled call: that saved under 1 us of a 14 us 1D step, 0.3 us of a 35 us 2D step, and its
+compilation cost 0.7 s and 1.2 s of a cold start; ``docs/benchmarks.md``.)
 
 Everything a sub-env's interval produces lives in one ``(B, n)`` float array ``out`` whose
 columns :class:`Columns` names; the core exposes them as views (``core.position``...). A map
@@ -46,7 +47,6 @@ from cilia_envs.envs.tasks import (
     task_interval,
     task_observation,
 )
-from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
 
@@ -162,9 +162,6 @@ _COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in 
 #: The scene dimension the templates below are compiled for: each compiled copy
 #: (:func:`interval_functions`) sets it, 1 or 2, and numba drops the other dimension's branches.
 DIM = 0
-#: The serial engine kernel the one-call templates run (each copy sets the scene's,
-#: :func:`~cilia_envs.physics.kernels.compiled_kernel`).
-KERNEL = None
 
 # the controls' mapping and costs (envs/controls.py), compiled for the per-interval step
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
@@ -374,179 +371,6 @@ def clip_entry(value, bounds, j):
     return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))
 
 
-# -- one call per interval (serial batches with a VibrationMap table) ---------------------------
-# The three steps of the module docstring in one compiled call, for batches small enough for the
-# serial kernel: one dispatch instead of three (the arguments' unboxing is most of a call's
-# cost at B = 1). The arguments are: the env arrays, the engine kernel's own arguments (the
-# fields of the physics layer's record, kernels.Advance1DArgs / Advance2DArgs, in order; the
-# core binds the record ActiveSolid.bound_args built), then what varies per call. They are
-# flat rather than one tuple argument because numba types a tuple argument on every call
-# (about 3 us more per call, a sixth of a 1D step); tests/envs/test_compiled.py checks that the
-# names here are the record's fields.
-
-
-def _interval_1d(
-    before,
-    per_env,
-    consts,
-    out,
-    modes,
-    obs,
-    bounds,
-    trail,
-    task_params,
-    task_state,
-    terminated,
-    time,
-    torque,
-    y,
-    rng,
-    status,
-    kinds,
-    axis_x,
-    inertia,
-    tau_n,
-    noise,
-    drive,
-    force,
-    limit,
-    dt,
-    n_steps,
-    record_every,
-    records,
-    actions,
-    active,
-):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
-    """``_prepare_interval``, the serial 1D kernel, ``_finish_interval``.
-
-    Returns ``(bad, n_due)``: ``bad`` as ``_prepare_interval`` (nothing is advanced when it
-    is >= 0), ``n_due`` as ``_finish_interval``.
-    """
-    bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
-    if bad >= 0:
-        return bad, 0
-    KERNEL(
-        y,
-        rng,
-        status,
-        kinds,
-        axis_x,
-        inertia,
-        tau_n,
-        noise,
-        drive,
-        force,
-        limit,
-        dt,
-        n_steps,
-        record_every,
-        records,
-    )
-    n_due = _finish_interval(
-        y,
-        status,
-        time,
-        records,
-        before,
-        out,
-        modes,
-        per_env,
-        consts,
-        obs,
-        bounds,
-        trail,
-        task_params,
-        task_state,
-        active,
-        terminated,
-    )
-    return -1, n_due
-
-
-def _interval_2d(
-    before,
-    per_env,
-    consts,
-    out,
-    modes,
-    obs,
-    bounds,
-    trail,
-    task_params,
-    task_state,
-    terminated,
-    time,
-    y,
-    rng,
-    status,
-    n_walkers,
-    design,
-    inertia,
-    tau_n,
-    noise,
-    drive,
-    force,
-    torque,
-    ring,
-    pair,
-    flags,
-    escape_radius,
-    dt,
-    n_steps,
-    record_every,
-    records,
-    actions,
-    active,
-):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
-    """``_prepare_interval``, the serial 2D kernel, ``_finish_interval``.
-
-    Returns ``(bad, n_due)`` as ``_interval_1d``.
-    """
-    bad = _prepare_interval(actions, y, before, per_env, consts, out, drive, noise, force, torque)
-    if bad >= 0:
-        return bad, 0
-    KERNEL(
-        y,
-        rng,
-        status,
-        n_walkers,
-        design,
-        inertia,
-        tau_n,
-        noise,
-        drive,
-        force,
-        torque,
-        ring,
-        pair,
-        flags,
-        escape_radius,
-        dt,
-        n_steps,
-        record_every,
-        records,
-    )
-    n_due = _finish_interval(
-        y,
-        status,
-        time,
-        records,
-        before,
-        out,
-        modes,
-        per_env,
-        consts,
-        obs,
-        bounds,
-        trail,
-        task_params,
-        task_state,
-        active,
-        terminated,
-    )
-    return -1, n_due
-
-
 class IntervalFunctions(NamedTuple):
     """The compiled calls of one scene's interval (:func:`interval_functions`).
 
@@ -554,49 +378,27 @@ class IntervalFunctions(NamedTuple):
         prepare: the controls (``_prepare_interval``'s arguments and result).
         finish: the outputs after the kernel (``_finish_interval``).
         observe: the observation of some rows (``_observe_rows``), also after a reset.
-        fused: the three around the serial kernel in one call (``_interval_1d`` /
-            ``_interval_2d``).
     """
 
     prepare: Any
     finish: Any
     observe: Any
-    fused: Any
 
 
 @functools.cache
-def interval_functions(dim: int, task_code: int, scheme: str, units: int) -> IntervalFunctions:
+def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
     """The interval's compiled calls for ``dim``-D scenes with the task ``task_code``.
 
     Each is a copy of this module's template (:func:`~cilia_envs.physics.specialise.named_copy`)
-    with :data:`DIM`, the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and, in the
-    one-call interval, the engine's serial kernel for ``scheme`` and ``units`` (:data:`KERNEL`)
-    fixed, so numba compiles only the code of that scene (``docs/benchmarks.md``, cold start).
+    with :data:`DIM` and the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) fixed,
+    so numba compiles only the code of that scene (``docs/benchmarks.md``, cold start).
     Compiled on first use and cached on disk like every kernel; one set per process and key.
 
     Args:
         dim: 1 (the track) or 2 (the arena).
         task_code: a :attr:`~cilia_envs.envs.tasks.Task.code` (``PYTHON_TASK`` for a task
             stepped in Python).
-        scheme: the engine's scheme (a name of :data:`~cilia_envs.physics.schemes.SCHEMES`).
-        units: the design's unit mix
-            (:attr:`~cilia_envs.physics.active_solid.ActiveSolid.unit_mix`).
     """
-    prepare, finish, observe = _scene_functions(dim, task_code)
-    kernel = compiled_kernel(dim, scheme, units, False)
-    name = f"interval_{TASK_KERNELS[task_code].name}_{kernel.py_func.__name__}"
-    template = _interval_1d if dim == 1 else _interval_2d
-    fused = njit(cache=True)(
-        named_copy(
-            template, name, _prepare_interval=prepare, _finish_interval=finish, KERNEL=kernel
-        )
-    )
-    return IntervalFunctions(prepare, finish, observe, fused)
-
-
-@functools.cache
-def _scene_functions(dim: int, task_code: int) -> tuple[Any, Any, Any]:
-    """The compiled ``prepare``, ``finish`` and ``observe`` of :func:`interval_functions`."""
     if dim not in (1, 2):
         raise ValueError(f"dim must be 1 or 2, got {dim!r}")
     if task_code not in TASK_KERNELS:
@@ -615,4 +417,4 @@ def _scene_functions(dim: int, task_code: int) -> tuple[Any, Any, Any]:
             _finish_interval, f"finish_interval_{scene}", DIM=dim, _observe_rows=observe, **task
         )
     )
-    return prepare, finish, observe
+    return IntervalFunctions(prepare, finish, observe)

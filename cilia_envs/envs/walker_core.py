@@ -37,7 +37,6 @@ from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
-    PARALLEL_MIN_SYSTEMS,
     ActiveSolid,
     ActiveSolidParams,
     unit_forces,
@@ -224,9 +223,7 @@ class WalkerCore(EnvCore):
 
     def _bind(self) -> None:
         """The engine kernel bound to this core's arrays, the scene's compiled calls, the views."""
-        self._calls = interval_functions(
-            self.dim, self.task.code, self.solid.params.scheme, self.solid.unit_mix
-        )
+        self._calls = interval_functions(self.dim, self.task.code)
         args = self.solid.bound_args(
             self.state,
             self.config.n_substeps,
@@ -238,31 +235,11 @@ class WalkerCore(EnvCore):
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
         self._reward = self.out[:, self.columns.scalar("reward")]
-        self._fused = None
-        if self._vibration_table and self.n_envs < PARALLEL_MIN_SYSTEMS:
-            own = (
-                self._before,
-                self._per_env,
-                self._consts,
-                self.out,
-                self.modes,
-                self._obs,
-                self._obs_bounds,
-                self.trail,
-                self._task_params,
-                self.task.state,
-                self._terminated,
-                self.state.time,
-            )
-            if self.dim == 1:  # the 1D kernel has no torque; the nudges' mapping writes zeros
-                self._fused = functools.partial(self._calls.fused, *own, self._torque, *args)
-            else:
-                self._fused = functools.partial(self._calls.fused, *own, *args)
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_fused", "_calls"):
+        for name in ("_kernel", "_reward", "_calls"):
             del state[name]
         return state
 
@@ -460,44 +437,40 @@ class WalkerCore(EnvCore):
         Returns:
             ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
         """
-        if self._fused is not None:
-            bad, n_due = self._fused(actions, active)
-            _raise_if_not_finite(bad, actions)
-        else:
-            bad = self._calls.prepare(
-                actions,
-                self.state.y,
-                self._before,
-                self._per_env,
-                self._consts,
-                self.out,
-                self._drive,
-                self._noise,
-                self._force,
-                self._torque,
-            )
-            _raise_if_not_finite(bad, actions)
-            if not self._vibration_table:
-                self._python_controls()
-            self._kernel()
-            n_due = self._calls.finish(
-                self.state.y,
-                self.state.status,
-                self.state.time,
-                self._records,
-                self._before,
-                self.out,
-                self.modes,
-                self._per_env,
-                self._consts,
-                self._obs,
-                self._obs_bounds,
-                self.trail,
-                self._task_params,
-                self.task.state,
-                active,
-                self._terminated,
-            )
+        bad = self._calls.prepare(
+            actions,
+            self.state.y,
+            self._before,
+            self._per_env,
+            self._consts,
+            self.out,
+            self._drive,
+            self._noise,
+            self._force,
+            self._torque,
+        )
+        _raise_if_not_finite(bad, actions)
+        if not self._vibration_table:
+            self._python_controls()
+        self._kernel()
+        n_due = self._calls.finish(
+            self.state.y,
+            self.state.status,
+            self.state.time,
+            self._records,
+            self._before,
+            self.out,
+            self.modes,
+            self._per_env,
+            self._consts,
+            self._obs,
+            self._obs_bounds,
+            self.trail,
+            self._task_params,
+            self.task.state,
+            active,
+            self._terminated,
+        )
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:

@@ -8,7 +8,6 @@ env docstrings' formulas; the env must agree bit for bit (rewards to rounding).
 
 from __future__ import annotations
 
-import inspect
 import pickle
 from dataclasses import dataclass
 
@@ -25,12 +24,7 @@ from cilia_envs.analysis.modes import (
     classify_1d,
     classify_2d,
 )
-from cilia_envs.envs.compiled import (
-    CONSTANTS,
-    _interval_1d,
-    _interval_2d,
-    make_constants,
-)
+from cilia_envs.envs.compiled import CONSTANTS, make_constants
 from cilia_envs.envs.tasks import (
     COMMANDABLE_MODES,
     ModeSwitchTask,
@@ -38,7 +32,6 @@ from cilia_envs.envs.tasks import (
     MotionSwitchTask,
     ShuttleTask,
 )
-from cilia_envs.physics.kernels import Advance1DArgs, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
 from tests.envs.record_replay import NumpyShuttle, WrappedMap
 
@@ -256,8 +249,8 @@ def test_the_power_law_is_the_docstring_formula():
 
 
 @pytest.mark.parametrize("env_id", ["CiliaWalker1D-v0", "CiliaWalker2D-v0"])
-def test_one_call_and_three_call_paths_agree(env_id):
-    """Single envs take the one-call path (serial kernel); a 5-env vector env three calls."""
+def test_single_envs_and_a_vector_envs_sub_envs_agree(env_id):
+    """Single envs (serial kernel) replay a 5-env vector env's sub-envs (threaded) bit for bit."""
     vec = gym.make_vec(
         env_id,
         num_envs=5,
@@ -265,9 +258,8 @@ def test_one_call_and_three_call_paths_agree(env_id):
         nudges=True,
         autoreset_mode="Disabled",
     )
-    assert vec.unwrapped.core._fused is None
     singles = [gym.make(env_id, nudges=True) for _ in range(5)]
-    assert singles[0].unwrapped.core._fused is not None
+    assert vec.unwrapped.core.solid.kernel is not singles[0].unwrapped.core.solid.kernel
     obs, _ = vec.reset(seed=11)
     for b, env in enumerate(singles):
         np.testing.assert_array_equal(env.reset(seed=11 + b)[0], obs[b])
@@ -308,18 +300,6 @@ def test_a_numpy_map_beyond_the_checked_drive_is_held_to_the_stability_bound():
         env.step(np.array([0.0], np.float32))
 
 
-@pytest.mark.parametrize(
-    ("interval", "record", "n_own"),
-    [(_interval_1d, Advance1DArgs, 13), (_interval_2d, Advance2DArgs, 12)],
-)
-def test_fused_interval_takes_the_kernel_record_in_order(interval, record, n_own):
-    """The one-call interval's kernel parameters are the physics record's fields, in order."""
-    names = list(inspect.signature(interval).parameters)
-    kernel = names[n_own : n_own + len(record._fields)]
-    assert kernel == list(record._fields)
-    assert names[n_own + len(record._fields) :] == ["actions", "active"]
-
-
 def test_constants_are_named_and_complete():
     """The compiled calls' constants: every field by name, a missing or unknown one rejected."""
     env = gym.make("CiliaWalker2D-v0", nudges=True).unwrapped
@@ -336,23 +316,18 @@ def test_constants_are_named_and_complete():
         make_constants(**values, dims=2)
 
 
-def test_interval_functions_are_compiled_once_per_scene_task_and_kernel():
-    """One set of compiled calls per (dim, task, scheme, units), named after them; bad keys fail."""
+def test_interval_functions_are_compiled_once_per_scene_and_task():
+    """One set of compiled calls per (dim, task code), named after both; bad keys rejected."""
     from cilia_envs.envs.compiled import interval_functions
     from cilia_envs.envs.tasks import MOTION_TASK, SHUTTLE_TASK
-    from cilia_envs.physics.kernels import BISTABLE, MIXED, POLAR
 
-    calls = interval_functions(1, SHUTTLE_TASK, "euler", BISTABLE)
-    assert calls is interval_functions(1, SHUTTLE_TASK, "euler", BISTABLE)
+    calls = interval_functions(1, SHUTTLE_TASK)
+    assert calls is interval_functions(1, SHUTTLE_TASK)
     assert calls.finish.py_func.__name__ == "finish_interval_1d_shuttle"
-    heun = interval_functions(1, SHUTTLE_TASK, "heun", MIXED)
-    assert heun.finish is calls.finish  # only the one-call interval holds the kernel
-    assert heun.fused.py_func.__name__ == "interval_shuttle_advance_1d_heun_mixed_serial"
+    assert interval_functions(2, MOTION_TASK).observe.py_func.__name__ == "observe_rows_2d_modes"
     env = gym.make("CiliaWalker2D-v0").unwrapped
-    assert env.core._calls is interval_functions(2, MOTION_TASK, "euler", POLAR)
+    assert env.core._calls is interval_functions(2, MOTION_TASK)
     with pytest.raises(ValueError, match="dim must be 1 or 2"):
-        interval_functions(3, SHUTTLE_TASK, "euler", MIXED)
+        interval_functions(3, SHUTTLE_TASK)
     with pytest.raises(ValueError, match="task_code must be one of"):
-        interval_functions(1, 42, "euler", MIXED)
-    with pytest.raises(ValueError, match="scheme must be one of"):
-        interval_functions(1, SHUTTLE_TASK, "rk4", MIXED)
+        interval_functions(1, 42)
