@@ -252,13 +252,15 @@ def _finish_interval(
     task_state,
     active,
     terminated,
+    all_rows,
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Outputs, mode, trail, task reward and observation after the engine's interval.
 
     Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
     (marked in the ``due`` column); ``terminated`` (bool) is set where a system diverged (the
     compiled tasks never end an episode). ``obs`` gets the pose entries and, for a compiled
-    task, the task's; entries past those (the cilia) are the core's.
+    task, the task's; entries past those (the cilia) are the core's. ``all_rows`` is
+    ``np.arange(B)``, the core's (made here, it would compile NumPy's ``arange`` on a cold start).
     """
     n_sys = y.shape[0]
     c = consts[0]
@@ -267,7 +269,7 @@ def _finish_interval(
     s0 = _first_scalar(dim)
     span = c.span
     charged = task_params[1] > 0.0
-    scores = np.zeros(3 if dim == 2 else 1)
+    scores = np.empty(3 if dim == 2 else 1)  # scratch of the mode trigger, written before read
     n_due = 0
     for b in range(n_sys):
         diverged = status[b] != 0
@@ -325,7 +327,7 @@ def _finish_interval(
         terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0
-    _observe_rows(np.arange(n_sys), y, out, consts, obs, bounds, task_params, task_state)
+    _observe_rows(all_rows, y, out, consts, obs, bounds, task_params, task_state)
     return n_due
 
 

@@ -470,6 +470,7 @@ class WalkerCore(EnvCore):
             self.task.state,
             active,
             self._terminated,
+            self._all,
         )
         if n_due:
             due = np.flatnonzero(self._column("due"))

@@ -166,7 +166,9 @@ def _advance_1d_impl(
         f0 = np.empty(size)
         f1 = np.empty(size)
         ystar = np.empty((1, size))
-        xi = np.zeros(n)
+        xi = np.empty(n)  # zeroed by hand: np.zeros would compile its own code (cold start)
+        for i in range(n):
+            xi[i] = 0.0
         sines = np.empty(n)
         inv_tau = 1.0 / tau_n[b]
         amp = math.sqrt(2.0 * noise[b] * dt / tau_n[b])
@@ -355,11 +357,12 @@ def _rates_2d(ys, fs, w, rx, ry, dirx, diry, kinds, inertia, inv_tau, fx, fy, w_
 
 
 @register_jitable
-def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
+def _drift_arena(ys, fs, scratch, design, first, ctrl, k, ring, pair, flags):
     """Right-hand side of Eqs. (rigid_2D) for every walker of one arena, into ``fs``.
 
-    ``scratch`` = (rx, ry, dirx, diry, ext, active, contact, veff) per walker; ``rows`` the
-    walkers' rows in the batch (for their parameters and controls); ``pair`` the walker
+    ``scratch`` = (rx, ry, dirx, diry, ext, active, contact, veff) per walker; ``first`` the
+    arena's first row in the batch (walker ``w``'s parameters and controls are row
+    ``first + w``); ``pair`` the walker
     contact's ``(epsilon, sigma, r_cut, gradient)``, or None for one walker per arena (numba
     then compiles no pair loop); ``flags`` = (has_arena, cull, wall_scale).
     """
@@ -382,7 +385,7 @@ def _drift_arena(ys, fs, scratch, design, rows, ctrl, k, ring, pair, flags):
     if pair is not None:  # None for one walker per arena: numba then compiles no pair loop
         _walker_contacts(ys, rxs, rys, body_radius, pair, cull, ext, contact)
     for w in range(n_walkers):
-        r = rows[w]
+        r = first + w
         a = drive[r, k]
         fx = a * active[w, 0] * inv_n + wall_scale * ext[w, 0] + force[r, 0]
         fy = a * active[w, 1] * inv_n + wall_scale * ext[w, 1] + force[r, 1]
@@ -433,11 +436,14 @@ def _advance_2d_impl(
         if frozen:
             continue
         ys = y[first : first + n_walkers]
-        rows = np.arange(first, first + n_walkers)
         f0 = np.empty((n_walkers, size))
         f1 = np.empty((n_walkers, size))
         ystar = np.empty((n_walkers, size))
-        xi = np.zeros((n_walkers, n))
+        # np.empty and hand-zeroing only: each np.zeros signature compiles its own code
+        xi = np.empty((n_walkers, n))
+        for w in range(n_walkers):
+            for i in range(n):
+                xi[w, i] = 0.0
         amp = np.empty(n_walkers)
         for w in range(n_walkers):
             amp[w] = math.sqrt(2.0 * noise[first + w] * dt / tau_n[first + w])
@@ -446,12 +452,14 @@ def _advance_2d_impl(
             np.empty((n_walkers, n)),
             np.empty((n_walkers, n)),
             np.empty((n_walkers, n)),
-            np.zeros((n_walkers, 3)),
-            np.zeros((n_walkers, 3)),
-            np.zeros(n_walkers, dtype=np.bool_),
-            np.zeros((n_walkers, 3)),
+            np.empty((n_walkers, 3)),  # ext, active, veff: written by _drift_arena before read
+            np.empty((n_walkers, 3)),
+            np.empty(n_walkers, dtype=np.bool_),
+            np.empty((n_walkers, 3)),
         )
         contact = scratch[6]
+        for w in range(n_walkers):
+            contact[w] = False
         veff = scratch[7]
         v0 = np.empty((n_walkers, 3))
         ctrl = (inertia, inv_tau, drive, force, torque)
@@ -460,7 +468,7 @@ def _advance_2d_impl(
             for w in range(n_walkers):
                 if amp[w] > 0.0:
                     fill_standard_normal(rng[first + w], xi[w])
-            _drift_arena(ys, f0, scratch, design, rows, ctrl, kd, ring, pair, flags)
+            _drift_arena(ys, f0, scratch, design, first, ctrl, kd, ring, pair, flags)
             if SCHEME == EULER:
                 for w in range(n_walkers):
                     for j in range(size):
@@ -490,7 +498,7 @@ def _advance_2d_impl(
                     for i in range(n):
                         ystar[w, 6 + i] += amp[w] * xi[w, i]
                     _reflect_bistable(ystar, w, 6, design[2])
-                _drift_arena(ystar, f1, scratch, design, rows, ctrl, kd, ring, pair, flags)
+                _drift_arena(ystar, f1, scratch, design, first, ctrl, kd, ring, pair, flags)
                 for w in range(n_walkers):
                     for j in range(size):
                         ys[w, j] += 0.5 * dt * (f0[w, j] + f1[w, j])
