@@ -185,11 +185,13 @@ print(time.perf_counter() - start)
 """
 
 
-def first_call_seconds(env_id: str) -> dict[str, float]:
+def first_call_seconds(env_id: str, root: Path | None = None) -> dict[str, float]:
     """Seconds from a fresh interpreter to the first step: empty numba cache, then filled.
 
     Each runs in a subprocess with its own ``NUMBA_CACHE_DIR`` (a temporary folder), so the
     package's own cache is neither used nor touched; "cached" is the second run on that folder.
+    ``root``: a checkout whose package the subprocess imports (first on ``PYTHONPATH``; the
+    installed package by default).
     """
     import sys
     import tempfile
@@ -197,6 +199,8 @@ def first_call_seconds(env_id: str) -> dict[str, float]:
     code = _FIRST_CALL.format(env_id=env_id)
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        if root is not None:
+            env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")])
         times = [
             float(subprocess.check_output([sys.executable, "-c", code], env=env, text=True))
             for _ in range(2)
