@@ -190,8 +190,9 @@ def first_call_seconds(env_id: str, root: Path | None = None) -> dict[str, float
 
     Each runs in a subprocess with its own ``NUMBA_CACHE_DIR`` (a temporary folder), so the
     package's own cache is neither used nor touched; "cached" is the second run on that folder.
-    ``root``: a checkout whose package the subprocess imports (first on ``PYTHONPATH``; the
-    installed package by default).
+    ``root``: a checkout whose package the subprocess imports (it runs there, with ``root``
+    first on ``PYTHONPATH``: ``python -c`` puts its working folder first on ``sys.path``);
+    the installed package by default.
     """
     import sys
     import tempfile
@@ -202,7 +203,9 @@ def first_call_seconds(env_id: str, root: Path | None = None) -> dict[str, float
         if root is not None:
             env["PYTHONPATH"] = os.pathsep.join([str(root), env.get("PYTHONPATH", "")])
         times = [
-            float(subprocess.check_output([sys.executable, "-c", code], env=env, text=True))
+            float(
+                subprocess.check_output([sys.executable, "-c", code], env=env, text=True, cwd=root)
+            )
             for _ in range(2)
         ]
     return {"cold": times[0], "cached": times[1]}

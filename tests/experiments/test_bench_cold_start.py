@@ -35,7 +35,8 @@ def test_a_first_call_puts_the_root_first_on_the_path_and_uses_a_fresh_cache(mon
 
     seen = []
 
-    def check_output(command, env, text):
+    def check_output(command, env, text, cwd):
+        assert cwd == Path("/some/checkout")  # python -c puts its folder first on sys.path
         seen.append((env["PYTHONPATH"].split(os.pathsep)[0], env["NUMBA_CACHE_DIR"]))
         return f"{len(seen)}.5\n"
 
