@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_interval, observe_rows
+from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
@@ -191,6 +191,7 @@ class CiliumCore(EnvCore):
         self._due = np.zeros(n, dtype=bool)
         self._obs = np.zeros((n, len(self._bounds[0])), dtype=np.float32)
         self._obs_bounds = np.stack(self._bounds)
+        self._all = np.arange(n)
         self._task_params = self.task.kernel_params(self)
         self._task_obs_params = self.task.observation_params()
         self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
@@ -232,7 +233,7 @@ class CiliumCore(EnvCore):
 
     def _observe_rows(self, rows: NDArray[np.intp]) -> None:
         """Write the observation of ``rows`` (the compiled one; a NumPy task's entries here)."""
-        observe_rows(
+        cilium_functions(self.task.code)[1](
             np.asarray(rows, dtype=np.int64),
             self._consts,
             self.state.X,
@@ -265,14 +266,14 @@ class CiliumCore(EnvCore):
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Advance every cilium by one control interval; return rewards and terminations.
 
-        One compiled call (:func:`~cilia_envs.envs.cilium_interval.cilium_interval`; its
+        One compiled call (:func:`~cilia_envs.envs.cilium_interval.cilium_functions`; its
         docstring lists the steps). A cilium whose chain diverges (non-finite or
         over-stretched) is put back to its state at the start of the interval, flagged in
         :attr:`diverged`, and terminates. A task written in NumPy is stepped here, after it.
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad, n_due = cilium_interval(
+        bad, n_due = cilium_functions(task.code)[0](
             actions,
             self._consts,
             self.state.X,
@@ -309,6 +310,7 @@ class CiliumCore(EnvCore):
             self._due,
             self._obs,
             self._obs_bounds,
+            self._all,
         )
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.tolist()}")

@@ -1,6 +1,7 @@
 """The single-cilium env's control interval, compiled: action -> Gamma -> chain -> outputs.
 
-One call of :func:`cilium_interval` does for B cilia what
+One call of the interval (``_cilium_interval``, compiled per task by :func:`cilium_functions`)
+does for B cilia what
 :class:`~cilia_envs.envs.cilium.CiliumCore` documents for a step:
 
 1. ``Gamma = gamma_max (a + 1) / 2`` from the clipped action (:mod:`cilia_envs.envs.controls`)
@@ -11,11 +12,12 @@ One call of :func:`cilium_interval` does for B cilia what
 3. the top body's position, displacement and mean velocity over the interval, wall contact
    (any recorded ``|x|`` beyond the half track), the step clock;
 4. the mode: the window of the last ``MODE_WINDOW_S`` positions gives the mean speed, the 1D
-   rule of :func:`~cilia_envs.analysis.modes.next_mode` (the statistics' Schmitt trigger, a
+   rule of :func:`~cilia_envs.analysis.modes.next_mode_1d` (the statistics' Schmitt trigger, a
    resting cilium near a wall of a shaken plate is TRAPPED) turns it into a mode;
-5. the rendered trail, a compiled task's reward (:func:`~cilia_envs.envs.tasks.task_interval`;
+5. the rendered trail, a compiled task's reward (its rule in
+   :data:`~cilia_envs.envs.tasks.TASK_KERNELS`;
    a task written in NumPy is applied by the core after the call) minus the Gamma cost;
-6. the float32 observation (:func:`observe_rows`, also what a reset shows).
+6. the float32 observation (``_observe_rows``, also what a reset shows).
 
 The arrays are the core's own, updated in place, so one call per interval is all the env costs
 beyond the chain (the earlier NumPy post-processing cost 30 CartPole steps per step).
@@ -23,20 +25,24 @@ beyond the chain (the earlier NumPy post-processing cost 30 CartPole steps per s
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode
+from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_observation
+from cilia_envs.envs.tasks import PYTHON_TASK, TASK_KERNELS, task_interval, task_observation
 from cilia_envs.physics.cilium import kernels
+from cilia_envs.physics.specialise import named_copy
 
-_gamma_of_action = njit(cache=True)(controls.gamma_of_action)
-_gamma_cost = njit(cache=True)(controls.gamma_cost)
+# one call site each: inlined, no compiled entry points of their own
+_gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
+_gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
 
-#: Fields of the ``consts`` record of :func:`cilium_interval` (one row of this dtype).
+#: Fields of the ``consts`` record of the compiled interval (one row of this dtype).
 CONSTANTS = np.dtype(
     [
         ("gamma_max", np.float64),  # Gamma at action 1
@@ -56,8 +62,7 @@ CONSTANTS = np.dtype(
 )
 
 
-@njit(cache=True)
-def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in groups)
+def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in groups)
     actions,
     consts,
     X,
@@ -94,6 +99,7 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
     due,
     obs,
     bounds,
+    all_rows,
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
     """One control interval of every cilium; returns ``(bad, n_due)``.
 
@@ -118,6 +124,7 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
         active: ``(B,)`` bool, the sub-envs whose reward counts.
         reward: ``(B,)`` output rewards; due: ``(B,)`` bool, the task asks for ``on_due``.
         obs, bounds: ``(B, n_obs)`` float32 observations and their ``(2, n_obs)`` bounds.
+        all_rows: ``np.arange(B)`` (the core's: made here it would compile NumPy's arange).
     """
     n_sys = X.shape[0]
     for b in range(n_sys):
@@ -139,7 +146,7 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
     )
     compiled_task = int(task_params[0]) != PYTHON_TASK
     charged = task_params[1] > 0.0
-    scores = np.zeros(1)
+    scores = np.empty(1)  # scratch of the mode trigger, written before read
     n_due = 0
     last = window.shape[1] - 1
     for b in range(n_sys):
@@ -167,11 +174,9 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
         lag = min(steps[b], last)
         speed = abs(window[b, last] - window[b, last - lag]) / (lag * c.control_dt)
         near_wall = abs(x) >= c.position_limit - c.wall_zone
-        modes[b] = next_mode(
-            1,
+        modes[b] = next_mode_1d(
             modes[b],
             speed / c.mode_speed,
-            0.0,
             near_wall,
             gamma[b] > 0.0,
             MODE_ENTER,
@@ -190,14 +195,13 @@ def cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in
         reward[b] = r if active[b] else 0.0
         due[b] = d
         n_due += 1 if d else 0
-    observe_rows(
-        np.arange(n_sys), consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
+    _observe_rows(
+        all_rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
     )
     return -1, n_due
 
 
-@njit(cache=True)
-def observe_rows(
+def _observe_rows(
     rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
 ):  # pragma: no cover (compiled)
     """The observation of ``rows`` (see the env's Observation Space), clipped, as float32.
@@ -231,3 +235,25 @@ def observe_rows(
 def _clip(value, bounds, j):
     """``value`` clipped to ``bounds[:, j]`` as float32 (NumPy's ``clip`` then ``astype``)."""
     return np.float32(min(max(value, bounds[0, j]), bounds[1, j]))
+
+
+@functools.cache
+def cilium_functions(task_code: int) -> tuple[Any, Any]:
+    """``(interval, observe)``: the compiled ``_cilium_interval`` and ``_observe_rows`` of a task.
+
+    Copies of the templates with the task's rules fixed
+    (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`,
+    :func:`~cilia_envs.physics.specialise.named_copy`), so numba compiles that task's rules
+    only; compiled on first use, cached on disk.
+    """
+    if task_code not in TASK_KERNELS:
+        raise ValueError(f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}")
+    rules = TASK_KERNELS[task_code]
+    task = {"task_interval": rules.interval, "task_observation": rules.observation}
+    observe = njit(cache=True)(
+        named_copy(_observe_rows, f"cilium_observe_rows_{rules.name}", **task)
+    )
+    interval = njit(cache=True)(
+        named_copy(_cilium_interval, f"cilium_interval_{rules.name}", _observe_rows=observe, **task)
+    )
+    return interval, observe
