@@ -45,3 +45,11 @@ def test_a_first_call_puts_the_root_first_on_the_path_and_uses_a_fresh_cache(mon
     assert times == {"cold": 1.5, "cached": 2.5}
     assert [path for path, _ in seen] == ["/some/checkout"] * 2
     assert seen[0][1] == seen[1][1] != os.environ.get("NUMBA_CACHE_DIR")
+
+
+def test_steady_state_times_each_checkout_in_its_own_warmed_up_worker():
+    """One worker per checkout (here this one twice), timed in alternation, then closed."""
+    root = Path(bench.__file__).resolve().parents[1]
+    seconds = bench.steady_state(["CiliaWalker1D-v0"], {"a": root, "b": root}, rounds=2, steps=5)
+    assert set(seconds["CiliaWalker1D-v0"]) == {"a", "b"}
+    assert all(len(v) == 2 and min(v) > 0 for v in seconds["CiliaWalker1D-v0"].values())
