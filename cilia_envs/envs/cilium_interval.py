@@ -34,7 +34,7 @@ from numba import njit
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import PYTHON_TASK, TASK_KERNELS, task_interval, task_observation
+from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_kernels, task_observation
 from cilia_envs.physics.cilium import kernels
 from cilia_envs.physics.specialise import named_copy
 
@@ -246,9 +246,7 @@ def cilium_functions(task_code: int) -> tuple[Any, Any]:
     :func:`~cilia_envs.physics.specialise.named_copy`), so numba compiles that task's rules
     only; compiled on first use, cached on disk.
     """
-    if task_code not in TASK_KERNELS:
-        raise ValueError(f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}")
-    rules = TASK_KERNELS[task_code]
+    rules = task_kernels(task_code)
     task = {"task_interval": rules.interval, "task_observation": rules.observation}
     observe = njit(cache=True)(
         named_copy(_observe_rows, f"cilium_observe_rows_{rules.name}", **task)

@@ -42,9 +42,9 @@ from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
 from cilia_envs.envs import controls
 from cilia_envs.envs.tasks import (
     PYTHON_TASK,
-    TASK_KERNELS,
     task_info_value,
     task_interval,
+    task_kernels,
     task_observation,
 )
 from cilia_envs.physics.specialise import named_copy
@@ -403,9 +403,7 @@ def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
     """
     if dim not in (1, 2):
         raise ValueError(f"dim must be 1 or 2, got {dim!r}")
-    if task_code not in TASK_KERNELS:
-        raise ValueError(f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}")
-    rules = TASK_KERNELS[task_code]
+    rules = task_kernels(task_code)
     scene = f"{dim}d_{rules.name}"
     task = {
         "task_interval": rules.interval,

@@ -288,6 +288,16 @@ TASK_KERNELS = {
 }
 
 
+def task_kernels(task_code: int) -> TaskKernels:
+    """The compiled rules of ``task_code`` (:data:`TASK_KERNELS`); ``ValueError`` if unknown."""
+    try:
+        return TASK_KERNELS[task_code]
+    except (KeyError, TypeError):
+        raise ValueError(
+            f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}"
+        ) from None
+
+
 @njit(cache=True)
 def _task_batch(params, state, x, dx, modes, time_s, active, reward, due):  # pragma: no cover
     for b in range(state.shape[0]):

@@ -139,3 +139,17 @@ def test_a_non_finite_action_is_named_and_advances_nothing():
     with pytest.raises(ValueError, match="must be finite"):
         core.step(np.array([[0.1], [np.nan]]), np.ones(2, dtype=bool))
     np.testing.assert_array_equal(core.state.X, X)
+
+
+def test_the_interval_is_compiled_once_per_task_and_named_after_it():
+    """One (interval, observe) pair per task code; an unknown code is refused."""
+    from cilia_envs.envs.cilium_interval import cilium_functions
+    from cilia_envs.envs.tasks import NO_TASK, SHUTTLE_TASK
+
+    interval, observe = cilium_functions(SHUTTLE_TASK)
+    assert cilium_functions(SHUTTLE_TASK) == (interval, observe)
+    assert interval.py_func.__name__ == "cilium_interval_shuttle"
+    assert observe.py_func.__name__ == "cilium_observe_rows_shuttle"
+    assert cilium_functions(NO_TASK)[0].py_func.__name__ == "cilium_interval_none"
+    with pytest.raises(ValueError, match="task_code must be one of"):
+        cilium_functions(42)
