@@ -13,11 +13,12 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions
+from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_prepare
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
 from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state
+from cilia_envs.physics.cilium.kernels import advance as chain_kernel
 from cilia_envs.physics.cilium.kernels import chain_consts
 from cilia_envs.physics.cilium.stability import check_stability, crushing_gamma, step_limit
 from cilia_envs.rendering import draw_cilium
@@ -266,19 +267,33 @@ class CiliumCore(EnvCore):
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Advance every cilium by one control interval; return rewards and terminations.
 
-        One compiled call (:func:`~cilia_envs.envs.cilium_interval.cilium_functions`; its
-        docstring lists the steps). A cilium whose chain diverges (non-finite or
+        Three compiled calls (:mod:`~cilia_envs.envs.cilium_interval` lists the steps): the
+        controls, the chain's kernel, the outputs. A cilium whose chain diverges (non-finite or
         over-stretched) is put back to its state at the start of the interval, flagged in
         :attr:`diverged`, and terminates. A task written in NumPy is stepped here, after it.
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad, n_due = cilium_functions(task.code)[0](
+        bad = cilium_prepare(
             actions,
             self._consts,
             self.state.X,
             self.state.V,
             self.state.t,
+            self._saved.X,
+            self._saved.V,
+            self._saved.t,
+            self.gamma,
+            self.amplitude,
+            self._status,
+        )
+        if bad >= 0:
+            raise ValueError(f"action must be finite, got {actions.tolist()}")
+        chain_kernel(
+            self.state.X,
+            self.state.V,
+            self.state.t,
+            self.amplitude,
             self._chain,
             cfg.physics_dt,
             self._n_substeps,
@@ -287,6 +302,14 @@ class CiliumCore(EnvCore):
             self._no_chain,
             self._status,
             self._steps_done,
+        )
+        n_due = cilium_functions(task.code)[0](
+            self._consts,
+            self.state.X,
+            self.state.V,
+            self.state.t,
+            self._records,
+            self._status,
             self._saved.X,
             self._saved.V,
             self._saved.t,
@@ -294,7 +317,6 @@ class CiliumCore(EnvCore):
             self.displacement,
             self.velocity,
             self.gamma,
-            self.amplitude,
             self.steps,
             self.time_s,
             self.modes,
@@ -312,8 +334,6 @@ class CiliumCore(EnvCore):
             self._obs_bounds,
             self._all,
         )
-        if bad >= 0:
-            raise ValueError(f"action must be finite, got {actions.tolist()}")
         if task.code != PYTHON_TASK:
             if n_due:
                 for b in np.flatnonzero(self._due):

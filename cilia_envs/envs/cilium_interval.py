@@ -1,8 +1,8 @@
 """The single-cilium env's control interval, compiled: action -> Gamma -> chain -> outputs.
 
-One call of the interval (``_cilium_interval``, compiled per task by :func:`cilium_functions`)
-does for B cilia what
-:class:`~cilia_envs.envs.cilium.CiliumCore` documents for a step:
+Three compiled calls do for B cilia what :class:`~cilia_envs.envs.cilium.CiliumCore` documents
+for a step: :func:`cilium_prepare` (step 1), the chain's kernel (step 2) and the outputs
+(steps 3-6, ``_cilium_finish``, compiled per task by :func:`cilium_functions`):
 
 1. ``Gamma = gamma_max (a + 1) / 2`` from the clipped action (:mod:`cilia_envs.envs.controls`)
    and the plate amplitude ``A = Gamma g / (2 pi f)^2``;
@@ -19,8 +19,11 @@ does for B cilia what
    a task written in NumPy is applied by the core after the call) minus the Gamma cost;
 6. the float32 observation (``_observe_rows``, also what a reset shows).
 
-The arrays are the core's own, updated in place, so one call per interval is all the env costs
-beyond the chain (the earlier NumPy post-processing cost 30 CartPole steps per step).
+The arrays are the core's own, updated in place, so these calls are all the env costs beyond
+the chain (the earlier NumPy post-processing cost 30 CartPole steps per step). Until issue 11's
+cold-start work the three were one call; with the chain kernel linked into it, its compilation
+took 1.7 s of a cold start, against about 3 us per step for the two extra calls
+(``docs/benchmarks.md``).
 """
 
 from __future__ import annotations
@@ -35,7 +38,6 @@ from numba import njit
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
 from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_kernels, task_observation
-from cilia_envs.physics.cilium import kernels
 from cilia_envs.physics.specialise import named_copy
 
 # one call site each: inlined, no compiled entry points of their own
@@ -62,20 +64,43 @@ CONSTANTS = np.dtype(
 )
 
 
-def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described in groups)
-    actions,
+@njit(cache=True)
+def cilium_prepare(
+    actions, consts, X, V, t, saved_X, saved_V, saved_t, gamma, amplitude, status
+):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
+    """Steps 1 of the module docstring; returns the flat index of a non-finite action, or -1.
+
+    Nothing is changed when an action is not finite. Otherwise ``gamma`` and ``amplitude``
+    (``(B,)``) are set from the clipped actions (``(B, 1)`` float64), the state ``X, V, t`` is
+    saved into ``saved_X, saved_V, saved_t`` (to undo a divergence) and ``status`` is cleared;
+    ``consts`` is one row of :data:`CONSTANTS`. The chain kernel runs next, then
+    :func:`cilium_functions`' ``finish``.
+    """
+    n_sys = X.shape[0]
+    for b in range(n_sys):
+        if not math.isfinite(actions[b, 0]):
+            return b * actions.shape[1]
+    c = consts[0]
+    for b in range(n_sys):
+        a = min(max(actions[b, 0], -1.0), 1.0)
+        gamma[b] = _gamma_of_action(a, c.gamma_max)
+        amplitude[b] = gamma[b] * c.g / c.omega_squared
+        for i in range(X.shape[1]):
+            for k in range(2):
+                saved_X[b, i, k] = X[b, i, k]
+                saved_V[b, i, k] = V[b, i, k]
+        saved_t[b] = t[b]
+        status[b] = 0
+    return -1
+
+
+def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in groups)
     consts,
     X,
     V,
     t,
-    chain,
-    dt,
-    n_steps,
-    stride,
     records,
-    no_chain,
     status,
-    steps_done,
     saved_X,
     saved_V,
     saved_t,
@@ -83,7 +108,6 @@ def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described i
     displacement,
     velocity,
     gamma,
-    amplitude,
     steps,
     time_s,
     modes,
@@ -101,20 +125,17 @@ def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described i
     bounds,
     all_rows,
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
-    """One control interval of every cilium; returns ``(bad, n_due)``.
+    """Steps 3-6 of the module docstring, after the chain kernel; returns ``n_due``.
 
-    ``bad`` is the flat index of a non-finite action (nothing is advanced) or -1, ``n_due`` the
-    number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`.
+    ``n_due`` is the number of sub-envs whose task asks for
+    :meth:`~cilia_envs.envs.tasks.Task.on_due`.
 
     Args:
-        actions: ``(B, 1)`` float64 actions as given (clipped to [-1, 1] here).
         consts: one row of :data:`CONSTANTS`.
-        X, V, t, chain, dt, n_steps, stride: the chain kernel's state, constants and step.
-        records: ``(B, n_steps // stride, 4)`` top-body records; ``no_chain`` the kernel's
-            ``(B, 0, N, 2)`` chain record (none kept).
-        status, steps_done: ``(B,)`` int64 kernel outputs.
+        X, V, t: the chains' state after the kernel; ``records`` its ``(B, n_steps // stride,
+            4)`` top-body records, ``status`` its ``(B,)`` int64 divergence codes.
         saved_X, saved_V, saved_t: the state before the interval (to undo a divergence).
-        position, displacement: ``(B, 1)``; velocity, gamma, amplitude, time_s: ``(B,)``;
+        position, displacement: ``(B, 1)``; velocity, gamma, time_s: ``(B,)``;
             steps: ``(B,)`` int64; modes: ``(B,)`` int8; wall_contact, diverged: ``(B,)`` bool.
         window: ``(B, W + 1)`` last positions, oldest first (the mode's window).
         trail: ``(B, L, 1)`` rendered trail (:mod:`cilia_envs.envs.trails`), L may be 0.
@@ -127,23 +148,7 @@ def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described i
         all_rows: ``np.arange(B)`` (the core's: made here it would compile NumPy's arange).
     """
     n_sys = X.shape[0]
-    for b in range(n_sys):
-        if not math.isfinite(actions[b, 0]):
-            return b * actions.shape[1], 0
     c = consts[0]
-    for b in range(n_sys):
-        a = min(max(actions[b, 0], -1.0), 1.0)
-        gamma[b] = _gamma_of_action(a, c.gamma_max)
-        amplitude[b] = gamma[b] * c.g / c.omega_squared
-        for i in range(X.shape[1]):
-            for k in range(2):
-                saved_X[b, i, k] = X[b, i, k]
-                saved_V[b, i, k] = V[b, i, k]
-        saved_t[b] = t[b]
-        status[b] = 0
-    kernels.advance(
-        X, V, t, amplitude, chain, dt, n_steps, stride, records, no_chain, status, steps_done
-    )
     compiled_task = int(task_params[0]) != PYTHON_TASK
     charged = task_params[1] > 0.0
     scores = np.empty(1)  # scratch of the mode trigger, written before read
@@ -198,7 +203,7 @@ def _cilium_interval(  # noqa: D417 (numba kernel: the arguments are described i
     _observe_rows(
         all_rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
     )
-    return -1, n_due
+    return n_due
 
 
 def _observe_rows(
@@ -239,7 +244,7 @@ def _clip(value, bounds, j):
 
 @functools.cache
 def cilium_functions(task_code: int) -> tuple[Any, Any]:
-    """``(interval, observe)``: the compiled ``_cilium_interval`` and ``_observe_rows`` of a task.
+    """``(finish, observe)``: the compiled ``_cilium_finish`` and ``_observe_rows`` of a task.
 
     Copies of the templates with the task's rules fixed
     (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`,
@@ -251,7 +256,7 @@ def cilium_functions(task_code: int) -> tuple[Any, Any]:
     observe = njit(cache=True)(
         named_copy(_observe_rows, f"cilium_observe_rows_{rules.name}", **task)
     )
-    interval = njit(cache=True)(
-        named_copy(_cilium_interval, f"cilium_interval_{rules.name}", _observe_rows=observe, **task)
+    finish = njit(cache=True)(
+        named_copy(_cilium_finish, f"cilium_finish_{rules.name}", _observe_rows=observe, **task)
     )
-    return interval, observe
+    return finish, observe

@@ -141,15 +141,15 @@ def test_a_non_finite_action_is_named_and_advances_nothing():
     np.testing.assert_array_equal(core.state.X, X)
 
 
-def test_the_interval_is_compiled_once_per_task_and_named_after_it():
-    """One (interval, observe) pair per task code; an unknown code is refused."""
+def test_the_outputs_are_compiled_once_per_task_and_named_after_it():
+    """One (finish, observe) pair per task code; an unknown code is refused."""
     from cilia_envs.envs.cilium_interval import cilium_functions
     from cilia_envs.envs.tasks import NO_TASK, SHUTTLE_TASK
 
-    interval, observe = cilium_functions(SHUTTLE_TASK)
-    assert cilium_functions(SHUTTLE_TASK) == (interval, observe)
-    assert interval.py_func.__name__ == "cilium_interval_shuttle"
+    finish, observe = cilium_functions(SHUTTLE_TASK)
+    assert cilium_functions(SHUTTLE_TASK) == (finish, observe)
+    assert finish.py_func.__name__ == "cilium_finish_shuttle"
     assert observe.py_func.__name__ == "cilium_observe_rows_shuttle"
-    assert cilium_functions(NO_TASK)[0].py_func.__name__ == "cilium_interval_none"
+    assert cilium_functions(NO_TASK)[0].py_func.__name__ == "cilium_finish_none"
     with pytest.raises(ValueError, match="task_code must be one of"):
         cilium_functions(42)
