@@ -19,7 +19,7 @@ One control interval of :class:`~cilia_envs.swarm.SwarmCore` (B arenas of W walk
    velocity ``(y_end - y_start) / span`` (0 where diverged), the contact flag, the step count,
    the trail (:mod:`cilia_envs.envs.trails`' layout), the mode (the walker envs' scores
    :func:`~cilia_envs.analysis.modes.motion_scores` into the statistics' Schmitt trigger,
-   :func:`~cilia_envs.analysis.modes.next_mode`) and the cooperative reward (the arena's
+   :func:`~cilia_envs.analysis.modes.next_mode_2d`) and the cooperative reward (the arena's
    fraction of walkers in the commanded mode minus the walker's own costs).
 
 :func:`observe_swarm` writes the float32 observations from these outputs (the core calls it
@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from cilia_envs.analysis.modes import Mode, motion_scores, next_mode
+from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
 from cilia_envs.envs import controls
 from cilia_envs.envs.compiled import clip_entry, nan_to_num_value
 from cilia_envs.physics.kernels import compiled_kernel
@@ -280,8 +280,8 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
                 c.rotation_rate,
                 c.score_floor,
             )
-            modes[b, w] = next_mode(
-                2, modes[b, w], speed_score, omega_score, True, True, c.enter, c.leave, scores
+            modes[b, w] = next_mode_2d(
+                modes[b, w], speed_score, omega_score, c.enter, c.leave, scores
             )
             hits += 1 if in_target_mode(modes[b, w], target[b]) else 0
         shared = hits / W
