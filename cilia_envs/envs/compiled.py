@@ -162,6 +162,8 @@ _COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in 
 #: The scene dimension the templates below are compiled for: each compiled copy
 #: (:func:`interval_functions`) sets it, 1 or 2, and numba drops the other dimension's branches.
 DIM = 0
+# The imported task_interval, task_observation and task_info_value are the templates'
+# placeholders: every compiled copy replaces them with its task's rules (interval_functions).
 
 # the controls' mapping and costs (envs/controls.py), compiled for the per-interval step
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
