@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cilia_envs.accuracy.checkpoint import checkpointed_run
 from cilia_envs.accuracy.estimates import (
     ORDER_TOLERANCE,
     RESOLVED_SIGMAS,
@@ -156,6 +157,7 @@ def run_study(
     tolerance: float = ORDER_TOLERANCE,
     sigmas: float = RESOLVED_SIGMAS,
     progress: bool = False,
+    checkpoint: str | Path | None = None,
 ) -> dict:
     """Run the study of ``scene`` and return it as a JSON-able dict.
 
@@ -168,6 +170,9 @@ def run_study(
             (:func:`~cilia_envs.accuracy.estimates.reference`).
         sigmas: standard errors each step difference must exceed to extrapolate.
         progress: print one line per run to stderr.
+        checkpoint: a directory that keeps every finished run
+            (:mod:`~cilia_envs.accuracy.checkpoint`): a study started again with it loads
+            those runs instead of running them again.
 
     Returns:
         ``{"scene", "parameters", "size", "seed", "order_tolerance", "resolved_sigmas",
@@ -191,10 +196,15 @@ def run_study(
     for name in chosen:
         runs = []
         for dt in size.dts:
-            runs.append(scene.run(name, dt, size.systems, size.duration, seed))
+            run, loaded = checkpointed_run(
+                scene, name, dt, size.systems, size.duration, seed, checkpoint
+            )
+            runs.append(run)
             if progress:
+                done = "loaded" if loaded else "ran"
                 print(
-                    f"{scene.name} {name} dt={dt:g}: {runs[-1].wall_seconds:.2f} s", file=sys.stderr
+                    f"{scene.name} {name} dt={dt:g}: {run.wall_seconds:.2f} s ({done})",
+                    file=sys.stderr,
                 )
         order = scene.schemes[name]
         refs, per_step = _numeric(scene, runs, size.dts, order, tolerance, sigmas)

@@ -38,6 +38,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="write accuracy_SCENE.json and accuracy_SCENE.png here",
     )
     parser.add_argument("--progress", action="store_true", help="one line per run on stderr")
+    parser.add_argument(
+        "--checkpoint",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="keep each finished run here; a rerun with the same DIR loads them",
+    )
     parser.set_defaults(func=run)
 
 
@@ -61,7 +68,12 @@ def run(args: argparse.Namespace) -> int:
     }
     size = replace(size, **{k: v for k, v in changes.items() if v is not None})
     result = run_study(
-        args.scene, size, schemes=args.schemes, seed=args.seed, progress=args.progress
+        args.scene,
+        size,
+        schemes=args.schemes,
+        seed=args.seed,
+        progress=args.progress,
+        checkpoint=args.checkpoint,
     )
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
