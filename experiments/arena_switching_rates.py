@@ -21,8 +21,8 @@ Every finished run is kept under ``OUT/runs`` (:mod:`cilia_envs.accuracy.checkpo
 same command again after an interrupt and it goes on where it stopped.
 
 Usage: ``PYTHONPATH=. python experiments/arena_switching_rates.py [--smoke] [--noises D ...]
-[--systems N ...] [--duration T] [--seed S] [--out DIR]``. Writes ``arena_switching_rates.json``
-and ``.png`` under ``--out`` and prints a Markdown table.
+[--systems N ...] [--duration T] [--seeds S ...] [--out DIR]``. Writes
+``arena_switching_rates.json`` and ``.png`` under ``--out`` and prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -61,7 +61,9 @@ class Config:
         heun_dts: Heun's ladder, coarse to fine; the finest step is the reference.
         euler_dts: Euler-Maruyama's steps (the SI's scheme), compared with the same reference.
         default: the scheme and step whose bias the target is about (``cilia-envs stats``'s).
-        seed: the seed of every run.
+        seeds: one batch of ``systems`` per seed, pooled (their systems are independent:
+            :func:`~cilia_envs.physics.rng.seed_states` spawns each system's stream from its
+            batch's seed); every (scheme, step) runs the same batches.
     """
 
     noises: tuple[float, ...] = (0.3, 0.4)
@@ -70,7 +72,7 @@ class Config:
     heun_dts: tuple[float, ...] = (0.01, 0.0025)
     euler_dts: tuple[float, ...] = (0.01,)
     default: tuple[str, float] = ("heun", 0.01)
-    seed: int = 0
+    seeds: tuple[int, ...] = (0,)
 
     def __post_init__(self) -> None:
         if not self.noises or any(not (math.isfinite(d) and d > 0) for d in self.noises):
@@ -92,6 +94,8 @@ class Config:
                 raise ValueError(f"{name} must be steps > 0, coarse to fine, got {dts!r}")
         if not self.heun_dts:
             raise ValueError("heun_dts must hold at least the reference step")
+        if not self.seeds or len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds must be distinct integers, at least one, got {self.seeds!r}")
         scheme, dt = self.default
         if dt not in {"heun": self.heun_dts, "euler": self.euler_dts}.get(scheme, ()):
             raise ValueError(f"default {self.default!r} must be one of the runs' (scheme, dt)")
@@ -173,28 +177,36 @@ def compare(
 def run_noise(
     config: Config, noise: float, systems: int, directory: Path | None
 ) -> dict[str, object]:
-    """All runs of one noise, compared with the reference; wall time per simulated time."""
+    """All runs of one noise (every seed's batch), compared with the reference; the cost."""
     scene = get_scene("arena", noise=noise)
     measured: dict[tuple[str, float], dict[str, tuple[float, float]]] = {}
     walls: dict[str, float | None] = {}
+    total = systems * len(config.seeds)
     for scheme, dt in config.runs():
-        t0 = time.perf_counter()
-        run, loaded = checkpointed_run(
-            scene, scheme, dt, systems, config.duration, config.seed, directory
-        )
-        state = "loaded" if loaded else f"ran in {time.perf_counter() - t0:.0f} s"
-        print(f"D={noise:g} {scheme} dt={dt:g}: {state}", file=sys.stderr, flush=True)
-        if run.diverged:
-            raise RuntimeError(f"D={noise:g} {scheme} dt={dt:g} diverged: {run.message}")
-        measured[(scheme, dt)] = {k: measure(v) for k, v in rate_groups(run).items()}
-        cost = run.wall_seconds / (systems * config.duration) * 1e6
+        groups: dict[str, list[np.ndarray]] = {k: [] for k in RATES}
+        seconds = 0.0
+        for seed in config.seeds:
+            t0 = time.perf_counter()
+            run, loaded = checkpointed_run(
+                scene, scheme, dt, systems, config.duration, seed, directory
+            )
+            state = "loaded" if loaded else f"ran in {time.perf_counter() - t0:.0f} s"
+            where = f"D={noise:g} {scheme} dt={dt:g} seed {seed}"
+            print(f"{where}: {state}", file=sys.stderr, flush=True)
+            if run.diverged:
+                raise RuntimeError(f"{where} diverged: {run.message}")
+            for k, v in rate_groups(run).items():
+                groups[k].append(v)
+            seconds += run.wall_seconds
+        measured[(scheme, dt)] = {k: measure(np.concatenate(v)) for k, v in groups.items()}
+        cost = seconds / (total * config.duration) * 1e6
         walls[f"{scheme} {dt:g}"] = None if math.isnan(cost) else cost
     reference_run = ("heun", config.heun_dts[-1])
     return {
         "noise": noise,
-        "systems": systems,
+        "systems": total,
         "reference": f"heun {reference_run[1]:g}",
-        "rows": compare(measured, reference_run, systems * config.duration),
+        "rows": compare(measured, reference_run, total * config.duration),
         "wall_us_per_time_unit": walls,
         "classifier": {k: scene.parameters()[k] for k in ("min_dwell", "sample_every")},
     }
@@ -284,13 +296,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--noises", type=float, nargs="+", default=None, help="noise D values")
     parser.add_argument("--systems", type=int, nargs="+", default=None, help="one per noise")
     parser.add_argument("--duration", type=float, default=None, help="time units per system")
-    parser.add_argument("--seed", type=int, default=None, help="seed of every run")
+    parser.add_argument("--seeds", type=int, nargs="+", default=None, help="one batch per seed")
     parser.add_argument("--out", type=Path, default=Path("results/arena_switching_rates"))
     args = parser.parse_args(argv)
     config = Config.smoke() if args.smoke else Config()
-    changes = {"noises": args.noises, "systems": args.systems}
+    changes = {"noises": args.noises, "systems": args.systems, "seeds": args.seeds}
     changes = {k: tuple(v) for k, v in changes.items() if v is not None}
-    changes |= {k: v for k in ("duration", "seed") if (v := getattr(args, k)) is not None}
+    if args.duration is not None:
+        changes["duration"] = args.duration
     config = dataclasses.replace(config, **changes)
     result = run_all(config, args.out)
     args.out.mkdir(parents=True, exist_ok=True)

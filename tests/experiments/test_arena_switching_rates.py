@@ -55,6 +55,8 @@ def test_bad_configurations_say_what_is_allowed(module):
         module.Config(noises=(0.3, 0.4), systems=(16,))
     with pytest.raises(ValueError, match="coarse to fine"):
         module.Config(heun_dts=(0.0025, 0.01))
+    with pytest.raises(ValueError, match="seeds must be distinct"):
+        module.Config(seeds=(1, 1))
     with pytest.raises(ValueError, match="must be one of the runs"):
         module.Config(default=("heun", 0.02))
 
@@ -72,3 +74,10 @@ def test_smoke_run_writes_rates_that_add_up_and_resumes(module, tmp_path, capsys
     assert (tmp_path / "arena_switching_rates.png").stat().st_size > 0
     assert module.main(["--smoke", "--out", str(tmp_path)]) == 0
     assert capsys.readouterr().err.count("loaded") == 3
+    # a second seed adds a batch to every run; the first seed's runs are loaded
+    assert module.main(["--smoke", "--seeds", "0", "1", "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("seed 0: loaded") == 3
+    assert err.count("seed 1: ran") == 3
+    (block,) = json.loads((tmp_path / "arena_switching_rates.json").read_text())["noises"]
+    assert block["systems"] == 4
