@@ -17,6 +17,7 @@ from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
+from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state
 from cilia_envs.physics.cilium.kernels import advance as chain_kernel
 from cilia_envs.physics.cilium.kernels import chain_consts
@@ -40,6 +41,8 @@ MODE_SPEED = 0.02
 WALL_ZONE = 0.01
 #: Wall contact is checked this many times per plate period (a bounce is shorter than one).
 WALL_CHECKS_PER_PERIOD = 20
+#: The chain kernel, for a helper process to compile on a cold start.
+CHAIN_KERNEL = compile_ahead.KernelSpec(chain_kernel.__module__, "advance")
 #: Dwell at the commanded end of the default task (s).
 DWELL_S = 2.0
 INITIAL_CONDITIONS = ("random", "aligned")
@@ -196,6 +199,13 @@ class CiliumCore(EnvCore):
         self._task_params = self.task.kernel_params(self)
         self._task_obs_params = self.task.observation_params()
         self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
+        # cold start: a helper process compiles the chain kernel while this one compiles the rest
+        self._kernel_helper = compile_ahead.start(CHAIN_KERNEL, self._chain_args())
+        if self._kernel_helper is not None:
+            finish, observe = cilium_functions(self.task.code)
+            compile_ahead.compile_now(cilium_prepare, self._prepare_args(np.zeros((n, 1))))
+            compile_ahead.compile_now(finish, self._finish_args(np.ones(n, dtype=bool)))
+            compile_ahead.compile_now(observe, self._observe_args(self._all))
 
     @property
     def position_limit(self) -> float:
@@ -234,7 +244,14 @@ class CiliumCore(EnvCore):
 
     def _observe_rows(self, rows: NDArray[np.intp]) -> None:
         """Write the observation of ``rows`` (the compiled one; a NumPy task's entries here)."""
-        cilium_functions(self.task.code)[1](
+        cilium_functions(self.task.code)[1](*self._observe_args(rows))
+        if self.task.code == PYTHON_TASK and self.task.n_obs:
+            low, high = self._bounds[0][7:], self._bounds[1][7:]
+            task_obs = self.task.observe(self.n_envs)[rows]
+            self._obs[rows, 7:] = np.clip(task_obs, low, high).astype(np.float32)
+
+    def _observe_args(self, rows: NDArray[np.intp]) -> tuple:
+        return (
             np.asarray(rows, dtype=np.int64),
             self._consts,
             self.state.X,
@@ -247,10 +264,6 @@ class CiliumCore(EnvCore):
             self._obs,
             self._obs_bounds,
         )
-        if self.task.code == PYTHON_TASK and self.task.n_obs:
-            low, high = self._bounds[0][7:], self._bounds[1][7:]
-            task_obs = self.task.observe(self.n_envs)[rows]
-            self._obs[rows, 7:] = np.clip(task_obs, low, high).astype(np.float32)
 
     def snapshot(self) -> CiliumState:
         """A copy of the chains' state (:class:`~cilia_envs.physics.cilium.CiliumState`)."""
@@ -274,7 +287,27 @@ class CiliumCore(EnvCore):
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad = cilium_prepare(
+        bad = cilium_prepare(*self._prepare_args(actions))
+        if bad >= 0:
+            raise ValueError(f"action must be finite, got {actions.tolist()}")
+        if self._kernel_helper is not None:  # the first call: the helper's kernel is cached
+            self._kernel_helper.wait()
+            self._kernel_helper = None
+        chain_kernel(*self._chain_args())
+        n_due = cilium_functions(task.code)[0](*self._finish_args(active))
+        if task.code != PYTHON_TASK:
+            if n_due:
+                for b in np.flatnonzero(self._due):
+                    task.on_due(int(b), self.rngs[b])
+            return self._reward.copy(), self.diverged.copy()
+        reward, terminated = task.step(self, active)
+        if task.charged:
+            reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
+        self._observe_rows(np.arange(self.n_envs))
+        return np.where(active, reward, 0.0), terminated | self.diverged
+
+    def _prepare_args(self, actions: NDArray[np.float64]) -> tuple:
+        return (
             actions,
             self._consts,
             self.state.X,
@@ -287,15 +320,15 @@ class CiliumCore(EnvCore):
             self.amplitude,
             self._status,
         )
-        if bad >= 0:
-            raise ValueError(f"action must be finite, got {actions.tolist()}")
-        chain_kernel(
+
+    def _chain_args(self) -> tuple:
+        return (
             self.state.X,
             self.state.V,
             self.state.t,
             self.amplitude,
             self._chain,
-            cfg.physics_dt,
+            self.config.physics_dt,
             self._n_substeps,
             self._wall_stride,
             self._records,
@@ -303,7 +336,9 @@ class CiliumCore(EnvCore):
             self._status,
             self._steps_done,
         )
-        n_due = cilium_functions(task.code)[0](
+
+    def _finish_args(self, active: NDArray[np.bool_]) -> tuple:
+        return (
             self._consts,
             self.state.X,
             self.state.V,
@@ -325,7 +360,7 @@ class CiliumCore(EnvCore):
             self.window,
             self.trail,
             self._task_params,
-            task.state,
+            self.task.state,
             self._task_obs_params,
             active,
             self._reward,
@@ -334,16 +369,6 @@ class CiliumCore(EnvCore):
             self._obs_bounds,
             self._all,
         )
-        if task.code != PYTHON_TASK:
-            if n_due:
-                for b in np.flatnonzero(self._due):
-                    task.on_due(int(b), self.rngs[b])
-            return self._reward.copy(), self.diverged.copy()
-        reward, terminated = task.step(self, active)
-        if task.charged:
-            reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
-        self._observe_rows(np.arange(self.n_envs))
-        return np.where(active, reward, 0.0), terminated | self.diverged
 
     def restore_chains(self, indices: NDArray[np.intp], saved: CiliumState) -> None:
         """Put the chains of ``indices`` back to ``saved`` (a diverged interval is undone)."""

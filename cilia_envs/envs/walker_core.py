@@ -35,6 +35,7 @@ from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
+from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
     ActiveSolid,
@@ -235,11 +236,74 @@ class WalkerCore(EnvCore):
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
         self._reward = self.out[:, self.columns.scalar("reward")]
+        # cold start: a helper process compiles the kernel while this one compiles the rest
+        self._kernel_helper = compile_ahead.start(self.solid.kernel_spec, args)
+        if self._kernel_helper is not None:
+            self._compile_calls()
+
+    def _compile_calls(self) -> None:
+        """Compile the scene's calls now, for the argument types :meth:`step` passes them.
+
+        The actions are the action space's float32 (another dtype compiles once more on use).
+        """
+        n = self.n_envs
+        compile_ahead.compile_now(
+            self._calls.prepare, self._prepare_args(np.zeros((n, self.n_actions), np.float32))
+        )
+        compile_ahead.compile_now(self._calls.finish, self._finish_args(np.ones(n, dtype=bool)))
+        compile_ahead.compile_now(self._calls.observe, self._observe_args(self._all))
+
+    def _prepare_args(self, actions: NDArray) -> tuple:
+        return (
+            actions,
+            self.state.y,
+            self._before,
+            self._per_env,
+            self._consts,
+            self.out,
+            self._drive,
+            self._noise,
+            self._force,
+            self._torque,
+        )
+
+    def _finish_args(self, active: NDArray[np.bool_]) -> tuple:
+        return (
+            self.state.y,
+            self.state.status,
+            self.state.time,
+            self._records,
+            self._before,
+            self.out,
+            self.modes,
+            self._per_env,
+            self._consts,
+            self._obs,
+            self._obs_bounds,
+            self.trail,
+            self._task_params,
+            self.task.state,
+            active,
+            self._terminated,
+            self._all,
+        )
+
+    def _observe_args(self, indices: NDArray[np.intp]) -> tuple:
+        return (
+            indices,
+            self.state.y,
+            self.out,
+            self._consts,
+            self._obs,
+            self._obs_bounds,
+            self._task_params,
+            self.task.state,
+        )
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_calls"):
+        for name in ("_kernel", "_reward", "_calls", "_kernel_helper"):
             del state[name]
         return state
 
@@ -399,16 +463,7 @@ class WalkerCore(EnvCore):
 
     def _write_observation(self, indices: NDArray[np.intp]) -> None:
         """The observation of ``indices`` from the current outputs (after a reset or restore)."""
-        self._calls.observe(
-            indices,
-            self.state.y,
-            self.out,
-            self._consts,
-            self._obs,
-            self._obs_bounds,
-            self._task_params,
-            self.task.state,
-        )
+        self._calls.observe(*self._observe_args(indices))
         self._write_python_observation(indices)
 
     def _write_python_observation(self, indices: NDArray[np.intp]) -> None:
@@ -437,55 +492,20 @@ class WalkerCore(EnvCore):
         Returns:
             ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
         """
-        bad = self._calls.prepare(
-            actions,
-            self.state.y,
-            self._before,
-            self._per_env,
-            self._consts,
-            self.out,
-            self._drive,
-            self._noise,
-            self._force,
-            self._torque,
-        )
+        bad = self._calls.prepare(*self._prepare_args(actions))
         _raise_if_not_finite(bad, actions)
         if not self._vibration_table:
             self._python_controls()
+        if self._kernel_helper is not None:  # the first call: the helper's kernel is cached
+            self._kernel_helper.wait()
+            self._kernel_helper = None
         self._kernel()
-        n_due = self._calls.finish(
-            self.state.y,
-            self.state.status,
-            self.state.time,
-            self._records,
-            self._before,
-            self.out,
-            self.modes,
-            self._per_env,
-            self._consts,
-            self._obs,
-            self._obs_bounds,
-            self.trail,
-            self._task_params,
-            self.task.state,
-            active,
-            self._terminated,
-            self._all,
-        )
+        n_due = self._calls.finish(*self._finish_args(active))
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:
                 self.task.on_due(int(b), self.rngs[b])
-            self._calls.observe(
-                due,
-                self.state.y,
-                self.out,
-                self._consts,
-                self._obs,
-                self._obs_bounds,
-                self._task_params,
-                self.task.state,
-            )
+            self._calls.observe(*self._observe_args(due))
         if self._python_task:
             reward, terminated = self.task.step(self, active)
             self._reward += np.where(active, reward, 0.0)

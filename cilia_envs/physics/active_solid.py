@@ -33,6 +33,7 @@ from numba import njit
 from cilia_envs.errors import SimulationDiverged
 from cilia_envs.physics import kernels
 from cilia_envs.physics.boundaries import DiskArena, Track, WalkerContact
+from cilia_envs.physics.compile_ahead import KernelSpec
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.rng import seed_states, system_generator
 from cilia_envs.physics.schemes import (
@@ -745,8 +746,16 @@ class ActiveSolid:
     @property
     def kernel(self) -> Callable[..., None]:
         """The compiled kernel of this batch: serial, or threaded over systems for large B."""
+        return kernels.compiled_kernel(*self.kernel_spec.factory_args)
+
+    @property
+    def kernel_spec(self) -> KernelSpec:
+        """Where :attr:`kernel` comes from (``kernels.compiled_kernel``), for a helper process."""
         parallel = self.n_systems >= PARALLEL_MIN_SYSTEMS
-        return kernels.compiled_kernel(self.dim, self.params.scheme, self.unit_mix, parallel)
+        units = self.unit_mix
+        return KernelSpec(
+            kernels.__name__, "compiled_kernel", (self.dim, self.params.scheme, units, parallel)
+        )
 
     @property
     def unit_mix(self) -> int:

@@ -1,0 +1,174 @@
+"""Compile a scene's engine kernel in a helper process while this process compiles the rest.
+
+A cold start (an empty numba cache) spends most of its seconds compiling: the engine kernel with
+its random-number and drift helpers, and the env's own compiled calls. numba compiles one
+function at a time under a process-wide lock, so the two take the sum of their times even on a
+machine with idle cores. :func:`start` hands the kernel to a helper process (``python -m
+cilia_envs.physics.compile_ahead``) that compiles it into the shared per-user cache
+(:mod:`cilia_envs._cache`) while this process compiles its other functions; the kernel's first
+call then waits for the helper (:meth:`Pending.wait`) and loads the kernel from the cache.
+
+Nothing depends on the helper for correctness: it compiles the same function (the same
+:func:`~cilia_envs.physics.kernels.compiled_kernel` copy) for the same argument types that this
+process would compile, so the machine code and every result are the same. If the helper is
+disabled, not worth starting, fails or takes longer than :data:`WAIT_SECONDS`, this process
+compiles the kernel itself on its first call, as it would without this module.
+
+No helper is started (the kernel compiles here on first use) when:
+
+* ``CILIA_ENVS_COMPILE_AHEAD=0`` is set;
+* the machine has a single core (the two processes would take turns);
+* the kernel is compiled in this process already, or its cache has it (a warm start);
+* the function is not cached (``cache=False``, or numba's JIT disabled).
+
+The cache check reads numba's cache index (``Dispatcher._cache``, numba 0.68's layout); any
+error there counts as "cached" and starts nothing.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pickle
+import subprocess
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+#: Longest wait for a helper, s; past it the helper is stopped and this process compiles.
+WAIT_SECONDS = 300.0
+#: The variable that turns helpers off (``0``).
+ENABLE_VARIABLE = "CILIA_ENVS_COMPILE_AHEAD"
+
+
+@dataclass(frozen=True)
+class KernelSpec:
+    """Where a helper finds a compiled function.
+
+    Attributes:
+        module: the importable module that holds it.
+        name: the dispatcher's name in ``module``, or the name of a factory that returns it.
+        factory_args: the factory's arguments (picklable); None when ``name`` is the
+            dispatcher itself.
+    """
+
+    module: str
+    name: str
+    factory_args: tuple | None = None
+
+    def dispatcher(self) -> Any:
+        """The numba dispatcher: ``module.name`` or ``module.name(*factory_args)``."""
+        found = getattr(importlib.import_module(self.module), self.name)
+        return found if self.factory_args is None else found(*self.factory_args)
+
+
+@dataclass
+class Pending:
+    """A helper compiling one function; :meth:`wait` before the function's first call."""
+
+    process: subprocess.Popen | None
+    _done: bool = field(default=False, repr=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """A copy in another process has no helper to wait for (it compiles on first call)."""
+        return {"process": None, "_done": True}
+
+    def wait(self, timeout: float = WAIT_SECONDS) -> bool:
+        """Wait for the helper; True if it finished cleanly (the cache then has the function)."""
+        if self._done or self.process is None:
+            return self.process is not None and self.process.returncode == 0
+        try:
+            self.process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self._done = True
+        return self.process.returncode == 0
+
+
+#: Helpers started by this process, by (spec, argument types): one per function and types.
+_STARTED: dict[tuple[KernelSpec, tuple], Pending] = {}
+
+
+def argument_types(dispatcher: Any, args: Sequence[object]) -> tuple:
+    """The numba types a call ``dispatcher(*args)`` compiles for."""
+    from numba import typeof
+    from numba.core.typing.typeof import Purpose
+
+    return tuple(typeof(a, Purpose.argument) for a in args)
+
+
+def _is_compiled_or_cached(dispatcher: Any, types: tuple) -> bool:
+    if types in dispatcher.overloads:
+        return True
+    try:
+        cache = dispatcher._cache
+        if not getattr(cache, "_enabled", False):
+            return True  # not cached: a helper could not hand it over
+        key = cache._index_key(types, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # numba's internals moved: start nothing
+        return True
+
+
+def enabled() -> bool:
+    """Whether helpers may start: not turned off, more than one core, numba's JIT on."""
+    from numba.core import config
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (
+        os.environ.get(ENABLE_VARIABLE, "1") != "0" and (cores or 1) > 1 and not config.DISABLE_JIT
+    )
+
+
+def start(spec: KernelSpec, args: Sequence[object]) -> Pending | None:
+    """Start a helper compiling ``spec``'s function for ``args``'s types, if worth it.
+
+    Returns the helper (wait for it before the first call), or None when none was started
+    (see the module docstring); the caller then simply calls the function.
+    """
+    if not enabled():
+        return None
+    dispatcher = spec.dispatcher()
+    types = argument_types(dispatcher, args)
+    if _is_compiled_or_cached(dispatcher, types):
+        return None
+    key = (spec, types)
+    if key in _STARTED:  # a helper is compiling it already
+        return _STARTED[key]
+    root = str(Path(__file__).resolve().parents[2])  # the folder this cilia_envs lives in
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "cilia_envs.physics.compile_ahead"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+        assert process.stdin is not None
+        process.stdin.write(pickle.dumps((spec, types)))
+        process.stdin.close()
+    except OSError:  # no process could start: compile here
+        return None
+    pending = Pending(process)
+    _STARTED[key] = pending
+    return pending
+
+
+def compile_now(dispatcher: Any, args: Sequence[object]) -> None:
+    """Compile (or load from the cache) ``dispatcher`` for ``args``'s types, without calling."""
+    dispatcher.compile(argument_types(dispatcher, args))
+
+
+def _main() -> int:
+    spec, types = pickle.loads(sys.stdin.buffer.read())
+    spec.dispatcher().compile(types)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
