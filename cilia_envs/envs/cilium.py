@@ -200,7 +200,7 @@ class CiliumCore(EnvCore):
         self._task_obs_params = self.task.observation_params()
         self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
         # cold start: a helper process compiles the chain kernel while this one compiles the rest
-        self._kernel_helper = compile_ahead.start(CHAIN_KERNEL, self._chain_args())
+        self._kernel_helper = compile_ahead.start([(CHAIN_KERNEL, self._chain_args())])
         if self._kernel_helper is not None:
             finish, observe = cilium_functions(self.task.code)
             compile_ahead.compile_now(cilium_prepare, self._prepare_args(np.zeros((n, 1))))

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
+from cilia_envs.envs import compiled
 from cilia_envs.envs.compiled import (
     MAP_PARAMS,
     N_PER_ENV,
@@ -236,22 +237,42 @@ class WalkerCore(EnvCore):
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
         self._reward = self.out[:, self.columns.scalar("reward")]
-        # cold start: a helper process compiles the kernel while this one compiles the rest
-        self._kernel_helper = compile_ahead.start(self.solid.kernel_spec, args)
-        if self._kernel_helper is not None:
-            self._compile_calls()
+        self._start_helper(args)
 
-    def _compile_calls(self) -> None:
-        """Compile the scene's calls now, for the argument types :meth:`step` passes them.
+    def _start_helper(self, kernel_args: tuple) -> None:
+        """On a cold start, share the compilation with a helper process (``compile_ahead``).
 
-        The actions are the action space's float32 (another dtype compiles once more on use).
+        The helper compiles the interval's three calls, this process the kernel (here, at
+        construction). The arena's kernel is the larger share (about 5 s of compilation on
+        this machine against 2 s for the calls; the other way round, the first 2D step took
+        7.7 instead of 6.6 s); on the track the two are even (3.6 against 3.3 s; either way
+        4.3-4.8 s). The calls are compiled for the types :meth:`step` passes (the actions as
+        the action space's float32).
         """
         n = self.n_envs
-        compile_ahead.compile_now(
-            self._calls.prepare, self._prepare_args(np.zeros((n, self.n_actions), np.float32))
+        spec = functools.partial(
+            compile_ahead.KernelSpec,
+            compiled.__name__,
+            "interval_functions",
+            (self.dim, self.task.code),
         )
-        compile_ahead.compile_now(self._calls.finish, self._finish_args(np.ones(n, dtype=bool)))
-        compile_ahead.compile_now(self._calls.observe, self._observe_args(self._all))
+        calls = [
+            (spec(attribute="observe"), self._observe_args(self._all)),
+            (
+                spec(attribute="prepare"),
+                self._prepare_args(np.zeros((n, self.n_actions), np.float32)),
+            ),
+            (spec(attribute="finish"), self._finish_args(np.ones(n, dtype=bool))),
+        ]
+        self._helper = compile_ahead.start(calls)
+        if self._helper is not None:
+            compile_ahead.compile_now(self.solid.kernel, kernel_args)
+
+    def _await_helper(self) -> None:
+        """Wait for the helper (if any): what it compiled is in the cache from then on."""
+        if self._helper is not None:
+            self._helper.wait()
+            self._helper = None
 
     def _prepare_args(self, actions: NDArray) -> tuple:
         return (
@@ -303,7 +324,7 @@ class WalkerCore(EnvCore):
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_calls", "_kernel_helper"):
+        for name in ("_kernel", "_reward", "_calls", "_helper"):
             del state[name]
         return state
 
@@ -463,6 +484,7 @@ class WalkerCore(EnvCore):
 
     def _write_observation(self, indices: NDArray[np.intp]) -> None:
         """The observation of ``indices`` from the current outputs (after a reset or restore)."""
+        self._await_helper()
         self._calls.observe(*self._observe_args(indices))
         self._write_python_observation(indices)
 
@@ -492,13 +514,12 @@ class WalkerCore(EnvCore):
         Returns:
             ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
         """
+        if self._helper is not None:
+            self._await_helper()
         bad = self._calls.prepare(*self._prepare_args(actions))
         _raise_if_not_finite(bad, actions)
         if not self._vibration_table:
             self._python_controls()
-        if self._kernel_helper is not None:  # the first call: the helper's kernel is cached
-            self._kernel_helper.wait()
-            self._kernel_helper = None
         self._kernel()
         n_due = self._calls.finish(*self._finish_args(active))
         if n_due:

@@ -52,16 +52,20 @@ class KernelSpec:
         name: the dispatcher's name in ``module``, or the name of a factory that returns it.
         factory_args: the factory's arguments (picklable); None when ``name`` is the
             dispatcher itself.
+        attribute: the attribute of what the factory returns that is the dispatcher (a
+            factory that returns several), or None.
     """
 
     module: str
     name: str
     factory_args: tuple | None = None
+    attribute: str | None = None
 
     def dispatcher(self) -> Any:
-        """The numba dispatcher: ``module.name`` or ``module.name(*factory_args)``."""
+        """The dispatcher: ``module.name`` or ``module.name(*factory_args)`` (its ``attribute``)."""
         found = getattr(importlib.import_module(self.module), self.name)
-        return found if self.factory_args is None else found(*self.factory_args)
+        made = found if self.factory_args is None else found(*self.factory_args)
+        return made if self.attribute is None else getattr(made, self.attribute)
 
 
 @dataclass
@@ -88,8 +92,8 @@ class Pending:
         return self.process.returncode == 0
 
 
-#: Helpers started by this process, by (spec, argument types): one per function and types.
-_STARTED: dict[tuple[KernelSpec, tuple], Pending] = {}
+#: Helpers started by this process, by their (spec, argument types) pairs.
+_STARTED: dict[tuple[tuple[KernelSpec, tuple], ...], Pending] = {}
 
 
 def argument_types(dispatcher: Any, args: Sequence[object]) -> tuple:
@@ -123,20 +127,28 @@ def enabled() -> bool:
     )
 
 
-def start(spec: KernelSpec, args: Sequence[object]) -> Pending | None:
-    """Start a helper compiling ``spec``'s function for ``args``'s types, if worth it.
+#: One function for a helper: where it is and the arguments whose types it compiles for.
+Job = tuple[KernelSpec, Sequence[object]]
 
-    Returns the helper (wait for it before the first call), or None when none was started
-    (see the module docstring); the caller then simply calls the function.
+
+def start(jobs: Sequence[Job]) -> Pending | None:
+    """Start one helper compiling, in order, every function of ``jobs`` not yet available.
+
+    Returns the helper (wait for it before the first call of any of them), or None when none
+    was started (see the module docstring); the caller then simply calls the functions.
     """
     if not enabled():
         return None
-    dispatcher = spec.dispatcher()
-    types = argument_types(dispatcher, args)
-    if _is_compiled_or_cached(dispatcher, types):
+    needed = []
+    for spec, args in jobs:
+        dispatcher = spec.dispatcher()
+        types = argument_types(dispatcher, args)
+        if not _is_compiled_or_cached(dispatcher, types):
+            needed.append((spec, types))
+    if not needed:
         return None
-    key = (spec, types)
-    if key in _STARTED:  # a helper is compiling it already
+    key = tuple(needed)
+    if key in _STARTED:  # a helper is compiling them already
         return _STARTED[key]
     root = str(Path(__file__).resolve().parents[2])  # the folder this cilia_envs lives in
     env = dict(os.environ)
@@ -150,7 +162,7 @@ def start(spec: KernelSpec, args: Sequence[object]) -> Pending | None:
             env=env,
         )
         assert process.stdin is not None
-        process.stdin.write(pickle.dumps((spec, types)))
+        process.stdin.write(pickle.dumps(needed))
         process.stdin.close()
     except OSError:  # no process could start: compile here
         return None
@@ -165,8 +177,8 @@ def compile_now(dispatcher: Any, args: Sequence[object]) -> None:
 
 
 def _main() -> int:
-    spec, types = pickle.loads(sys.stdin.buffer.read())
-    spec.dispatcher().compile(types)
+    for spec, types in pickle.loads(sys.stdin.buffer.read()):
+        spec.dispatcher().compile(types)
     return 0
 
 

@@ -42,9 +42,9 @@ def test_the_helper_compiles_what_this_process_then_loads_from_the_cache(probe_m
     if not compile_ahead.enabled():
         pytest.skip("one core: no helper is started")
     spec = KernelSpec(probe_module, "factory", (0,))
-    pending = compile_ahead.start(spec, (1.5,))
+    pending = compile_ahead.start([(spec, (1.5,))])
     assert isinstance(pending, Pending)
-    assert compile_ahead.start(spec, (1.5,)) is pending  # one helper per function and types
+    assert compile_ahead.start([(spec, (1.5,))]) is pending  # one helper per function and types
     assert pending.wait(timeout=120)
     fn = spec.dispatcher()
     (types,) = [compile_ahead.argument_types(fn, (1.5,))]
@@ -53,18 +53,18 @@ def test_the_helper_compiles_what_this_process_then_loads_from_the_cache(probe_m
     assert fn.stats.cache_misses[types] == 0
     assert fn(1.5) == 4.0
     # compiled here now, and cached: nothing more to start
-    assert compile_ahead.start(KernelSpec(probe_module, "twice_plus_one"), (2.5,)) is None
+    assert compile_ahead.start([(KernelSpec(probe_module, "twice_plus_one"), (2.5,))]) is None
 
 
 def test_nothing_starts_when_turned_off_or_for_a_compiled_function(probe_module, monkeypatch):
     spec = KernelSpec(probe_module, "twice_plus_one")
     monkeypatch.setenv(compile_ahead.ENABLE_VARIABLE, "0")
     assert not compile_ahead.enabled()
-    assert compile_ahead.start(spec, (1.0,)) is None
+    assert compile_ahead.start([(spec, (1.0,))]) is None
     monkeypatch.setenv(compile_ahead.ENABLE_VARIABLE, "1")
     fn = spec.dispatcher()
     fn(1.0)  # compiled in this process
-    assert compile_ahead.start(spec, (1.0,)) is None
+    assert compile_ahead.start([(spec, (1.0,))]) is None
 
 
 def test_a_pending_helper_pickles_as_finished():
