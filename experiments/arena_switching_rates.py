@@ -14,8 +14,8 @@ classifier) to the switches translation -> rotation, rotation -> translation and
   (independent systems: the steps share the initial states, not the noise).
 * **The target** for the statistics' default (Heun, ``dt = 0.01``): the bias below the seed
   error of a 16 x 5000 run, ``e_16x5000 = e sqrt(systems duration / (16 * 5000))`` (the
-  measured error scaled by the simulated time), with two of its own errors to spare:
-  ``|bias| + 2 bias_error < e_16x5000``; and the bias against 10 % of the reference.
+  measured error scaled by the simulated time), and the bias within 10 % of the reference;
+  each judged on the bias itself and on its two-sigma bound ``|bias| + 2 bias_error``.
 
 Every finished run is kept under ``OUT/runs`` (:mod:`cilia_envs.accuracy.checkpoint`): run the
 same command again after an interrupt and it goes on where it stopped.
@@ -145,9 +145,12 @@ def compare(
         simulated_time: systems x duration of each run (what its error was measured over).
 
     Returns:
-        ``"scheme dt" -> rate -> {value, stat_error, bias, bias_error, relative_bias,
-        relative_bias_error, stat_error_16x5000, below_16x5000, within_10_percent}``; the
-        relative bias is None when the reference rate is 0 (no switch seen).
+        ``"scheme dt" -> rate -> {value, stat_error, bias, bias_error, bias_bound,
+        relative_bias, relative_bias_error, stat_error_16x5000, below_16x5000,
+        below_16x5000_2sigma, within_10_percent, within_10_percent_2sigma}``:
+        ``bias_bound = |bias| + 2 bias_error``; each target is judged on the bias itself and,
+        ``_2sigma``, on its bound (None for the reference, whose bias is 0 by construction);
+        the relative bias is None when the reference rate is 0 (no switch seen).
     """
     scale = math.sqrt(simulated_time / (TARGET_SIZE[0] * TARGET_SIZE[1]))
     out: dict[str, dict[str, dict[str, float | bool | None]]] = {}
@@ -158,17 +161,21 @@ def compare(
             bias = value - ref
             bias_error = ref_error if key == reference_run else math.hypot(error, ref_error)
             e16 = error * scale
-            upper = abs(bias) + 2.0 * bias_error
+            bound = abs(bias) + 2.0 * bias_error
+            is_ref = key == reference_run
             row[name] = {
                 "value": value,
                 "stat_error": error,
                 "bias": bias,
                 "bias_error": bias_error,
+                "bias_bound": bound,
                 "relative_bias": bias / ref if ref > 0 else None,
                 "relative_bias_error": bias_error / ref if ref > 0 else None,
                 "stat_error_16x5000": e16,
-                "below_16x5000": upper < e16,
-                "within_10_percent": ref > 0 and upper < TARGET_FRACTION * ref,
+                "below_16x5000": None if is_ref else abs(bias) < e16,
+                "below_16x5000_2sigma": None if is_ref else bound < e16,
+                "within_10_percent": None if is_ref else abs(bias) < TARGET_FRACTION * ref,
+                "within_10_percent_2sigma": None if is_ref else bound < TARGET_FRACTION * ref,
             }
         out[f"{key[0]} {key[1]:g}"] = row
     return out
@@ -230,16 +237,28 @@ def _pm(value: float, error: float, digits: int = 3) -> str:
     return f"{value:.{digits}f} ± {error:.{digits}f}"
 
 
+def _percent(x: float, ref: float) -> str:
+    return f"{100 * x / ref:.1f}" if ref > 0 else "-"
+
+
+def _verdict(row: dict, name: str) -> str:
+    point, bound = row[name], row[f"{name}_2sigma"]
+    if point is None:
+        return "-"
+    return f"{'yes' if point else 'no'} / {'yes' if bound else 'no'}"
+
+
 def table(result: dict) -> str:
-    """One Markdown table: each run's rates, biases and the target columns."""
+    """One Markdown table: each run's rates, the total's bias and the targets (point / 2 sigma)."""
     lines = [
-        "| D | scheme, dt | T->R | R->T | total | total bias (%) | "
-        "e 16x5000 (total) | below it | within 10 % | us / time unit |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| D | scheme, dt | T->R | R->T | total | bias (%) | 2-sigma bound (%) | "
+        "e 16x5000 (%) | bias < e 16x5000 | bias < 10 % | us / time unit |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for block in result["noises"]:
         for key, row in block["rows"].items():
             t = row["rate_total"]
+            ref = t["value"] - t["bias"]
             rel = (
                 "-"
                 if t["relative_bias"] is None
@@ -251,9 +270,9 @@ def table(result: dict) -> str:
                 f"| {block['noise']:g} | {key}{marker} | "
                 f"{_pm(row['rate_t_to_r']['value'], row['rate_t_to_r']['stat_error'])} | "
                 f"{_pm(row['rate_r_to_t']['value'], row['rate_r_to_t']['stat_error'])} | "
-                f"{_pm(t['value'], t['stat_error'])} | {rel} | "
-                f"{t['stat_error_16x5000']:.3f} | {'yes' if t['below_16x5000'] else 'no'} | "
-                f"{'yes' if t['within_10_percent'] else 'no'} | "
+                f"{_pm(t['value'], t['stat_error'])} | {rel} | {_percent(t['bias_bound'], ref)} | "
+                f"{_percent(t['stat_error_16x5000'], ref)} | {_verdict(t, 'below_16x5000')} | "
+                f"{_verdict(t, 'within_10_percent')} | "
                 f"{'-' if cost is None else f'{cost:.0f}'} |"
             )
     return "\n".join(lines)

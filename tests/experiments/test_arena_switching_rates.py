@@ -38,16 +38,20 @@ def test_biases_are_against_the_reference_and_the_error_scales_with_time(module)
     assert heun["bias"] == pytest.approx(0.05)
     assert heun["bias_error"] == pytest.approx(0.05)  # hypot(0.03, 0.04)
     assert heun["stat_error_16x5000"] == pytest.approx(0.09)  # 9x the time: 3x the error
-    assert heun["below_16x5000"] is False  # 0.05 + 2 * 0.05 > 0.09
-    assert heun["within_10_percent"] is False
+    assert heun["bias_bound"] == pytest.approx(0.15)
+    assert heun["below_16x5000"] is True  # 0.05 < 0.09
+    assert heun["below_16x5000_2sigma"] is False  # 0.05 + 2 * 0.05 > 0.09
+    assert heun["within_10_percent"] is True
+    assert heun["within_10_percent_2sigma"] is False
+    assert ref["below_16x5000"] is None  # the reference's bias is 0 by construction
     assert rows["euler 0.01"]["rate_total"]["relative_bias"] == pytest.approx(0.30)
     tight = module.compare(
         {("heun", 0.01): {"r": (1.02, 0.01)}, ("heun", 0.0025): {"r": (1.0, 0.01)}},
         ("heun", 0.0025),
         simulated_time=16 * 5000 * 100,
     )["heun 0.01"]["r"]
-    assert tight["below_16x5000"]
-    assert tight["within_10_percent"]
+    assert tight["below_16x5000_2sigma"]
+    assert tight["within_10_percent_2sigma"]
 
 
 def test_bad_configurations_say_what_is_allowed(module):
