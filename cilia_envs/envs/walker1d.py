@@ -145,6 +145,7 @@ class CiliaWalker1DEnv(CoreEnv):
     | ``nudges`` | False | add the body-force action |
     | ``force_max`` | 0.5 | nudge force bound (``gamma V_ref``) |
     | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
+    | ``scheme`` | ``"euler"`` | engine scheme: ``"euler"``, ``"heun"`` or ``"symplectic"`` |
     | ``observe_cilia`` | False | append the units' forces |
     | ``task`` | ``"default"`` (shuttle) | ``"shuttle"``, ``"none"`` or a Task |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |

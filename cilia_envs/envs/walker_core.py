@@ -45,6 +45,7 @@ from cilia_envs.physics.active_solid import (
 )
 from cilia_envs.physics.boundaries import DiskArena, Track
 from cilia_envs.physics.designs import Design, get_design
+from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
 from cilia_envs.validation import check_positive
 
@@ -63,6 +64,13 @@ class WalkerConfig:
             ``t0``, > 0; 2D only).
         control_dt: control interval (s, > 0).
         physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
+        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`):
+            ``"euler"`` (Euler–Maruyama, the SI's, the default), ``"heun"`` (weak order 2, two
+            drift evaluations per step) or ``"symplectic"``. At the default step (0.01 time
+            units) Euler–Maruyama counts too many mode switches in the arena (+56 ± 12 % at
+            D = 0.3, +8.5 ± 5.1 % at D = 0.4), Heun is within its error of the converged rate
+            (``docs/accuracy.md``); the default stays Euler so that the recorded scenarios and
+            the quoted policies keep their physics.
         observe_cilia: append every unit's active force to the observation.
         task: ``"default"``, a task name or a :class:`~cilia_envs.envs.tasks.Task`.
         gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
@@ -80,6 +88,7 @@ class WalkerConfig:
     torque_max: float = 1.0
     control_dt: float = 0.1
     physics_dt: float = 0.005
+    scheme: str = "euler"
     observe_cilia: bool = False
     task: str | Task = "default"
     gamma_cost: float = 0.01
@@ -102,6 +111,7 @@ class WalkerConfig:
         if not isinstance(self.trail_length, int) or self.trail_length < 0:
             raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
         check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
+        scheme_code(self.scheme)
 
     @property
     def n_substeps(self) -> int:
@@ -146,7 +156,9 @@ class WalkerCore(EnvCore):
         self.time_unit_s = self.maps[0].time_unit_s
         self.dt = config.physics_dt / self.time_unit_s
         params = [
-            ActiveSolidParams(inertia=m.inertia, tau_n=m.tau_n, noise=0.0, dt=self.dt)
+            ActiveSolidParams(
+                inertia=m.inertia, tau_n=m.tau_n, noise=0.0, dt=self.dt, scheme=config.scheme
+            )
             for m in self.maps
         ]
         self._map_groups = self._group_maps()

@@ -331,3 +331,14 @@ def test_interval_functions_are_compiled_once_per_scene_and_task():
         interval_functions(3, SHUTTLE_TASK)
     with pytest.raises(ValueError, match="task_code must be one of"):
         interval_functions(1, 42)
+
+
+def test_the_scheme_option_steps_the_engine_with_that_scheme():
+    env, got, want, _ = replay("CiliaWalker2D-v0", 20, 4, scheme="heun")
+    assert env.core.solid.params.scheme == "heun"
+    for (_, _, _, y), (y_ref, *_) in zip(got, want, strict=True):
+        np.testing.assert_array_equal(y, y_ref)
+    _, got_euler, _, _ = replay("CiliaWalker2D-v0", 20, 4)
+    assert not np.array_equal(got[-1][3], got_euler[-1][3])  # another scheme, another path
+    with pytest.raises(ValueError, match="scheme must be one of"):
+        gym.make("CiliaWalker2D-v0", scheme="rk4")
