@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cilia_envs.accuracy.checkpoint import checkpointed_run
+from cilia_envs.accuracy.checkpoint import RunRequest, checkpointed_run
 from cilia_envs.accuracy.estimates import standard_error
 from cilia_envs.accuracy.scenes import Run, get_scene
 from cilia_envs.figures.common import pyplot, save_figure
@@ -194,9 +194,8 @@ def run_noise(
         seconds = 0.0
         for seed in config.seeds:
             t0 = time.perf_counter()
-            run, loaded = checkpointed_run(
-                scene, scheme, dt, systems, config.duration, seed, directory
-            )
+            request = RunRequest(scene, scheme, dt, systems, config.duration, seed)
+            run, loaded = checkpointed_run(request, directory)
             state = "loaded" if loaded else f"ran in {time.perf_counter() - t0:.0f} s"
             where = f"D={noise:g} {scheme} dt={dt:g} seed {seed}"
             print(f"{where}: {state}", file=sys.stderr, flush=True)

@@ -24,6 +24,7 @@ import hashlib
 import json
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 from cilia_envs.accuracy.scenes import Run, Scene
@@ -32,35 +33,46 @@ from cilia_envs.accuracy.scenes import Run, Scene
 FORMAT = 1
 
 
-def run_digest(
-    scene: Scene, scheme: str, dt: float, systems: int, duration: float, seed: int
-) -> str:
-    """A hex digest of what decides a run's result (see the module docstring)."""
-    key = {
-        "scene": scene.name,
-        "parameters": scene.parameters(),
-        "scheme": scheme,
-        "dt": float(dt),
-        "systems": int(systems),
-        "duration": float(duration),
-        "seed": int(seed),
-    }
-    text = json.dumps(key, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+@dataclass(frozen=True)
+class RunRequest:
+    """One scheme of a scene at one step: what decides a run's result.
 
+    Attributes:
+        scene: the scene (its name and :meth:`~cilia_envs.accuracy.scenes.Scene.parameters`
+            enter the digest).
+        scheme, dt, systems, duration, seed: the arguments of
+            :meth:`~cilia_envs.accuracy.scenes.Scene.run`.
+    """
 
-def checkpoint_path(
-    directory: str | Path,
-    scene: Scene,
-    scheme: str,
-    dt: float,
-    systems: int,
-    duration: float,
-    seed: int,
-) -> Path:
-    """``directory/<scene>-<scheme>-dt<dt>-<digest>.json``."""
-    digest = run_digest(scene, scheme, dt, systems, duration, seed)
-    return Path(directory) / f"{scene.name}-{scheme}-dt{dt:g}-{digest}.json"
+    scene: Scene
+    scheme: str
+    dt: float
+    systems: int
+    duration: float
+    seed: int
+
+    def digest(self) -> str:
+        """A hex digest of everything but the code that decides the result."""
+        key = {
+            "scene": self.scene.name,
+            "parameters": self.scene.parameters(),
+            "scheme": self.scheme,
+            "dt": float(self.dt),
+            "systems": int(self.systems),
+            "duration": float(self.duration),
+            "seed": int(self.seed),
+        }
+        text = json.dumps(key, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def path(self, directory: str | Path) -> Path:
+        """``directory/<scene>-<scheme>-dt<dt>-<digest>.json``."""
+        name = f"{self.scene.name}-{self.scheme}-dt{self.dt:g}-{self.digest()}.json"
+        return Path(directory) / name
+
+    def run(self) -> Run:
+        """Run it (:meth:`~cilia_envs.accuracy.scenes.Scene.run`)."""
+        return self.scene.run(self.scheme, self.dt, self.systems, self.duration, self.seed)
 
 
 def _nan_to_none(x: float | None) -> float | None:
@@ -116,25 +128,17 @@ def load_run(path: str | Path) -> Run | None:
         ) from exc
 
 
-def checkpointed_run(
-    scene: Scene,
-    scheme: str,
-    dt: float,
-    systems: int,
-    duration: float,
-    seed: int,
-    directory: str | Path | None,
-) -> tuple[Run, bool]:
-    """``scene.run(...)``, loaded from ``directory`` if saved there, else run and saved.
+def checkpointed_run(request: RunRequest, directory: str | Path | None) -> tuple[Run, bool]:
+    """``request.run()``, loaded from ``directory`` if saved there, else run and saved.
 
     With ``directory=None`` the run is not kept. Returns the run and whether it was loaded.
     """
     if directory is None:
-        return scene.run(scheme, dt, systems, duration, seed), False
-    path = checkpoint_path(directory, scene, scheme, dt, systems, duration, seed)
+        return request.run(), False
+    path = request.path(directory)
     saved = load_run(path)
     if saved is not None:
         return saved, True
-    run = scene.run(scheme, dt, systems, duration, seed)
+    run = request.run()
     save_run(path, run)
     return run, False

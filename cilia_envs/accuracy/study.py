@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cilia_envs.accuracy.checkpoint import checkpointed_run
+from cilia_envs.accuracy.checkpoint import RunRequest, checkpointed_run
 from cilia_envs.accuracy.estimates import (
     ORDER_TOLERANCE,
     RESOLVED_SIGMAS,
@@ -196,9 +196,8 @@ def run_study(
     for name in chosen:
         runs = []
         for dt in size.dts:
-            run, loaded = checkpointed_run(
-                scene, name, dt, size.systems, size.duration, seed, checkpoint
-            )
+            request = RunRequest(scene, name, dt, size.systems, size.duration, seed)
+            run, loaded = checkpointed_run(request, checkpoint)
             runs.append(run)
             if progress:
                 done = "loaded" if loaded else "ran"

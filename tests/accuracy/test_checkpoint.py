@@ -4,13 +4,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from cilia_envs.accuracy.checkpoint import (
-    checkpoint_path,
-    checkpointed_run,
-    load_run,
-    run_digest,
-    save_run,
-)
+from cilia_envs.accuracy.checkpoint import RunRequest, checkpointed_run, load_run, save_run
 from cilia_envs.accuracy.scenes import Run
 from cilia_envs.accuracy.study import StudySize, run_study
 
@@ -55,42 +49,42 @@ def test_a_saved_run_reads_back_equal_nan_included(tmp_path):
 
 def test_a_second_call_loads_instead_of_running(tmp_path):
     scene = CountingScene()
-    first, loaded = checkpointed_run(scene, "euler", 0.01, 3, 10.0, 4, tmp_path)
+    first, loaded = checkpointed_run(RunRequest(scene, "euler", 0.01, 3, 10.0, 4), tmp_path)
     assert not loaded
     assert scene.calls == 1
-    again, loaded = checkpointed_run(scene, "euler", 0.01, 3, 10.0, 4, tmp_path)
+    again, loaded = checkpointed_run(RunRequest(scene, "euler", 0.01, 3, 10.0, 4), tmp_path)
     assert loaded
     assert scene.calls == 1
     assert again.groups["x"][1:] == first.groups["x"][1:] == [4.01 + 1, 4.01 + 2]
     # any input that decides the result makes a new run
-    checkpointed_run(scene, "euler", 0.01, 3, 10.0, 5, tmp_path)
-    checkpointed_run(scene, "euler", 0.005, 3, 10.0, 4, tmp_path)
-    checkpointed_run(CountingScene(offset=1.0), "euler", 0.01, 3, 10.0, 4, tmp_path)
+    checkpointed_run(RunRequest(scene, "euler", 0.01, 3, 10.0, 5), tmp_path)
+    checkpointed_run(RunRequest(scene, "euler", 0.005, 3, 10.0, 4), tmp_path)
+    checkpointed_run(RunRequest(CountingScene(offset=1.0), "euler", 0.01, 3, 10.0, 4), tmp_path)
     assert scene.calls == 3
     assert len(list(tmp_path.glob("counting-euler-*.json"))) == 4
     # without a directory nothing is kept
-    checkpointed_run(scene, "euler", 0.01, 3, 10.0, 4, None)
+    checkpointed_run(RunRequest(scene, "euler", 0.01, 3, 10.0, 4), None)
     assert scene.calls == 4
 
 
 def test_the_digest_depends_on_every_input():
     scene = CountingScene()
     base = ("euler", 0.01, 3, 10.0, 4)
-    digests = {run_digest(scene, *base)}
+    digests = {RunRequest(scene, *base).digest()}
     for i, changed in enumerate(("heun", 0.02, 4, 20.0, 5)):
         args = list(base)
         args[i] = changed
-        digests.add(run_digest(scene, *args))
-    digests.add(run_digest(CountingScene(offset=2.0), *base))
+        digests.add(RunRequest(scene, *args).digest())
+    digests.add(RunRequest(CountingScene(offset=2.0), *base).digest())
     assert len(digests) == 7
 
 
 def test_an_unreadable_file_is_an_error_that_names_it(tmp_path):
     scene = CountingScene()
-    path = checkpoint_path(tmp_path, scene, "euler", 0.01, 3, 10.0, 4)
+    path = RunRequest(scene, "euler", 0.01, 3, 10.0, 4).path(tmp_path)
     path.write_text("{not json")
     with pytest.raises(ValueError, match=r"counting-euler-dt0\.01-.*delete it"):
-        checkpointed_run(scene, "euler", 0.01, 3, 10.0, 4, tmp_path)
+        checkpointed_run(RunRequest(scene, "euler", 0.01, 3, 10.0, 4), tmp_path)
     path.write_text(json.dumps({"format": 99}))
     with pytest.raises(ValueError, match="format 99"):
         load_run(path)
