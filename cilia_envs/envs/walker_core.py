@@ -67,7 +67,7 @@ class WalkerConfig:
         scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`):
             ``"euler"`` (Euler–Maruyama, the SI's, the default), ``"heun"`` (weak order 2, two
             drift evaluations per step) or ``"symplectic"``. At the default step (0.01 time
-            units) Euler–Maruyama counts too many mode switches in the arena (+56 ± 12 % at
+            units) Euler–Maruyama counts too many mode switches in the arena (+52 ± 8 % at
             D = 0.3, +8.7 ± 3.4 % at D = 0.4), Heun is within its error of the converged rate
             (``docs/accuracy.md``); the default stays Euler so that the recorded scenarios and
             the quoted policies keep their physics.
