@@ -200,8 +200,8 @@ class CiliumCore(EnvCore):
         self._task_obs_params = self.task.observation_params()
         self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
         # cold start: a helper process compiles the chain kernel while this one compiles the rest
-        self._kernel_helper = compile_ahead.start([(CHAIN_KERNEL, self._chain_args())])
-        if self._kernel_helper is not None:
+        self._helper = compile_ahead.start([(CHAIN_KERNEL, self._chain_args())])
+        if self._helper is not None:
             finish, observe = cilium_functions(self.task.code)
             compile_ahead.compile_now(cilium_prepare, self._prepare_args(np.zeros((n, 1))))
             compile_ahead.compile_now(finish, self._finish_args(np.ones(n, dtype=bool)))
@@ -290,9 +290,8 @@ class CiliumCore(EnvCore):
         bad = cilium_prepare(*self._prepare_args(actions))
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.tolist()}")
-        if self._kernel_helper is not None:  # the first call: the helper's kernel is cached
-            self._kernel_helper.wait()
-            self._kernel_helper = None
+        if self._helper is not None:  # the first call: the helper's kernel is cached
+            self._await_helper()
         chain_kernel(*self._chain_args())
         n_due = cilium_functions(task.code)[0](*self._finish_args(active))
         if task.code != PYTHON_TASK:

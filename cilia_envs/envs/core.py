@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Task
+from cilia_envs.physics.compile_ahead import Pending
 from cilia_envs.physics.designs import Design
 
 
@@ -94,6 +95,15 @@ class EnvCore:
         modes: ``(B,)`` int8 locomotion modes; time_s: ``(B,)`` episode time (s).
         rngs: one generator per sub-env (the one its last reset drew from).
     """
+
+    #: A cold start's compile helper (:mod:`~cilia_envs.physics.compile_ahead`), or None.
+    _helper: Pending | None = None
+
+    def _await_helper(self) -> None:
+        """Wait for the compile helper, if any: what it compiled is in the cache from then on."""
+        if self._helper is not None:
+            self._helper.wait()
+            self._helper = None
 
     def _allocate_outputs(self, n: int, dim: int) -> None:
         """Zeroed per-sub-env outputs shared by every core (poses, Gamma, modes, flags, clocks)."""

@@ -280,12 +280,6 @@ class WalkerCore(EnvCore):
         if self._helper is not None:
             compile_ahead.compile_now(self.solid.kernel, kernel_args)
 
-    def _await_helper(self) -> None:
-        """Wait for the helper (if any): what it compiled is in the cache from then on."""
-        if self._helper is not None:
-            self._helper.wait()
-            self._helper = None
-
     def _prepare_args(self, actions: NDArray) -> tuple:
         return (
             actions,
