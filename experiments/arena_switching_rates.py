@@ -21,7 +21,8 @@ Every finished run is kept under ``OUT/runs`` (:mod:`cilia_envs.accuracy.checkpo
 same command again after an interrupt and it goes on where it stopped.
 
 Usage: ``PYTHONPATH=. python experiments/arena_switching_rates.py [--smoke] [--noises D ...]
-[--systems N ...] [--duration T] [--seeds S ...] [--out DIR]``. Writes
+[--systems N ...] [--duration T] [--seeds S ...] [--heun-dts DT ...] [--euler-dts DT ...]
+[--out DIR]``. Writes
 ``arena_switching_rates.json`` and ``.png`` under ``--out`` and prints a Markdown table.
 """
 
@@ -315,10 +316,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--systems", type=int, nargs="+", default=None, help="one per noise")
     parser.add_argument("--duration", type=float, default=None, help="time units per system")
     parser.add_argument("--seeds", type=int, nargs="+", default=None, help="one batch per seed")
+    parser.add_argument("--heun-dts", type=float, nargs="+", default=None, help="coarse to fine")
+    parser.add_argument("--euler-dts", type=float, nargs="+", default=None, help="coarse to fine")
     parser.add_argument("--out", type=Path, default=Path("results/arena_switching_rates"))
     args = parser.parse_args(argv)
     config = Config.smoke() if args.smoke else Config()
-    changes = {"noises": args.noises, "systems": args.systems, "seeds": args.seeds}
+    changes = {
+        "noises": args.noises,
+        "systems": args.systems,
+        "seeds": args.seeds,
+        "heun_dts": args.heun_dts,
+        "euler_dts": args.euler_dts,
+    }
     changes = {k: tuple(v) for k, v in changes.items() if v is not None}
     if args.duration is not None:
         changes["duration"] = args.duration

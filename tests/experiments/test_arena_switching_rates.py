@@ -85,3 +85,12 @@ def test_smoke_run_writes_rates_that_add_up_and_resumes(module, tmp_path, capsys
     assert err.count("seed 1: ran") == 3
     (block,) = json.loads((tmp_path / "arena_switching_rates.json").read_text())["noises"]
     assert block["systems"] == 4
+    # a finer Heun step on the command line becomes the reference; the others are loaded
+    assert (
+        module.main(["--smoke", "--heun-dts", "0.02", "0.01", "0.005", "--out", str(tmp_path)]) == 0
+    )
+    err = capsys.readouterr().err
+    assert err.count("seed 0: loaded") == 3
+    assert "heun dt=0.005 seed 0: ran" in err
+    (block,) = json.loads((tmp_path / "arena_switching_rates.json").read_text())["noises"]
+    assert block["reference"] == "heun 0.005"
