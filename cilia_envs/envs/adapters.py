@@ -55,9 +55,11 @@ class CoreEnv(_ConfigAttributes, HumanRendering, gym.Env):
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None")
-        self.config = make_config(self.config_class, kwargs)
         self.render_mode = render_mode
-        self._core = self.core_class(self.config, 1, render=render_mode is not None)
+        self._core = self.core_class(
+            make_config(self.config_class, kwargs), 1, render=render_mode is not None
+        )
+        self.config = self._core.config
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
         self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
         self._action_shape = self.action_space.shape
@@ -149,8 +151,10 @@ class CoreVectorEnv(_ConfigAttributes, VectorEnv):
             raise ValueError(
                 f"max_episode_steps must be a positive integer or None, got {max_episode_steps!r}"
             )
-        self.config = make_config(self.config_class, kwargs)
-        self._core = self.core_class(self.config, num_envs, render=render_mode is not None)
+        self._core = self.core_class(
+            make_config(self.config_class, kwargs), num_envs, render=render_mode is not None
+        )
+        self.config = self._core.config
         self.num_envs = self._core.n_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode

@@ -87,7 +87,8 @@ class EnvCore:
     and :attr:`control_dt`.
 
     Attributes:
-        config: the env's frozen config dataclass.
+        config: the env's frozen config dataclass, with what the core resolves filled in (the
+            walker cores' default ``physics_dt``); the adapters show this one.
         n_envs: number of sub-envs B.
         n_actions: size of one sub-env's action.
         task: the :class:`~cilia_envs.envs.tasks.Task`, spawned for B sub-envs.

@@ -1,5 +1,7 @@
 """The construction-time check of the arena contacts: the bound, and the largest values allowed.
 
+:func:`default_physics_dt` is the walker envs' step when ``physics_dt`` is not given: the
+fewest steps per control interval within :data:`ENV_PHYSICS_DT` and the contact limit.
 :func:`check_contact_stability` is what :class:`~cilia_envs.envs.walker_core.WalkerCore` runs after
 building its engine: if the step breaks the contact limit of
 :meth:`~cilia_envs.physics.active_solid.ActiveSolid.contact_step_limit` at the largest speed the
@@ -10,6 +12,7 @@ diverging mid-episode (``docs/envs/``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -18,6 +21,36 @@ from numpy.typing import NDArray
 from cilia_envs.physics.active_solid import ActiveSolid
 from cilia_envs.physics.schemes import round_down
 from cilia_envs.physics.vibration import GammaMap
+
+#: The walker envs' largest default engine step (s): Heun at 10 ms (``dt = 0.02 t0``) counts the
+#: arena's switching rates within 4 % of the converged value (``docs/accuracy.md``, "Arena,
+#: switching rates converged") at 1.1-1.2x the cost of Euler-Maruyama at 5 ms.
+ENV_PHYSICS_DT = 0.01
+
+
+def default_physics_dt(
+    solid: ActiveSolid,
+    time_unit_s: float,
+    control_dt: float,
+    gamma_max: float,
+    speed_at: Callable[[float], Sequence[float]],
+) -> float:
+    """``control_dt / k`` (s) for the fewest whole ``k`` within ``ENV_PHYSICS_DT`` and the limit.
+
+    The limit is :meth:`~cilia_envs.physics.active_solid.ActiveSolid.contact_step_limit` at
+    ``speed_at(gamma_max)`` for ``solid``'s scheme (it does not depend on ``solid.dt``): 10 ms
+    on the track and in the arena without nudges, ``0.1 / 13`` s in the arena with the
+    default nudges at ``gamma_max`` 6 (the impact at ``V0`` plus the nudge force).
+
+    Args:
+        solid: an engine of the env's design, scheme, momenta and boundary (any ``dt``).
+        time_unit_s: seconds per model time unit.
+        control_dt: the control interval (s).
+        gamma_max: the env's largest Gamma.
+        speed_at: as for :func:`check_contact_stability`.
+    """
+    limit_s = min(ENV_PHYSICS_DT, solid.contact_step_limit(speed_at(gamma_max))[0] * time_unit_s)
+    return control_dt / math.ceil(control_dt / limit_s * (1.0 - 1e-12))
 
 
 def check_contact_stability(

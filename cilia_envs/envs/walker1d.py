@@ -144,8 +144,8 @@ class CiliaWalker1DEnv(CoreEnv):
     | ``gamma_max`` | 6.0 | Gamma at ``action[0] = 1`` |
     | ``nudges`` | False | add the body-force action |
     | ``force_max`` | 0.5 | nudge force bound (``gamma V_ref``) |
-    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
-    | ``scheme`` | ``"euler"`` | engine scheme: ``"euler"``, ``"heun"`` or ``"symplectic"`` |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / None (10 ms) | control interval / engine step |
+    | ``scheme`` | ``"heun"`` | engine scheme: ``"heun"``, ``"euler"`` or ``"symplectic"`` |
     | ``observe_cilia`` | False | append the units' forces |
     | ``task`` | ``"default"`` (shuttle) | ``"shuttle"``, ``"none"`` or a Task |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
@@ -181,9 +181,13 @@ class CiliaWalker1DEnv(CoreEnv):
         M V' + V = a(Gamma) (1/N) sum_i m_i + F_ext
         m_i'     = (1/tau_n) V (1 - m_i^2) + sqrt(2 D_e(Gamma) / tau_n) xi_i
 
-    with elastic walls (``V -> -V``) where the body meets the track's ends, Euler–Maruyama at
-    ``dt = physics_dt / t0`` (0.01 by default, the SI's). ``a(Gamma)``, ``D_e(Gamma)`` and
-    ``M`` come from :class:`~cilia_envs.physics.vibration.VibrationMap`: in the paper's units
+    with elastic walls (``V -> -V``) where the body meets the track's ends, stochastic Heun at
+    ``dt = physics_dt / t0`` (0.02 by default; the SI's Euler–Maruyama at 0.01 is
+    ``scheme="euler", physics_dt=0.005``, the envs' engine before 0.2). On the bidirectional
+    track neither biases the trapped weight beyond its error (Heun at 0.02: +0.012 ± 0.016,
+    Euler at 0.01: +0.003 ± 0.014; ``docs/accuracy.md``).
+    ``a(Gamma)``, ``D_e(Gamma)`` and ``M`` come from
+    :class:`~cilia_envs.physics.vibration.VibrationMap`: in the paper's units
     ``M(Gamma) = 2 (Gamma - 1)`` and ``D(Gamma) = 0.05 (Gamma - 1)^2``, which puts the
     trapped/reversing transition near Gamma = 2 and spontaneous reversals above 3
     (``docs/envs/vibration.md``).

@@ -179,8 +179,8 @@ class CiliaWalker2DEnv(CoreEnv):
     | ``nudges`` | False | add force and torque actions |
     | ``force_max`` | 0.5 | nudge force bound (``gamma V_ref``) |
     | ``torque_max`` | 1.0 | nudge torque bound, ``T/I`` (rad per ``t0``) |
-    | ``control_dt`` / ``physics_dt`` | 0.1 s / 0.005 s | control interval / engine step |
-    | ``scheme`` | ``"euler"`` | engine scheme: ``"euler"``, ``"heun"`` or ``"symplectic"`` |
+    | ``control_dt`` / ``physics_dt`` | 0.1 s / None (10 ms) | control interval / engine step |
+    | ``scheme`` | ``"heun"`` | engine scheme: ``"heun"``, ``"euler"`` or ``"symplectic"`` |
     | ``observe_cilia`` | False | append the units' forces |
     | ``task`` | ``"default"`` (modes) | ``"modes"``, ``"modes_handed"``, ``"none"`` or a Task |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
@@ -217,9 +217,11 @@ class CiliaWalker2DEnv(CoreEnv):
         I (M w' + w)      = a(Gamma) sum_i r_i^perp . n_i + sum_i r_i^perp . F_i^wall + T_ext
         theta_i'          = (1/tau_n) n_i^perp . (V + w r_i^perp) + sqrt(2 D_e(Gamma) / tau_n) xi_i
 
-    with the arena's 200 pinned WCA particles, Euler–Maruyama at ``dt = physics_dt / t0``
-    (``scheme="heun"`` for switching statistics: Euler's at this step are too high,
-    ``docs/accuracy.md``).
+    with the arena's 200 pinned WCA particles, stochastic Heun at ``dt = physics_dt / t0``
+    (0.02 by default, 0.0154 with nudges: the impact limit). Its switching rates are within
+    their errors of the converged ones (-4.0 ± 7.4 % at D = 0.3); the SI's Euler–Maruyama at
+    0.01 (``scheme="euler", physics_dt=0.005``, the envs' engine before 0.2) counts +52 ± 8 %
+    (``docs/accuracy.md``).
     In the paper's units ``M(Gamma) = 4 (Gamma - 1)^0.5`` and ``D(Gamma) = min(0.1 (Gamma - 1),
     0.5)``: the noise reaches the order/disorder threshold ``D* = 0.5`` at Gamma = 6.
     The mode is the statistics' classifier

@@ -12,6 +12,7 @@ Gymnasium adapters (:mod:`~cilia_envs.envs.adapters`) drive it through
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -33,7 +34,11 @@ from cilia_envs.envs.compiled import (
     make_constants,
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
-from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
+from cilia_envs.envs.stability import (
+    check_contact_stability,
+    checked_map_controls,
+    default_physics_dt,
+)
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
 from cilia_envs.physics import compile_ahead
@@ -64,13 +69,19 @@ class WalkerConfig:
             ``t0``, > 0; 2D only).
         control_dt: control interval (s, > 0).
         physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
-        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`):
-            ``"euler"`` (Euler–Maruyama, the SI's, the default), ``"heun"`` (weak order 2, two
-            drift evaluations per step) or ``"symplectic"``. At the default step (0.01 time
-            units) Euler–Maruyama counts too many mode switches in the arena (+52 ± 8 % at
-            D = 0.3, +8.7 ± 3.4 % at D = 0.4), Heun is within its error of the converged rate
-            (``docs/accuracy.md``); the default stays Euler so that the recorded scenarios and
-            the quoted policies keep their physics.
+            None (default): ``control_dt / k`` for the fewest whole ``k`` that gives at most
+            :data:`~cilia_envs.envs.stability.ENV_PHYSICS_DT` (10 ms, ``dt = 0.02 t0``) and
+            lies within the arena contacts' step limit at ``gamma_max``
+            (:func:`~cilia_envs.envs.stability.default_physics_dt`): 10 ms, except in 2D with
+            nudges (``0.1 / 13`` s at the default ``force_max`` and ``gamma_max``). The core
+            resolves it; its ``config`` holds the step it runs.
+        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`): ``"heun"``
+            (the default: weak order 2, two drift evaluations per step), ``"euler"``
+            (Euler–Maruyama, the SI's; the envs' default before 0.2, at ``physics_dt=0.005``)
+            or ``"symplectic"``. In the arena Euler–Maruyama at 5 ms (``dt = 0.01 t0``) counts
+            too many mode switches (+52 ± 8 % at D = 0.3, +8.7 ± 3.4 % at D = 0.4); Heun at
+            10 ms is within its error of the converged rate (-4.0 ± 7.4 %, -2.7 ± 3.4 %) at
+            1.1-1.2x the cost (``docs/accuracy.md``, "Arena, switching rates converged").
         observe_cilia: append every unit's active force to the observation.
         task: ``"default"``, a task name or a :class:`~cilia_envs.envs.tasks.Task`.
         gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
@@ -87,8 +98,8 @@ class WalkerConfig:
     force_max: float = 0.5
     torque_max: float = 1.0
     control_dt: float = 0.1
-    physics_dt: float = 0.005
-    scheme: str = "euler"
+    physics_dt: float | None = None
+    scheme: str = "heun"
     observe_cilia: bool = False
     task: str | Task = "default"
     gamma_cost: float = 0.01
@@ -99,8 +110,11 @@ class WalkerConfig:
 
     def __post_init__(self) -> None:
         get_design(self.design)
-        for name in ("gamma_max", "force_max", "torque_max", "control_dt", "physics_dt"):
+        for name in ("gamma_max", "force_max", "torque_max", "control_dt"):
             check_positive(name, getattr(self, name))
+        if self.physics_dt is not None:
+            check_positive("physics_dt", self.physics_dt)
+            check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
         for name in ("gamma_cost", "nudge_cost"):
             check_positive(name, getattr(self, name), allow_zero=True)
         for name in ("nudges", "observe_cilia"):
@@ -110,12 +124,16 @@ class WalkerConfig:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
         if not isinstance(self.trail_length, int) or self.trail_length < 0:
             raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
-        check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
         scheme_code(self.scheme)
 
     @property
     def n_substeps(self) -> int:
-        """Engine steps per control interval, ``control_dt / physics_dt``."""
+        """Engine steps per control interval, ``control_dt / physics_dt`` (a resolved step)."""
+        if self.physics_dt is None:
+            raise ValueError(
+                "physics_dt is None: the core picks the step; use the core's config "
+                "(env.unwrapped.config) for the step it runs"
+            )
         return round(self.control_dt / self.physics_dt)
 
 
@@ -149,18 +167,11 @@ class WalkerCore(EnvCore):
     def __init__(self, config: WalkerConfig, n_envs: int, render: bool = True) -> None:
         if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
-        self.config = config
+        self.config = config  # the scene methods read it; the step is resolved below
         self.n_envs = n = int(n_envs)
         self.design = get_design(config.design)
         self.maps = self._resolve_maps(config.vibration, self.preset_map())
         self.time_unit_s = self.maps[0].time_unit_s
-        self.dt = config.physics_dt / self.time_unit_s
-        params = [
-            ActiveSolidParams(
-                inertia=m.inertia, tau_n=m.tau_n, noise=0.0, dt=self.dt, scheme=config.scheme
-            )
-            for m in self.maps
-        ]
         self._map_groups = self._group_maps()
         max_drive = max(float(np.max(m.controls(config.gamma_max)[0])) for m in self.maps)
         max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
@@ -170,14 +181,22 @@ class WalkerCore(EnvCore):
         self.speed_bound = 2.0 * (max_drive + max_force)
         self.rate_bound = 2.0 * (max_drive * self.design.max_rotation_rate + torque)
         self.boundary = self.make_boundary()
+
+        def speed_at(gamma: float) -> list[float]:
+            return [float(np.max(m.controls(gamma)[0])) + max_force for m in self.maps]
+
+        if config.physics_dt is None:
+            # the contact limit does not depend on the probe's step (any small one will do)
+            probe = ActiveSolid(self.design, self._engine_params(config, 1e-6), self.boundary)
+            step = default_physics_dt(
+                probe, self.time_unit_s, config.control_dt, config.gamma_max, speed_at
+            )
+            self.config = config = dataclasses.replace(config, physics_dt=step)
+        self.dt = config.physics_dt / self.time_unit_s
+        params = self._engine_params(config, self.dt)
         self.solid = ActiveSolid(self.design, params, self.boundary)
         self.solid.check_stability(max_drive + max_force)
-        check_contact_stability(
-            self.solid,
-            self.time_unit_s,
-            config.gamma_max,
-            lambda g: [float(np.max(m.controls(g)[0])) + max_force for m in self.maps],
-        )
+        check_contact_stability(self.solid, self.time_unit_s, config.gamma_max, speed_at)
         self._template = ActiveSolid(self.design, params[0], self.boundary)
         self.state = self.solid.initial_state(0, config.init)
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
@@ -193,6 +212,15 @@ class WalkerCore(EnvCore):
         self._bounds = self.observation_bounds()
         self._obs = np.zeros((n, self._bounds[0].size), dtype=np.float32)
         self._set_up_compiled()
+
+    def _engine_params(self, config: WalkerConfig, dt: float) -> list[ActiveSolidParams]:
+        """The engine's parameters of every sub-env's map at step ``dt`` (model time units)."""
+        return [
+            ActiveSolidParams(
+                inertia=m.inertia, tau_n=m.tau_n, noise=0.0, dt=dt, scheme=config.scheme
+            )
+            for m in self.maps
+        ]
 
     def _set_up_compiled(self) -> None:
         """The tables and arrays of the compiled calls, and the bound engine kernel."""

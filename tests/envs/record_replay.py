@@ -91,6 +91,12 @@ W1, W2, CIL = "CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0"
 CIL_DT = 1.25e-5
 #: The swarm's engine when its scenarios were recorded (now symplectic Euler at 5 ms).
 SWARM_ENGINE = {"scheme": "euler", "physics_dt": 0.001}
+#: The walker envs' engine when their scenarios were recorded (the default until Heun at 10 ms,
+#: issue 15): pinned, so they still replay the same numerics.
+WALKER_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
+#: The walker envs' engine since: Heun at the default step rule (10 ms, finer within the
+#: arena's contact limit; ``envs/stability.default_physics_dt``).
+HEUN_ENGINE = {"scheme": "heun"}
 
 #: name -> scenario. ``kind``: ``single`` (gym.make), ``vector`` (the native vector env,
 #: ``num_envs`` etc. in ``vector``), ``swarm`` (swarm_v0.parallel_env). ``resets``: step ->
@@ -105,7 +111,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=1,
         steps=80,
         resets={50: 7, 65: None},
-        kwargs=dict(vibration=BIDI, task="shuttle"),
+        kwargs=dict(vibration=BIDI, task="shuttle", **WALKER_ENGINE),
     ),
     "w1d_nudges_cilia": dict(
         kind="single",
@@ -120,6 +126,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
             observe_cilia=True,
             init="aligned",
             track_length_cm=8.0,
+            **WALKER_ENGINE,
         ),
     ),
     "w1d_none_polar": dict(
@@ -127,7 +134,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         id=W1,
         seed=3,
         steps=40,
-        kwargs=dict(vibration=ISO, task="none", design="square5", gamma_cost=0.0),
+        kwargs=dict(vibration=ISO, task="none", design="square5", gamma_cost=0.0, **WALKER_ENGINE),
     ),
     "w1d_python_task_map": dict(
         kind="single",
@@ -135,7 +142,11 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=4,
         steps=60,
         kwargs=dict(
-            vibration=WrappedMap(BIDI), task=NumpyShuttle(), nudges=True, observe_cilia=True
+            vibration=WrappedMap(BIDI),
+            task=NumpyShuttle(),
+            nudges=True,
+            observe_cilia=True,
+            **WALKER_ENGINE,
         ),
     ),
     "w1d_dwell": dict(
@@ -144,7 +155,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=5,
         steps=120,
         action_range=(0.0, 1.2),
-        kwargs=dict(vibration=BIDI, task=ShuttleTask(dwell_s=0.3, reach=0.5), track_length_cm=5.0),
+        kwargs=dict(
+            vibration=BIDI,
+            task=ShuttleTask(dwell_s=0.3, reach=0.5),
+            track_length_cm=5.0,
+            **WALKER_ENGINE,
+        ),
     ),
     "w2d_modes": dict(
         kind="single",
@@ -152,7 +168,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=1,
         steps=60,
         resets={40: 11},
-        kwargs=dict(vibration=ISO, task="modes_handed"),
+        kwargs=dict(vibration=ISO, task="modes_handed", **WALKER_ENGINE),
     ),
     "w2d_modes_fast_switch": dict(
         kind="single",
@@ -160,7 +176,10 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=2,
         steps=80,
         kwargs=dict(
-            vibration=ISO, nudges=True, task=ModeSwitchTask(hold_min_s=0.5, hold_max_s=1.5)
+            vibration=ISO,
+            nudges=True,
+            task=ModeSwitchTask(hold_min_s=0.5, hold_max_s=1.5),
+            **WALKER_ENGINE,
         ),
     ),
     "w2d_nudges_cilia": dict(
@@ -176,6 +195,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
             observe_cilia=True,
             init="vortex",
             arena_radius_cm=2.5,
+            scheme=WALKER_ENGINE["scheme"],
             physics_dt=0.0008,  # the arena's impact limit at this size (envs/stability.py)
         ),
     ),
@@ -184,7 +204,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         id=W2,
         seed=4,
         steps=40,
-        kwargs=dict(vibration=BIDI, task="none", design="bidirectional5", observe_cilia=True),
+        kwargs=dict(
+            vibration=BIDI,
+            task="none",
+            design="bidirectional5",
+            observe_cilia=True,
+            **WALKER_ENGINE,
+        ),
     ),
     "w2d_square10": dict(
         kind="single",
@@ -196,6 +222,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
             task="modes_handed",
             design="square10",
             init="aligned",
+            **WALKER_ENGINE,
         ),
     ),
     "w2d_python_map": dict(
@@ -203,7 +230,30 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         id=W2,
         seed=6,
         steps=40,
-        kwargs=dict(vibration=WrappedMap(ISO), task="modes_handed", nudges=True),
+        kwargs=dict(vibration=WrappedMap(ISO), task="modes_handed", nudges=True, **WALKER_ENGINE),
+    ),
+    "w1d_shuttle_heun": dict(
+        kind="single",
+        id=W1,
+        seed=13,
+        steps=60,
+        resets={40: 17},
+        kwargs=dict(vibration=BIDI, task="shuttle", nudges=True, **HEUN_ENGINE),
+    ),
+    "w2d_motion_heun": dict(
+        kind="single",
+        id=W2,
+        seed=13,
+        steps=60,
+        kwargs=dict(vibration=VibrationMap.isotropic_erratic(), task="modes", **HEUN_ENGINE),
+    ),
+    "vec_w2d_heun_nudges": dict(
+        kind="vector",
+        id=W2,
+        seed=14,
+        steps=30,
+        vector=dict(num_envs=3, max_episode_steps=12, autoreset_mode="NextStep"),
+        kwargs=dict(vibration=ISO, task="modes_handed", nudges=True, **HEUN_ENGINE),
     ),
     "cilium_shuttle": dict(
         kind="single",
@@ -227,7 +277,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=12,
         frames=(0, 5, 12),
         render_mode="rgb_array",
-        kwargs=dict(vibration=BIDI, task="shuttle", trail_length=8),
+        kwargs=dict(vibration=BIDI, task="shuttle", trail_length=8, **WALKER_ENGINE),
     ),
     "render_w2d": dict(
         kind="single",
@@ -236,7 +286,9 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=12,
         frames=(0, 5, 12),
         render_mode="rgb_array",
-        kwargs=dict(vibration=ISO, task="modes_handed", nudges=True, trail_length=8),
+        kwargs=dict(
+            vibration=ISO, task="modes_handed", nudges=True, trail_length=8, **WALKER_ENGINE
+        ),
     ),
     "render_cilium": dict(
         kind="single",
@@ -254,7 +306,10 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=30,
         vector=dict(num_envs=3, max_episode_steps=7, autoreset_mode="NextStep"),
         kwargs=dict(
-            vibration=[BIDI, VibrationMap.bidirectional(), BIDI], task="shuttle", nudges=True
+            vibration=[BIDI, VibrationMap.bidirectional(), BIDI],
+            task="shuttle",
+            nudges=True,
+            **WALKER_ENGINE,
         ),
     ),
     "vec_w1d_same_step_parallel": dict(
@@ -263,7 +318,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=11,
         steps=25,
         vector=dict(num_envs=5, max_episode_steps=6, autoreset_mode="SameStep"),
-        kwargs=dict(vibration=BIDI, task="shuttle", observe_cilia=True),
+        kwargs=dict(vibration=BIDI, task="shuttle", observe_cilia=True, **WALKER_ENGINE),
     ),
     "vec_w2d_next_step_parallel": dict(
         kind="vector",
@@ -271,7 +326,9 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=12,
         steps=25,
         vector=dict(num_envs=4, max_episode_steps=9, autoreset_mode="NextStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed", nudges=True, observe_cilia=True),
+        kwargs=dict(
+            vibration=ISO, task="modes_handed", nudges=True, observe_cilia=True, **WALKER_ENGINE
+        ),
     ),
     "vec_w2d_same_step": dict(
         kind="vector",
@@ -279,7 +336,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=13,
         steps=25,
         vector=dict(num_envs=2, max_episode_steps=5, autoreset_mode="SameStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed"),
+        kwargs=dict(vibration=ISO, task="modes_handed", **WALKER_ENGINE),
     ),
     "vec_w2d_disabled": dict(
         kind="vector",
@@ -288,7 +345,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=20,
         resets={8: "mask", 16: "mask"},
         vector=dict(num_envs=3, max_episode_steps=4, autoreset_mode="Disabled"),
-        kwargs=dict(vibration=WrappedMap(ISO), task="none"),
+        kwargs=dict(vibration=WrappedMap(ISO), task="none", **WALKER_ENGINE),
     ),
     "vec_w2d_render": dict(
         kind="vector",
@@ -298,7 +355,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         frames=(0, 6),
         render_mode="rgb_array",
         vector=dict(num_envs=2, max_episode_steps=4, autoreset_mode="NextStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed", trail_length=5),
+        kwargs=dict(vibration=ISO, task="modes_handed", trail_length=5, **WALKER_ENGINE),
     ),
     "vec_cilium_next_step": dict(
         kind="vector",

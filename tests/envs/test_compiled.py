@@ -290,11 +290,11 @@ def test_a_numpy_map_beyond_the_checked_drive_is_held_to_the_stability_bound():
             return np.where(g < 5.0, self.drive, 1.0), np.zeros(g.shape)
 
     inner = VibrationMap.bidirectional()
-    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=99.5))
+    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=99.5), physics_dt=0.005)
     assert env.unwrapped.core.dt == pytest.approx(0.01)
     env.reset(seed=0)
     env.step(np.array([0.0], np.float32))  # 99.5 < 100: runs
-    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=120.0))
+    env = gym.make("CiliaWalker1D-v0", vibration=Fast(inner, drive=120.0), physics_dt=0.005)
     env.reset(seed=0)
     with pytest.raises(ValueError, match="unstable"):
         env.step(np.array([0.0], np.float32))
@@ -333,12 +333,14 @@ def test_interval_functions_are_compiled_once_per_scene_and_task():
         interval_functions(1, 42)
 
 
-def test_the_scheme_option_steps_the_engine_with_that_scheme():
-    env, got, want, _ = replay("CiliaWalker2D-v0", 20, 4, scheme="heun")
-    assert env.core.solid.params.scheme == "heun"
+@pytest.mark.parametrize("scheme", ["heun", "euler", "symplectic"])
+def test_the_scheme_option_steps_the_engine_with_that_scheme(scheme):
+    env, got, want, _ = replay("CiliaWalker2D-v0", 20, 4, scheme=scheme, physics_dt=0.005)
+    assert env.core.solid.params.scheme == scheme
     for (_, _, _, y), (y_ref, *_) in zip(got, want, strict=True):
         np.testing.assert_array_equal(y, y_ref)
-    _, got_euler, _, _ = replay("CiliaWalker2D-v0", 20, 4)
-    assert not np.array_equal(got[-1][3], got_euler[-1][3])  # another scheme, another path
+    _, got_default, _, _ = replay("CiliaWalker2D-v0", 20, 4, physics_dt=0.005)  # Heun
+    differs = not np.array_equal(got[-1][3], got_default[-1][3])
+    assert differs == (scheme != "heun")  # another scheme, another path
     with pytest.raises(ValueError, match="scheme must be one of"):
         gym.make("CiliaWalker2D-v0", scheme="rk4")

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 
 import cilia_envs  # noqa: F401 (registers the envs)
+from cilia_envs.envs.stability import ENV_PHYSICS_DT
+from cilia_envs.envs.walker2d import Walker2DConfig
 from experiments import swarm_stability
 
 
@@ -42,7 +44,12 @@ def _stress_divergences(steps: int = 250, n_envs: int = 8, **kwargs) -> int:
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"physics_dt": 0.02}, {"physics_dt": 0.05}, {"physics_dt": 0.1}, {"gamma_max": 100.0}],
+    [
+        {"physics_dt": 0.02},
+        {"physics_dt": 0.05},
+        {"physics_dt": 0.1},
+        {"gamma_max": 100.0, "physics_dt": 0.005},
+    ],
 )
 def test_configurations_that_diverged_are_rejected_with_the_bound(kwargs):
     message = _rejection(**kwargs)
@@ -52,12 +59,16 @@ def test_configurations_that_diverged_are_rejected_with_the_bound(kwargs):
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "name"), [({"physics_dt": 0.02}, "physics_dt"), ({"gamma_max": 100.0}, "gamma_max")]
+    ("kwargs", "name"),
+    [
+        ({"physics_dt": 0.02}, "physics_dt"),
+        ({"gamma_max": 100.0, "physics_dt": 0.005}, "gamma_max"),
+    ],
 )
 @pytest.mark.parametrize("fraction", [1.0, 0.9])
 def test_at_and_inside_the_bound_nothing_diverges(kwargs, name, fraction):
     value = fraction * _largest(_rejection(**kwargs), name)
-    config = {name: value}
+    config = {**kwargs, name: value}
     if name == "physics_dt":  # the control interval must stay a whole number of steps
         config["control_dt"] = 10 * value
     assert _stress_divergences(**config) == 0
@@ -66,6 +77,52 @@ def test_at_and_inside_the_bound_nothing_diverges(kwargs, name, fraction):
         if name == "physics_dt":
             beyond["control_dt"] = 10 * beyond[name]
         _rejection(**beyond)
+
+
+def _fewest_steps_within(control_dt: float, largest: float) -> int:
+    """The smallest whole k with control_dt / k <= largest, counted up from 1 (no formula)."""
+    k = 1
+    while control_dt / k > largest * (1 + 1e-12):
+        k += 1
+    return k
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"id": "CiliaWalker1D-v0"},
+        {"id": "CiliaWalker2D-v0"},
+        {"id": "CiliaWalker2D-v0", "nudges": True},
+        {"id": "CiliaWalker2D-v0", "gamma_max": 20.0},
+        {"id": "CiliaWalker1D-v0", "control_dt": 0.0123},
+        {"id": "CiliaWalker2D-v0", "control_dt": 0.25, "nudges": True},
+    ],
+)
+def test_the_default_step_is_the_fewest_within_10_ms_and_the_contact_limit(kwargs):
+    kwargs = dict(kwargs)
+    core = gym.make(kwargs.pop("id"), **kwargs).unwrapped.core
+    cfg = core.config
+    speeds = [float(np.max(m.controls(cfg.gamma_max)[0])) + core._max_force for m in core.maps]
+    limit_s = core.solid.contact_step_limit(speeds)[0] * core.time_unit_s
+    k = _fewest_steps_within(cfg.control_dt, min(ENV_PHYSICS_DT, limit_s))
+    assert cfg.physics_dt == pytest.approx(cfg.control_dt / k, rel=1e-12)
+    assert cfg.n_substeps == k
+    assert core.dt == pytest.approx(cfg.physics_dt / core.time_unit_s)
+    assert cfg.scheme == "heun"
+    if kwargs.get("nudges") and cfg.control_dt == 0.1:  # the impact, not the 10 ms cap, binds
+        assert k == 13
+
+
+def test_a_given_step_is_kept_and_an_unresolved_config_has_no_substeps():
+    core = gym.make("CiliaWalker2D-v0", physics_dt=0.005, scheme="euler").unwrapped.core
+    assert (core.config.physics_dt, core.config.n_substeps, core.dt) == (0.005, 20, 0.01)
+    with pytest.raises(ValueError, match="the core picks the step"):
+        _ = Walker2DConfig().n_substeps
+
+
+def test_the_default_step_does_not_diverge_in_the_stress_run():
+    assert _stress_divergences() == 0
+    assert _stress_divergences(nudges=True) == 0
 
 
 def _swarm_rejection(**kwargs) -> str:

@@ -157,7 +157,7 @@ def test_out_of_range_actions_are_clipped(env_id):
     [
         ({"gamm_max": 3.0}, TypeError, "gamm_max"),
         ({"gamma_max": -1.0}, ValueError, "gamma_max"),
-        ({"control_dt": 0.0123}, ValueError, "multiple"),
+        ({"control_dt": 0.0123, "physics_dt": 0.005}, ValueError, "multiple"),
         ({"design": "nope"}, ValueError, "design"),
         ({"init": "x"}, ValueError, "init"),
         ({"task": "fly"}, ValueError, "task"),
