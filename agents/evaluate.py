@@ -48,6 +48,8 @@ from agents.train import algorithm_class, limit_threads
 from agents.wrappers import RepeatedActions, action_repeat_of
 from cilia_envs.schedules import Constant, PulseTrain, QuenchTrain, Ramp
 
+#: The env arguments that choose the engine (scheme and step), not the task.
+ENGINE_KEYS = ("scheme", "physics_dt")
 #: Seed of the selection episodes of the sweeps (disjoint from the protocol's and training's).
 SELECTION_SEED = 2_000_000
 #: Columns of the printed table: measure and heading.
@@ -165,17 +167,33 @@ GROUP_KINDS = {
 }
 
 
+def _task_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The env arguments without the engine's."""
+    return {k: v for k, v in dict(env_kwargs).items() if k not in ENGINE_KEYS}
+
+
+def engine_of(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The engine an env steps with these arguments: its config's :data:`ENGINE_KEYS`."""
+    env = gym.make(env_id, **dict(env_kwargs))
+    config = env.unwrapped.config
+    env.close()
+    return {key: getattr(config, key) for key in ENGINE_KEYS if hasattr(config, key)}
+
+
 def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> PolicyFactory:
     """The deterministic policy of a run folder's final model.
 
     It holds each action as many control intervals as it was trained to
     (:class:`~agents.wrappers.ActionRepeat`).
+    The env arguments must be the training's, except the engine's (:data:`ENGINE_KEYS`): a
+    policy sees observations, not the scheme that integrated them, so a run trained on one
+    engine may be scored on another (the results record which, :func:`engine_of`).
     """
     args = yaml.safe_load((run / "args.yml").read_text())
-    if args["env"] != env_id or dict(args["env_kwargs"]) != dict(env_kwargs):
+    if args["env"] != env_id or _task_kwargs(args["env_kwargs"]) != _task_kwargs(env_kwargs):
         raise ValueError(
             f"{run} was trained on {args['env']} {args['env_kwargs']}, not "
-            f"{env_id} {dict(env_kwargs)}"
+            f"{env_id} {dict(env_kwargs)} (only {', '.join(ENGINE_KEYS)} may differ)"
         )
     model = algorithm_class(args["algo"]).load(run / "model.zip", device="cpu")
     repeat, observe_action, observe_mode = action_repeat_of(
@@ -242,6 +260,7 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
     return {
         "env_id": config.env_id,
         "env_kwargs": config.env_kwargs,
+        "engine": engine_of(config.env_id, config.env_kwargs),
         "protocol": vars(config.protocol),
         "selection": selection,
         "runs": [str(path) for path in config.runs],

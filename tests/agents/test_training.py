@@ -186,8 +186,13 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     np.testing.assert_equal(
         json.loads(out.read_text())["results"][0]["episodes"], result["episodes"]
     )
+    assert results["engine"] == {"scheme": "heun", "physics_dt": 0.01}  # the env's default
     with pytest.raises(ValueError, match="trained on"):
         evaluate.model_policy(folder, "CiliaWalker2D-v0", {"nudges": True})
+    # the engine may differ from the training's: the same policy, scored on other physics
+    euler = {**args["env_kwargs"], "scheme": "euler", "physics_dt": 0.005}
+    assert callable(evaluate.model_policy(folder, "CiliaWalker2D-v0", euler))
+    assert evaluate.engine_of("CiliaWalker2D-v0", euler) == {"scheme": "euler", "physics_dt": 0.005}
 
 
 def test_evaluate_script_scores_every_baseline_group(tmp_path):
