@@ -35,6 +35,7 @@ import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -78,9 +79,11 @@ def single_runner(env_id: str) -> Runner:
     return run
 
 
-def vector_runner(env_id: str, num_envs: int) -> Runner:
-    """``run(k)``: k steps of the native vector env (B = num_envs)."""
-    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+def vector_runner(env_id: str, num_envs: int, **env_kwargs: Any) -> Runner:
+    """``run(k)``: k steps of the native vector env (B = num_envs) made with ``env_kwargs``."""
+    vec = gym.make_vec(
+        env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **env_kwargs
+    )
     vec.reset(seed=0)
     actions = np.zeros((num_envs, *vec.single_action_space.shape), np.float32)
 
