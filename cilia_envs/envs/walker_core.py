@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -169,6 +170,8 @@ class WalkerCore(EnvCore):
             raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
         self.config = config  # the scene methods read it; the step is resolved below
         self.n_envs = n = int(n_envs)
+        self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
+        self._early_helper = self._spawn_helper_if_cold()
         self.design = get_design(config.design)
         self.maps = self._resolve_maps(config.vibration, self.preset_map())
         self.time_unit_s = self.maps[0].time_unit_s
@@ -199,7 +202,6 @@ class WalkerCore(EnvCore):
         check_contact_stability(self.solid, self.time_unit_s, config.gamma_max, speed_at)
         self._template = ActiveSolid(self.design, params[0], self.boundary)
         self.state = self.solid.initial_state(0, config.init)
-        self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
         self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
@@ -279,6 +281,17 @@ class WalkerCore(EnvCore):
         self._reward = self.out[:, self.columns.scalar("reward")]
         self._start_helper(args)
 
+    def _spawn_helper_if_cold(self) -> subprocess.Popen | None:
+        """A compile helper started now if nothing of this scene's calls is cached (cold start).
+
+        It starts up while this process builds the scene; :meth:`_start_helper` hands it its
+        jobs (``compile_ahead.spawn``): on the track that took a second off the first step.
+        """
+        finish = interval_functions(self.dim, self.task.code).finish
+        if compile_ahead.likely_cold(finish):
+            return compile_ahead.spawn((compiled.__name__,))
+        return None
+
     def _start_helper(self, kernel_args: tuple) -> None:
         """On a cold start, share the compilation with a helper process (``compile_ahead``).
 
@@ -304,7 +317,8 @@ class WalkerCore(EnvCore):
             ),
             (spec(attribute="finish"), self._finish_args(np.ones(n, dtype=bool))),
         ]
-        self._helper = compile_ahead.start(calls)
+        self._helper = compile_ahead.start(calls, self._early_helper)
+        self._early_helper = None
         if self._helper is not None:
             compile_ahead.compile_now(self.solid.kernel, kernel_args)
 

@@ -23,10 +23,16 @@ No helper is started (the kernel compiles here on first use) when:
 
 The cache check reads numba's cache index (``Dispatcher._cache``, numba 0.68's layout); any
 error there counts as "cached" and starts nothing.
+
+A scene that knows early that its start is cold (:func:`likely_cold`: no cache index at all)
+starts the helper with :func:`spawn` before it has built the arguments, and :func:`start` hands
+it the jobs later: the helper's own start-up (Python, numba's set-up) then overlaps the
+scene's construction instead of following it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import pickle
@@ -131,13 +137,66 @@ def enabled() -> bool:
 Job = tuple[KernelSpec, Sequence[object]]
 
 
-def start(jobs: Sequence[Job]) -> Pending | None:
-    """Start one helper compiling, in order, every function of ``jobs`` not yet available.
+def likely_cold(dispatcher: Any) -> bool:
+    """True when neither this process nor the cache holds any version of ``dispatcher``.
 
-    Returns the helper (wait for it before the first call of any of them), or None when none
-    was started (see the module docstring); the caller then simply calls the functions.
+    A cheap early test (no argument types: whether the cache has an index file at all), for
+    :func:`spawn` before the arguments exist; :func:`start` still checks the exact types.
+    """
+    if dispatcher.overloads:
+        return False
+    try:
+        cache = dispatcher._cache
+        if not getattr(cache, "_enabled", False):
+            return False
+        return not os.path.exists(cache._cache_file._index_path)
+    except Exception:  # numba's internals moved: no early helper
+        return False
+
+
+def spawn(modules: Sequence[str] = ()) -> subprocess.Popen | None:
+    """Start a helper now, before its jobs are known; :func:`start` hands them to it.
+
+    The helper imports ``modules`` and pays numba's one-time set-up (its typing and target
+    contexts, LLVM: about half a second) while this process goes on building the scene. It
+    waits for its jobs on stdin; a helper that gets none (``start`` found everything cached,
+    or this process dropped it) exits. None when helpers are off (:func:`enabled`) or no
+    process could start.
     """
     if not enabled():
+        return None
+    root = str(Path(__file__).resolve().parents[2])  # the folder this cilia_envs lives in
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-m", "cilia_envs.physics.compile_ahead", *modules],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+    except OSError:  # no process could start: compile here
+        return None
+
+
+def _dismiss(process: subprocess.Popen | None) -> None:
+    """Send a spawned helper no jobs: it exits."""
+    if process is not None and process.stdin is not None:
+        with contextlib.suppress(OSError):
+            process.stdin.close()
+
+
+def start(jobs: Sequence[Job], process: subprocess.Popen | None = None) -> Pending | None:
+    """Have one helper compile, in order, every function of ``jobs`` not yet available.
+
+    ``process``: a helper from :func:`spawn` to hand the jobs to (dismissed if none are
+    needed); without one a helper is started here. Returns the helper (wait for it before the
+    first call of any of them), or None when none was started (see the module docstring); the
+    caller then simply calls the functions.
+    """
+    if not enabled():
+        _dismiss(process)
         return None
     needed = []
     for spec, args in jobs:
@@ -145,26 +204,17 @@ def start(jobs: Sequence[Job]) -> Pending | None:
         types = argument_types(dispatcher, args)
         if not _is_compiled_or_cached(dispatcher, types):
             needed.append((spec, types))
-    if not needed:
-        return None
     key = tuple(needed)
-    if key in _STARTED:  # a helper is compiling them already
-        return _STARTED[key]
-    root = str(Path(__file__).resolve().parents[2])  # the folder this cilia_envs lives in
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
+    if not needed or key in _STARTED:  # nothing to compile, or a helper has them already
+        _dismiss(process)
+        return _STARTED.get(key) if needed else None
+    process = process if process is not None else spawn()
+    if process is None or process.stdin is None:
+        return None
     try:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "cilia_envs.physics.compile_ahead"],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            env=env,
-        )
-        assert process.stdin is not None
         process.stdin.write(pickle.dumps(needed))
         process.stdin.close()
-    except OSError:  # no process could start: compile here
+    except OSError:  # the helper is gone: compile here
         return None
     pending = Pending(process)
     _STARTED[key] = pending
@@ -176,11 +226,24 @@ def compile_now(dispatcher: Any, args: Sequence[object]) -> None:
     dispatcher.compile(argument_types(dispatcher, args))
 
 
-def _main() -> int:
-    for spec, types in pickle.loads(sys.stdin.buffer.read()):
+def _warm_up() -> None:
+    """Pay numba's one-time set-up of a first compile on a throw-away function (not cached)."""
+    from numba import njit
+
+    njit(lambda x: x + 1)(1)
+
+
+def _main(modules: Sequence[str]) -> int:
+    for module in modules:
+        importlib.import_module(module)
+    _warm_up()
+    data = sys.stdin.buffer.read()
+    if not data:  # dismissed
+        return 0
+    for spec, types in pickle.loads(data):
         spec.dispatcher().compile(types)
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(_main())
+    raise SystemExit(_main(sys.argv[1:]))

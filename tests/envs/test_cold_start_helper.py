@@ -1,4 +1,8 @@
-"""A cold start with the compile helper gives the same steps as one without it."""
+"""A cold start with the compile helper gives the same steps as one without it.
+
+The walkers start theirs early (``compile_ahead.spawn`` at construction, the jobs handed over
+once the arguments exist); the cilium starts its own once it has them.
+"""
 
 from __future__ import annotations
 
@@ -18,7 +22,7 @@ import cilia_envs
 from cilia_envs.physics import compile_ahead
 started = []
 original = compile_ahead.start
-compile_ahead.start = lambda jobs: started.append(original(jobs)) or started[-1]
+compile_ahead.start = lambda *args: started.append(original(*args)) or started[-1]
 env = gym.make(sys.argv[1])
 obs = [env.reset(seed=3)[0].tolist()]
 for k in range(3):

@@ -56,11 +56,38 @@ def test_the_helper_compiles_what_this_process_then_loads_from_the_cache(probe_m
     assert compile_ahead.start([(KernelSpec(probe_module, "twice_plus_one"), (2.5,))]) is None
 
 
+def test_a_helper_spawned_early_gets_its_jobs_later(probe_module):
+    if not compile_ahead.enabled():
+        pytest.skip("one core: no helper is started")
+    spec = KernelSpec(probe_module, "twice_plus_one")
+    fn = spec.dispatcher()
+    assert compile_ahead.likely_cold(fn)  # no cache index yet
+    process = compile_ahead.spawn((probe_module,))  # it imports the module and warms up
+    pending = compile_ahead.start([(spec, (1.5,))], process)
+    assert pending.process is process
+    assert pending.wait(timeout=120)
+    assert not compile_ahead.likely_cold(fn)  # the helper wrote the index
+    compile_ahead.compile_now(fn, (1.5,))
+    (types,) = fn.overloads
+    assert fn.stats.cache_hits[types] == 1
+    # a spawned helper with nothing to do is dismissed: it exits cleanly, unused
+    idle = compile_ahead.spawn()
+    assert compile_ahead.start([(spec, (1.5,))], idle) is None
+    assert idle.wait(timeout=120) == 0
+
+
+def test_a_compiled_function_is_not_likely_cold(probe_module):
+    fn = KernelSpec(probe_module, "twice_plus_one").dispatcher()
+    fn(1.0)
+    assert not compile_ahead.likely_cold(fn)
+
+
 def test_nothing_starts_when_turned_off_or_for_a_compiled_function(probe_module, monkeypatch):
     spec = KernelSpec(probe_module, "twice_plus_one")
     monkeypatch.setenv(compile_ahead.ENABLE_VARIABLE, "0")
     assert not compile_ahead.enabled()
     assert compile_ahead.start([(spec, (1.0,))]) is None
+    assert compile_ahead.spawn() is None
     monkeypatch.setenv(compile_ahead.ENABLE_VARIABLE, "1")
     fn = spec.dispatcher()
     fn(1.0)  # compiled in this process
