@@ -154,14 +154,15 @@ def likely_cold(dispatcher: Any) -> bool:
         return False
 
 
-def spawn(modules: Sequence[str] = ()) -> subprocess.Popen | None:
+def spawn(modules: Sequence[str] = (), warm_up: bool = True) -> subprocess.Popen | None:
     """Start a helper now, before its jobs are known; :func:`start` hands them to it.
 
-    The helper imports ``modules`` and pays numba's one-time set-up (its typing and target
-    contexts, LLVM: about half a second) while this process goes on building the scene. It
-    waits for its jobs on stdin; a helper that gets none (``start`` found everything cached,
-    or this process dropped it) exits. None when helpers are off (:func:`enabled`) or no
-    process could start.
+    The helper imports ``modules`` and, with ``warm_up``, pays numba's one-time set-up (its
+    typing and target contexts, LLVM: about half a second) on a throw-away function while
+    this process goes on building the scene (without: its first job pays it, which is cheaper
+    when the jobs follow at once). It waits for its jobs on stdin; a helper that gets none
+    (``start`` found everything cached, or this process dropped it) exits. None when helpers
+    are off (:func:`enabled`) or no process could start.
     """
     if not enabled():
         return None
@@ -170,7 +171,13 @@ def spawn(modules: Sequence[str] = ()) -> subprocess.Popen | None:
     env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
     try:
         return subprocess.Popen(
-            [sys.executable, "-m", "cilia_envs.physics.compile_ahead", *modules],
+            [
+                sys.executable,
+                "-m",
+                "cilia_envs.physics.compile_ahead",
+                *(["--warm-up"] if warm_up else []),
+                *modules,
+            ],
             stdin=subprocess.PIPE,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
@@ -208,7 +215,7 @@ def start(jobs: Sequence[Job], process: subprocess.Popen | None = None) -> Pendi
     if not needed or key in _STARTED:  # nothing to compile, or a helper has them already
         _dismiss(process)
         return _STARTED.get(key) if needed else None
-    process = process if process is not None else spawn()
+    process = process if process is not None else spawn(warm_up=False)
     if process is None or process.stdin is None:
         return None
     try:
@@ -233,10 +240,12 @@ def _warm_up() -> None:
     njit(lambda x: x + 1)(1)
 
 
-def _main(modules: Sequence[str]) -> int:
-    for module in modules:
-        importlib.import_module(module)
-    _warm_up()
+def _main(argv: Sequence[str]) -> int:
+    for module in argv:
+        if module != "--warm-up":
+            importlib.import_module(module)
+    if "--warm-up" in argv:
+        _warm_up()
     data = sys.stdin.buffer.read()
     if not data:  # dismissed
         return 0
