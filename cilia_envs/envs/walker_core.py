@@ -16,7 +16,7 @@ import dataclasses
 import functools
 import math
 import subprocess
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -189,12 +189,7 @@ class WalkerCore(EnvCore):
             return [float(np.max(m.controls(gamma)[0])) + max_force for m in self.maps]
 
         if config.physics_dt is None:
-            # the contact limit does not depend on the probe's step (any small one will do)
-            probe = ActiveSolid(self.design, self._engine_params(config, 1e-6), self.boundary)
-            step = default_physics_dt(
-                probe, self.time_unit_s, config.control_dt, config.gamma_max, speed_at
-            )
-            self.config = config = dataclasses.replace(config, physics_dt=step)
+            self.config = config = self._with_default_step(config, speed_at)
         self.dt = config.physics_dt / self.time_unit_s
         params = self._engine_params(config, self.dt)
         self.solid = ActiveSolid(self.design, params, self.boundary)
@@ -214,6 +209,17 @@ class WalkerCore(EnvCore):
         self._bounds = self.observation_bounds()
         self._obs = np.zeros((n, self._bounds[0].size), dtype=np.float32)
         self._set_up_compiled()
+
+    def _with_default_step(
+        self, config: WalkerConfig, speed_at: Callable[[float], list[float]]
+    ) -> WalkerConfig:
+        """``config`` with this scene's default step (:func:`default_physics_dt`)."""
+        # the contact limit does not depend on the probe's step (any small one will do)
+        probe = ActiveSolid(self.design, self._engine_params(config, 1e-6), self.boundary)
+        step = default_physics_dt(
+            probe, self.time_unit_s, config.control_dt, config.gamma_max, speed_at
+        )
+        return dataclasses.replace(config, physics_dt=step)
 
     def _engine_params(self, config: WalkerConfig, dt: float) -> list[ActiveSolidParams]:
         """The engine's parameters of every sub-env's map at step ``dt`` (model time units)."""
