@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import subprocess
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -171,7 +170,10 @@ class WalkerCore(EnvCore):
         self.config = config  # the scene methods read it; the step is resolved below
         self.n_envs = n = int(n_envs)
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
-        self._early_helper = self._spawn_helper_if_cold()
+        # a cold start's helper starts up while the scene is built (_start_helper hands it the jobs)
+        self._early_helper = compile_ahead.spawn_if_cold(
+            interval_functions(self.dim, self.task.code).finish, (compiled.__name__,)
+        )
         self.design = get_design(config.design)
         self.maps = self._resolve_maps(config.vibration, self.preset_map())
         self.time_unit_s = self.maps[0].time_unit_s
@@ -286,17 +288,6 @@ class WalkerCore(EnvCore):
         self._kernel = functools.partial(self.solid.kernel, *args)
         self._reward = self.out[:, self.columns.scalar("reward")]
         self._start_helper(args)
-
-    def _spawn_helper_if_cold(self) -> subprocess.Popen | None:
-        """A compile helper started now if nothing of this scene's calls is cached (cold start).
-
-        It starts up while this process builds the scene; :meth:`_start_helper` hands it its
-        jobs (``compile_ahead.spawn``): on the track that took a second off the first step.
-        """
-        finish = interval_functions(self.dim, self.task.code).finish
-        if compile_ahead.likely_cold(finish):
-            return compile_ahead.spawn((compiled.__name__,))
-        return None
 
     def _start_helper(self, kernel_args: tuple) -> None:
         """On a cold start, share the compilation with a helper process (``compile_ahead``).

@@ -187,6 +187,14 @@ def spawn(modules: Sequence[str] = (), warm_up: bool = True) -> subprocess.Popen
         return None
 
 
+def spawn_if_cold(dispatcher: Any, modules: Sequence[str] = ()) -> subprocess.Popen | None:
+    """:func:`spawn` a warmed-up helper if ``dispatcher`` is :func:`likely_cold`, else None.
+
+    For a scene to call first thing, with one of the functions its helper will compile.
+    """
+    return spawn(modules) if likely_cold(dispatcher) else None
+
+
 def _dismiss(process: subprocess.Popen | None) -> None:
     """Send a spawned helper no jobs: it exits."""
     if process is not None and process.stdin is not None:

@@ -62,7 +62,8 @@ def test_a_helper_spawned_early_gets_its_jobs_later(probe_module):
     spec = KernelSpec(probe_module, "twice_plus_one")
     fn = spec.dispatcher()
     assert compile_ahead.likely_cold(fn)  # no cache index yet
-    process = compile_ahead.spawn((probe_module,))  # it imports the module and warms up
+    process = compile_ahead.spawn_if_cold(fn, (probe_module,))  # imports the module, warms up
+    assert process is not None
     pending = compile_ahead.start([(spec, (1.5,))], process)
     assert pending.process is process
     assert pending.wait(timeout=120)
@@ -80,6 +81,7 @@ def test_a_compiled_function_is_not_likely_cold(probe_module):
     fn = KernelSpec(probe_module, "twice_plus_one").dispatcher()
     fn(1.0)
     assert not compile_ahead.likely_cold(fn)
+    assert compile_ahead.spawn_if_cold(fn) is None  # nothing to start for a warm start
 
 
 def test_nothing_starts_when_turned_off_or_for_a_compiled_function(probe_module, monkeypatch):
