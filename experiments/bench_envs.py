@@ -64,10 +64,15 @@ def cartpole_runner() -> Runner:
     return run
 
 
-def single_runner(env_id: str) -> Runner:
-    """``run(k)``: k steps of ``gym.make(env_id)`` at Gamma = gamma_max / 2."""
+def single_runner(env_id: str, set_up: Callable[[Any], None] | None = None) -> Runner:
+    """``run(k)``: k steps of ``gym.make(env_id)`` at Gamma = gamma_max / 2.
+
+    ``set_up``: called with the env's core after the first reset.
+    """
     env = gym.make(env_id)
     env.reset(seed=0)
+    if set_up is not None:
+        set_up(env.unwrapped.core)
     action = np.zeros(env.action_space.shape, np.float32)
 
     def run(k):
@@ -247,10 +252,30 @@ def cilium_kernel_runner(env_id: str, num_envs: int) -> Runner:
     return run
 
 
+def cilium_no_physics_runner(env_id: str, num_envs: int) -> Runner:
+    """``gym.make(id)`` steps whose chain call runs zero chain steps: the env's own cost.
+
+    The chain kernel's cost depends on the chain's state (the friction solve in a stick or a
+    slip phase), so the env step minus a separately run kernel is the difference of two
+    numbers that drift apart by tens of us; with the chain call's step count set to 0 (the
+    core's private ``_n_substeps``, benchmark only) everything else the env does per step
+    runs as usual, the kernel's dispatch included.
+    """
+    if num_envs != 1:
+        raise ValueError("the no-physics runner times gym.make (num_envs 1)")
+
+    def no_chain_steps(core: Any) -> None:
+        core._n_substeps = 0
+
+    return single_runner(env_id, no_chain_steps)
+
+
 #: The raw-engine runner of each id (the walkers share the active-solid engine).
 ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
 #: The bare-kernel runner of each id.
 KERNELS = {"CiliaSingleCilium-v0": cilium_kernel_runner}
+#: The env step without its physics, where the kernel's cost depends on the state.
+NO_PHYSICS = {"CiliaSingleCilium-v0": cilium_no_physics_runner}
 
 
 def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -> dict:
@@ -267,6 +292,8 @@ def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -
             "CartPole-v1 gym.make": cartpole_runner(),
         }
         runners["kernel"] = KERNELS.get(env_id, kernel_runner)(env_id, 1)
+        if env_id in NO_PHYSICS:
+            runners["no physics"] = NO_PHYSICS[env_id](env_id, 1)
         calls = {name: n for name in runners}
         calls["CartPole-v1 gym.make"] = 20 * n
         for name, secs in interleaved(runners, calls, repeats).items():
@@ -325,6 +352,12 @@ def summary(res: dict) -> list[str]:
                 f"  {label}: {np.median(ref) * 1e6:.1f} us; overhead over it "
                 f"{np.median(over) * 1e6:.1f} us = {np.median(over / cart):.2f} "
                 "CartPole steps (median over rounds)"
+            )
+        if ("no physics", env_id, 1) in secs:
+            own = secs[("no physics", env_id, 1)]
+            lines.append(
+                f"  the env step with zero chain steps (its own cost): {np.median(own) * 1e6:.1f}"
+                f" us = {np.median(own / cart):.2f} CartPole steps (median over rounds)"
             )
         for b in sorted({r["B"] for r in res["rows"] if r["what"] == "vector env"}):
             v, e = secs[("vector env", env_id, b)], secs[("raw engine", env_id, b)]

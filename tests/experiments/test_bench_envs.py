@@ -6,6 +6,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 import cilia_envs
@@ -40,3 +41,18 @@ def test_smoke_run_reports_every_env():
     for row in res["rows"]:
         assert len(row["seconds"]) == 2
         assert row["rate"] == 1.0 / np.median(row["seconds"])
+    assert ("no physics", "CiliaSingleCilium-v0", 1) in kinds
+    assert any("zero chain steps" in line for line in lines)
+
+
+def test_the_no_physics_runner_steps_the_env_without_moving_the_chain():
+    # zero chain steps: the env's outputs are computed, the chain stays where it was
+    run = bench_envs.cilium_no_physics_runner("CiliaSingleCilium-v0", 1)
+    run(3)  # steps without error (the finish copes with an interval of no chain steps)
+    env = gym.make("CiliaSingleCilium-v0")
+    env.reset(seed=0)
+    core = env.unwrapped.core
+    core._n_substeps = 0
+    before = core.state.X.copy()
+    env.step(np.zeros(env.action_space.shape, np.float32))
+    np.testing.assert_array_equal(core.state.X, before)
