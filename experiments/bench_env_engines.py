@@ -27,11 +27,12 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import numpy as np
 
+from cilia_envs.envs.walker_core import SI_ENGINE
 from cilia_envs.run_info import git_commit, machine, package_versions
 from experiments.bench_envs import interleaved, vector_runner
 
 #: The engines compared: name -> walker-env kwargs (the default first: no kwargs).
-ENGINES = {"heun 10 ms (default)": {}, "euler 5 ms (old)": {"scheme": "euler", "physics_dt": 0.005}}
+ENGINES = {"heun 10 ms (default)": {}, "euler 5 ms (old)": SI_ENGINE}
 #: The old engine, the ratios' denominator.
 OLD = "euler 5 ms (old)"
 ENVS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0")

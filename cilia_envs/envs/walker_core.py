@@ -54,6 +54,10 @@ from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
 from cilia_envs.validation import check_positive
 
+#: The SI's scheme and step as walker-env kwargs (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms): the
+#: paper's simulations, and the walker envs' default before 0.2.
+SI_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
+
 
 @dataclass(frozen=True)
 class WalkerConfig:

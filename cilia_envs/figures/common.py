@@ -3,11 +3,12 @@
 ## Simulations
 :func:`run_walkers` runs the envs' walkers (``CiliaWalker1D-v0``'s 15 cm track,
 ``CiliaWalker2D-v0``'s 16 cm arena, the design's vibration preset) with the SI's engine,
-:data:`PAPER_ENGINE` (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms: the paper's simulations and the
-envs' engine until they moved to Heun at 10 ms, so the committed figures still reproduce)
-*passively*: each system at one constant Gamma, set through the vibration map
-(:mod:`cilia_envs.physics.vibration`) as a per-system drive and noise, all Gammas and repeats
-in one batch of the engine. The pose is recorded every 0.1 s (the envs' control interval).
+:data:`~cilia_envs.envs.walker_core.SI_ENGINE` (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms:
+the paper's simulations and the envs' engine until they moved to Heun at 10 ms, so the
+committed figures still reproduce) *passively*: each system at one constant Gamma, set
+through the vibration map (:mod:`cilia_envs.physics.vibration`) as a per-system drive and
+noise, all Gammas and repeats in one batch of the engine. The pose is recorded every 0.1 s
+(the envs' control interval).
 
 ## Velocities
 Poses go through the paper's tracking pipeline
@@ -58,8 +59,6 @@ from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.stats import SceneConfig
 
-#: The engine of :func:`run_walkers` (walker-env kwargs): the SI's scheme and step.
-PAPER_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
 #: Scenes of :func:`run_walkers`.
 WALKER_SCENES = ("track", "arena")
 #: Largest float64 record buffer per engine call (elements): bounds the memory of long runs.
@@ -145,6 +144,7 @@ def run_walkers(
     """
     from cilia_envs.envs.walker1d import Walker1DConfig, Walker1DCore
     from cilia_envs.envs.walker2d import Walker2DConfig, Walker2DCore
+    from cilia_envs.envs.walker_core import SI_ENGINE
 
     if scene not in WALKER_SCENES:
         raise ValueError(f"scene must be one of {WALKER_SCENES}, got {scene!r}")
@@ -153,10 +153,10 @@ def run_walkers(
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise ValueError(f"duration_s must be finite and > 0, got {duration_s!r}")
     if scene == "track":
-        config = Walker1DConfig(design=design, task="none", **PAPER_ENGINE)
+        config = Walker1DConfig(design=design, task="none", **SI_ENGINE)
         core = Walker1DCore(config, 1)
     else:
-        config = Walker2DConfig(design=design, task="none", **PAPER_ENGINE)
+        config = Walker2DConfig(design=design, task="none", **SI_ENGINE)
         core = Walker2DCore(config, 1)
     vibration = core.maps[0]
     gamma = np.repeat(np.asarray(gammas, dtype=np.float64), systems)
