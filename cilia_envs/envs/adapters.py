@@ -22,6 +22,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from cilia_envs.envs.core import EnvCore, checked_action, make_config
+from cilia_envs.envs.decisions import checked_levels
 from cilia_envs.rendering import HumanRendering
 
 
@@ -37,11 +38,26 @@ class _ConfigAttributes:
             return getattr(self.config, name)
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
-    def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-        """``action`` as a float array of ``shape`` (:func:`~cilia_envs.envs.core.checked_action`).
+    _core: EnvCore
 
-        The core rejects non-finite values and clips.
+    def _single_action_space(self) -> spaces.Space:
+        """``Discrete(k)`` with the core's ``gamma_levels``, else ``Box(-1, 1, (n_actions,))``."""
+        n_levels = getattr(self._core, "n_levels", 0)
+        if n_levels:
+            return spaces.Discrete(n_levels)
+        return spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+
+    def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+        """``action`` as a float array (:func:`~cilia_envs.envs.core.checked_action`).
+
+        ``shape`` is the action space's. Level indices (``gamma_levels``) become the
+        continuous actions of their Gamma, ``shape + (1,)``; the core rejects non-finite
+        values and clips.
         """
+        n_levels = getattr(self._core, "n_levels", 0)
+        if n_levels:
+            indices = checked_levels(action, shape, n_levels)
+            return self._core.actions_of_levels(indices.reshape(-1)).reshape(*shape, 1)
         return checked_action(action, shape)
 
 
@@ -61,7 +77,7 @@ class CoreEnv(_ConfigAttributes, HumanRendering, gym.Env):
         )
         self.config = self._core.config
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.config.control_dt}
-        self.action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self.action_space = self._single_action_space()
         self._action_shape = self.action_space.shape
         low, high = self._core.observation_bounds()
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
@@ -164,7 +180,7 @@ class CoreVectorEnv(_ConfigAttributes, VectorEnv):
             "autoreset_mode": mode,
             "render_fps": 1.0 / self.config.control_dt,
         }
-        self.single_action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self.single_action_space = self._single_action_space()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         low, high = self._core.observation_bounds()
         self.single_observation_space = spaces.Box(low, high, dtype=np.float32)

@@ -12,7 +12,8 @@ One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is thre
 3. ``_finish_interval``: pose, displacement and velocity over the interval, divergence, wall
    contact, the locomotion mode (the statistics' Schmitt trigger,
    :func:`~cilia_envs.analysis.modes.next_mode_2d` / ``next_mode_1d``), the trail, the task's
-   reward (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) and the float32 observation
+   reward (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) on the credited mode (the mode while
+   driven, :func:`~cilia_envs.envs.tasks.credited_mode`) and the float32 observation
    (``_observe_rows``), clipped.
 
 The first and the last are templates (with ``_observe_rows``): :func:`interval_functions`
@@ -42,6 +43,7 @@ from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
 from cilia_envs.envs import controls
 from cilia_envs.envs.tasks import (
     PYTHON_TASK,
+    credited_mode,
     task_info_value,
     task_interval,
     task_kernels,
@@ -319,7 +321,7 @@ def _finish_interval(
             b,
             out[b, 0],
             out[b, dim],
-            modes[b],
+            credited_mode(modes[b], drive),
             out[b, s0 + _TIME],
             active[b],
         )

@@ -52,7 +52,14 @@ ENV_FIELDS = {
 }
 #: The objects under a core whose arrays and generators a state holds (a part a core does not
 #: have is skipped: ``core.swarm`` is the plate env's swarm core).
-CORE_PARTS = ("core", "core.state", "core.task", "core.swarm", "core.swarm.state")
+CORE_PARTS = (
+    "core",
+    "core.state",
+    "core.task",
+    "core.mode_observer",
+    "core.swarm",
+    "core.swarm.state",
+)
 
 
 @dataclass(frozen=True)

@@ -76,6 +76,27 @@ def motion_matches(mode: NDArray[Any] | int, motion: NDArray[Any] | int) -> NDAr
 
 
 _TRANSLATION, _CW, _CCW = int(Mode.TRANSLATION), int(Mode.ROTATION_CW), int(Mode.ROTATION_CCW)
+_STATIC = int(Mode.STATIC)
+
+
+@njit(cache=True, inline="always")
+def credited_mode(mode, drive):  # pragma: no cover (compiled; tests/envs/test_tasks.py)
+    """The mode a mode task credits for an interval: ``mode`` if the plate drove it, else STATIC.
+
+    Below the vibration map's onset (``drive = a(Gamma) = 0``, Gamma <= 1 for the presets)
+    nothing drives the walker: it coasts to rest on its inertia for seconds (``M_e = 4 t0`` =
+    2 s) and the classifier, a Schmitt trigger, keeps the label of the motion it had. A parked
+    walker neither translates nor spins, so the built-in mode tasks reward, and the evaluation
+    counts (:func:`credited_modes`), a mode only over intervals with ``drive > 0``.
+    """
+    return mode if drive > 0.0 else _STATIC
+
+
+def credited_modes(modes: NDArray[Any], driven: NDArray[Any]) -> NDArray[np.int64]:
+    """:func:`credited_mode` elementwise, from ``info["mode"]`` and ``info["driven"]``."""
+    return np.where(np.asarray(driven, dtype=bool), np.asarray(modes), _STATIC).astype(np.int64)
+
+
 #: Modes a :class:`ModeSwitchTask` can command, in its one-hot order.
 COMMANDABLE_MODES = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
 _COMMANDABLE = np.array(COMMANDABLE_MODES, dtype=np.int64)
@@ -325,6 +346,9 @@ class Task:
         code: the compiled rule of :func:`task_interval`, or ``PYTHON_TASK`` for a task whose
             :meth:`step`, :meth:`observe` and :meth:`info` are NumPy code (a user's task).
         info_key: the ``info`` entry of a compiled task (an int, :func:`task_info_value`).
+        mode_classes: names of the classes of the classified mode the reward distinguishes
+            (empty for a task whose reward reads no mode); the env observes the class
+            (:mod:`~cilia_envs.envs.mode_observation`) and :meth:`mode_class` computes it.
 
     Attributes:
         state: ``(B, 2)`` per-sub-env state of a compiled task (set by :meth:`allocate`).
@@ -336,6 +360,7 @@ class Task:
     charged: ClassVar[bool] = False
     code: ClassVar[int] = PYTHON_TASK
     info_key: ClassVar[str | None] = None
+    mode_classes: ClassVar[tuple[str, ...]] = ()
 
     state: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
 
@@ -401,6 +426,18 @@ class Task:
     def info_of(self, b: int) -> dict[str, Any]:
         """Task entries of sub-env ``b``'s ``info``, as Python scalars."""
         return {k: v[b].item() for k, v in self.info().items()}
+
+    def mode_class(self, modes: NDArray[Any]) -> NDArray[np.int64]:
+        """``(B,)`` index in :attr:`mode_classes` of each classified :class:`Mode` (0: none)."""
+        return np.zeros(np.shape(modes), dtype=np.int64)
+
+    def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_] | None:
+        """``(B,)`` whether each walker did what is commanded (None: the task does not say).
+
+        The mode tasks' rule without its costs, on the credited mode (:func:`credited_mode`):
+        called before a due command changes, it is what the interval was rewarded for.
+        """
+        return None
 
 
 @dataclass
@@ -549,6 +586,17 @@ class ModeSwitchTask(CommandTask):
     n_commands: ClassVar[int] = len(COMMANDABLE_MODES)
     code: ClassVar[int] = MODES_TASK
     info_key: ClassVar[str | None] = "commanded_mode"
+    mode_classes: ClassVar[tuple[str, ...]] = ("other", "translation", "cw", "ccw")
+
+    def mode_class(self, modes: NDArray[Any]) -> NDArray[np.int64]:
+        """1 translation, 2 clockwise, 3 counter-clockwise rotation, 0 any other mode."""
+        modes = np.asarray(modes, dtype=np.int64)
+        commandable = (modes >= _FIRST_COMMANDABLE) & (modes < _FIRST_COMMANDABLE + 3)
+        return np.where(commandable, modes - _FIRST_COMMANDABLE + 1, 0)
+
+    def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """The credited mode is the commanded one."""
+        return credited_modes(modes, driven) == _COMMANDABLE[self.command]
 
     def info(self) -> dict[str, NDArray[Any]]:
         """``commanded_mode``: the commanded :class:`Mode` of each sub-env."""
@@ -583,6 +631,7 @@ class MotionSwitchTask(CommandTask):
     n_commands: ClassVar[int] = len(Motion)
     code: ClassVar[int] = MOTION_TASK
     info_key: ClassVar[str | None] = "commanded_motion"
+    mode_classes: ClassVar[tuple[str, ...]] = ("neither", "translate", "spin")
 
     hold_min_s: float = 150.0
     hold_max_s: float = 300.0
@@ -615,6 +664,14 @@ class MotionSwitchTask(CommandTask):
         """Switch to the other motion; the missing clock restarts."""
         super().on_due(b, rng)
         self.state[b, 2] = 0.0
+
+    def mode_class(self, modes: NDArray[Any]) -> NDArray[np.int64]:
+        """1 translating, 2 spinning in either sense, 0 neither (:func:`motion_of` + 1)."""
+        return motion_of(modes) + 1
+
+    def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """The credited mode does the commanded motion (:func:`motion_matches`)."""
+        return motion_matches(credited_modes(modes, driven), self.command)
 
     @property
     def missing_s(self) -> NDArray[np.float64]:

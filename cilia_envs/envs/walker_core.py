@@ -34,6 +34,8 @@ from cilia_envs.envs.compiled import (
     make_constants,
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
+from cilia_envs.envs.decisions import actions_of_levels, check_decision, check_gamma_levels
+from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import (
     check_contact_stability,
     checked_map_controls,
@@ -87,6 +89,16 @@ class WalkerConfig:
             10 ms is within its error of the converged rate (-4.0 ± 7.4 %, -2.7 ± 3.4 %) at
             1.1-1.2x the cost (``docs/accuracy.md``, "Arena, switching rates converged").
         observe_cilia: append every unit's active force to the observation.
+        observe_mode: append what a mode task's reward reads (the classified mode's class,
+            how long it has held, the last action, 1 s and 5 s averages of the speed and
+            rotation; :mod:`~cilia_envs.envs.mode_observation`); only tasks whose reward
+            reads a mode (:attr:`~cilia_envs.envs.tasks.Task.mode_classes`) have it. False
+            gives the observation of 0.2 (the policies trained then).
+        gamma_levels: None (the Box action) or the Gamma values of a ``Discrete(k)`` action
+            (:mod:`~cilia_envs.envs.decisions`; each in ``[0, gamma_max]``, not with nudges).
+        decision_steps: control intervals one ``step`` holds its action for (>= 1).
+        decision_reward: a decision's reward, the ``"mean"`` (default) or ``"sum"`` of its
+            intervals' rewards.
         task: ``"default"``, a task name or a :class:`~cilia_envs.envs.tasks.Task`.
         gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
@@ -111,6 +123,10 @@ class WalkerConfig:
     init: str = "random"
     vibration: GammaMap | Sequence[GammaMap] | None = None
     trail_length: int = 100
+    observe_mode: bool = True
+    gamma_levels: Sequence[float] | None = None
+    decision_steps: int = 1
+    decision_reward: str = "mean"
 
     def __post_init__(self) -> None:
         get_design(self.design)
@@ -121,9 +137,12 @@ class WalkerConfig:
             check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
         for name in ("gamma_cost", "nudge_cost"):
             check_positive(name, getattr(self, name), allow_zero=True)
-        for name in ("nudges", "observe_cilia"):
+        for name in ("nudges", "observe_cilia", "observe_mode"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
+        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
+        check_decision(self.decision_steps, self.decision_reward)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
         if not isinstance(self.trail_length, int) or self.trail_length < 0:
@@ -205,6 +224,20 @@ class WalkerCore(EnvCore):
         self.state = self.solid.initial_state(0, config.init)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
+        self.n_levels = len(config.gamma_levels or ())
+        self._levels = np.array(config.gamma_levels or (), dtype=np.float64)
+        self.mode_observer = (
+            ModeObserver(
+                n,
+                len(self.task.mode_classes),
+                self.n_actions,
+                config.control_dt,
+                self.speed_bound,
+                self.rate_bound if self.dim == 2 else self.speed_bound,
+            )
+            if config.observe_mode and self.task.mode_classes
+            else None
+        )
         self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
         self.columns = cols = Columns(self.dim)
         self.out = np.zeros((n, cols.size))
@@ -275,6 +308,13 @@ class WalkerCore(EnvCore):
         self._all = np.arange(n)
         self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
         self._terminated = np.zeros(n, dtype=bool)
+        self._decision_reward = np.zeros(n)
+        self._decision_terminated = np.zeros(n, dtype=bool)
+        self._decision_intervals = np.zeros(n, dtype=np.int64)
+        self._met_intervals = np.zeros(n, dtype=np.int64)
+        self._python_observation = (
+            self._python_task or cfg.observe_cilia or self.mode_observer is not None
+        )
         self._bind()
 
     def _bind(self) -> None:
@@ -499,6 +539,10 @@ class WalkerCore(EnvCore):
         low, high = self.pose_bounds()
         t_low, t_high = self.task.obs_bounds()
         parts_low, parts_high = [low, t_low], [high, t_high]
+        if self.mode_observer is not None:
+            m_low, m_high = self.mode_observer.bounds()
+            parts_low.append(m_low)
+            parts_high.append(m_high)
         if self.config.observe_cilia:
             k = self.design.n_units * self.dim
             parts_low.append(-np.ones(k))
@@ -530,6 +574,8 @@ class WalkerCore(EnvCore):
         self.trail[indices] = np.nan
         if self.trail.shape[1]:
             self.trail[indices, 0] = self.state.position[indices]
+        if self.mode_observer is not None:
+            self.mode_observer.reset(indices)
 
     def _write_observation(self, indices: NDArray[np.intp]) -> None:
         """The observation of ``indices`` from the current outputs (after a reset or restore)."""
@@ -542,6 +588,8 @@ class WalkerCore(EnvCore):
         parts = []
         if self._python_task:
             parts.append(self.task.observe(self.n_envs)[indices])
+        if self.mode_observer is not None:
+            parts.append(self.mode_observer.observation()[indices])
         if self.config.observe_cilia:
             parts.append(self._cilia_observation()[indices])
         if parts:
@@ -553,7 +601,7 @@ class WalkerCore(EnvCore):
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Advance every sub-env by one control interval; return rewards and terminations.
+        """Advance every sub-env by one decision (``decision_steps`` control intervals).
 
         Args:
             actions: ``(B, n_actions)`` float64; non-finite entries raise ``ValueError``,
@@ -561,16 +609,58 @@ class WalkerCore(EnvCore):
             active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
 
         Returns:
-            ``(reward, terminated)``, views overwritten by the next call (copy to keep them).
+            ``(reward, terminated)``, views overwritten by the next call (copy to keep them):
+            the interval's reward, or the mean (sum) over the decision's intervals
+            (:mod:`~cilia_envs.envs.decisions`); a sub-env that terminates ends its decision.
         """
         if self._helper is not None:
             self._await_helper()
+        cfg = self.config
+        if cfg.decision_steps == 1:
+            reward, terminated = self._interval(actions, active)
+        else:
+            reward, terminated = self._decision(actions, active, cfg.decision_steps)
+        if self._python_observation:
+            self._write_python_observation(self._all)
+        return reward, terminated
+
+    def _decision(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_], k: int
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """``k`` intervals with the same actions; the decision's reward and terminations."""
+        total, terminated = self._decision_reward, self._decision_terminated
+        counted, met = self._decision_intervals, self._met_intervals
+        total[:], terminated[:], counted[:], met[:] = 0.0, False, 0, 0
+        live = active.copy()
+        for _ in range(k):
+            reward, ended = self._interval(actions, live, met)
+            total += reward
+            counted += live
+            terminated |= ended & live
+            live &= ~ended
+            if not live.any():
+                break
+        if self.config.decision_reward == "mean":
+            total /= np.maximum(counted, 1)
+        return total, terminated
+
+    def _interval(
+        self,
+        actions: NDArray[np.float64],
+        active: NDArray[np.bool_],
+        met: NDArray[np.int64] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """One control interval: controls, engine, outputs, task; adds to ``met`` if given."""
         bad = self._calls.prepare(*self._prepare_args(actions))
         _raise_if_not_finite(bad, actions)
         if not self._vibration_table:
             self._python_controls()
         self._kernel()
         n_due = self._calls.finish(*self._finish_args(active))
+        if met is not None:  # before a due command changes: the interval's own command
+            hit = self.task.met(self.modes, self.drive > 0.0)
+            if hit is not None:
+                met += hit & active
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:
@@ -580,9 +670,25 @@ class WalkerCore(EnvCore):
             reward, terminated = self.task.step(self, active)
             self._reward += np.where(active, reward, 0.0)
             self._terminated |= terminated
-        if self._python_task or self.config.observe_cilia:
-            self._write_python_observation(self._all)
+        if self.mode_observer is not None:
+            self._observe_mode(actions)
         return self._reward, self._terminated
+
+    def _observe_mode(self, actions: NDArray[np.float64]) -> None:
+        """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
+        applied = np.empty((self.n_envs, self.n_actions))
+        applied[:, 0] = self.gamma / self.config.gamma_max
+        applied[:, 1:] = np.clip(actions[:, 1:], -1.0, 1.0)
+        velocity = self.velocity
+        if self.dim == 2:
+            speed, rotation = np.hypot(velocity[:, 0], velocity[:, 1]), velocity[:, 2]
+        else:
+            speed, rotation = np.abs(velocity[:, 0]), velocity[:, 0]
+        self.mode_observer.update(self.task.mode_class(self.modes), applied, speed, rotation)
+
+    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.decisions`)."""
+        return actions_of_levels(indices, self._levels, self.config.gamma_max)
 
     def _python_controls(self) -> None:
         """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
@@ -617,8 +723,16 @@ class WalkerCore(EnvCore):
             "time": self.time_s.copy(),
             "wall_contact": self.wall_contact,
             "diverged": self.diverged,
+            "driven": self.drive > 0.0,
+            **self._decision_info(),
             **self.task.info(),
         }
+
+    def _decision_info(self) -> dict[str, NDArray[np.int64]]:
+        """``met_intervals`` of a decision of several intervals (mode tasks), else nothing."""
+        if self.config.decision_steps > 1 and self.task.mode_classes:
+            return {"met_intervals": self._met_intervals.copy()}
+        return {}
 
     def info(self, b: int) -> dict[str, Any]:
         """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
@@ -630,6 +744,8 @@ class WalkerCore(EnvCore):
             "time": row[at["time_s"]],
             "wall_contact": row[at["wall_contact"]] > 0.5,
             "diverged": row[at["diverged"]] > 0.5,
+            "driven": row[at["drive"]] > 0.0,
+            **{k: v[b].item() for k, v in self._decision_info().items()},
         }
         if self._python_task:
             info.update(self.task.info_of(b))

@@ -54,9 +54,10 @@ def replay(env_id: str, n_steps: int, seed: int, **kwargs):
     rng = np.random.default_rng(seed + 1)
     span = cfg.n_substeps * core.dt
     got, want = [], []
-    series = []
+    series, actions = [], []
     for _ in range(n_steps):
         action = rng.uniform(-1.3, 1.3, env.action_space.shape).astype(np.float32)
+        actions.append(action)
         a = np.clip(action.astype(np.float64), -1, 1)
         gamma = cfg.gamma_max * 0.5 * (a[0] + 1.0)
         drive, noise = core.maps[0].controls(np.array([gamma]))
@@ -80,6 +81,7 @@ def replay(env_id: str, n_steps: int, seed: int, **kwargs):
         want.append((state.y.copy(), velocity, gamma, bool(rec.contact[0, -1])))
         assert not term
     env.close()
+    env.actions = actions
     return env, got, want, series
 
 
@@ -95,13 +97,41 @@ def command_one_hot(info: dict, missing_s: float = 0.0, cap_s: float = 30.0) -> 
     return one_hot
 
 
-def commanded_indicator(mode: int, info: dict) -> float:
-    """The mode tasks' reward before costs, from the docstrings (not :func:`motion_matches`)."""
+def commanded_indicator(mode: int, info: dict, driven: bool = True) -> float:
+    """The mode tasks' reward before costs, from the docstrings (not :func:`motion_matches`).
+
+    A mode counts only over an interval the plate drove (``drive > 0``).
+    """
+    if not driven:
+        return 0.0
     if "commanded_motion" not in info:
         return float(mode == info["commanded_mode"])
     if info["commanded_motion"] == Motion.SPIN:
         return float(mode in (Mode.ROTATION_CW, Mode.ROTATION_CCW))
     return float(mode == Mode.TRANSLATION)
+
+
+def mode_block(modes, series, gammas, actions, task: str, control_dt: float) -> list[np.ndarray]:
+    """The mode observer's entries after each step, from its docstring (a slow loop)."""
+    classes = {
+        "modes": lambda m: {1: 1, 2: 2, 3: 2}.get(int(m), 0),
+        "modes_handed": lambda m: {1: 1, 2: 2, 3: 3}.get(int(m), 0),
+    }[task]
+    n_classes = 3 if task == "modes" else 4
+    alphas = [1.0 - np.exp(-control_dt / tau) for tau in (1.0, 5.0)]
+    held, last, averages, out = 0.0, -1, np.zeros(4), []
+    for m, (v, _), gamma, action in zip(modes, series, gammas, actions, strict=True):
+        c = classes(m)
+        held = held + control_dt if c == last else control_dt
+        last = c
+        speed, omega = np.hypot(v[0], v[1]), v[2]
+        for j, alpha in enumerate(alphas):
+            averages[j] += alpha * (speed - averages[j])
+            averages[2 + j] += alpha * (omega - averages[2 + j])
+        one_hot = np.eye(n_classes)[c]
+        applied = [gamma / 6.0, *np.clip(action[1:], -1, 1)]
+        out.append(np.concatenate([one_hot, [min(held, 30.0) / 30.0], applied, averages]))
+    return out
 
 
 @pytest.mark.parametrize(
@@ -122,12 +152,14 @@ def test_2d_step_equals_the_numpy_replay(nudges, task):
         leave=MODE_LEAVE,
     )
     radius = core.boundary.radius
+    gammas = [g for _, _, g, _ in want]
+    blocks = mode_block(modes, series, gammas, env.actions, task, core.config.control_dt)
     missing_s = 0.0  # the missing clock; the replay is shorter than any hold time
     assert len({(i.get("commanded_motion"), i.get("commanded_mode")) for _, _, i, _ in got}) == 1
     for k, ((obs, _, info, y), (y_ref, v, gamma, contact)) in enumerate(
         zip(got, want, strict=True)
     ):
-        met = commanded_indicator(modes[k], info) > 0
+        met = commanded_indicator(modes[k], info, series[k][1] > 0) > 0
         missing_s = 0.0 if met else missing_s + core.config.control_dt
         np.testing.assert_array_equal(y, y_ref)
         assert info["gamma"] == gamma
@@ -136,8 +168,13 @@ def test_2d_step_equals_the_numpy_replay(nudges, task):
         phi = y_ref[0, 2]
         pose = [y_ref[0, 0] / radius, y_ref[0, 1] / radius, np.cos(phi), np.sin(phi), *v]
         np.testing.assert_allclose(obs[:7], np.float32(pose), rtol=1e-6, atol=1e-7)
-        np.testing.assert_allclose(obs[7:], command_one_hot(info, missing_s), atol=1e-6)
+        task_obs = command_one_hot(info, missing_s)
+        np.testing.assert_allclose(obs[7 : 7 + task_obs.size], task_obs, atol=1e-6)
+        np.testing.assert_allclose(
+            obs[7 + task_obs.size :], blocks[k], rtol=2e-6, atol=1e-6, err_msg=f"step {k}"
+        )
     assert len({int(m) for m in modes}) >= 2  # the replay saw more than one mode
+    assert not all(s[1] > 0 for s in series)  # and undriven intervals (Gamma below onset)
 
 
 @pytest.mark.parametrize("task_class", [MotionSwitchTask, ModeSwitchTask])
@@ -155,7 +192,7 @@ def test_2d_reward_is_the_mode_indicator_minus_the_costs(task_class):
         cost = cfg.gamma_cost * info["gamma"] / cfg.gamma_max + cfg.nudge_cost * np.mean(
             action[1:] ** 2
         )
-        hit = commanded_indicator(info["mode"], previous)
+        hit = commanded_indicator(info["mode"], previous, info["driven"])
         assert reward == pytest.approx(hit - cost, abs=1e-12)
         hits.append(hit)
     assert 0 < sum(hits) < len(hits)  # both outcomes were checked

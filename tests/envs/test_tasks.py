@@ -85,15 +85,41 @@ def test_task_names_select_the_two_mode_tasks():
 def test_default_2d_task_observes_and_reports_the_commanded_motion():
     env = gym.make("CiliaWalker2D-v0")
     obs, info = env.reset(seed=3)
-    assert env.observation_space.shape == (10,)
+    # pose 7, task 3, mode block: 3 classes + clock + Gamma + 4 averages
+    assert env.observation_space.shape == (19,)
     assert obs[7:9].tolist() == [float(info["commanded_motion"] == m) for m in Motion]
     assert obs[9] == 0.0  # the missing clock starts at 0
+    assert obs[10:].tolist() == [1.0] + [0.0] * 8  # at rest: class "neither", nothing held
     assert "commanded_mode" not in info
     assert env.spec.max_episode_steps == 6000
     handed = gym.make("CiliaWalker2D-v0", task="modes_handed")
     obs, info = handed.reset(seed=3)
-    assert obs.shape == (10,)
+    assert obs.shape == (20,)  # four classes: other, translation, cw, ccw
     assert "commanded_mode" in info
+    before = gym.make("CiliaWalker2D-v0", observe_mode=False)
+    assert before.observation_space.shape == (10,)  # the observation of 0.2
+
+
+@pytest.mark.parametrize("task", ["modes", "modes_handed"])
+def test_a_parked_walker_earns_nothing_while_its_mode_keeps_the_label(task):
+    """Gamma = 0 after a translation: the body coasts, the classifier keeps TRANSLATION."""
+    env = gym.make("CiliaWalker2D-v0", task=task, init="aligned", gamma_cost=0.0)
+    _, info = env.reset(seed=0)
+    hold = np.array([0.0], np.float32)  # Gamma = 3: an aligned walker translates
+    for _ in range(50):
+        _, reward, _, _, info = env.step(hold)
+    assert info["mode"] == Mode.TRANSLATION
+    assert info["driven"]
+    parked = []
+    for _ in range(20):
+        obs, reward, _, _, info = env.step(np.array([-1.0], np.float32))  # Gamma = 0
+        parked.append((info["mode"], info["driven"], reward, obs[4:6]))
+    assert all(mode == Mode.TRANSLATION for mode, *_ in parked)  # the label stays
+    assert all(np.hypot(*v) > 0.05 for *_, v in parked[:5])  # and the body still coasts
+    assert all(not driven and reward == 0.0 for _, driven, reward, _ in parked)
+    _, reward, _, _, info = env.step(hold)  # driven again: credited again when commanded
+    assert info["driven"]
+    assert reward == float(env.unwrapped.core.task.met(np.array([info["mode"]]), [True])[0])
 
 
 def test_missing_clock_counts_up_while_the_command_is_missed_and_restarts_when_met():

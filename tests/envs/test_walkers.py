@@ -292,7 +292,7 @@ def test_mode_switch_task_changes_command_after_hold_and_charges_costs():
         assert reward == pytest.approx(float(info["mode"] == previous) - 0.5)
         previous = info["commanded_mode"]
     assert previous != first
-    assert obs[7:].sum() == 1.0
+    assert obs[7:10].sum() == 1.0  # the one-hot command
 
 
 def test_per_subenv_vibration_maps():

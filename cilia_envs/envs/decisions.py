@@ -1,0 +1,110 @@
+"""Gamma actions a learner can explore: discrete Gamma levels, decisions that hold k intervals.
+
+A Gamma protocol acts on the scale of seconds (a re-draw shakes the cilia for 1–3 s) while the
+walker envs' control interval is 0.1 s, and its good actions are a few distinct levels (stop,
+hold at 1.1 or 3, shake at 6; ``docs/envs/control.md``). Two env options make that the
+learner's action:
+
+* ``gamma_levels=(g_1, ..., g_k)``: the action is ``Discrete(k)``, action ``i`` applies
+  ``Gamma = g_i``. It is decoded to the continuous action ``a = 2 g_i / gamma_max - 1`` that
+  the Box action space would take (:func:`actions_of_levels`), so a level run replays the Box
+  run with those actions bit for bit. Levels do not combine with ``nudges=True`` (a nudge is
+  a continuous force: use the Box action).
+* ``decision_steps=k``: one ``step`` holds its action for k control intervals, in one env
+  call (the core loops its compiled interval; no Python wrapper per interval). The reward is
+  the mean over the k intervals (``decision_reward="mean"``, default) or their sum
+  (``"sum"``); observation and ``info`` are those after the last interval, and
+  ``info["met_intervals"]`` counts the decision's intervals in which the walker did what the
+  task commands (mode tasks). A decision stops early for a sub-env whose engine diverged.
+  ``max_episode_steps`` counts env steps (decisions), Gymnasium's rule: 600 s of the 2D env
+  at ``decision_steps=10`` is ``max_episode_steps=600``.
+
+Why the mean: a reward summed over 10 intervals makes PPO's value loss about 100x larger and
+SB3's joint gradient clip shrinks the policy's steps (a trial: flat for 6e5 decisions).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+#: How a decision's reward combines its intervals' rewards.
+DECISION_REWARDS = ("mean", "sum")
+
+
+def check_gamma_levels(
+    levels: Sequence[float] | None, gamma_max: float, nudges: bool
+) -> tuple[float, ...] | None:
+    """``levels`` as a tuple of floats, each in ``[0, gamma_max]``, distinct; None passes.
+
+    Raises:
+        ValueError: fewer than two levels, a non-finite or out-of-range level, a repeated
+            level, or levels together with ``nudges``.
+    """
+    if levels is None:
+        return None
+    if isinstance(levels, (str, bytes)) or not isinstance(levels, Sequence):
+        raise ValueError(f"gamma_levels must be a sequence of Gamma values, got {levels!r}")
+    try:
+        values = tuple(float(g) for g in levels)
+    except (TypeError, ValueError):
+        raise ValueError(f"gamma_levels must be real numbers, got {levels!r}") from None
+    if len(values) < 2:
+        raise ValueError(f"gamma_levels needs at least two levels, got {levels!r}")
+    bad = [g for g in values if not (math.isfinite(g) and 0.0 <= g <= gamma_max)]
+    if bad:
+        raise ValueError(
+            f"gamma_levels must lie in [0, gamma_max = {gamma_max:g}], got {bad} in {values}"
+        )
+    if len(set(values)) != len(values):
+        raise ValueError(f"gamma_levels must be distinct, got {values}")
+    if nudges:
+        raise ValueError(
+            "gamma_levels does not combine with nudges=True (a nudge is a continuous force "
+            "and torque): use the Box action with nudges, or levels without them"
+        )
+    return values
+
+
+def check_decision(decision_steps: Any, decision_reward: Any) -> None:
+    """``ValueError`` unless ``decision_steps`` is an int >= 1 and the reward rule is known."""
+    if (
+        isinstance(decision_steps, bool)
+        or not isinstance(decision_steps, (int, np.integer))
+        or decision_steps < 1
+    ):
+        raise ValueError(f"decision_steps must be an integer >= 1, got {decision_steps!r}")
+    if decision_reward not in DECISION_REWARDS:
+        raise ValueError(
+            f"decision_reward must be one of {DECISION_REWARDS}, got {decision_reward!r}"
+        )
+
+
+def actions_of_levels(
+    indices: NDArray[np.int64], levels: NDArray[np.float64], gamma_max: float
+) -> NDArray[np.float64]:
+    """``(B, 1)`` continuous actions ``2 g_i / gamma_max - 1`` of the level indices ``(B,)``."""
+    return (2.0 * levels[indices] / gamma_max - 1.0)[:, None]
+
+
+def checked_levels(action: Any, shape: tuple[int, ...], n_levels: int) -> NDArray[np.int64]:
+    """``action`` as level indices of ``shape``; ``ValueError`` naming a bad entry.
+
+    Integers (any integer dtype, or floats with integral values, as a policy's argmax may
+    come) in ``[0, n_levels)`` pass; other values, shapes or dtypes raise.
+    """
+    arr = np.asarray(action)
+    if arr.shape != shape:
+        raise ValueError(f"action must have shape {shape} (level indices), got {arr.shape}")
+    if arr.dtype.kind not in "iuf" or (
+        arr.dtype.kind == "f" and not np.all(np.isfinite(arr) & (arr == np.round(arr)))
+    ):
+        raise ValueError(f"action must be integer level indices in [0, {n_levels}), got {action!r}")
+    indices = arr.astype(np.int64)
+    if np.any((indices < 0) | (indices >= n_levels)):
+        raise ValueError(f"action must be level indices in [0, {n_levels}), got {action!r}")
+    return indices

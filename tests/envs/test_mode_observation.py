@@ -1,0 +1,56 @@
+"""The mode observer against its docstring's formulas (analytic sums, the clock's rule)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S, ModeObserver
+
+
+def observer(n: int = 2, n_actions: int = 1) -> ModeObserver:
+    return ModeObserver(n, 3, n_actions, 0.1, speed_bound=4.0, rate_bound=2.0)
+
+
+def test_constant_input_gives_the_geometric_sum_of_the_exponential_average():
+    obs = observer()
+    for _ in range(25):
+        obs.update(np.array([1, 2]), np.array([[0.5], [1.0]]), np.array([2.0, 0.5]), np.ones(2))
+    for j, tau in enumerate(AVERAGE_TAUS_S):
+        weight = 1.0 - math.exp(-0.1 * 25 / tau)  # 1 - (1 - alpha)^n, alpha = 1 - e^(-dt/tau)
+        np.testing.assert_allclose(obs.averages[:, j], [2.0 * weight, 0.5 * weight])
+        np.testing.assert_allclose(obs.averages[:, 2 + j], [weight, weight])
+    row = obs.observation()
+    np.testing.assert_array_equal(row[:, :3], [[0, 1, 0], [0, 0, 1]])
+    np.testing.assert_allclose(row[:, 3], 2.5 / CLOCK_CAP_S)  # 25 intervals of the same class
+    np.testing.assert_array_equal(row[:, 4], [0.5, 1.0])
+
+
+def test_the_clock_restarts_on_a_change_of_class_and_reads_one_past_the_cap():
+    obs = observer(1)
+    step = (np.array([[0.0]]), np.zeros(1), np.zeros(1))
+    for _ in range(3):
+        obs.update(np.array([1]), *step)
+    assert obs.held_s[0] == pytest.approx(0.3)
+    obs.update(np.array([2]), *step)
+    assert obs.held_s[0] == pytest.approx(0.1)
+    for _ in range(400):
+        obs.update(np.array([2]), *step)
+    assert obs.observation()[0, 3] == 1.0
+
+
+def test_reset_clears_only_the_given_rows_and_bounds_match_the_layout():
+    obs = observer(2, n_actions=4)
+    obs.update(np.array([1, 1]), np.full((2, 4), 0.5), np.ones(2), np.ones(2))
+    obs.reset(np.array([0]))
+    row = obs.observation()
+    np.testing.assert_array_equal(row[0], [1, 0, 0] + [0] * (1 + 4 + 4))
+    assert row[1, 1] == 1.0
+    low, high = obs.bounds()
+    assert low.shape == high.shape == (obs.n_obs,) == (3 + 1 + 4 + 4,)
+    np.testing.assert_array_equal(low[4:8], [0, -1, -1, -1])  # Gamma / gamma_max, nudges
+    np.testing.assert_array_equal(high[8:], [4.0, 4.0, 2.0, 2.0])
+    assert np.all(low[8:10] == 0.0)
+    assert np.all(low[10:] == -2.0)
