@@ -94,9 +94,13 @@ SWARM_ENGINE = {"scheme": "euler", "physics_dt": 0.001}
 #: The walker envs' engine when their scenarios were recorded (the default until Heun at 10 ms,
 #: issue 15): pinned, so they still replay the same numerics.
 WALKER_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
+#: The walker scenarios recorded before 0.3 pin ``observe_mode=False`` (the default since
+#: appends the mode block), so their observations replay the same bytes.
 #: The walker envs' engine since: Heun at the default step rule (10 ms, finer within the
 #: arena's contact limit; ``envs/stability.default_physics_dt``).
 HEUN_ENGINE = {"scheme": "heun"}
+#: Gamma levels of the scenarios with a Discrete action (the 2D recipe's, agents/hyperparams).
+LEVELS = (0.0, 1.1, 2.0, 3.0, 4.5, 6.0)
 
 #: name -> scenario. ``kind``: ``single`` (gym.make), ``vector`` (the native vector env,
 #: ``num_envs`` etc. in ``vector``), ``swarm`` (swarm_v0.parallel_env). ``resets``: step ->
@@ -111,7 +115,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=1,
         steps=80,
         resets={50: 7, 65: None},
-        kwargs=dict(vibration=BIDI, task="shuttle", **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=BIDI,
+            task="shuttle",
+            **WALKER_ENGINE,
+        ),
     ),
     "w1d_nudges_cilia": dict(
         kind="single",
@@ -120,6 +129,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=60,
         action_range=(0.2, 1.2),
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=BIDI,
             task="shuttle",
             nudges=True,
@@ -134,7 +144,14 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         id=W1,
         seed=3,
         steps=40,
-        kwargs=dict(vibration=ISO, task="none", design="square5", gamma_cost=0.0, **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="none",
+            design="square5",
+            gamma_cost=0.0,
+            **WALKER_ENGINE,
+        ),
     ),
     "w1d_python_task_map": dict(
         kind="single",
@@ -142,6 +159,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=4,
         steps=60,
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=WrappedMap(BIDI),
             task=NumpyShuttle(),
             nudges=True,
@@ -156,6 +174,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=120,
         action_range=(0.0, 1.2),
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=BIDI,
             task=ShuttleTask(dwell_s=0.3, reach=0.5),
             track_length_cm=5.0,
@@ -168,7 +187,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=1,
         steps=60,
         resets={40: 11},
-        kwargs=dict(vibration=ISO, task="modes_handed", **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            **WALKER_ENGINE,
+        ),
     ),
     "w2d_modes_fast_switch": dict(
         kind="single",
@@ -176,6 +200,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=2,
         steps=80,
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=ISO,
             nudges=True,
             task=ModeSwitchTask(hold_min_s=0.5, hold_max_s=1.5),
@@ -189,6 +214,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=80,
         action_range=(0.3, 1.2),
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=ISO,
             task="modes_handed",
             nudges=True,
@@ -205,6 +231,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=4,
         steps=40,
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=BIDI,
             task="none",
             design="bidirectional5",
@@ -218,6 +245,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=5,
         steps=20,
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=VibrationMap.isotropic(spacing_cm=0.3),
             task="modes_handed",
             design="square10",
@@ -230,7 +258,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         id=W2,
         seed=6,
         steps=40,
-        kwargs=dict(vibration=WrappedMap(ISO), task="modes_handed", nudges=True, **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=WrappedMap(ISO),
+            task="modes_handed",
+            nudges=True,
+            **WALKER_ENGINE,
+        ),
     ),
     "w1d_shuttle_heun": dict(
         kind="single",
@@ -238,14 +272,25 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=13,
         steps=60,
         resets={40: 17},
-        kwargs=dict(vibration=BIDI, task="shuttle", nudges=True, **HEUN_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=BIDI,
+            task="shuttle",
+            nudges=True,
+            **HEUN_ENGINE,
+        ),
     ),
     "w2d_motion_heun": dict(
         kind="single",
         id=W2,
         seed=13,
         steps=60,
-        kwargs=dict(vibration=VibrationMap.isotropic_erratic(), task="modes", **HEUN_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=VibrationMap.isotropic_erratic(),
+            task="modes",
+            **HEUN_ENGINE,
+        ),
     ),
     "vec_w2d_heun_nudges": dict(
         kind="vector",
@@ -253,7 +298,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=14,
         steps=30,
         vector=dict(num_envs=3, max_episode_steps=12, autoreset_mode="NextStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed", nudges=True, **HEUN_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            nudges=True,
+            **HEUN_ENGINE,
+        ),
     ),
     "cilium_shuttle": dict(
         kind="single",
@@ -277,7 +328,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=12,
         frames=(0, 5, 12),
         render_mode="rgb_array",
-        kwargs=dict(vibration=BIDI, task="shuttle", trail_length=8, **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=BIDI,
+            task="shuttle",
+            trail_length=8,
+            **WALKER_ENGINE,
+        ),
     ),
     "render_w2d": dict(
         kind="single",
@@ -287,7 +344,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         frames=(0, 5, 12),
         render_mode="rgb_array",
         kwargs=dict(
-            vibration=ISO, task="modes_handed", nudges=True, trail_length=8, **WALKER_ENGINE
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            nudges=True,
+            trail_length=8,
+            **WALKER_ENGINE,
         ),
     ),
     "render_cilium": dict(
@@ -306,6 +368,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=30,
         vector=dict(num_envs=3, max_episode_steps=7, autoreset_mode="NextStep"),
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=[BIDI, VibrationMap.bidirectional(), BIDI],
             task="shuttle",
             nudges=True,
@@ -318,7 +381,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=11,
         steps=25,
         vector=dict(num_envs=5, max_episode_steps=6, autoreset_mode="SameStep"),
-        kwargs=dict(vibration=BIDI, task="shuttle", observe_cilia=True, **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=BIDI,
+            task="shuttle",
+            observe_cilia=True,
+            **WALKER_ENGINE,
+        ),
     ),
     "vec_w2d_next_step_parallel": dict(
         kind="vector",
@@ -327,7 +396,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=25,
         vector=dict(num_envs=4, max_episode_steps=9, autoreset_mode="NextStep"),
         kwargs=dict(
-            vibration=ISO, task="modes_handed", nudges=True, observe_cilia=True, **WALKER_ENGINE
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            nudges=True,
+            observe_cilia=True,
+            **WALKER_ENGINE,
         ),
     ),
     "vec_w2d_same_step": dict(
@@ -336,7 +410,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=13,
         steps=25,
         vector=dict(num_envs=2, max_episode_steps=5, autoreset_mode="SameStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed", **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            **WALKER_ENGINE,
+        ),
     ),
     "vec_w2d_disabled": dict(
         kind="vector",
@@ -345,7 +424,12 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=20,
         resets={8: "mask", 16: "mask"},
         vector=dict(num_envs=3, max_episode_steps=4, autoreset_mode="Disabled"),
-        kwargs=dict(vibration=WrappedMap(ISO), task="none", **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=WrappedMap(ISO),
+            task="none",
+            **WALKER_ENGINE,
+        ),
     ),
     "vec_w2d_render": dict(
         kind="vector",
@@ -355,7 +439,13 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         frames=(0, 6),
         render_mode="rgb_array",
         vector=dict(num_envs=2, max_episode_steps=4, autoreset_mode="NextStep"),
-        kwargs=dict(vibration=ISO, task="modes_handed", trail_length=5, **WALKER_ENGINE),
+        kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
+            vibration=ISO,
+            task="modes_handed",
+            trail_length=5,
+            **WALKER_ENGINE,
+        ),
     ),
     "vec_cilium_next_step": dict(
         kind="vector",
@@ -372,6 +462,55 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         steps=10,
         vector=dict(num_envs=2, max_episode_steps=4, autoreset_mode="SameStep"),
         kwargs=dict(task="none", physics_dt=CIL_DT),
+    ),
+    "w2d_motion_observed": dict(
+        kind="single",
+        id=W2,
+        seed=22,
+        steps=60,
+        kwargs=dict(vibration=VibrationMap.isotropic_erratic(), task="modes", **HEUN_ENGINE),
+    ),
+    "w2d_levels_decisions": dict(
+        kind="single",
+        id=W2,
+        seed=23,
+        steps=20,
+        resets={12: 5},
+        kwargs=dict(
+            vibration=VibrationMap.isotropic_erratic(),
+            task="modes",
+            gamma_levels=LEVELS,
+            decision_steps=5,
+            **HEUN_ENGINE,
+        ),
+    ),
+    "w2d_handed_nudges_decisions": dict(
+        kind="single",
+        id=W2,
+        seed=24,
+        steps=20,
+        kwargs=dict(
+            vibration=ISO,
+            task="modes_handed",
+            nudges=True,
+            decision_steps=3,
+            decision_reward="sum",
+            **HEUN_ENGINE,
+        ),
+    ),
+    "vec_w2d_decisions_next_step": dict(
+        kind="vector",
+        id=W2,
+        seed=25,
+        steps=15,
+        vector=dict(num_envs=3, max_episode_steps=6, autoreset_mode="NextStep"),
+        kwargs=dict(
+            vibration=VibrationMap.isotropic_erratic(),
+            task="modes",
+            gamma_levels=LEVELS,
+            decision_steps=4,
+            **HEUN_ENGINE,
+        ),
     ),
     "swarm": dict(
         kind="swarm",
@@ -470,6 +609,9 @@ def _engine_state(core: Any) -> dict[str, np.ndarray]:
 
 def _actions(spec: dict[str, Any], shape: tuple[int, ...]) -> np.ndarray:
     rng = np.random.default_rng(1000 + spec["seed"])
+    if spec["kwargs"].get("gamma_levels"):  # a Discrete action: uniform level indices
+        n = len(spec["kwargs"]["gamma_levels"])
+        return rng.integers(0, n, (spec["steps"], *shape))
     low, high = spec.get("action_range", (-1.2, 1.2))
     return rng.uniform(low, high, (spec["steps"], *shape)).astype(np.float32)
 
