@@ -43,7 +43,7 @@ from agents.baselines import (
     sweep,
 )
 from agents.protocol import EvalProtocol, EvalResult, PolicyFactory, evaluate
-from agents.run_spec import parse_env_kwargs
+from agents.run_spec import DECISION_KEYS, parse_env_kwargs, trained_env_kwargs
 from agents.train import algorithm_class, limit_threads
 from agents.wrappers import RepeatedActions, action_repeat_of
 from cilia_envs.schedules import Constant, PulseTrain, QuenchTrain, Ramp
@@ -167,9 +167,35 @@ GROUP_KINDS = {
 }
 
 
+#: Env arguments a run brings to its evaluation: its observation and action (the run's own,
+#: whatever the evaluation's arguments say).
+POLICY_KEYS = ("observe_mode", "gamma_levels")
+
+
 def _task_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The env arguments without the engine's."""
-    return {k: v for k, v in dict(env_kwargs).items() if k not in ENGINE_KEYS}
+    """The env arguments without the engine's, the decisions' and the policy interface's."""
+    skip = (*ENGINE_KEYS, *DECISION_KEYS, *POLICY_KEYS)
+    return {k: v for k, v in dict(env_kwargs).items() if k not in skip}
+
+
+def run_env_kwargs(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The env arguments a run is scored with: the evaluation's, with the run's interface.
+
+    The run's :data:`POLICY_KEYS` (:func:`~agents.run_spec.trained_env_kwargs`), no
+    :data:`~agents.run_spec.DECISION_KEYS` (the protocol steps one interval at a time and the
+    policy holds its action, :func:`model_policy`), the rest the evaluation's, which must equal
+    the training's except the engine (:data:`ENGINE_KEYS`).
+    """
+    args = yaml.safe_load((run / "args.yml").read_text())
+    trained = trained_env_kwargs(run)
+    if args["env"] != env_id or _task_kwargs(trained) != _task_kwargs(env_kwargs):
+        raise ValueError(
+            f"{run} was trained on {args['env']} {trained}, not {env_id} {dict(env_kwargs)} "
+            f"(only {', '.join(ENGINE_KEYS + DECISION_KEYS + POLICY_KEYS)} may differ)"
+        )
+    interface = {k: trained[k] for k in POLICY_KEYS if k in trained}
+    kept = {k: v for k, v in dict(env_kwargs).items() if k not in DECISION_KEYS + POLICY_KEYS}
+    return {**kept, **interface}
 
 
 def engine_of(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
@@ -183,22 +209,20 @@ def engine_of(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
 def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> PolicyFactory:
     """The deterministic policy of a run folder's final model.
 
-    It holds each action as many control intervals as it was trained to
-    (:class:`~agents.wrappers.ActionRepeat`).
-    The env arguments must be the training's, except the engine's (:data:`ENGINE_KEYS`): a
-    policy sees observations, not the scheme that integrated them, so a run trained on one
-    engine may be scored on another (the results record which, :func:`engine_of`).
+    It holds each action as many control intervals as it was trained to: the env's
+    ``decision_steps`` times the :class:`~agents.wrappers.ActionRepeat` of its entry. The env
+    it is scored on is :func:`run_env_kwargs`'s: a policy sees observations, not the scheme
+    that integrated them, so a run trained on one engine may be scored on another (the results
+    record which, :func:`engine_of`), and a decision of k intervals is k steps of the env with
+    the action held (the same observations and rewards, ``tests/envs/test_decisions.py``).
     """
     args = yaml.safe_load((run / "args.yml").read_text())
-    if args["env"] != env_id or _task_kwargs(args["env_kwargs"]) != _task_kwargs(env_kwargs):
-        raise ValueError(
-            f"{run} was trained on {args['env']} {args['env_kwargs']}, not "
-            f"{env_id} {dict(env_kwargs)} (only {', '.join(ENGINE_KEYS)} may differ)"
-        )
+    run_env_kwargs(run, env_id, env_kwargs)  # the check
     model = algorithm_class(args["algo"]).load(run / "model.zip", device="cpu")
     repeat, observe_action, observe_mode = action_repeat_of(
         yaml.safe_load((run / "config.yml").read_text())[env_id]
     )
+    repeat *= int(trained_env_kwargs(run).get("decision_steps", 1))
 
     def act(obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
         return model.predict(obs, deterministic=True)[0]
@@ -254,7 +278,8 @@ def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
         args = yaml.safe_load((Path(path) / "args.yml").read_text())
         make = model_policy(Path(path), config.env_id, config.env_kwargs)
         name = run_name(args, Path(path).name)
-        result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
+        kwargs = run_env_kwargs(Path(path), config.env_id, config.env_kwargs)
+        result = evaluate(name, make, config.env_id, kwargs, config.protocol)
         results.append(replace(result, kind="learned"))
         log(format_row(results[-1]))
     return {

@@ -11,9 +11,11 @@ Per episode the protocol records (:data:`MEASURES`):
 
 * ``return``: the sum of the env's rewards;
 * ``commanded_fraction``: the fraction of control intervals spent doing what the task commands:
-  for the mode-switching task (2D) the classifier's mode equals the commanded mode of that
-  interval (this is the task's reward without its costs); for the shuttle task (1D) the walker
-  translates towards the commanded end;
+  for the mode-switching tasks (2D) the credited mode (the classifier's mode over an interval
+  the plate drove, ``info["driven"]``: a coasting walker below the map's onset does not count,
+  :func:`~cilia_envs.envs.tasks.credited_mode`) does the commanded mode or motion of that
+  interval (this is the task's reward without its costs); for the shuttle task (1D) the
+  credited mode is a translation towards the commanded end;
 * ``switches``: successful switches: for the mode-switching task, command changes after which the
   walker is in the newly commanded mode for at least ``success_hold_s`` seconds in a row before the
   command changes again; for the shuttle task, arrivals at the commanded end (each reverses the
@@ -49,7 +51,7 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import motion_matches
+from cilia_envs.envs.tasks import credited_modes, motion_matches
 from cilia_envs.validation import check_positive
 
 #: Per-episode measures, in the order tables list them.
@@ -101,6 +103,17 @@ class EvalProtocol:
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
         check_positive("success_hold_s", self.success_hold_s)
+
+
+def credited(info: Mapping[str, Any]) -> NDArray[np.int64]:
+    """The modes the tasks credit (:func:`~cilia_envs.envs.tasks.credited_modes`).
+
+    The walker envs' ``info["driven"]`` says whether the plate drove the interval; the single
+    cilium has no drive threshold (its mode is classified from its own motion) and no such key.
+    """
+    if "driven" not in info:
+        return np.asarray(info["mode"], dtype=np.int64)
+    return credited_modes(info["mode"], info["driven"])
 
 
 class _Meter:
@@ -176,7 +189,7 @@ class _ModesMeter(_Meter):
         self.delays: list[list[float]] = [[] for _ in range(n)]
 
     def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
-        return np.asarray(info["mode"]) == self.command
+        return credited(info) == self.command
 
     def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
         self.since_change += 1
@@ -209,7 +222,7 @@ class _MotionMeter(_ModesMeter):
     command_key = "commanded_motion"
 
     def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
-        return motion_matches(np.asarray(info["mode"]), self.command)
+        return motion_matches(credited(info), self.command)
 
 
 class _ShuttleMeter(_Meter):
@@ -229,7 +242,7 @@ class _ShuttleMeter(_Meter):
         position = np.asarray(obs[:, 0], dtype=np.float64)
         direction = np.sign(position - self.position)
         self.position = position.copy()
-        moving = np.asarray(info["mode"]) == Mode.TRANSLATION
+        moving = credited(info) == Mode.TRANSLATION
         return moving & (direction == self.command)
 
     def count(self, on_target: NDArray[np.bool_], changed: NDArray[np.bool_]) -> NDArray:
@@ -350,7 +363,7 @@ def _run_batch(
             trace.gamma.append(float(info["gamma"][0]))
             trace.mode.append(int(info["mode"][0]))
             trace.command.append(int(info[meter.command_key][0]) if meter.command_key else -1)
-            trace.actions.append([float(a) for a in actions[0]])
+            trace.actions.append([float(a) for a in np.atleast_1d(actions[0])])
             trace.position.append(float(obs[0, 0]))
         active &= ~(terminated | truncated)
         if not active.any():

@@ -18,6 +18,16 @@ from typing import Any
 
 import yaml
 
+#: Env arguments whose default changed in a release, with the value a run trained before that
+#: release ran with (its ``versions.yml`` names the package version): 0.3 appended the mode
+#: block to the observation (``observe_mode``).
+CHANGED_DEFAULTS: tuple[tuple[tuple[int, ...], dict[str, Any]], ...] = (
+    ((0, 3, 0), {"observe_mode": False}),
+)
+#: Env arguments of a run's decisions (how many intervals one action holds, how the reward of
+#: a decision is summed, an episode's length in decisions): the evaluation scores every policy
+#: at one interval per step and holds the action instead (:func:`trained_env_kwargs`).
+DECISION_KEYS = ("decision_steps", "decision_reward", "max_episode_steps")
 #: Folder of the hyperparameter files.
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 #: Zoo keys that are not constructor arguments and that :func:`load_hyperparams` interprets.
@@ -151,6 +161,35 @@ def load_hyperparams(
         algo_kwargs=entry,
         vec_env_wrapper=wrapper,
     )
+
+
+def _version_tuple(text: str) -> tuple[int, ...]:
+    """``"0.3.0"`` -> ``(0, 3, 0)``; a local or pre-release tail is ignored."""
+    parts = []
+    for piece in str(text).split(".")[:3]:
+        digits = "".join(c for c in piece if c.isdigit())
+        parts.append(int(digits) if digits else 0)
+    return tuple(parts)
+
+
+def trained_env_kwargs(run: Path | str) -> dict[str, Any]:
+    """The env arguments a run folder's policy was trained on, as today's env spells them.
+
+    ``args.yml``'s ``env_kwargs`` plus, for a run trained before a release that changed a
+    default (:data:`CHANGED_DEFAULTS`; the version from ``versions.yml``, a run without one
+    counts as older), the value that default had then.
+    """
+    run = Path(run)
+    args = yaml.safe_load((run / "args.yml").read_text())
+    kwargs = dict(args.get("env_kwargs") or {})
+    versions_file = run / "versions.yml"
+    recorded = yaml.safe_load(versions_file.read_text()) if versions_file.is_file() else {}
+    version = (recorded or {}).get("cilia_envs") or (recorded or {}).get("cilia-envs")
+    trained = _version_tuple(version) if version else (0,)
+    for release, old in CHANGED_DEFAULTS:
+        if trained < release:
+            kwargs = {**old, **kwargs}
+    return kwargs
 
 
 def parse_env_kwargs(items: list[str] | None) -> dict[str, Any]:

@@ -188,7 +188,7 @@ class RepeatedActions:
                 action=np.clip(last, -1.0, 1.0) if self.observe_action else None,
                 motion=motion_one_hot(np.asarray(info["mode"])) if self.observe_mode else None,
             )
-            self.held = np.asarray(self.act(obs, info), dtype=np.float32).reshape(len(obs), -1)
+            self.held = np.asarray(self.act(obs, info))  # (B, A) Box or (B,) level indices
         self.step += 1
         return self.held
 

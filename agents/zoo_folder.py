@@ -22,6 +22,11 @@ from pathlib import Path
 
 import yaml
 
+if __package__ in (None, ""):  # run as a script: make the repository root importable
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agents.run_spec import trained_env_kwargs
+
 #: Files a run folder must hold.
 RUN_FILES = ("model.zip", "config.yml", "args.yml")
 
@@ -55,7 +60,7 @@ def zoo_folder(runs: Sequence[Path], out: Path) -> list[Path]:
             "algo": algo,
             "env": env,
             "seed": args["seed"],
-            "env_kwargs": dict(args.get("env_kwargs") or {}),
+            "env_kwargs": trained_env_kwargs(run),  # with the defaults of its release
         }
         (saved / "args.yml").write_text(yaml.safe_dump(zoo_args))
         made.append(log_path)

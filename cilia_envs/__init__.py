@@ -9,6 +9,9 @@ submodule defines a cached kernel; importing a submodule runs this file first, s
 ``import cilia_envs.physics.kernels`` too.
 """
 
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _installed_version
+
 from gymnasium.envs.registration import register  # neither import loads numba
 
 from cilia_envs._cache import configure_numba_cache
@@ -16,7 +19,10 @@ from cilia_envs.errors import DependencyNotInstalled, SimulationDiverged
 
 configure_numba_cache()
 
-__version__ = "0.1.0"
+try:  # one source: pyproject.toml's version, as installed (docs/versioning.md)
+    __version__ = _installed_version("cilia-envs")
+except PackageNotFoundError:  # a checkout on sys.path that was never installed
+    __version__ = "0+unknown"
 
 #: Environment ids registered with Gymnasium by importing the package.
 ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0")

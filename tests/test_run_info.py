@@ -17,6 +17,16 @@ def test_versions_name_the_package_python_and_each_dependency():
     assert re.fullmatch(r"3\.\d+\.\d+", versions["python"])
 
 
+def test_the_version_is_pyprojects_and_the_changelog_has_its_section():
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    declared = tomllib.loads((root / "pyproject.toml").read_text())["project"]["version"]
+    assert cilia_envs.__version__ == declared  # single-sourced through the installed metadata
+    assert f"## {declared}" in (root / "CHANGELOG.md").read_text()
+
+
 def test_the_commit_is_this_checkouts_head_or_none():
     commit = run_info.git_commit()
     assert commit is None or re.fullmatch(r"[0-9a-f]{40}", commit)

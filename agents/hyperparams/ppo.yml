@@ -6,30 +6,36 @@
 # of the runs in docs/agents.md (under 30 minutes each on the shared 2-core machine).
 # A new env (e.g. CiliaSingleCilium-v0) is one more entry.
 
-# Translate or spin (task="modes", Gamma only). A command holds 1500-3000 control steps; a re-draw
-# (shake the cilia at the top of the range while the motion is wrong) takes 1-3 s. Each action
-# is held for 10 intervals (1 s, agents.wrappers.ActionRepeat): a new Gamma every 0.1 s averages
-# the exploration noise away and the policy never shakes (2e6 steps of plain PPO, with or without
-# gSDE, stayed at the open-loop level). gamma 0.98 per 1 s decision: a ~50 s horizon. n_timesteps
-# counts decisions (1e6 = 1e7 control intervals); 3e5 of them still scored at the open-loop level.
+# Translate or spin (task="modes", Gamma only), learned from scratch (no teacher, no warm start).
+# The env gives the learner what the trial of issue 26 found it needs:
+# * the observation shows what the reward reads (observe_mode, the default since 0.3: the
+#   classified mode, how long it has held, the last Gamma, 1 s / 5 s speed and rotation);
+# * Gamma is one of six levels (a Discrete action: stop, the vortex hold 1.1, 2, the
+#   translation hold 3, 4.5, the shake 6): a Gaussian head cannot represent the stop/shake mix
+#   a memoryless policy needs, and its noise on a continuous Gamma every 0.1 s averages away;
+# * each decision holds its level for 10 control intervals (1 s) inside one env call, rewarded
+#   by the mean of its intervals (a sum stalls PPO: ~100x the value loss, clipped gradients);
+#   600 decisions = the registered 600 s (max_episode_steps counts env steps, i.e. decisions).
+# gamma 0.98 per 1 s decision: a ~50 s horizon; ent_coef 0.01 keeps the shake explored (without
+# it one seed of three waited for a spontaneous switch). n_timesteps counts decisions.
 CiliaWalker2D-v0:
   n_envs: 32
   n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
-  vec_env_wrapper:
-    agents.wrappers.ActionRepeat:
-      repeat: 10
+  env_kwargs:
+    gamma_levels: [0.0, 1.1, 2.0, 3.0, 4.5, 6.0]
+    decision_steps: 10
+    max_episode_steps: 600
   n_steps: 64
   batch_size: 512
   n_epochs: 10
   gamma: 0.98
   gae_lambda: 0.95
   learning_rate: !!float 5e-4
-  ent_coef: 0.0
+  ent_coef: 0.01
   clip_range: 0.2
   policy_kwargs:
     net_arch: [64, 64]
-    log_std_init: 0.0
 
 # Shuttle between the ends of the track (Gamma only).
 # A start with action noise of std 1 (Gamma +- 3) keeps the walker disordered and learns

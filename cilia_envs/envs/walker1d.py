@@ -98,7 +98,11 @@ class CiliaWalker1DEnv(CoreEnv):
 
     ## Action Space
     ``Box(-1, 1, (1,) or (2,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
-    shape raise ``ValueError``.
+    shape raise ``ValueError``. ``gamma_levels=(g_1, ..., g_k)`` makes it ``Discrete(k)``
+    (Gamma ``g_i``; not with nudges) and ``decision_steps=k`` holds each action k intervals,
+    rewarded by the mean (or, ``decision_reward="sum"``, the sum) of theirs
+    (:mod:`~cilia_envs.envs.decisions`; ``max_episode_steps`` then counts decisions). The
+    shuttle reward reads no classified mode, so ``observe_mode`` adds nothing here.
 
     | Index | Action              | Mapping                           | Unit            |
     |-------|---------------------|-----------------------------------|-----------------|
@@ -156,7 +160,7 @@ class CiliaWalker1DEnv(CoreEnv):
 
     ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`: TRANSLATION,
     TRAPPED at a wall, STATIC elsewhere), ``time`` (s), ``wall_contact``, ``diverged``,
-    ``target_end`` (shuttle).
+    ``driven`` (the map's drive ``a(Gamma) > 0``), ``target_end`` (shuttle).
 
     ## Vectorized environment
     ``gym.make_vec("CiliaWalker1D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
@@ -201,6 +205,7 @@ class CiliaWalker1DEnv(CoreEnv):
       hand.
 
     ## Version History
+    - v0 (0.3): ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.
     - v0: initial version.
     """
 

@@ -121,7 +121,10 @@ class CiliaWalker2DEnv(CoreEnv):
 
     ## Action Space
     ``Box(-1, 1, (1,) or (4,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
-    shape raise ``ValueError``.
+    shape raise ``ValueError``. With ``gamma_levels=(g_1, ..., g_k)`` the action is
+    ``Discrete(k)``: action ``i`` applies ``Gamma = g_i`` (the Box action
+    ``2 g_i / gamma_max - 1``, the same bits; not with nudges). With ``decision_steps=k`` one
+    step holds its action for k control intervals (:mod:`~cilia_envs.envs.decisions`).
 
     | Index | Action                  | Mapping                               | Unit             |
     |-------|-------------------------|---------------------------------------|------------------|
@@ -140,18 +143,31 @@ class CiliaWalker2DEnv(CoreEnv):
     | 6     | ``omega`` over the last interval (rad per ``t0``)    | -w_b | w_b |
     | 7, 8  | modes task: commanded motion one-hot (translate, spin) | 0 | 1   |
     | 9     | modes task: time since the command was last met, / 30 s (capped) | 0 | 1 |
+    | 10-12 | ``observe_mode``: the classified motion one-hot (neither, translate, spin) | 0 | 1 |
+    | 13    | ``observe_mode``: how long that class has held, / 30 s (capped) | 0 | 1 |
+    | 14    | ``observe_mode``: the last Gamma / ``gamma_max`` (then the nudges) | 0 | 1 |
+    | 15-18 | ``observe_mode``: mean speed over 1 s and 5 s, mean ``omega`` over 1 s and 5 s | | |
     | ..    | ``observe_cilia``: each unit's lab-frame force ``(f_x, f_y)`` | -1 | 1 |
 
-    ``task="modes_handed"`` has three entries there (the one-hot translate, cw, ccw),
-    ``task="none"`` none. The bounds are twice the largest the controls sustain,
+    ``task="modes_handed"`` has three entries at 7-9 (the one-hot translate, cw, ccw) and four
+    classes (other, translation, cw, ccw), ``task="none"`` neither block. ``observe_mode``
+    (default True; :mod:`~cilia_envs.envs.mode_observation`) shows what the reward reads: the
+    classifier is a Schmitt trigger with memory, which one interval's velocity does not
+    reveal; ``observe_mode=False`` gives the observation of 0.2 (entries 0-9). The bounds are
+    twice the largest the controls sustain,
     ``v_b = 2 (a(gamma_max) + sqrt(2) force_max)``, ``w_b = 2 (a(gamma_max) omega_max +
     torque_max)`` (nudge terms only with nudges; ``omega_max = sum_i |r_i| / I``);
     observations are clipped to them.
 
     ## Rewards
-    ``task="modes"`` (default): 1 per interval while the walker translates (``info["mode"]``
-    is TRANSLATION) or spins (ROTATION_CW or ROTATION_CCW), as ``info["commanded_motion"]``
-    (a :class:`~cilia_envs.envs.tasks.Motion`) commands; the command flips after 150–300 s.
+    ``task="modes"`` (default): 1 per driven interval while the walker translates
+    (``info["mode"]`` is TRANSLATION) or spins (ROTATION_CW or ROTATION_CCW), as
+    ``info["commanded_motion"]`` (a :class:`~cilia_envs.envs.tasks.Motion`) commands; the
+    command flips after 150–300 s. *Driven* (``info["driven"]``): the map's drive
+    ``a(Gamma) > 0``, Gamma above the onset 1; below it the walker only coasts to rest on its
+    inertia while the classifier keeps the old label, and nothing is credited
+    (:func:`~cilia_envs.envs.tasks.credited_mode`). With ``decision_steps=k`` a step's reward is
+    the mean (``decision_reward="sum"``: the sum) of its intervals'.
     ``task="modes_handed"``: 1 while ``info["mode"]`` equals ``info["commanded_mode"]``
     (translation, cw or ccw), which changes to another mode after 20–40 s; Gamma cannot choose
     a handedness, so this task needs ``nudges=True`` (or ``observe_cilia=True`` to time
@@ -164,8 +180,9 @@ class CiliaWalker2DEnv(CoreEnv):
 
     ## Episode End
     Truncation after 6000 steps (600 s; registered ``max_episode_steps``; pass
-    ``max_episode_steps=1000`` to ``gym.make`` for the earlier 100 s). Termination only if
-    the engine detects a numerical divergence (``info["diverged"]``).
+    ``max_episode_steps=1000`` to ``gym.make`` for the earlier 100 s). ``max_episode_steps``
+    counts env steps: with ``decision_steps=10`` pass ``max_episode_steps=600`` for 600 s.
+    Termination only if the engine detects a numerical divergence (``info["diverged"]``).
 
     ## Arguments
     ``gym.make("CiliaWalker2D-v0", **kwargs)``; each kwarg is a field of
@@ -188,10 +205,14 @@ class CiliaWalker2DEnv(CoreEnv):
     | ``vibration`` | ``VibrationMap.isotropic_erratic()`` | the Gamma map |
     | ``arena_radius_cm`` | 8.0 | arena radius |
     | ``trail_length`` | 100 | rendered trail (steps; kept only with a ``render_mode``) |
+    | ``observe_mode`` | True | append the mode block (the Observation Space) |
+    | ``gamma_levels`` | None | Gamma values of a ``Discrete`` action |
+    | ``decision_steps`` / ``decision_reward`` | 1 / ``"mean"`` | intervals per step, their reward |
 
     ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`), ``time``
-    (s), ``wall_contact``, ``diverged``, ``commanded_motion`` (modes task) or
-    ``commanded_mode`` (modes_handed task).
+    (s), ``wall_contact``, ``diverged``, ``driven``, ``commanded_motion`` (modes task) or
+    ``commanded_mode`` (modes_handed task); with ``decision_steps > 1`` also
+    ``met_intervals``, the decision's intervals in the commanded mode.
 
     ## Vectorized environment
     ``gym.make_vec("CiliaWalker2D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
@@ -238,6 +259,9 @@ class CiliaWalker2DEnv(CoreEnv):
     - The nudge force and torque stand for the paper's hand "nudges" and "imposed twist".
 
     ## Version History
+    - v0 (0.3): the mode tasks credit only driven intervals (a parked walker earned reward);
+      the observation appends the mode block (``observe_mode=False``: 0.2's);
+      ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.
     - v0 (0.2): default task ``"modes"`` is translate-or-spin (was the handed three-mode task,
       now ``task="modes_handed"``), default map ``VibrationMap.isotropic_erratic()`` (was
       ``isotropic()``), episodes of 6000 steps (were 1000). The earlier dynamics are

@@ -277,3 +277,39 @@ def test_run_names_say_whether_a_run_was_warm_started():
     assert run_name(warm, "f") == expected
     clone = {**warm, "n_timesteps": 0}
     assert run_name(clone, "f") == "behaviour clone of shake-while-wrong (PPO policy, seed 2; f)"
+
+
+class _StopAndGo:
+    """Gamma 3 for 20 intervals, then 0 for 20 (a parked walker half of the time)."""
+
+    def __init__(self, venv):
+        self.n, self.t = venv.num_envs, 0
+
+    def __call__(self, obs, info):
+        self.t += 1
+        a = 0.0 if (self.t // 20) % 2 == 0 else -1.0
+        return np.full((self.n, 1), a, np.float32)
+
+
+def test_the_meter_counts_exactly_what_the_reward_credits():
+    """No costs: the return is the number of credited intervals, parked ones excluded."""
+    protocol = EvalProtocol(n_episodes=4, seed=7, batch=4)
+    kwargs = {"max_episode_steps": 300, "gamma_cost": 0.0, "init": "aligned"}
+    episodes, trace = run_episodes(_StopAndGo, "CiliaWalker2D-v0", kwargs, protocol)
+    np.testing.assert_allclose(episodes["return"], episodes["commanded_fraction"] * 300)
+    assert episodes["return"].max() > 0  # some intervals were credited
+    parked = np.array(trace.gamma) == 0.0
+    labelled = np.isin(trace.mode, [Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW])
+    assert np.any(parked & labelled)  # coasting intervals kept a label, and were not counted
+
+
+def test_an_undriven_interval_is_not_in_the_commanded_mode():
+    info = {
+        "commanded_motion": np.array([Motion.TRANSLATE] * 2),
+        "mode": np.array([Mode.TRANSLATION] * 2),
+        "gamma": np.array([0.5, 3.0]),
+        "driven": np.array([False, True]),
+    }
+    meter = METERS["modes"](2, 0.1, np.zeros((2, 10)), info, 1.0)
+    meter.update(np.zeros((2, 10)), np.zeros(2), info, np.ones(2, dtype=bool))
+    np.testing.assert_array_equal(meter.results()["commanded_fraction"], [0.0, 1.0])

@@ -44,9 +44,10 @@ def test_every_file_has_ppo_and_sac_entries_for_the_walkers():
 
 @pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
 def test_entries_load_and_split(path, algo, env_id):
+    entry_kwargs = read_file(path)[env_id].get("env_kwargs", {})
     spec = load_hyperparams(algo, env_id, path, env_kwargs={"nudges": True}, n_timesteps=10)
     assert spec.n_timesteps == 10
-    assert spec.env_kwargs == {"nudges": True}
+    assert spec.env_kwargs == {**entry_kwargs, "nudges": True}  # the command line's win
     assert spec.n_envs >= 1
     assert not set(RUN_KEYS) & set(spec.algo_kwargs)
     assert yaml.safe_load(yaml.safe_dump(spec.to_yaml_dict()))[env_id]["n_envs"] == spec.n_envs
@@ -283,3 +284,41 @@ def test_a_vec_env_wrapper_entry_wraps_the_training_env(tmp_path):
     path.write_text(yaml.safe_dump({"A-v0": {"n_timesteps": 1, "vec_env_wrapper": [1, 2]}}))
     with pytest.raises(ValueError, match="vec_env_wrapper"):
         load_hyperparams("ppo", "A-v0", path)
+
+
+def _run_folder(tmp_path, version, env_kwargs, env="CiliaWalker2D-v0"):
+    run = tmp_path / f"run_{version}"
+    run.mkdir()
+    args = {"algo": "ppo", "env": env, "seed": 0, "env_kwargs": env_kwargs}
+    (run / "args.yml").write_text(yaml.safe_dump(args))
+    if version is not None:
+        (run / "versions.yml").write_text(yaml.safe_dump({"cilia_envs": version}))
+    return run
+
+
+def test_a_run_trained_before_a_changed_default_is_scored_with_the_old_one(tmp_path):
+    from agents.run_spec import trained_env_kwargs
+
+    assert trained_env_kwargs(_run_folder(tmp_path, "0.1.0", {})) == {"observe_mode": False}
+    assert trained_env_kwargs(_run_folder(tmp_path, None, {"nudges": True})) == {
+        "observe_mode": False,
+        "nudges": True,
+    }
+    given = {"observe_mode": True, "decision_steps": 10}
+    assert trained_env_kwargs(_run_folder(tmp_path, "0.2.9", given)) == given  # as recorded
+    assert trained_env_kwargs(_run_folder(tmp_path, "0.3.0", {})) == {}
+
+
+def test_a_run_is_scored_with_its_interface_and_one_interval_per_step(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from agents.evaluate import run_env_kwargs
+
+    levels = [0.0, 3.0, 6.0]
+    trained = {"gamma_levels": levels, "decision_steps": 10, "max_episode_steps": 600}
+    run = _run_folder(tmp_path, "0.3.0", trained)
+    kwargs = run_env_kwargs(run, "CiliaWalker2D-v0", {"scheme": "euler", "physics_dt": 0.005})
+    assert kwargs == {"gamma_levels": levels, "scheme": "euler", "physics_dt": 0.005}
+    with pytest.raises(ValueError, match="was trained on"):
+        run_env_kwargs(run, "CiliaWalker2D-v0", {"gamma_cost": 0.5})
+    with pytest.raises(ValueError, match="was trained on"):
+        run_env_kwargs(run, "CiliaWalker1D-v0", {})
