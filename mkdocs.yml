@@ -76,6 +76,7 @@ nav:
   - Swarm (PettingZoo): swarm.md
   - Single cilium: cilium.md
   - Agents: agents.md
+  - Protocol model (MDP): protocol_model.md
   - Development: development.md
   - API reference:
       - cilia_envs.physics: api/physics.md
