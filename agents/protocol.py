@@ -414,3 +414,24 @@ def beats(a: EvalResult, b: EvalResult, measure: str = "return") -> bool:
     """Whether ``a``'s mean exceeds ``b``'s by more than the sum of both 95% half-widths."""
     sa, sb = a.summary[measure], b.summary[measure]
     return sa["mean"] - sb["mean"] > sa["ci95"] + sb["ci95"]
+
+
+def paired_difference(
+    a: Mapping[str, Any], b: Mapping[str, Any], measure: str = "commanded_fraction"
+) -> dict[str, float]:
+    """``a - b`` on the same episodes: the mean per-episode difference and its 95% interval.
+
+    ``a`` and ``b`` are :class:`EvalResult` dicts (``to_dict``, or the JSON of
+    :mod:`agents.evaluate`) scored under the same protocol (same seeds, same count), so the
+    episode-to-episode spread they share (the commands, the initial cilia) cancels: the
+    interval is the paired Student-t one, ``t_{0.975, n-1} s_d / sqrt(n)``.
+
+    Raises:
+        ValueError: the two were scored on other episodes.
+    """
+    if a["protocol"] != b["protocol"]:
+        raise ValueError(
+            f"a paired difference needs the same episodes, got {a['protocol']} and {b['protocol']}"
+        )
+    diff = np.asarray(a["episodes"][measure]) - np.asarray(b["episodes"][measure])
+    return summarize({measure: diff})[measure]

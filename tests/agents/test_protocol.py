@@ -313,3 +313,26 @@ def test_an_undriven_interval_is_not_in_the_commanded_mode():
     meter = METERS["modes"](2, 0.1, np.zeros((2, 10)), info, 1.0)
     meter.update(np.zeros((2, 10)), np.zeros(2), info, np.ones(2, dtype=bool))
     np.testing.assert_array_equal(meter.results()["commanded_fraction"], [0.0, 1.0])
+
+
+def test_the_paired_difference_is_scipys_paired_t_interval():
+    from scipy import stats
+
+    from agents.protocol import paired_difference
+
+    rng = np.random.default_rng(3)
+    base = rng.uniform(0.3, 0.9, 40)
+    a = {"protocol": {"seed": 1}, "episodes": {"commanded_fraction": base + 0.05}}
+    b = {
+        "protocol": {"seed": 1},
+        "episodes": {"commanded_fraction": base + rng.normal(0, 0.02, 40)},
+    }
+    got = paired_difference(a, b)
+    diff = np.asarray(a["episodes"]["commanded_fraction"]) - b["episodes"]["commanded_fraction"]
+    low, high = stats.ttest_rel(
+        a["episodes"]["commanded_fraction"], b["episodes"]["commanded_fraction"]
+    ).confidence_interval(0.95)
+    assert got["mean"] == pytest.approx(diff.mean())
+    assert got["ci95"] == pytest.approx((high - low) / 2)
+    with pytest.raises(ValueError, match="same episodes"):
+        paired_difference(a, {**b, "protocol": {"seed": 2}})
