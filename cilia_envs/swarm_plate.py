@@ -26,6 +26,9 @@ from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
 from cilia_envs.envs.core import EnvCore
+from cilia_envs.envs.decisions import actions_of_levels, check_decision, check_gamma_levels
+from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
+from cilia_envs.envs.tasks import credited_modes
 from cilia_envs.physics.designs import Design
 from cilia_envs.physics.vibration import GammaMap
 from cilia_envs.swarm import SwarmConfig, SwarmCore
@@ -33,6 +36,8 @@ from cilia_envs.validation import check_positive
 
 #: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
 PLATE_TASKS = ("spin_fraction", "none")
+#: Rewards of the spin_fraction task: 1 per interval in the band (default), or ``-|f - c|``.
+PLATE_REWARDS = ("band", "distance")
 #: Per-walker motion scores are clipped at this before they are averaged (observation 4, 5).
 SCORE_CAP = 3.0
 #: Names of the summary entries of the observation, in order (the task's entries follow).
@@ -51,6 +56,8 @@ SUMMARY = (
 )
 #: Names of the "spin_fraction" task's observation entries.
 TASK_OBS = ("commanded_fraction", "time_since_command")
+#: Names of the entries ``observe_mode`` appends (the task's reward state, after TASK_OBS).
+BAND_OBS = ("driven_spin_fraction", "in_band", "band_clock", "spin_fraction_1s", "spin_fraction_5s")
 
 
 @dataclass(frozen=True)
@@ -83,6 +90,13 @@ class SwarmPlateConfig:
             the evaluation's time-at-level; in [0, 1)).
         gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
+        reward: ``"band"`` (default since 0.3): 1 per interval in the band, the measure the
+            evaluation reports; ``"distance"``: ``-|f - c|`` (0.2's).
+        observe_mode: append the task's reward state (:data:`BAND_OBS`; the spin_fraction
+            task only). False gives the observation of 0.2.
+        gamma_levels / decision_steps / decision_reward: a ``Discrete`` Gamma action and
+            decisions of several intervals, as the walker envs'
+            (:mod:`~cilia_envs.envs.decisions`).
     """
 
     n_walkers: int = 10
@@ -105,11 +119,23 @@ class SwarmPlateConfig:
     band: float = 0.1
     gamma_cost: float = 0.01
     nudge_cost: float = 0.05
+    reward: str = "band"
+    observe_mode: bool = True
+    gamma_levels: Sequence[float] | None = None
+    decision_steps: int = 1
+    decision_reward: str = "mean"
 
     def __post_init__(self) -> None:
         self.swarm_config()  # the scene's fields: SwarmConfig's checks and messages
         if self.task not in PLATE_TASKS:
             raise ValueError(f"task must be one of {PLATE_TASKS}, got {self.task!r}")
+        if self.reward not in PLATE_REWARDS:
+            raise ValueError(f"reward must be one of {PLATE_REWARDS}, got {self.reward!r}")
+        if not isinstance(self.observe_mode, bool):
+            raise ValueError(f"observe_mode must be a bool, got {self.observe_mode!r}")
+        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
+        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
+        check_decision(self.decision_steps, self.decision_reward)
         levels = self.command_levels
         if not isinstance(levels, (tuple, list)) or len(levels) == 0:
             raise ValueError(
@@ -236,7 +262,11 @@ class PlateCore(EnvCore):
         self.swarm = SwarmCore(cfg.swarm_config(render), B)
         self.n_walkers = cfg.n_walkers
         self.n_actions = 4 if cfg.nudges else 1
-        self.n_task_obs = len(TASK_OBS) if cfg.task == "spin_fraction" else 0
+        self.n_levels = len(cfg.gamma_levels or ())
+        self._gamma_levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
+        commanded = cfg.task == "spin_fraction"
+        self.observes_band = commanded and cfg.observe_mode
+        self.n_task_obs = (len(TASK_OBS) + len(BAND_OBS) * self.observes_band) * commanded
         self._allocate_outputs(B, 2)
         self.summary = np.zeros((B, len(SUMMARY) - 1))
         self.command = np.zeros(B)
@@ -245,6 +275,11 @@ class PlateCore(EnvCore):
         self.spin_fraction = np.zeros(B)
         self.in_band = np.zeros(B, dtype=bool)
         self.reward = np.zeros(B)
+        self.driven = np.zeros(B, dtype=bool)
+        self.band_held_s = np.zeros(B)
+        self.spin_average = np.zeros((B, len(AVERAGE_TAUS_S)))
+        self.met_intervals = np.zeros(B, dtype=np.int64)
+        self._alpha = np.array([1.0 - math.exp(-cfg.control_dt / tau) for tau in AVERAGE_TAUS_S])
         self._levels = np.array(cfg.command_levels)
         self._bounds = self._make_bounds()
 
@@ -278,49 +313,88 @@ class PlateCore(EnvCore):
         self.diverged[indices] = False
         self.in_band[indices] = False
         self.reward[indices] = 0.0
+        self.band_held_s[indices] = 0.0
+        self.spin_average[indices] = 0.0
+        self.met_intervals[indices] = 0
         self._summarise(indices)
 
     def _hold(self, rng: np.random.Generator) -> int:
         least, most = self.config.hold_steps
         return int(rng.integers(least, most + 1))
 
+    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.envs.decisions`)."""
+        return actions_of_levels(indices, self._gamma_levels, self.config.gamma_max)
+
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """One interval of every arena; rewards against the command in force during it.
+        """One decision (``decision_steps`` intervals) of every arena; rewards and terminations.
 
-        The command changes after the interval whose end reaches ``next_change`` (only in
-        ``active`` arenas, which alone draw from their generators).
+        Each interval is rewarded against the command in force during it; the command changes
+        after the interval whose end reaches ``next_change`` (only in ``active`` arenas, which
+        alone draw from their generators). A decision's reward is the mean (or the sum) of its
+        intervals'; an arena whose engine diverges ends its decision.
         """
-        cfg = self.config
-        B, W = self.n_envs, self.n_walkers
         actions = np.asarray(actions, dtype=np.float64)
         if not np.all(np.isfinite(actions)):
             raise ValueError(f"action must be finite, got {actions.tolist()}")
         actions = np.clip(actions, -1.0, 1.0)
+        cfg = self.config
+        total, counted = np.zeros(self.n_envs), np.zeros(self.n_envs, dtype=np.int64)
+        terminated = np.zeros(self.n_envs, dtype=bool)
+        self.met_intervals[:] = 0
+        live = np.asarray(active, dtype=bool).copy()
+        for _ in range(cfg.decision_steps):
+            reward, ended = self._interval(actions, live)
+            total += reward
+            counted += live
+            self.met_intervals += self.in_band & live
+            terminated |= ended & live
+            live &= ~ended
+            if not live.any():
+                break
+        if cfg.decision_steps > 1 and cfg.decision_reward == "mean":
+            total /= np.maximum(counted, 1)
+        self.reward = total
+        return self.reward, terminated
+
+    def _interval(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """One control interval of every arena (the actions checked and clipped)."""
+        cfg = self.config
+        B, W = self.n_envs, self.n_walkers
         self.swarm.step(np.repeat(actions[:, None, :], W, axis=1))
         self.steps = self.swarm.steps.copy()
         self.time_s = self.steps * cfg.control_dt
         self.gamma = self.swarm.gamma[:, 0].copy()
         self.diverged = self.swarm.diverged.copy()
         self._summarise(np.arange(B))
+        was_in_band = self.in_band
         self.in_band = np.abs(self.spin_fraction - self.command) <= cfg.band + 1e-12
+        dt = cfg.control_dt
+        self.band_held_s = np.where(self.in_band == was_in_band, self.band_held_s + dt, dt)
+        sample = np.nan_to_num(self.spin_fraction)[:, None]
+        self.spin_average += self._alpha * (sample - self.spin_average)
         if cfg.task == "none":
-            self.reward = np.zeros(B)
+            return np.zeros(B), self.diverged.copy()
+        cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
+        if cfg.nudges:
+            cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
+        if cfg.reward == "band":
+            gain = self.in_band.astype(np.float64)
         else:
-            cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
-            if cfg.nudges:
-                cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
-            error = np.abs(self.spin_fraction - self.command)
-            self.reward = np.where(active, -error - cost, 0.0)
-            for b in np.flatnonzero(active & (self.steps >= self.next_change)):
-                rng = self.rngs[b]
-                others = self._levels[self._levels != self.command[b]]
-                pool = others if others.size else self._levels
-                self.command[b] = pool[int(rng.integers(pool.size))]
-                self.command_since[b] = self.steps[b]
-                self.next_change[b] = self.steps[b] + self._hold(rng)
-        return self.reward, self.diverged.copy()
+            gain = -np.abs(self.spin_fraction - self.command)
+        reward = np.where(active, gain - cost, 0.0)
+        for b in np.flatnonzero(active & (self.steps >= self.next_change)):
+            rng = self.rngs[b]
+            others = self._levels[self._levels != self.command[b]]
+            pool = others if others.size else self._levels
+            self.command[b] = pool[int(rng.integers(pool.size))]
+            self.command_since[b] = self.steps[b]
+            self.next_change[b] = self.steps[b] + self._hold(rng)
+        return reward, self.diverged.copy()
 
     def _summarise(self, indices: NDArray[np.intp]) -> None:
         """Recompute the summary of arenas ``indices`` from the swarm's current outputs."""
@@ -342,7 +416,11 @@ class PlateCore(EnvCore):
             swarm.contact,
         )
         self.summary[indices] = summary[indices]
-        self.spin_fraction[indices] = summary[indices, 0]
+        driven = swarm.drive[indices] > 0.0
+        credited = credited_modes(swarm.modes[indices], driven)
+        spinning = (credited == Mode.ROTATION_CW) | (credited == Mode.ROTATION_CCW)
+        self.spin_fraction[indices] = spinning.mean(axis=1)
+        self.driven[indices] = driven.any(axis=1)
         self.position[indices] = swarm.position[indices].mean(axis=1)
 
     def observe(self) -> NDArray[np.float32]:
@@ -352,6 +430,14 @@ class PlateCore(EnvCore):
         if self.n_task_obs:
             since = (self.steps - self.command_since) * cfg.control_dt / cfg.hold_max_s
             parts += [self.command[:, None], np.minimum(since, 1.0)[:, None]]
+        if self.observes_band:
+            clock = np.minimum(self.band_held_s, CLOCK_CAP_S) / CLOCK_CAP_S
+            parts += [
+                self.spin_fraction[:, None],
+                self.in_band[:, None].astype(np.float64),
+                clock[:, None],
+                self.spin_average,
+            ]
         low, high = self._bounds
         obs = np.concatenate(parts, axis=1)
         return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
@@ -363,10 +449,13 @@ class PlateCore(EnvCore):
             "spin_fraction": self.spin_fraction.copy(),
             "time": self.time_s.astype(np.float64),
             "diverged": self.diverged.copy(),
+            "driven": self.driven.copy(),
         }
         if self.config.task == "spin_fraction":
             out["commanded_fraction"] = self.command.copy()
             out["in_band"] = self.in_band.copy()
+            if self.config.decision_steps > 1:
+                out["met_intervals"] = self.met_intervals.copy()
         return out
 
     def draw(self, b: int) -> NDArray[np.uint8]:

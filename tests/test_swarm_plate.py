@@ -12,7 +12,14 @@ from gymnasium.utils.env_checker import check_env
 import cilia_envs
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.swarm_plate import SUMMARY, TASK_OBS, CiliaSwarmEnv, SwarmPlateConfig, plate_summary
+from cilia_envs.swarm_plate import (
+    BAND_OBS,
+    SUMMARY,
+    TASK_OBS,
+    CiliaSwarmEnv,
+    SwarmPlateConfig,
+    plate_summary,
+)
 
 ID = "CiliaSwarm-v0"
 #: Short command holds, so that a few dozen steps see several command changes.
@@ -44,7 +51,7 @@ def test_sb3_check_env_and_vec_env():
     sb3_check_env(gym.make(ID, n_walkers=3), warn=True)
     venv = make_sb3_vec_env(ID, num_envs=2, seed=1, n_walkers=3, max_episode_steps=3)
     obs = venv.reset()
-    assert obs.shape == (2, len(SUMMARY) + len(TASK_OBS))
+    assert obs.shape == (2, len(SUMMARY) + len(TASK_OBS) + len(BAND_OBS))
     for _ in range(3):
         obs, _, dones, infos = venv.step(np.zeros((2, 1), np.float32))
     assert dones.all()
@@ -52,21 +59,31 @@ def test_sb3_check_env_and_vec_env():
     assert "episode" in infos[0]  # VecMonitor's episode record
 
 
-def test_summary_against_a_direct_computation_from_the_swarm():
+@pytest.mark.parametrize("reward_rule", ["band", "distance"])
+def test_summary_against_a_direct_computation_from_the_swarm(reward_rule):
     """Observation and reward recomputed from SwarmCore's modes, positions and Gamma."""
-    env = gym.make(ID, **QUICK)
+    env = gym.make(ID, reward=reward_rule, **QUICK)
     env.reset(seed=3)
     core = env.unwrapped.core
     swarm = core.swarm
-    checked = 0
+    checked, undriven, held, was_in_band = 0, 0, 0.0, False
     for t in range(40):
-        gamma = 1.0 + 4.0 * (t % 10) / 10
+        gamma = 1.0 + 4.0 * (t % 10) / 10  # Gamma 1 (the onset) drives nothing
         command_before = core.command[0]
         obs, reward, *_, info = env.step(gamma_action(gamma))
         modes = swarm.modes[0]
-        spin = np.isin(modes, (Mode.ROTATION_CW, Mode.ROTATION_CCW)).mean()
-        assert obs[0] == pytest.approx(spin)
+        raw_spin = np.isin(modes, (Mode.ROTATION_CW, Mode.ROTATION_CCW)).mean()
+        spin = raw_spin if gamma > 1.0 else 0.0  # credited: only driven walkers spin
+        undriven += int(gamma <= 1.0 and raw_spin > 0)
+        assert info["driven"] == (gamma > 1.0)
+        assert obs[0] == pytest.approx(raw_spin)  # the classifier's state, as observed
         assert info["spin_fraction"] == pytest.approx(spin)
+        in_band = abs(spin - command_before) <= 0.1 + 1e-12
+        held = held + 0.1 if (t > 0 and in_band == was_in_band) else 0.1
+        was_in_band = in_band
+        band_obs = obs[len(SUMMARY) + len(TASK_OBS) :]
+        expected_band = [spin, float(in_band), min(held, 30.0) / 30.0]
+        assert band_obs[:3] == pytest.approx(expected_band, abs=1e-6)
         assert obs[1] == pytest.approx(np.mean(modes == Mode.TRANSLATION))
         assert obs[2] == pytest.approx(np.mean(modes == Mode.STATIC))
         chirality = np.mean(modes == Mode.ROTATION_CCW) - np.mean(modes == Mode.ROTATION_CW)
@@ -78,13 +95,14 @@ def test_summary_against_a_direct_computation_from_the_swarm():
         assert obs[10] == pytest.approx(gamma / 6.0, abs=1e-6)
         assert info["gamma"] == pytest.approx(gamma, abs=1e-6)
         assert obs[11] == pytest.approx(info["commanded_fraction"])
-        expected = -abs(spin - command_before) - 0.01 * gamma / 6.0
-        assert reward == pytest.approx(expected, abs=1e-9)
+        gain = float(in_band) if reward_rule == "band" else -abs(spin - command_before)
+        assert reward == pytest.approx(gain - 0.01 * gamma / 6.0, abs=1e-9)
         assert info["in_band"] == (abs(spin - info["commanded_fraction"]) <= 0.1 + 1e-12) or (
             info["commanded_fraction"] != command_before
         )
         checked += int(spin > 0)
     assert checked > 0, "no walker spun: the spinning entries were never tested away from 0"
+    assert undriven > 0, "no undriven spinner: the credit rule was never tested"
 
 
 def test_plate_summary_on_hand_made_walkers():
@@ -188,7 +206,7 @@ def test_passive_task_and_nudges():
 
 
 def test_nudge_cost_enters_the_reward():
-    env = gym.make(ID, n_walkers=3, nudges=True, gamma_cost=0.0, nudge_cost=0.3)
+    env = gym.make(ID, n_walkers=3, nudges=True, gamma_cost=0.0, nudge_cost=0.3, reward="distance")
     env.reset(seed=0)
     core = env.unwrapped.core
     command = core.command[0]
@@ -288,3 +306,47 @@ def test_saved_state_replays_the_continuation_bit_for_bit():
     other.reset(seed=0)
     with pytest.raises(ValueError, match="n_walkers"):
         other.set_state(env.get_state())
+
+
+@pytest.mark.parametrize(("k", "rule"), [(4, "mean"), (3, "sum")])
+def test_a_decision_is_k_steps_of_the_step_by_step_plate(k, rule):
+    levels = (0.0, 1.5, 6.0)
+    fine = gym.make(ID, n_walkers=4, gamma_levels=levels, **QUICK)
+    coarse = gym.make(
+        ID, n_walkers=4, gamma_levels=levels, decision_steps=k, decision_reward=rule, **QUICK
+    )
+    np.testing.assert_array_equal(fine.reset(seed=5)[0], coarse.reset(seed=5)[0])
+    assert coarse.action_space == gym.spaces.Discrete(3)
+    rng = np.random.default_rng(2)
+    met_counts = set()
+    for _ in range(12):
+        level = int(rng.integers(3))
+        rewards, met = [], 0
+        for _ in range(k):
+            obs, reward, *_, info = fine.step(level)
+            rewards.append(reward)
+            met += info["in_band"]
+        obs_c, reward_c, *_, info_c = coarse.step(level)
+        np.testing.assert_array_equal(obs_c, obs)
+        expected = np.sum(rewards) / (k if rule == "mean" else 1)
+        assert reward_c == pytest.approx(expected, rel=1e-12, abs=1e-15)
+        assert info_c.pop("met_intervals") == met
+        met_counts.add(met)
+        assert info_c == info
+    assert len(met_counts) >= 2
+
+
+def test_plate_levels_are_the_box_actions_of_their_gamma():
+    levels = gym.make(ID, n_walkers=3, gamma_levels=(0.0, 2.5, 6.0))
+    box = gym.make(ID, n_walkers=3)
+    levels.reset(seed=1)
+    box.reset(seed=1)
+    for i in (2, 1, 0, 2):
+        o1, r1, *_, i1 = levels.step(i)
+        o2, r2, *_, i2 = box.step(np.array([2.0 * (0.0, 2.5, 6.0)[i] / 6.0 - 1.0]))  # float64
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, i1) == (r2, i2)
+    with pytest.raises(ValueError, match="does not combine with nudges"):
+        gym.make(ID, gamma_levels=(0.0, 6.0), nudges=True)
+    with pytest.raises(ValueError, match="reward must be one of"):
+        gym.make(ID, reward="in band")
