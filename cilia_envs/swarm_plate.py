@@ -507,7 +507,11 @@ class CiliaSwarmEnv(CoreEnv):
 
     ## Action Space
     ``Box(-1, 1, (1,) or (4,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
-    shape raise ``ValueError``. Every walker gets the same controls.
+    shape raise ``ValueError``. Every walker gets the same controls. With
+    ``gamma_levels=(g_1, ..., g_k)`` the action is ``Discrete(k)`` (Gamma ``g_i``; not with
+    nudges) and ``decision_steps=k`` holds each action k intervals in one call, rewarded by the
+    mean (``decision_reward="sum"``: the sum) of theirs (:mod:`~cilia_envs.envs.decisions`;
+    ``max_episode_steps`` then counts decisions: 200 for the registered 200 s at k = 10).
 
     | Index | Action                    | Mapping                           | Unit               |
     |-------|---------------------------|-----------------------------------|--------------------|
@@ -535,6 +539,10 @@ class CiliaSwarmEnv(CoreEnv):
     | 10    | the last interval's ``Gamma / gamma_max``                            | 0   | 1   |
     | 11    | spin_fraction task: commanded fraction                               | 0   | 1   |
     | 12    | spin_fraction task: time since the command changed / ``hold_max_s`` (capped) | 0 | 1 |
+    | 13    | ``observe_mode``: the *driven* spinning fraction ``f`` the reward reads  | 0   | 1   |
+    | 14    | ``observe_mode``: in the band, ``|f - c| <= band`` (0 or 1)              | 0   | 1   |
+    | 15    | ``observe_mode``: how long entry 14 has held, / 30 s (capped)           | 0   | 1   |
+    | 16, 17 | ``observe_mode``: ``f`` averaged over the last 1 s and 5 s (exponential) | 0 | 1   |
 
     ``v_ref = max(a(Gamma), 0.1)`` and ``omega_v`` (the vortex rate) are the mode classifier's
     scales. Why summaries and not a sorted or padded list of poses: the task is a function of
@@ -549,12 +557,17 @@ class CiliaSwarmEnv(CoreEnv):
     ``task="spin_fraction"`` (default): a commanded fraction ``c`` is drawn from
     ``command_levels`` (default 0.1, 0.3, 0.5) at reset and changes to another level after
     ``hold_min_s``–``hold_max_s`` (default 50–100 s, uniform). Each interval gives
-    ``-|f - c| - gamma_cost Gamma / gamma_max - nudge_cost mean(a_nudge^2)``, ``f`` the fraction
-    spinning at the end of the interval (observation 0, ``info["spin_fraction"]``) and ``c``
-    the command in force during it (the command drawn at the end of an interval is observed
-    before the next). ``info["in_band"]`` is ``|f - c| <= band`` (default 0.1, one walker of
-    ten), the time-at-level the evaluation counts; the dense ``-|f - c|`` rewards getting
-    closer before the band is reached. ``task="none"``: 0 (passive runs, for statistics).
+    ``1[|f - c| <= band] - gamma_cost Gamma / gamma_max - nudge_cost mean(a_nudge^2)``
+    (``reward="band"``, the default since 0.3: the time-at-level the evaluation counts,
+    ``info["in_band"]``, band 0.1 = one walker of ten) or ``-|f - c|`` minus the costs
+    (``reward="distance"``, 0.2's: on it the shake-while-off-band rule ties a constant Gamma,
+    0.181 against 0.183 mean ``|f - c|``, although it leads in the band 0.547 against 0.465).
+    ``f`` is the fraction of walkers spinning at the end of the interval *while driven*
+    (``info["spin_fraction"]``, observation 13; below the map's onset, Gamma <= 1, the walkers
+    only coast and none counts, :func:`~cilia_envs.envs.tasks.credited_mode`; observation 0 is
+    the classifier's label, which a pause keeps), ``c`` the command in force during it (the
+    command drawn at the end of an interval is observed before the next).
+    ``task="none"``: 0 (passive runs, for statistics).
 
     ## Starting State
     swarm_v0's: walkers at rest on random sites of a lattice inside the arena, ``phi = 0``,
@@ -590,8 +603,14 @@ class CiliaSwarmEnv(CoreEnv):
     | ``band`` | 0.1 | at-level tolerance on the fraction |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
 
-    ``info``: ``gamma``, ``spin_fraction``, ``time`` (s), ``diverged``, and for the
-    spin_fraction task ``commanded_fraction`` and ``in_band``. ``env.unwrapped.core.swarm`` is
+    | ``reward`` | ``"band"`` | ``"band"`` or ``"distance"`` (the Rewards) |
+    | ``observe_mode`` | True | append entries 13-17 |
+    | ``gamma_levels`` | None | Gamma values of a ``Discrete`` action |
+    | ``decision_steps`` / ``decision_reward`` | 1 / ``"mean"`` | intervals per step, their reward |
+
+    ``info``: ``gamma``, ``spin_fraction``, ``time`` (s), ``diverged``, ``driven``, and for the
+    spin_fraction task ``commanded_fraction``, ``in_band`` (with ``decision_steps > 1`` also
+    ``met_intervals``, the decision's intervals in the band). ``env.unwrapped.core.swarm`` is
     the :class:`~cilia_envs.swarm.SwarmCore` (each walker's ``modes``, ``position``,
     ``velocity``).
 
@@ -626,6 +645,9 @@ class CiliaSwarmEnv(CoreEnv):
       Gamma map is the envs' calibrated power law.
 
     ## Version History
+    - v0 (0.3): the spinning fraction counts driven walkers only; ``reward="band"`` by default
+      (was ``-|f - c|``, now ``reward="distance"``); entries 13-17 (``observe_mode``);
+      ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.
     - v0: initial version (before 0.2.0 released: Euler–Maruyama at 1 ms; now symplectic
       Euler at 5 ms, the old engine by ``scheme="euler", physics_dt=0.001``).
     """
