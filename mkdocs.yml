@@ -77,6 +77,7 @@ nav:
   - Single cilium: cilium.md
   - Agents: agents.md
   - Protocol model (MDP): protocol_model.md
+  - Versions and env ids: versioning.md
   - Development: development.md
   - API reference:
       - cilia_envs.physics: api/physics.md
