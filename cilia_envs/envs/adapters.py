@@ -26,6 +26,17 @@ from cilia_envs.envs.decisions import checked_levels
 from cilia_envs.rendering import HumanRendering
 
 
+def _check_options(options: dict[str, Any] | None, known: tuple[str, ...]) -> None:
+    """``ValueError`` naming the keys of ``options`` that ``reset`` does not know."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise ValueError(f"reset got unknown option(s) {unknown}; known: {list(known) or 'none'}")
+
+
 class _ConfigAttributes:
     """Action validation and config attributes, shared by the single and the vector env."""
 
@@ -91,7 +102,8 @@ class CoreEnv(_ConfigAttributes, HumanRendering, gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        """Start an episode (see the env docstring's Starting State)."""
+        """Start an episode (see the env docstring's Starting State); no ``options`` are known."""
+        _check_options(options, ())
         super().reset(seed=seed)
         self._core.reset_envs(np.array([0]), [self.np_random])
         if self.render_mode == "human":
@@ -219,6 +231,7 @@ class CoreVectorEnv(_ConfigAttributes, VectorEnv):
         options: dict[str, Any] | None = None,
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Reset all sub-envs, or those in ``options["reset_mask"]`` (seeding: see the class)."""
+        _check_options(options, ("reset_mask",))
         self._reseed(seed)
         mask = np.ones(self.num_envs, dtype=bool)
         if options and "reset_mask" in options:

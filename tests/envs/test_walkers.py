@@ -337,3 +337,13 @@ def test_2d_default_map_is_the_erratic_preset_for_isotropic_designs():
     assert preset(design="bidirectional5") == VibrationMap.bidirectional()
     assert preset(vibration=VibrationMap.isotropic()) == VibrationMap.isotropic()
     assert gym.make("CiliaWalker1D-v0").unwrapped.core.maps[0] == VibrationMap.bidirectional()
+
+
+def test_reset_refuses_options_it_does_not_know():
+    env = gym.make("CiliaWalker2D-v0")
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['mask'\]; known: none"):
+        env.reset(seed=0, options={"mask": [True]})
+    env.reset(seed=0, options={})  # empty is fine
+    vec = gym.make_vec("CiliaWalker1D-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match=r"known: \['reset_mask'\]"):
+        vec.reset(seed=0, options={"reset_maks": [True, False]})
