@@ -26,7 +26,12 @@ from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
 from cilia_envs.envs.core import EnvCore
-from cilia_envs.envs.decisions import actions_of_levels, check_decision, check_gamma_levels
+from cilia_envs.envs.decisions import (
+    actions_of_levels,
+    check_decision,
+    check_gamma_levels,
+    hold_decision,
+)
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
 from cilia_envs.envs.tasks import credited_modes
 from cilia_envs.physics.designs import Design
@@ -341,28 +346,21 @@ class PlateCore(EnvCore):
             raise ValueError(f"action must be finite, got {actions.tolist()}")
         actions = np.clip(actions, -1.0, 1.0)
         cfg = self.config
-        total, counted = np.zeros(self.n_envs), np.zeros(self.n_envs, dtype=np.int64)
-        terminated = np.zeros(self.n_envs, dtype=bool)
-        self.met_intervals[:] = 0
-        live = np.asarray(active, dtype=bool).copy()
-        for _ in range(cfg.decision_steps):
-            reward, ended = self._interval(actions, live)
-            total += reward
-            counted += live
-            self.met_intervals += self.in_band & live
-            terminated |= ended & live
-            live &= ~ended
-            if not live.any():
-                break
-        if cfg.decision_steps > 1 and cfg.decision_reward == "mean":
-            total /= np.maximum(counted, 1)
-        self.reward = total
+        self.reward, terminated, self.met_intervals = hold_decision(
+            lambda live: self._interval(actions, live),
+            np.asarray(active, dtype=bool),
+            cfg.decision_steps,
+            cfg.decision_reward,
+        )
         return self.reward, terminated
 
     def _interval(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """One control interval of every arena (the actions checked and clipped)."""
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
+        """One control interval of every arena (:data:`~cilia_envs.envs.decisions.Interval`).
+
+        The actions are checked and clipped; ``met`` is ``in_band``.
+        """
         cfg = self.config
         B, W = self.n_envs, self.n_walkers
         self.swarm.step(np.repeat(actions[:, None, :], W, axis=1))
@@ -378,7 +376,7 @@ class PlateCore(EnvCore):
         sample = np.nan_to_num(self.spin_fraction)[:, None]
         self.spin_average += self._alpha * (sample - self.spin_average)
         if cfg.task == "none":
-            return np.zeros(B), self.diverged.copy()
+            return np.zeros(B), self.diverged.copy(), None
         cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
         if cfg.nudges:
             cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
@@ -394,7 +392,7 @@ class PlateCore(EnvCore):
             self.command[b] = pool[int(rng.integers(pool.size))]
             self.command_since[b] = self.steps[b]
             self.next_change[b] = self.steps[b] + self._hold(rng)
-        return reward, self.diverged.copy()
+        return reward, self.diverged.copy(), self.in_band.copy()
 
     def _summarise(self, indices: NDArray[np.intp]) -> None:
         """Recompute the summary of arenas ``indices`` from the swarm's current outputs."""

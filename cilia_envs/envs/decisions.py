@@ -26,7 +26,7 @@ SB3's joint gradient clip shrinks the policy's steps (a trial: flat for 6e5 deci
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -108,3 +108,47 @@ def checked_levels(action: Any, shape: tuple[int, ...], n_levels: int) -> NDArra
     if np.any((indices < 0) | (indices >= n_levels)):
         raise ValueError(f"action must be level indices in [0, {n_levels}), got {action!r}")
     return indices
+
+
+#: One control interval of a batched core: ``interval(live) -> (reward, ended, met)``, each
+#: ``(B,)``; ``met`` (bool, or None for a task that does not say) marks the sub-envs that did
+#: what the task commands in that interval.
+Interval = Callable[
+    [NDArray[np.bool_]],
+    tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_] | None],
+]
+
+
+def hold_decision(
+    interval: Interval, active: NDArray[np.bool_], k: int, rule: str
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64]]:
+    """One decision: ``k`` intervals of the same action; the one loop of every core.
+
+    A sub-env takes part (``live``) from the start if ``active`` and until it ends (terminates
+    or its engine diverges), which ends its decision; the others keep stepping with the batch
+    (their outcome does not count, as for inactive rows of a single interval).
+
+    Returns:
+        ``(reward, terminated, met_intervals)``: the mean (``rule="mean"``) or the sum of each
+        sub-env's live intervals' rewards, whether it ended, and how many of its live
+        intervals were met.
+    """
+    n = active.shape[0]
+    total = np.zeros(n)
+    counted = np.zeros(n, dtype=np.int64)
+    met_intervals = np.zeros(n, dtype=np.int64)
+    terminated = np.zeros(n, dtype=bool)
+    live = np.asarray(active, dtype=bool).copy()
+    for _ in range(k):
+        reward, ended, met = interval(live)
+        total += reward
+        counted += live
+        if met is not None:
+            met_intervals += met & live
+        terminated |= ended & live
+        live &= ~ended
+        if not live.any():
+            break
+    if rule == "mean":
+        total /= np.maximum(counted, 1)
+    return total, terminated, met_intervals

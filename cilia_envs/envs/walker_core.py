@@ -34,7 +34,12 @@ from cilia_envs.envs.compiled import (
     make_constants,
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
-from cilia_envs.envs.decisions import actions_of_levels, check_decision, check_gamma_levels
+from cilia_envs.envs.decisions import (
+    actions_of_levels,
+    check_decision,
+    check_gamma_levels,
+    hold_decision,
+)
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import (
     check_contact_stability,
@@ -308,9 +313,6 @@ class WalkerCore(EnvCore):
         self._all = np.arange(n)
         self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
         self._terminated = np.zeros(n, dtype=bool)
-        self._decision_reward = np.zeros(n)
-        self._decision_terminated = np.zeros(n, dtype=bool)
-        self._decision_intervals = np.zeros(n, dtype=np.int64)
         self._met_intervals = np.zeros(n, dtype=np.int64)
         self._python_observation = (
             self._python_task or cfg.observe_cilia or self.mode_observer is not None
@@ -617,50 +619,33 @@ class WalkerCore(EnvCore):
             self._await_helper()
         cfg = self.config
         if cfg.decision_steps == 1:
-            reward, terminated = self._interval(actions, active)
+            reward, terminated, _ = self._interval(actions, active)
         else:
-            reward, terminated = self._decision(actions, active, cfg.decision_steps)
+            reward, terminated, self._met_intervals = hold_decision(
+                lambda live: self._interval(actions, live, count_met=True),
+                active,
+                cfg.decision_steps,
+                cfg.decision_reward,
+            )
         if self._python_observation:
             self._write_python_observation(self._all)
         return reward, terminated
 
-    def _decision(
-        self, actions: NDArray[np.float64], active: NDArray[np.bool_], k: int
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """``k`` intervals with the same actions; the decision's reward and terminations."""
-        total, terminated = self._decision_reward, self._decision_terminated
-        counted, met = self._decision_intervals, self._met_intervals
-        total[:], terminated[:], counted[:], met[:] = 0.0, False, 0, 0
-        live = active.copy()
-        for _ in range(k):
-            reward, ended = self._interval(actions, live, met)
-            total += reward
-            counted += live
-            terminated |= ended & live
-            live &= ~ended
-            if not live.any():
-                break
-        if self.config.decision_reward == "mean":
-            total /= np.maximum(counted, 1)
-        return total, terminated
-
     def _interval(
-        self,
-        actions: NDArray[np.float64],
-        active: NDArray[np.bool_],
-        met: NDArray[np.int64] | None = None,
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """One control interval: controls, engine, outputs, task; adds to ``met`` if given."""
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_], count_met: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_] | None]:
+        """One control interval: controls, engine, outputs, task (:data:`.decisions.Interval`).
+
+        ``met`` (with ``count_met``) is the task's :meth:`~cilia_envs.envs.tasks.Task.met`,
+        taken before a due command changes: the interval's own command.
+        """
         bad = self._calls.prepare(*self._prepare_args(actions))
         _raise_if_not_finite(bad, actions)
         if not self._vibration_table:
             self._python_controls()
         self._kernel()
         n_due = self._calls.finish(*self._finish_args(active))
-        if met is not None:  # before a due command changes: the interval's own command
-            hit = self.task.met(self.modes, self.drive > 0.0)
-            if hit is not None:
-                met += hit & active
+        met = self.task.met(self.modes, self.drive > 0.0) if count_met else None
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:
@@ -672,7 +657,7 @@ class WalkerCore(EnvCore):
             self._terminated |= terminated
         if self.mode_observer is not None:
             self._observe_mode(actions)
-        return self._reward, self._terminated
+        return self._reward, self._terminated, met
 
     def _observe_mode(self, actions: NDArray[np.float64]) -> None:
         """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
