@@ -16,6 +16,12 @@ from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_prepare
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
+from cilia_envs.envs.decisions import (
+    actions_of_levels,
+    check_decision,
+    check_gamma_levels,
+    hold_decision,
+)
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
 from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state
@@ -77,6 +83,9 @@ class CiliumConfig:
         init: initial bow, ``"random"`` (sign and size from the seed) or ``"aligned"`` (the
             same bow every episode).
         trail_length: number of past top-body positions drawn by ``render`` (>= 0).
+        gamma_levels / decision_steps / decision_reward: a ``Discrete`` Gamma action and
+            decisions of several intervals, as the walker envs'
+            (:mod:`~cilia_envs.envs.decisions`).
     """
 
     params: CiliumParams = field(default_factory=CiliumParams)
@@ -87,10 +96,17 @@ class CiliumConfig:
     gamma_cost: float = 0.0025
     init: str = "random"
     trail_length: int = 400
+    gamma_levels: Sequence[float] | None = None
+    decision_steps: int = 1
+    decision_reward: str = "mean"
 
     def __post_init__(self) -> None:
         if not isinstance(self.params, CiliumParams):
             raise ValueError(f"params must be a CiliumParams, got {type(self.params).__name__}")
+        check_positive("gamma_max", self.gamma_max)
+        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, nudges=False)
+        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
+        check_decision(self.decision_steps, self.decision_reward)
         for name in ("gamma_max", "control_dt"):
             check_positive(name, getattr(self, name))
         if self.physics_dt is None:
@@ -150,6 +166,8 @@ class CiliumCore(EnvCore):
         self.params = p = config.params
         self.n_envs = n = int(n_envs)
         self.n_actions = 1
+        self.n_levels = len(config.gamma_levels or ())
+        self._gamma_levels = np.array(config.gamma_levels or (), dtype=np.float64)
         self.state = initial_state(p, n)
         self.task = make_task(config.task, 1, ShuttleTask(dwell_s=DWELL_S)).spawn(n)
         self._allocate_outputs(n, 1)
@@ -275,10 +293,33 @@ class CiliumCore(EnvCore):
         self._clear(indices)
 
     # -- one control interval ------------------------------------------------------------------
+    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.decisions`)."""
+        return actions_of_levels(indices, self._gamma_levels, self.config.gamma_max)
+
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Advance every cilium by one control interval; return rewards and terminations.
+        """Advance every cilium by one decision (``decision_steps`` intervals).
+
+        The decision's reward is the mean (or the sum) of its intervals'
+        (:func:`~cilia_envs.envs.decisions.hold_decision`); see :meth:`_interval`.
+        """
+        cfg = self.config
+        if cfg.decision_steps == 1:
+            return self._interval(actions, active)[:2]
+        reward, terminated, _ = hold_decision(
+            lambda live: self._interval(actions, live),
+            active,
+            cfg.decision_steps,
+            cfg.decision_reward,
+        )
+        return reward, terminated
+
+    def _interval(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], None]:
+        """One control interval (:data:`~cilia_envs.envs.decisions.Interval`; no ``met``).
 
         Three compiled calls (:mod:`~cilia_envs.envs.cilium_interval` lists the steps): the
         controls, the chain's kernel, the outputs. A cilium whose chain diverges (non-finite or
@@ -298,12 +339,12 @@ class CiliumCore(EnvCore):
             if n_due:
                 for b in np.flatnonzero(self._due):
                     task.on_due(int(b), self.rngs[b])
-            return self._reward.copy(), self.diverged.copy()
+            return self._reward.copy(), self.diverged.copy(), None
         reward, terminated = task.step(self, active)
         if task.charged:
             reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
         self._observe_rows(np.arange(self.n_envs))
-        return np.where(active, reward, 0.0), terminated | self.diverged
+        return np.where(active, reward, 0.0), terminated | self.diverged, None
 
     def _prepare_args(self, actions: NDArray[np.float64]) -> tuple:
         return (
@@ -437,7 +478,11 @@ class CiliaSingleCiliumEnv(CoreEnv):
 
     ## Action Space
     ``Box(-1, 1, (1,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong shape
-    raise ``ValueError``.
+    raise ``ValueError``. ``gamma_levels=(g_1, ..., g_k)`` makes it ``Discrete(k)`` (Gamma
+    ``g_i``) and ``decision_steps=k`` holds each action k intervals in one call, rewarded by the
+    mean (``decision_reward="sum"``: the sum) of theirs (:mod:`~cilia_envs.envs.decisions`;
+    ``max_episode_steps`` then counts decisions). The shuttle reward reads progress, not a
+    classified mode, so the env has no mode block to observe.
 
     | Index | Action             | Mapping                           | Unit |
     |-------|--------------------|-----------------------------------|------|
@@ -546,6 +591,7 @@ class CiliaSingleCiliumEnv(CoreEnv):
       this env's addition, done at the plate's zero crossings.
 
     ## Version History
+    - v0 (0.3): ``gamma_levels``, ``decision_steps``, ``decision_reward``.
     - v0: initial version.
     """
 

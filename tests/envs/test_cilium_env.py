@@ -236,3 +236,25 @@ def test_default_step_is_the_largest_within_the_bound_and_divides_the_interval()
         assert cfg.physics_dt <= limit * (1 + 1e-12)
         assert cfg.control_dt / (k - 1) > limit  # one step fewer would break a bound
     assert CiliumConfig().physics_dt == ENV_PHYSICS_DT
+
+
+def test_cilium_decisions_and_levels_are_steps_of_the_box_env():
+    levels = (0.0, 3.0, 6.0)
+    fine = gym.make("CiliaSingleCilium-v0", gamma_levels=levels)
+    coarse = gym.make("CiliaSingleCilium-v0", gamma_levels=levels, decision_steps=3)
+    box = gym.make("CiliaSingleCilium-v0")
+    assert coarse.action_space == gym.spaces.Discrete(3)
+    for env in (fine, coarse, box):
+        env.reset(seed=4)
+    for level in (2, 2, 1, 0):
+        rewards = []
+        for _ in range(3):
+            o_f, r_f, *_, i_f = fine.step(level)
+            o_b, r_b, *_, i_b = box.step(np.array([2.0 * levels[level] / 6.0 - 1.0]))
+            np.testing.assert_array_equal(o_f, o_b)
+            assert (r_f, i_f) == (r_b, i_b)
+            rewards.append(r_f)
+        o_c, r_c, *_, i_c = coarse.step(level)
+        np.testing.assert_array_equal(o_c, o_f)
+        assert r_c == pytest.approx(np.mean(rewards), rel=1e-12, abs=1e-15)
+        assert i_c == i_f
