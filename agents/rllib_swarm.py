@@ -18,16 +18,18 @@ The env is ``swarm_v0.parallel_env(**env_kwargs)`` wrapped in RLlib's
 (RLModule, Learner, EnvRunner) is used, as RLlib 2.60 defaults to.
 
 The run folder gets ``args.json`` (the arguments), ``versions.json`` (packages, git commit),
-``progress.json`` (per iteration: env and agent steps sampled, mean episode return, wall time)
-and ``checkpoint/`` (``Algorithm.save_to_path``; ``Algorithm.from_checkpoint`` restores it).
+``progress.json`` (strict JSON, per iteration: env and agent steps sampled, episodes finished,
+mean episode return or ``null`` in an iteration where none ended, wall time) and ``checkpoint/``
+(``Algorithm.save_to_path``; ``Algorithm.from_checkpoint`` restores it,
+``agents.rllib_common.restore_module(path, "shared")`` its module alone). The loop and the
+writers are :mod:`agents.rllib_common`'s, shared with :mod:`agents.rllib_train` (any of the
+package's Gymnasium envs).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -37,8 +39,13 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import numpy as np
 
+from agents.rllib_common import (
+    deterministic_action_batch,
+    require_ray,
+    train_iterations,
+    write_run_files,
+)
 from agents.run_spec import parse_env_kwargs
-from cilia_envs.errors import DependencyNotInstalled
 
 #: The name the env creator is registered under with Ray Tune's registry.
 ENV_NAME = "cilia_swarm_v0"
@@ -48,14 +55,20 @@ SHARED_MODULE = "shared"
 VERSIONED = ("numpy", "numba", "gymnasium", "pettingzoo", "torch", "ray")
 
 
-def require_ray() -> Any:
-    """Import ``ray``; :class:`DependencyNotInstalled` naming the ``distributed-rl`` extra."""
-    try:
-        import ray
-        import ray.rllib  # the extra installs ray[rllib], not bare ray
-    except ImportError as err:
-        raise DependencyNotInstalled("ray[rllib]", "distributed-rl") from err
-    return ray
+__all__ = [  # require_ray is agents.rllib_common's, kept importable from here
+    "ENV_NAME",
+    "SHARED_MODULE",
+    "VERSIONED",
+    "build_config",
+    "deterministic_actions",
+    "main",
+    "make_env",
+    "parse_args",
+    "require_ray",
+    "run",
+    "shared_policy",
+    "train_from_args",
+]
 
 
 def make_env(env_config: Mapping[str, Any]) -> Any:
@@ -147,14 +160,9 @@ def deterministic_actions(module: Any, observations: Mapping[str, np.ndarray]) -
         ``agent -> float32 action`` in the env's Box (a policy's raw mean may leave [-1, 1];
         swarm_v0 clips).
     """
-    import torch
-
     agents = list(observations)
-    obs = torch.as_tensor(np.stack([observations[a] for a in agents]), dtype=torch.float32)
-    with torch.no_grad():
-        out = module.forward_inference({"obs": obs})
-    dist = module.get_inference_action_dist_cls().from_logits(out["action_dist_inputs"])
-    actions = dist.to_deterministic().sample().numpy().astype(np.float32)
+    actions = deterministic_action_batch(module, np.stack([observations[a] for a in agents]))
+    actions = actions.astype(np.float32)
     return {a: actions[i] for i, a in enumerate(agents)}
 
 
@@ -169,42 +177,17 @@ def run(
     """Train for ``iterations`` PPO iterations and return the per-iteration progress.
 
     Starts a local Ray instance (``num_cpus`` of them) unless ``address`` names a cluster; the
-    local instance is shut down at the end, a cluster is only disconnected from. With ``out``
-    the run folder is written (see the module docstring).
+    local instance is shut down at the end, a cluster is left running. With ``out`` the run
+    folder is written (see the module docstring). ``agent_steps`` counts the shared module's
+    steps (every walker's), ``episode_return_mean`` is the sum over the walkers of an episode's
+    return, averaged over episodes (None in an iteration where no episode ended).
+
+    Returns:
+        :func:`agents.rllib_common.train_iterations`' summary: ``progress``, ``algo`` and,
+        with ``out``, ``checkpoint``.
     """
-    ray = require_ray()
-    started = time.perf_counter()
-    if address is None:
-        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
-    else:
-        ray.init(address=address, log_to_driver=False)
-    try:
-        algo = build_config(env_kwargs, **config_kwargs).build_algo()
-        progress = []
-        for i in range(iterations):
-            result = algo.train()
-            runners = result.get("env_runners", {})
-            modules = runners.get("num_module_steps_sampled_lifetime", {})
-            progress.append(
-                {
-                    "iteration": i + 1,
-                    "env_steps": int(runners.get("num_env_steps_sampled_lifetime", 0)),
-                    "agent_steps": int(modules.get(SHARED_MODULE, 0)),
-                    # the sum over the walkers of each episode's return, averaged over episodes
-                    "episode_return_mean": float(runners.get("episode_return_mean", np.nan)),
-                    "wall_s": time.perf_counter() - started,
-                }
-            )
-            print(json.dumps(progress[-1]), flush=True)
-        summary: dict[str, Any] = {"progress": progress, "algo": algo}
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "progress.json").write_text(json.dumps(progress, indent=1))
-            summary["checkpoint"] = str(algo.save_to_path(str((out / "checkpoint").resolve())))
-        return summary
-    finally:
-        if address is None:
-            ray.shutdown()
+    config = build_config(env_kwargs, **config_kwargs)
+    return train_iterations(config, iterations, out, SHARED_MODULE, address, num_cpus)
 
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
@@ -233,14 +216,8 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
 
 def train_from_args(args: argparse.Namespace) -> dict[str, Any]:
     """Write ``args.json`` and ``versions.json`` into ``args.out``, then :func:`run`."""
-    from cilia_envs.run_info import git_commit, package_versions
-
     env_kwargs = {"n_walkers": args.n_walkers, **parse_env_kwargs(args.env_kwargs)}
-    args.out.mkdir(parents=True, exist_ok=True)
-    recorded = {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()}
-    (args.out / "args.json").write_text(json.dumps({**recorded, "env_kwargs": env_kwargs}))
-    versions = {**package_versions(VERSIONED), "git_commit": git_commit()}
-    (args.out / "versions.json").write_text(json.dumps(versions, indent=1))
+    write_run_files(args.out, vars(args), env_kwargs, VERSIONED)
     return run(
         env_kwargs,
         args.iterations,

@@ -22,6 +22,10 @@ needs_rllib = pytest.mark.skipif(
 )
 
 
+def refuse(constant):
+    raise ValueError(f"not strict JSON: {constant}")
+
+
 def test_every_walker_maps_to_the_shared_module():
     assert {rllib_swarm.shared_policy(f"walker_{i}", None) for i in range(10)} == {"shared"}
 
@@ -65,7 +69,8 @@ def test_one_tiny_iteration_trains_a_policy_that_acts_in_the_env(tmp_path):
     (step,) = summary["progress"]
     assert step["env_steps"] == 32
     assert step["agent_steps"] == 64  # two walkers, both through the one module
-    assert json.loads((tmp_path / "progress.json").read_text()) == summary["progress"]
+    progress = json.loads((tmp_path / "progress.json").read_text(), parse_constant=refuse)
+    assert progress == summary["progress"]  # strict JSON: a NaN return would be null
     assert json.loads((tmp_path / "args.json").read_text())["env_kwargs"] == {
         "n_walkers": 2,
         "max_cycles": 16,
