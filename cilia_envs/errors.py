@@ -39,3 +39,37 @@ class DependencyNotInstalled(ImportError):
     def __reduce__(self):
         """Pickle with the constructor's arguments."""
         return type(self), (self.package, self.extra)
+
+
+class OutputLocked(RuntimeError):
+    """Another process holds the lock of an output folder: one sweep at a time writes there.
+
+    Raised by :func:`cilia_envs.sweep.run_sweep` before it writes anything; the holder's
+    details are what its lock file says (``None`` where that file could not be read).
+
+    Attributes:
+        path: the output folder.
+        pid: process id of the sweep that holds it.
+        host: host name of that process.
+        started: when it took the lock (ISO 8601, UTC).
+    """
+
+    def __init__(
+        self, path: str, pid: int | None = None, host: str | None = None, started: str | None = None
+    ) -> None:
+        self.path = path
+        self.pid = pid
+        self.host = host
+        self.started = started
+        holder = "holder unknown: its lock file is unreadable"
+        if pid is not None:
+            holder = f"PID {pid}" + (f" on {host}" if host else "")
+            holder += f", started {started}" if started else ""
+        super().__init__(
+            f"{path} is in use by another sweep ({holder}); wait for it to end, or write to "
+            "another output folder"
+        )
+
+    def __reduce__(self):
+        """Pickle with the constructor's arguments."""
+        return type(self), (self.path, self.pid, self.host, self.started)

@@ -29,7 +29,9 @@ contact after one without) per walker.
 from __future__ import annotations
 
 import math
+import os
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
@@ -65,6 +67,8 @@ from cilia_envs.validation import check_positive
 SCENES = ("track", "track-bidirectional", "arena")
 #: Time units simulated per compiled call (bounds the memory of the records).
 CHUNK_TIME = 1000.0
+#: Fraction of this machine's physical memory a scene's records may take (:func:`check_memory`).
+MEMORY_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -206,6 +210,84 @@ class SceneConfig:
         return self.systems * self.walkers
 
 
+def run_memory(config: SceneConfig) -> int:
+    """Bytes :func:`simulate` holds at its peak for ``config`` (records and their chunk list).
+
+    :func:`simulate` records ``R = round(duration / dt) // round(sample_every / dt)`` samples
+    of each of the ``rows`` walkers, in chunks of :data:`CHUNK_TIME` whose raw buffers (7
+    float64 columns per sample in 2D, 3 and a zero column in 1D, plus the contact flags)
+    stay alive until they are joined into the returned :class:`Records` (6 float64 fields and
+    one bool per sample, one float64 time); the peak holds both, plus one list entry per
+    chunk. The reduction that follows (:func:`summarize`) needs less. Small parts (the state,
+    the kernel's own buffers) are left out.
+    """
+    every = round(config.sample_every / config.dt)
+    n_total = round(config.duration / config.dt)
+    chunk = max(every, round(CHUNK_TIME / config.dt) // every * every)
+    samples = n_total // every
+    raw = 7 * 8 + 1 if config.scene == "arena" else (3 + 1) * 8 + 1
+    joined = 6 * 8 + 1
+    per_sample = config.rows * (raw + joined) + 2 * 8
+    return samples * per_sample + 8 * -(-n_total // chunk)
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory in bytes (``sysconf``), or None where it is unknown."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, OSError, ValueError):  # pragma: no cover (no sysconf names)
+        return None
+
+
+def _bytes(n: float) -> str:
+    """``n`` bytes in words, e.g. ``"11.4 GB"`` (powers of 1000)."""
+    units = ("B", "kB", "MB", "GB", "TB", "PB", "EB")
+    power = 0
+    while n >= 1000 and power < len(units) - 1:
+        n /= 1000
+        power += 1
+    return f"{n:.3g} {units[power]}"
+
+
+def check_memory(config: SceneConfig, names: Mapping[str, str] | None = None) -> int:
+    """Refuse a scene whose run would take more than :data:`MEMORY_FRACTION` of the memory.
+
+    The estimate is :func:`run_memory`; the limit is :data:`MEMORY_FRACTION` (one half) of this
+    machine's physical memory (:func:`physical_memory`, not what is free now nor a cgroup's
+    limit). Where the machine's memory is unknown nothing is refused. :func:`simulate` and
+    :func:`scene_statistics` call it before they allocate anything.
+
+    Args:
+        config: the scene.
+        names: how the message names the fields ``duration``, ``sample_every`` and
+            ``systems`` (``cilia-envs stats`` passes ``--duration`` etc.); the message suggests
+            changing only those named here (default: all three, by their field names).
+
+    Returns:
+        The estimate, in bytes.
+
+    Raises:
+        ValueError: one line giving the estimate, how it arises, the limit and the memory.
+    """
+    need = run_memory(config)
+    total = physical_memory()
+    if total is None or need <= MEMORY_FRACTION * total:
+        return need
+    suggested = ("duration", "sample_every", "systems")
+    name = {f: f for f in suggested} | dict(names or {})
+    verbs = {"duration": "shorten", "sample_every": "raise", "systems": "lower"}
+    fixes = [f"{verbs[f]} {name[f]}" for f in suggested if names is None or f in names]
+    samples = round(config.duration / config.dt) // round(config.sample_every / config.dt)
+    raise ValueError(
+        f"this run would need about {_bytes(need)} of memory for its records "
+        f"({name['duration']} {config.duration:g} / {name['sample_every']} "
+        f"{config.sample_every:g} = {samples:.3g} samples x {config.rows} walker(s)), more than "
+        f"the limit of {_bytes(MEMORY_FRACTION * total)} ({MEMORY_FRACTION:.0%} of this machine's "
+        f"{_bytes(total)} of physical memory); {', '.join(fixes[:-1])}"
+        f"{' or ' if len(fixes) > 1 else ''}{fixes[-1]}"
+    )
+
+
 def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, float, int]:
     """Run a scene; return its records after the transient, the kernel seconds, walker-steps.
 
@@ -213,7 +295,12 @@ def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, floa
 
     The run is split into calls of at most :data:`CHUNK_TIME` time units; ``progress`` shows a
     tqdm bar over them.
+
+    Raises:
+        ValueError: before anything is allocated, if the records would take more than
+            :data:`MEMORY_FRACTION` of this machine's physical memory (:func:`check_memory`).
     """
+    check_memory(config)
     solid = config.build()
     state = solid.initial_state(config.seed, init=config.init)
     every = round(config.sample_every / config.dt)
@@ -261,8 +348,14 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     ``contacts_per_1000`` (contacts begun per walker); ``integration_steps`` (walker-steps);
     ``wall_seconds`` (kernel time only, compilation excluded by a warm-up call). With several
     walkers every rate and fraction is per walker (see the module docstring).
+
+    Raises:
+        ValueError: for invalid options (:class:`SceneConfig`), or, before anything runs, a
+            run whose records would not fit in :data:`MEMORY_FRACTION` of this machine's
+            physical memory (:func:`check_memory`).
     """
     config = scene_config(**options)
+    check_memory(config)  # before the warm-up's compilation
     warm_up(config)
     rec, seconds, steps = simulate(config, progress=progress)
     return summarize(config, rec, seconds, steps)

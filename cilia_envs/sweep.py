@@ -25,7 +25,10 @@ package versions and a timestamp. The point id hashes the function's name and th
 arguments, so a rerun of a killed sweep skips the points already on disk, never recomputes or
 overwrites them, and a grid extended later reuses the points it shares with the old one.
 Points whose function raised are written to ``OUT/failed/<point id>.json`` with the traceback
-and are retried by the next run. One sweep at a time may write to an output directory.
+and are retried by the next run. One sweep at a time writes to an output directory: it holds
+an ``fcntl.flock`` lock on ``OUT/.sweep.lock`` (:func:`lock_folder`), and a second one raises
+:class:`~cilia_envs.errors.OutputLocked` naming the first's PID and start time. Files are
+written with the mode the umask gives (``0o666 & ~umask``).
 
 Results files are written by the process that runs the sweep, never by the workers, so a Dask
 cluster needs no shared file system; its workers need the package and the point function's
@@ -45,10 +48,10 @@ import itertools
 import json
 import multiprocessing
 import os
+import secrets
 import signal
 import socket
 import sys
-import tempfile
 import threading
 import time
 import traceback
@@ -61,8 +64,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from cilia_envs.errors import DependencyNotInstalled
+from cilia_envs.errors import DependencyNotInstalled, OutputLocked
 from cilia_envs.run_info import git_commit, package_versions
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover (Windows: sweeps do not lock their folder)
+    fcntl = None
 
 #: Keys a sweep config may have.
 CONFIG_KEYS: tuple[str, ...] = ("function", "seeds", "fixed", "grid", "points")
@@ -386,11 +394,27 @@ def evaluate_point(function: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
+def _create_temporary(path: Path) -> tuple[int, str]:
+    """Create a new file beside ``path`` (``.<name>.<random>.tmp``); return its descriptor, name.
+
+    Unlike ``tempfile.mkstemp`` (always mode 0600) the file gets the mode the process's umask
+    gives any new file, ``0o666 & ~umask`` (the kernel applies it, default ACLs included).
+    """
+    while True:
+        temporary = str(path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp")
+        try:
+            flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL
+            return os.open(temporary, flags, 0o666), temporary
+        except FileExistsError:  # pragma: no cover (a 64-bit random name taken)
+            continue
+
+
 def _write_atomically(path: Path, data: Mapping[str, Any]) -> None:
-    """Write JSON to ``path`` so that it is either complete or absent, even if killed."""
-    descriptor, temporary = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"
-    )
+    """Write JSON to ``path`` so that it is either complete or absent, even if killed.
+
+    The file's mode is ``0o666 & ~umask``, as for any file the process creates.
+    """
+    descriptor, temporary = _create_temporary(path)
     try:
         with os.fdopen(descriptor, "w") as handle:
             json.dump(data, handle, indent=2, sort_keys=True)
@@ -534,6 +558,80 @@ def _records(
             yield point, output, None
 
 
+#: The lock file of an output folder, written by the sweep that holds it (see :func:`lock_folder`).
+LOCK_FILE = ".sweep.lock"
+#: Seconds a sweep that finds the folder locked waits for the holder to write its details
+#: (it writes them just after taking the lock, and clears them just before letting it go).
+_HOLDER_WAIT_S = 1.0
+
+
+def _acquire(descriptor: int, folder: str | os.PathLike[str]) -> None:
+    """Take the lock on the open lock file ``descriptor``, or raise ``OutputLocked``."""
+    deadline = time.monotonic() + _HOLDER_WAIT_S
+    while True:
+        try:
+            fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except BlockingIOError:
+            holder: Any = None
+            with contextlib.suppress(OSError, ValueError):
+                holder = json.loads(os.pread(descriptor, 1 << 16, 0))
+            if isinstance(holder, dict) or time.monotonic() > deadline:
+                holder = holder if isinstance(holder, dict) else {}
+                pid = holder.get("pid")
+                raise OutputLocked(
+                    str(folder),
+                    pid if isinstance(pid, int) else None,
+                    holder.get("host"),
+                    holder.get("started"),
+                ) from None
+            time.sleep(0.05)  # the holder is starting or ending: look again
+
+
+@contextlib.contextmanager
+def lock_folder(folder: str | os.PathLike[str]) -> Iterator[Path]:
+    """Hold the exclusive lock of a sweep's output folder for the duration of the block.
+
+    The lock is an ``fcntl.flock`` on ``folder/.sweep.lock`` (:data:`LOCK_FILE`, created with
+    mode ``0o666 & ~umask``), in which the holder writes its ``pid``, ``host``, ``started`` (ISO
+    8601, UTC) and ``command`` as JSON. The kernel releases it when the block ends or the
+    process dies in any way (a crash, SIGKILL), so a stale lock cannot block the next run;
+    the file stays, and its content means something only while the file is locked. Worker
+    processes do not inherit it. Where ``fcntl`` is missing (Windows) nothing is locked.
+
+    Args:
+        folder: the output folder; it must exist.
+
+    Yields:
+        The lock file's path.
+
+    Raises:
+        OutputLocked: if another process (or another open of the file in this one) holds it,
+            naming the holder's PID, host and start time as its lock file says.
+    """
+    path = Path(folder) / LOCK_FILE
+    if fcntl is None:  # pragma: no cover (not POSIX)
+        yield path
+        return
+    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        _acquire(descriptor, folder)
+        details = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "started": datetime.now(UTC).isoformat(timespec="seconds"),
+            "command": sys.argv,
+        }
+        os.ftruncate(descriptor, 0)
+        os.pwrite(descriptor, json.dumps(details).encode(), 0)
+        try:
+            yield path
+        finally:
+            os.ftruncate(descriptor, 0)  # a finished sweep leaves no holder behind
+    finally:
+        os.close(descriptor)  # releases the lock
+
+
 def run_sweep(
     config: SweepConfig,
     out_dir: str | os.PathLike[str],
@@ -543,10 +641,15 @@ def run_sweep(
 ) -> SweepReport:
     """Evaluate every point of ``config`` not yet under ``out_dir``, writing each as it finishes.
 
+    One sweep at a time writes to an output folder: the run holds its lock
+    (:func:`lock_folder`) from before it writes anything until it returns or dies, and a
+    second sweep on the same folder raises :class:`~cilia_envs.errors.OutputLocked` at once.
+    Every file it writes gets the mode ``0o666 & ~umask``.
+
     Args:
         config: the sweep.
         out_dir: output directory (created); holds ``manifest-<config hash>.json``,
-            ``points/`` and ``failed/``.
+            ``points/``, ``failed/`` and the lock file ``.sweep.lock``.
         workers: number of worker processes (local pool or ``dask="local"``); default: the
             CPU cores available to this process. Not used with a cluster address.
         dask: None for a local process pool, ``"local"`` for a Dask ``LocalCluster``, or the
@@ -559,10 +662,9 @@ def run_sweep(
     Raises:
         ValueError: if the point function cannot be imported, a point's parameters do not
             suit it (:func:`check_points`), or ``workers`` is not >= 1.
+        OutputLocked: if another sweep is writing to ``out_dir``.
         DependencyNotInstalled: if ``dask`` is given and dask.distributed is missing.
     """
-    from tqdm import tqdm
-
     if workers is None:
         workers = (
             len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
@@ -571,8 +673,19 @@ def run_sweep(
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     check_points(config)  # fail before starting any worker
     root = Path(out_dir)
+    root.mkdir(parents=True, exist_ok=True)
+    with lock_folder(root):
+        return _run_locked(config, root, workers, dask, progress)
+
+
+def _run_locked(
+    config: SweepConfig, root: Path, workers: int, dask: str | None, progress: bool
+) -> SweepReport:
+    """:func:`run_sweep` once it holds the lock of ``root``."""
+    from tqdm import tqdm
+
     points_dir, failed_dir = root / "points", root / "failed"
-    points_dir.mkdir(parents=True, exist_ok=True)
+    points_dir.mkdir(exist_ok=True)
     failed_dir.mkdir(exist_ok=True)
     for stale in points_dir.glob(".*.tmp"):  # left by a run killed while writing
         stale.unlink()

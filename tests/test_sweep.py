@@ -13,8 +13,15 @@ import yaml
 
 from cilia_envs.cli import COMMANDS
 from cilia_envs.cli import sweep as sweep_cli
-from cilia_envs.errors import DependencyNotInstalled
-from cilia_envs.sweep import SweepConfig, check_points, load_results, run_sweep
+from cilia_envs.errors import DependencyNotInstalled, OutputLocked
+from cilia_envs.sweep import (
+    LOCK_FILE,
+    SweepConfig,
+    check_points,
+    load_results,
+    lock_folder,
+    run_sweep,
+)
 
 TESTS = Path(__file__).resolve().parent
 CHEAP = "tests.sweep_points:cheap"
@@ -398,3 +405,85 @@ def test_workers_exit_by_themselves_after_sigkill_of_the_sweep_process(tmp_path)
     finally:
         for pid in _alive(workers):
             os.kill(pid, signal.SIGKILL)
+
+
+def _cli_sweep(config_path, out):
+    return [
+        sys.executable,
+        "-m",
+        "cilia_envs",
+        "sweep",
+        str(config_path),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+    ]
+
+
+def test_a_second_sweep_on_the_same_folder_exits_2_naming_the_holder(tmp_path):
+    config = grid_config(tmp_path, xs=(1.0,), seeds=(0,), delay=30.0)
+    config_path = tmp_path / "sweep.yaml"
+    config_path.write_text(yaml.safe_dump(config.to_mapping()))
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(TESTS.parent), str(TESTS)])}
+    first = subprocess.Popen(_cli_sweep(config_path, out), env=env, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while len(calls(tmp_path)) < 1:  # the first sweep holds the lock and computes
+            assert first.poll() is None, "the first sweep ended early"
+            assert time.monotonic() < deadline, "the first sweep started no point in 60 s"
+            time.sleep(0.05)
+        second = subprocess.run(
+            _cli_sweep(config_path, out), env=env, capture_output=True, text=True, timeout=60
+        )
+        holder = json.loads((out / LOCK_FILE).read_text())
+        assert second.returncode == 2, second.stderr
+        assert second.stderr.count("\n") == 1, second.stderr
+        assert "Traceback" not in second.stderr
+        assert second.stderr.startswith(f"cilia-envs sweep: error: {out} is in use by another")
+        named = f"(PID {first.pid} on {holder['host']}, started {holder['started']})"
+        assert named in second.stderr
+        assert holder["pid"] == first.pid
+        assert len(calls(tmp_path)) == 1  # the second computed nothing
+        first.kill()  # a crash of the holder (its workers die with it) releases the lock
+        first.wait()
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+            first.wait()
+    quick = grid_config(tmp_path, xs=(1.0,), seeds=(0,))
+    assert run_sweep(quick, out, workers=1, progress=False).completed == 1
+
+
+def test_the_lock_is_held_for_the_run_and_released_after_it(tmp_path):
+    with lock_folder(tmp_path) as path:
+        assert json.loads(path.read_text())["pid"] == os.getpid()
+        with pytest.raises(OutputLocked, match=rf"PID {os.getpid()} on .*, started 20"):
+            run_sweep(grid_config(tmp_path), tmp_path, workers=1, progress=False)
+        assert not (tmp_path / "points").exists()  # nothing was written
+    assert path.read_text() == ""  # a finished holder leaves no details behind
+    assert run_sweep(grid_config(tmp_path), tmp_path, workers=1, progress=False).completed == 6
+    with lock_folder(tmp_path):  # and the sweep let it go
+        pass
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o002])
+def test_result_files_get_the_mode_the_umask_gives(tmp_path, umask):
+    out = tmp_path / "out"
+    old = os.umask(umask)
+    try:
+        report = run_sweep(
+            grid_config(tmp_path, xs=(1.0, 2.0), seeds=(0,), fail_on=2.0),
+            out,
+            workers=1,
+            progress=False,
+        )
+    finally:
+        os.umask(old)
+    assert (report.completed, len(report.failed)) == (1, 1)
+    files = [*out.glob("manifest-*.json"), *out.glob("*/*.json"), out / LOCK_FILE]
+    assert len(files) == 4
+    for path in files:
+        assert path.stat().st_mode & 0o777 == 0o666 & ~umask, path

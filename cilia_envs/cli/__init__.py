@@ -6,8 +6,12 @@ summary) and ``register(subparsers)`` (adds its full parser and sets ``func``) a
 others get a parser holding just their summary, so ``cilia-envs --help`` imports no numerical
 module (no numba, scipy or the statistics): heavy work happens inside ``func``.
 
-Errors: a ``ValueError`` or :class:`~cilia_envs.errors.SimulationDiverged` raised by a subcommand
-reaches the user as one line on stderr and exit status 2; ``--debug`` shows the traceback instead.
+Errors: a ``ValueError``, :class:`~cilia_envs.errors.SimulationDiverged` or
+:class:`~cilia_envs.errors.OutputLocked` raised by a subcommand reaches the user as one line on
+stderr and exit status 2; ``--debug`` shows the traceback instead. Subcommands turn what goes
+wrong with the paths they are given (a missing file, an output folder that is a file or not
+writable, a file that is not JSON) into such a ``ValueError`` before any simulation starts
+(:mod:`cilia_envs.cli._paths`).
 """
 
 from __future__ import annotations
@@ -51,14 +55,14 @@ def _command(argv: Sequence[str]) -> str | None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` and run the chosen subcommand; return the process exit code."""
-    from cilia_envs.errors import SimulationDiverged
+    from cilia_envs.errors import OutputLocked, SimulationDiverged
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(full=[c for c in COMMANDS if c == _command(argv)])
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, SimulationDiverged) as exc:  # bad input: one line, not a trace
+    except (ValueError, SimulationDiverged, OutputLocked) as exc:  # one line, not a trace
         if args.debug:
             raise
         parser.exit(2, f"cilia-envs {args.command}: error: {exc}\n")

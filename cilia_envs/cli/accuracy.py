@@ -49,9 +49,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the study and print it (text or JSON); write the JSON and figure under ``--out``."""
+    """Run the study and print it (text or JSON); write the JSON and figure under ``--out``.
+
+    Raises:
+        ValueError: before any run, if ``--out`` or ``--checkpoint`` is not (and cannot be
+            created as) a folder this user can write in.
+    """
     from dataclasses import replace
 
+    from cilia_envs.cli._paths import check_output_folder
+
+    for option, folder in (("--out", args.out), ("--checkpoint", args.checkpoint)):
+        if folder is not None:
+            check_output_folder(folder, option)  # before the heavy imports and the runs
     from cilia_envs.accuracy.study import (
         SIZES,
         format_study,

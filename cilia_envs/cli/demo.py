@@ -36,16 +36,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Simulate, print the statistics, write the plots."""
+    """Simulate, print the statistics, write the plots.
+
+    Raises:
+        ValueError: before simulating, if ``--out`` is not (and cannot be created as) a
+            folder this user can write in, or the run's records would not fit in memory.
+    """
+    from cilia_envs.cli._paths import check_output_folder
+
+    check_output_folder(args.out, "--out")  # before the heavy imports and the run
     from cilia_envs.analysis.modes import classify_2d
     from cilia_envs.analysis.plots import plot_pdf_2d
     from cilia_envs.physics.active_solid import vortex_rotation_rate
     from cilia_envs.physics.designs import get_design
-    from cilia_envs.stats import SceneConfig, simulate, summarize, warm_up
+    from cilia_envs.stats import SceneConfig, check_memory, simulate, summarize, warm_up
 
     config = SceneConfig(
         duration=args.duration, systems=args.systems, seed=args.seed, noise=args.noise
     )
+    check_memory(config, names={"duration": "--duration", "systems": "--systems"})
     compile_seconds = warm_up(config)
     rec, seconds, steps = simulate(config, progress=True)
     stats = summarize(config, rec, seconds, steps)

@@ -46,12 +46,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+#: How the memory check names the options it suggests changing.
+OPTION_NAMES = {"duration": "--duration", "sample_every": "--sample-every", "systems": "--systems"}
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run the scene and print the statistics."""
-    from cilia_envs.stats import SceneConfig, scene_statistics
+    """Run the scene and print the statistics.
+
+    Raises:
+        ValueError: before anything runs, for a ``--dt`` the scene cannot run, or a run whose
+            records would take more than half of this machine's physical memory
+            (:func:`cilia_envs.stats.check_memory`, naming ``--duration`` and the limit).
+    """
+    from cilia_envs.stats import SceneConfig, check_memory, scene_statistics
 
     options = {f.name: getattr(args, f.name) for f in fields(SceneConfig)}
     _check_dt(options)
+    check_memory(SceneConfig(**options), names=OPTION_NAMES)
     result = scene_statistics(progress=args.progress, **options)
     if args.json:
         print(json.dumps(result))

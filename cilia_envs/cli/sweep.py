@@ -39,11 +39,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the sweep; return 0 when every point is done, 1 when some failed."""
+    """Run the sweep; return 0 when every point is done, 1 when some failed.
+
+    Raises:
+        ValueError: if the config cannot be read (no such file, a folder, permission denied)
+            or is invalid, or the output folder is not (and cannot be created as) a folder
+            this user can write in; all before any point runs.
+        OutputLocked: if another sweep is writing to the output folder (its PID and start
+            time in the message).
+    """
+    from cilia_envs.cli._paths import check_output_folder, os_error_reason
     from cilia_envs.sweep import SweepConfig, SweepInterrupted, run_sweep
 
-    config = SweepConfig.from_yaml(args.config)
-    out = args.out if args.out is not None else Path("runs", "sweeps", args.config.stem)
+    try:
+        config = SweepConfig.from_yaml(args.config)
+    except OSError as exc:
+        raise ValueError(
+            f"cannot read the sweep config {args.config}: {os_error_reason(exc)}"
+        ) from exc
+    if args.out is not None:
+        out, option = args.out, "--out"
+    else:
+        out, option = Path("runs", "sweeps", args.config.stem), "the default --out"
+    check_output_folder(out, option)
     try:
         report = run_sweep(
             config, out, workers=args.workers, dask=args.dask, progress=not args.no_progress

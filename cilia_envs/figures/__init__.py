@@ -34,7 +34,9 @@ experiments/<stem>.py`` would, so a figure script may import its sibling scripts
 ## What a run writes
 :func:`run_figure` writes ``OUT/<name>.json``: ``figure``, ``title``, ``smoke``, ``config``,
 ``command``, ``git_commit``, ``versions``, ``cpu_count``, ``load_average`` (1-minute load before
-and after), ``run_seconds`` (the ``run`` call) and ``results``; then it calls ``plot``.
+and after), ``run_seconds`` (the ``run`` call) and ``results``; then it calls ``plot``. The
+command line's default ``OUT`` is :func:`default_out_dir`: ``results/<name>``, and
+``results/<name>-smoke`` for a smoke run, which so never replaces a full run's files.
 """
 
 from __future__ import annotations
@@ -230,6 +232,15 @@ def get_figure(name: str, directory: str | os.PathLike[str] | None = None) -> Fi
     return figures[name]
 
 
+def default_out_dir(name: str, smoke: bool = False) -> Path:
+    """The folder a figure run writes to when none is given: ``results/NAME``.
+
+    A smoke run gets its own, ``results/NAME-smoke``, so that it never replaces the files of
+    a full run (a figure name cannot contain ``-``, so no figure's folder is another's).
+    """
+    return Path("results") / (f"{name}-smoke" if smoke else name)
+
+
 def _plain(value: Any) -> Any:
     """``json.dumps`` hook: NumPy values as numbers and lists, dataclasses as dicts, paths."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -333,9 +344,12 @@ def script_main(path: str, argv: Sequence[str] | None = None) -> int:
     entry = FigureEntry(spec, script)
     parser = argparse.ArgumentParser(prog=script.name, description=spec.title)
     parser.add_argument("--smoke", action="store_true", help="a few seconds, same code path")
-    parser.add_argument("--out", type=Path, default=Path("results") / spec.name)
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output folder [results/NAME, or NAME-smoke]"
+    )
     args = parser.parse_args(argv)
-    done = run_figure(entry, args.out, smoke=args.smoke)
+    out = args.out if args.out is not None else default_out_dir(spec.name, smoke=args.smoke)
+    done = run_figure(entry, out, smoke=args.smoke)
     report(done)
     return 0
 
