@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -33,7 +34,15 @@ from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, 
 from cilia_envs.envs import trails
 from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.core import checked_action, make_config
+from cilia_envs.envs.decisions import (
+    actions_of_levels,
+    check_decision,
+    check_gamma_levels,
+    checked_levels,
+)
+from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
+from cilia_envs.envs.tasks import motion_of
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
     PARALLEL_MIN_SYSTEMS,
@@ -60,6 +69,18 @@ from cilia_envs.swarm_interval import (
 TASKS = ("none", "mode")
 #: Commanded modes of the "mode" task, in the order of the observation's one-hot.
 TARGET_MODES = ("translation", "rotation")
+#: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
+#: commands (static, erratic), then :data:`TARGET_MODES` (rotation in either sense).
+MODE_CLASSES = ("other", *TARGET_MODES)
+
+
+def mode_class_of(modes: NDArray[np.integer]) -> NDArray[np.int64]:
+    """Index in :data:`MODE_CLASSES` of each classified :class:`Mode`, elementwise.
+
+    1 translation, 2 rotation (either sense), 0 any other mode
+    (:func:`~cilia_envs.envs.tasks.motion_of` + 1).
+    """
+    return motion_of(modes) + 1
 
 
 @dataclass(frozen=True)
@@ -90,10 +111,23 @@ class SwarmConfig:
         gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
         init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
-        max_cycles: truncation after this many steps (>= 1).
+        max_cycles: truncation after this many env steps (>= 1): decisions, each
+            ``decision_steps`` control intervals.
         trail_length: past centre positions drawn per walker (>= 0).
         vibration: the Gamma map (a :class:`~cilia_envs.physics.vibration.GammaMap`); None:
             the design's preset (``VibrationMap.isotropic(spacing_cm=0.3)`` for square10).
+        observe_mode: add, per agent, what the "mode" task's reward reads (the walker's
+            classified mode class and its clock, its last action, 1 s and 5 s averages of
+            its speed and rotation: :mod:`~cilia_envs.envs.mode_observation`; then the
+            arena's fraction credited in the commanded mode), a block after the neighbours
+            and before the task's one-hot (which stays last); ``task="mode"`` only. False
+            gives the observation of 0.2 (the policies trained then).
+        gamma_levels: None (the Box action) or the Gamma values of a per-agent
+            ``Discrete(k)`` action (:mod:`~cilia_envs.envs.decisions`; each in
+            ``[0, gamma_max]``, distinct, at least two, not with nudges).
+        decision_steps: control intervals one env step holds every agent's action for (>= 1).
+        decision_reward: a decision's reward, the ``"mean"`` (default) or ``"sum"`` of its
+            intervals' rewards.
     """
 
     n_walkers: int = 4
@@ -115,6 +149,10 @@ class SwarmConfig:
     max_cycles: int = 1000
     trail_length: int = 50
     vibration: GammaMap | None = None
+    observe_mode: bool = True
+    gamma_levels: Sequence[float] | None = None
+    decision_steps: int = 1
+    decision_reward: str = "mean"
 
     def __post_init__(self) -> None:
         get_design(self.design)
@@ -140,9 +178,12 @@ class SwarmConfig:
                 raise ValueError(
                     f"{name} must be a finite number {'>=' if zero_ok else '>'} 0, got {value!r}"
                 )
-        for name in ("shared_plate", "nudges"):
+        for name in ("shared_plate", "nudges", "observe_mode"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
+        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
+        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
+        check_decision(self.decision_steps, self.decision_reward)
         if self.task not in TASKS:
             raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
         scheme_code(self.scheme)
@@ -171,9 +212,13 @@ class SwarmCore:
     Attributes (``(B, W, ...)`` arrays unless noted, updated by :meth:`step`):
         position: centre positions (``l0``); velocity: mean ``V_x, V_y, omega`` over the last
         interval (``V_ref``, rad per ``t0``); gamma, drive; modes (:class:`Mode` int8);
-        contact (wall or walker force during the interval); diverged ``(B,)``; steps ``(B,)``;
-        target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task); reward
-        ``(B, W)`` of the last interval.
+        contact (wall or walker force during the interval); diverged ``(B,)``; steps ``(B,)``
+        control intervals; decisions ``(B,)`` calls of :meth:`step` (env steps) since the
+        reset; target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task);
+        target_fraction ``(B,)`` the last interval's fraction of walkers credited in the
+        commanded mode; reward ``(B, W)`` of the last interval.
+        mode_observer: the :class:`~cilia_envs.envs.mode_observation.ModeObserver` of the
+        ``B W`` walkers (row ``b W + w``) with ``observe_mode`` and ``task="mode"``, else None.
 
     The arrays are updated in place (the compiled interval and the bound engine kernel hold
     them), so code that keeps one across steps must copy it.
@@ -222,6 +267,23 @@ class SwarmCore:
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
         self.n_task_obs = len(TARGET_MODES) if cfg.task == "mode" else 0
+        self.n_levels = len(cfg.gamma_levels or ())
+        self._levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
+        self.mode_observer = (
+            ModeObserver(
+                B * W,
+                len(MODE_CLASSES),
+                self.n_actions,
+                cfg.control_dt,
+                self.speed_bound,
+                self.rate_bound,
+            )
+            if cfg.observe_mode and cfg.task == "mode"
+            else None
+        )
+        #: entries of the mode block: the observer's, then the arena's credited fraction
+        self.n_mode_obs = self.mode_observer.n_obs + 1 if self.mode_observer is not None else 0
+        self._mode_start = 8 + 4 * cfg.neighbors
         self._obs_bounds = self.obs_bounds()
         self.state = self.solid.initial_state(0, cfg.init)
         self.position = np.zeros((B, W, 2))
@@ -231,9 +293,14 @@ class SwarmCore:
         self.contact = np.zeros((B, W), dtype=bool)
         self.diverged = np.zeros(B, dtype=bool)
         self.steps = np.zeros(B, dtype=np.int64)
+        self.decisions = np.zeros(B, dtype=np.int64)
         self.target = np.zeros(B, dtype=np.int64)
+        self.target_fraction = np.zeros(B)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
         self.reward = np.zeros((B, W))
+        self._decision_reward = np.zeros((B, W))
+        self._decision_intervals = np.zeros(B, dtype=np.int64)
+        self._met_intervals = np.zeros((B, W), dtype=np.int64)
         self._set_up_compiled()
 
     def _set_up_compiled(self) -> None:
@@ -263,6 +330,7 @@ class SwarmCore:
             leave=MODE_LEAVE,
             radius=self.boundary.radius,
             rewarded=cfg.task == "mode",
+            n_mode_obs=self.n_mode_obs,
             n_task_obs=self.n_task_obs,
             neighbors=cfg.neighbors,
         )
@@ -300,6 +368,7 @@ class SwarmCore:
             self.target,
             self.trail,
             self.reward,
+            self.target_fraction,
         )
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
@@ -339,8 +408,13 @@ class SwarmCore:
         """``(low, high)`` of one agent's observation (velocities clipped at the bounds)."""
         k, v = self.config.neighbors, self.speed_bound
         low, high = self._own_bounds()
-        low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k + [0.0] * self.n_task_obs
-        high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k + [1.0] * self.n_task_obs
+        low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k
+        high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k
+        if self.mode_observer is not None:
+            m_low, m_high = self.mode_observer.bounds()
+            low, high = [*low, *m_low.tolist(), 0.0], [*high, *m_high.tolist(), 1.0]
+        low = low + [0.0] * self.n_task_obs
+        high = high + [1.0] * self.n_task_obs
         return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
     def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
@@ -359,6 +433,7 @@ class SwarmCore:
         ``target`` fixes the commanded mode (a :data:`TARGET_MODES` name); None draws it.
         """
         W = self.n_walkers
+        indices = np.asarray(indices, dtype=np.intp)
         for b, rng in zip(indices, rngs, strict=True):
             fresh = self._template.initial_state(int(rng.integers(2**63 - 1)), self.config.init)
             rows = slice(b * W, (b + 1) * W)
@@ -370,24 +445,38 @@ class SwarmCore:
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)
         self.position[indices] = pose[indices, :, :2]
-        for name in ("velocity", "gamma", "drive", "steps", "reward"):
+        for name in ("velocity", "gamma", "drive", "steps", "decisions", "reward"):
             getattr(self, name)[indices] = 0
+        self.target_fraction[indices] = 0.0
+        self._decision_reward[indices] = 0.0
+        self._decision_intervals[indices] = 0
+        self._met_intervals[indices] = 0
         self.modes[indices] = Mode.STATIC
         self.contact[indices] = False
         self.diverged[indices] = False
         trails.restart(self.trail, indices, self.position[indices])
+        if self.mode_observer is not None:
+            self.mode_observer.reset((indices[:, None] * W + np.arange(W)).reshape(-1))
 
     def step(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance every arena by one control interval; return the ``(B, W)`` rewards.
+        """Advance every arena by one decision; return the ``(B, W)`` rewards.
 
-        ``actions``: ``(B, W, A)``, clipped to [-1, 1] here; a non-finite entry is a
-        ``ValueError`` and nothing is advanced. The controls (see the env docstring):
+        A decision is ``decision_steps`` control intervals with the same ``actions`` (one
+        interval by default, and always for CiliaSwarm-v0's plate core). ``actions``:
+        ``(B, W, A)``, clipped to [-1, 1] here; a non-finite entry is a ``ValueError`` and
+        nothing is advanced. The controls (see the env docstring):
         ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with
         ``shared_plate``), the map's drive and noise at Gamma, ``F = force_max (a_i1, a_i2)``,
-        ``T = torque_max I a_i3``. One compiled call for a serial batch with a
+        ``T = torque_max I a_i3``. One compiled call per interval for a serial batch with a
         :class:`~cilia_envs.physics.vibration.VibrationMap`; else the same three steps with
-        the map applied in Python (:mod:`cilia_envs.swarm_interval`). The rewards array is
-        the core's (overwritten by the next step).
+        the map applied in Python (:mod:`cilia_envs.swarm_interval`).
+
+        Returns:
+            The interval's rewards (the core's :attr:`reward`), or with ``decision_steps =
+            k > 1`` their mean (``decision_reward="sum"``: sum) over the decision's
+            intervals, summed in interval order. An arena whose engine diverges ends its
+            decision there: later intervals neither add to its reward nor count. The array
+            is the core's, overwritten by the next step.
         """
         actions = np.ascontiguousarray(actions, dtype=np.float64)
         if actions.shape != (self.n_arenas, self.n_walkers, self.n_actions):
@@ -395,8 +484,46 @@ class SwarmCore:
                 f"actions must have shape {(self.n_arenas, self.n_walkers, self.n_actions)}, "
                 f"got {actions.shape}"
             )
+        k = self.config.decision_steps
+        reward = self._interval(actions) if k == 1 else self._decision(actions, k)
+        self.decisions += 1
+        return reward
+
+    def _decision(self, actions: NDArray[np.float64], k: int) -> NDArray[np.float64]:
+        """``k`` intervals with the same actions; the decision's ``(B, W)`` rewards.
+
+        Also counts, per walker, the decision's intervals credited in the commanded mode
+        (:attr:`met_intervals`).
+        """
+        total, counted, met = self._decision_reward, self._decision_intervals, self._met_intervals
+        total[:], counted[:], met[:] = 0.0, 0, 0
+        live = np.ones(self.n_arenas, dtype=bool)
+        for _ in range(k):
+            reward = self._interval(actions)
+            total += np.where(live[:, None], reward, 0.0)
+            counted += live
+            met += self.in_target() & live[:, None]
+            live &= ~self.diverged
+            if not live.any():
+                break
+        if self.config.decision_reward == "mean":
+            total /= np.maximum(counted, 1)[:, None]
+        return total
+
+    @property
+    def met_intervals(self) -> NDArray[np.int64]:
+        """``(B, W)`` intervals of the last decision each walker was credited in (a copy).
+
+        Credited in the commanded mode, :meth:`in_target`; counted with ``decision_steps >
+        1`` (the env's ``info["met_intervals"]``).
+        """
+        return self._met_intervals.copy()
+
+    def _interval(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
+        """One control interval of every arena (checked ``(B, W, A)`` actions); the rewards."""
         if self._fused is not None:
             self._raise_if_not_finite(self._fused(actions), actions)
+            self._observe_mode(actions)
             return self.reward
         bad = prepare_swarm(
             actions,
@@ -430,7 +557,29 @@ class SwarmCore:
             self._costs,
             *self._outputs,
         )
+        self._observe_mode(actions)
         return self.reward
+
+    def _observe_mode(self, actions: NDArray[np.float64]) -> None:
+        """Add the interval just run to the mode observer, if any (one row per walker)."""
+        observer = self.mode_observer
+        if observer is None:
+            return
+        rows = self.n_arenas * self.n_walkers
+        applied = np.empty((rows, self.n_actions))
+        applied[:, 0] = self.gamma.reshape(rows) / self.config.gamma_max
+        applied[:, 1:] = np.clip(actions[..., 1:].reshape(rows, -1), -1.0, 1.0)
+        velocity = self.velocity.reshape(rows, 3)
+        speed = np.hypot(velocity[:, 0], velocity[:, 1])
+        observer.update(mode_class_of(self.modes.reshape(rows)), applied, speed, velocity[:, 2])
+
+    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(n, 1)`` Box actions ``2 g_i / gamma_max - 1`` of ``gamma_levels`` indices ``(n,)``.
+
+        The continuous action each level stands for (:mod:`~cilia_envs.envs.decisions`), so a
+        level run is the Box run with these actions, bit for bit.
+        """
+        return actions_of_levels(indices, self._levels, self.config.gamma_max)
 
     def _raise_if_not_finite(self, bad: int, actions: NDArray[np.float64]) -> None:
         if bad >= 0:
@@ -440,9 +589,14 @@ class SwarmCore:
             )
 
     def in_target(self) -> NDArray[np.bool_]:
-        """``(B, W)`` walkers in their arena's commanded mode (rotation: either sense)."""
+        """``(B, W)`` walkers credited in their arena's commanded mode (rotation: either sense).
+
+        The reward's rule: the classified mode counts only over an interval its plate drove
+        (``drive > 0``, :func:`~cilia_envs.envs.tasks.credited_mode`); its mean over an arena
+        is :attr:`target_fraction`.
+        """
         out = np.empty(self.modes.shape, dtype=bool)
-        in_target_rows(self.modes, self.target, out)
+        in_target_rows(self.modes, self.drive, self.target, out)
         return out
 
     # -- observations --------------------------------------------------------------------------
@@ -451,10 +605,11 @@ class SwarmCore:
         return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
 
     def observe(self) -> NDArray[np.float32]:
-        """``(B, W, 8 + 4 k + task)`` float32: own, wall distance, k nearest walkers, task.
+        """``(B, W, 8 + 4 k + mode + task)`` float32: own, wall, k nearest, mode block, task.
 
-        Computed from the current outputs (:func:`~cilia_envs.swarm_interval.observe_swarm`);
-        the array returned is a new one.
+        Computed from the current outputs (:func:`~cilia_envs.swarm_interval.observe_swarm`)
+        and, with ``observe_mode``, the mode observer (:meth:`mode_block`); the array
+        returned is a new one.
         """
         observe_swarm(
             self.state.y,
@@ -465,7 +620,25 @@ class SwarmCore:
             self._obs_table,
             self._obs,
         )
+        if self.n_mode_obs:
+            start, stop = self._mode_start, self._mode_start + self.n_mode_obs
+            low, high = self._obs_bounds[0][start:stop], self._obs_bounds[1][start:stop]
+            self._obs[..., start:stop] = np.clip(np.nan_to_num(self.mode_block()), low, high)
         return self._obs.copy()
+
+    def mode_block(self) -> NDArray[np.float64]:
+        """``(B, W, n_mode_obs)`` the mode block, unclipped (empty without ``observe_mode``).
+
+        Per walker the :class:`~cilia_envs.envs.mode_observation.ModeObserver` entries (class
+        one-hot over :data:`MODE_CLASSES`, class clock, last applied action, the 1 s / 5 s
+        averages of ``|V|`` and ``omega``), then its arena's :attr:`target_fraction`.
+        """
+        B, W = self.n_arenas, self.n_walkers
+        if self.mode_observer is None:
+            return np.zeros((B, W, 0))
+        own = self.mode_observer.observation().reshape(B, W, -1)
+        shared = np.broadcast_to(self.target_fraction[:, None, None], (B, W, 1))
+        return np.concatenate([own, shared], axis=2)
 
     def global_state(self) -> NDArray[np.float32]:
         """``(B, 7 W + task)`` float32: every walker's own entries, then the task's.
@@ -521,34 +694,65 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     | 1, 2  | body force x, y (nudges) | ``F = force_max a``                 | ``gamma V_ref``    |
     | 3     | torque (nudges)          | ``T_ext = torque_max I a``          | ``gamma V_ref l0`` |
 
+    With ``gamma_levels=(g_1, ..., g_k)`` each agent's action is ``Discrete(k)``: index ``i``
+    applies ``Gamma_i = g_i``, decoded to the Box action ``2 g_i / gamma_max - 1`` (the same
+    bits as the Box env given that action; not with nudges); an index outside ``[0, k)``, a
+    non-integral value or a wrong shape raises ``ValueError`` naming the agent. With
+    ``decision_steps=k`` one ``step`` holds every agent's action for k control intervals, in
+    one env call (:mod:`~cilia_envs.envs.decisions`).
+
     ## Observation Space
     ``Box(float32)`` per agent, the same object for all (k = ``min(k_neighbors, n - 1)``):
 
-    | Index        | Observation                                              | Min  | Max |
-    |--------------|----------------------------------------------------------|------|-----|
-    | 0, 1         | own ``(X, Y) / R`` (R: the arena's ring)                 | -1   | 1   |
-    | 2, 3         | own ``cos phi``, ``sin phi``                             | -1   | 1   |
-    | 4, 5         | own ``V_x, V_y`` over the last interval (``V_ref``)      | -v   | v   |
-    | 6            | own ``omega`` over the last interval (rad per ``t0``)    | -w   | w   |
-    | 7            | wall distance ``1 - |X| / R``                            | 0    | 1   |
-    | 8 + 4j, +1   | j-th nearest walker's ``(X_j - X) / R``, nearest first   | -2   | 2   |
-    | 10 + 4j, +1  | its relative velocity ``V_j - V`` (``V_ref``)            | -2v  | 2v  |
-    | 8 + 4k, +1   | "mode" task: commanded mode one-hot (translation, rotation) | 0 | 1   |
+    | Index        | Observation                                                       | Min | Max |
+    |--------------|-------------------------------------------------------------------|-----|-----|
+    | 0, 1         | own ``(X, Y) / R`` (R: the arena's ring)                          | -1  | 1   |
+    | 2, 3         | own ``cos phi``, ``sin phi``                                      | -1  | 1   |
+    | 4, 5         | own ``V_x, V_y`` over the last interval (``V_ref``)               | -v  | v   |
+    | 6            | own ``omega`` over the last interval (rad per ``t0``)             | -w  | w   |
+    | 7            | wall distance ``1 - |X| / R``                                     | 0   | 1   |
+    | 8 + 4j, +1   | j-th nearest walker's ``(X_j - X) / R``, nearest first            | -2  | 2   |
+    | 10 + 4j, +1  | its relative velocity ``V_j - V`` (``V_ref``)                     | -2v | 2v  |
+    | m, +1, +2    | mode block: own mode class one-hot (other, translation, rotation) | 0   | 1   |
+    | m + 3        | mode block: how long that class has held, ``min(t, 30 s) / 30 s`` | 0   | 1   |
+    | m + 4        | mode block: own last ``Gamma_i / gamma_max`` as applied           | 0   | 1   |
+    | m + 5 .. 7   | mode block (nudges): own last nudge action, clipped               | -1  | 1   |
+    | n, n + 1     | mode block: own ``<|V|>`` over the last 1 s, 5 s (``V_ref``)      | 0   | v   |
+    | n + 2, n + 3 | mode block: own ``<omega>`` over the last 1 s, 5 s                | -w  | w   |
+    | n + 4        | mode block: the arena's fraction credited in the commanded mode   | 0   | 1   |
+    | last two     | "mode" task: commanded mode one-hot (translation, rotation)       | 0   | 1   |
+
+    ``m = 8 + 4 k``, ``n = m + 4 + A`` (A = 1, or 4 with nudges). The mode block (``task="mode"``
+    with ``observe_mode=True``, the default; 10 entries, 13 with nudges) is what the reward
+    reads: the walker's classified mode (the classifier, a Schmitt trigger, has memory: one
+    interval's velocity does not tell it) and its clock, its last action, exponential averages
+    of its speed and rotation (``1 - exp(-control_dt / tau)`` per interval, tau = 1 s, 5 s;
+    :mod:`~cilia_envs.envs.mode_observation`, CiliaWalker2D-v0's block), and the fraction of
+    the arena's walkers credited in the commanded mode over the last interval, the term of the
+    reward every agent is paid (:attr:`SwarmCore.target_fraction`). After a reset the class is
+    0 and every other entry 0; with ``shared_plate`` the applied Gamma is the plate's (the
+    agents' mean). ``observe_mode=False`` (or ``task="none"``) drops the block: the
+    observation of 0.2, where the one-hot sat at ``8 + 4k``; it is always the last two entries.
 
     Indices 0–6 are CiliaWalker2D-v0's layout. Velocities are clipped at twice the largest the
     controls sustain: ``v = 2 (a(gamma_max) + sqrt(2) force_max)``, ``w = 2 (a(gamma_max)
     omega_max + torque_max)`` (nudge terms only with ``nudges``; ``omega_max`` the design's
     fully azimuthal rate). ``state()`` (for centralised critics) is the
     7 own entries of every walker in agent order followed by the task's one-hot
-    (``state_space``).
+    (``state_space``; the mode block is not in it).
 
     ## Rewards
     ``task="mode"`` (default, cooperative): a commanded mode (translation, or rotation in
     either sense) is drawn at reset (``reset(options={"target_mode": "rotation"})`` fixes it);
-    every agent gets the fraction of walkers in that mode (``info["mode"]``: CiliaWalker2D-v0's
-    classifier on each walker's interval velocities) minus its own costs
-    ``gamma_cost Gamma_i / gamma_max + nudge_cost mean(a_nudge^2)``. ``task="none"``: 0
-    (passive, for statistics).
+    every agent gets, per control interval, the fraction of walkers credited in that mode
+    minus its own costs ``gamma_cost Gamma_i / gamma_max + nudge_cost mean(a_nudge^2)``. A
+    walker's mode (``info["mode"]``: CiliaWalker2D-v0's classifier on its interval
+    velocities) is credited only over an interval its plate drove (``info["driven"]``: the
+    map's drive ``a(Gamma_i) > 0``, i.e. Gamma above the onset, 1 for the presets): below it
+    the walker coasts to rest on its inertia while the classifier keeps the old label, and
+    nothing is credited (:func:`~cilia_envs.envs.tasks.credited_mode`, the walker envs'
+    rule). With ``decision_steps=k`` a step's reward is the mean (``decision_reward="sum"``:
+    the sum) of its intervals' rewards. ``task="none"``: 0 (passive, for statistics).
 
     ## Starting State
     Walkers at rest on a lattice of sites ``2 r_body + r_cut`` apart inside the arena, chosen
@@ -557,9 +761,12 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     at construction.
 
     ## Episode End
-    Truncation of every agent after ``max_cycles`` steps (default 1000 = 100 s). Termination of
-    every agent only if the engine detects a numerical divergence (``info["diverged"]``).
-    Agents leave ``agents`` when done.
+    Truncation of every agent after ``max_cycles`` env steps (default 1000 = 100 s at
+    ``decision_steps=1``). ``max_cycles`` counts env steps, i.e. decisions: with
+    ``decision_steps=10`` pass ``max_cycles=100`` for 100 s (``info["time"]`` counts seconds).
+    Termination of every agent only if the engine detects a numerical divergence
+    (``info["diverged"]``); a decision ends at the interval that diverged. Agents leave
+    ``agents`` when done.
 
     ## Arguments
     ``swarm_v0.parallel_env(**kwargs)``; each kwarg is a field of :class:`SwarmConfig` (an
@@ -581,19 +788,27 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     | ``task`` | ``"mode"`` | ``"mode"`` or ``"none"`` |
     | ``gamma_cost`` / ``nudge_cost`` | 0.01 / 0.05 | reward costs |
     | ``init`` | ``"random"`` | ``"random"``, ``"aligned"``, ``"vortex"`` |
-    | ``max_cycles`` | 1000 | truncation (steps) |
-    | ``trail_length`` | 50 | rendered trail (steps) |
+    | ``max_cycles`` | 1000 | truncation (env steps: decisions) |
+    | ``trail_length`` | 50 | rendered trail (control intervals) |
     | ``vibration`` | ``VibrationMap.isotropic(0.3)`` | the Gamma map |
+    | ``observe_mode`` | True | the mode block ("mode" task) |
+    | ``gamma_levels`` | None | Gamma values of a ``Discrete`` action |
+    | ``decision_steps`` / ``decision_reward`` | 1 / ``"mean"`` | intervals per step, their reward |
 
     ``info`` per agent: ``gamma``, ``mode`` (int, a :class:`~cilia_envs.analysis.modes.Mode`),
-    ``contact`` (wall or walker force during the interval), ``time`` (s), ``diverged``.
+    ``contact`` (wall or walker force during the interval), ``time`` (s), ``diverged``,
+    ``driven`` (the interval's drive ``a(Gamma_i) > 0``: the mode was credited); with
+    ``decision_steps > 1`` and the "mode" task also ``met_intervals``, the decision's
+    intervals in which the walker was credited in the commanded mode. All of the last
+    interval of the step.
 
     ## Saving and restoring
     ``get_state()`` returns a picklable, versioned :class:`~cilia_envs.envs.state.EnvState`
-    (engine state with its noise generators, modes, target, live agents, the seeded
-    generator); ``set_state(state)`` puts an env made with the same arguments back to it, and
-    the same actions then reproduce the original continuation bit for bit. A state from
-    another env or version raises ``ValueError`` (``docs/saving.md``).
+    (engine state with its noise generators, modes, target, the mode block's averages and
+    clocks, the decision count, live agents, the seeded generator); ``set_state(state)``
+    puts an env made with the same arguments back to it, and the same actions then
+    reproduce the original continuation bit for bit. A state from another env or version
+    raises ``ValueError`` (``docs/saving.md``).
 
     ## Physics
     Each walker obeys Eqs. (rigid_2D) of the SI in the vibration map's fixed units (``l0`` =
@@ -633,6 +848,10 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     - The Gamma map is the envs' calibrated power law, not a measured one.
 
     ## Version History
+    - v0 (0.3): the "mode" task credits only driven intervals (a parked walker, Gamma at or
+      below the onset, kept its label and earned reward); the observation holds the mode
+      block before the task's one-hot (``observe_mode=False``: the observation of 0.2);
+      ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.
     - v0: initial version (before 0.2.0 released: Euler–Maruyama at 1 ms; now symplectic
       Euler at 5 ms, the old engine by ``scheme="euler", physics_dt=0.001``).
     """
@@ -656,7 +875,11 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         self._core = SwarmCore(self.config, 1)
         self.possible_agents = [f"walker_{i}" for i in range(self.config.n_walkers)]
         self.agents: list[str] = []
-        self._action_space = spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        self._action_space: spaces.Space = (
+            spaces.Discrete(self._core.n_levels)
+            if self._core.n_levels
+            else spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
+        )
         self._observation_space = spaces.Box(*self._core.obs_bounds(), dtype=np.float32)
         self.state_space = spaces.Box(*self._core.state_bounds(), dtype=np.float32)
         self._np_random, _ = seeding.np_random(None)
@@ -670,8 +893,11 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         """The observation space of ``agent`` (one object shared by all agents)."""
         return self._observation_space
 
-    def action_space(self, agent: str) -> spaces.Box:
-        """The action space of ``agent`` (one object shared by all agents)."""
+    def action_space(self, agent: str) -> spaces.Space:
+        """The action space of ``agent`` (one object shared by all agents).
+
+        ``Discrete(k)`` with ``gamma_levels`` (k levels), else ``Box(-1, 1, (A,), float32)``.
+        """
         return self._action_space
 
     def reset(
@@ -690,7 +916,12 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         return self._observations(), self._infos()
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        """Apply every agent's action for one control interval."""
+        """Apply every agent's action for one decision (``decision_steps`` control intervals).
+
+        Level indices (``gamma_levels``) become the Box actions of their Gamma
+        (:meth:`SwarmCore.actions_of_levels`); a wrong index, shape or type raises
+        ``ValueError`` naming the agent.
+        """
         act = np.zeros((1, self.config.n_walkers, self._core.n_actions))
         shape = self._action_space.shape
         unknown = sorted(set(actions) - set(self.possible_agents), key=str)
@@ -699,13 +930,22 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
                 f"unknown agent(s) {unknown} in the action dict; the agents are "
                 f"walker_0 .. walker_{self.config.n_walkers - 1}"
             )
+        levels = np.zeros(self.config.n_walkers, dtype=np.int64)
         for i, agent in enumerate(self.possible_agents):
             if agent not in actions:
                 raise ValueError(f"missing action of {agent}; every live agent acts each step")
-            act[0, i] = checked_action(actions[agent], shape, f"action of {agent}")
+            if self._core.n_levels:
+                try:
+                    levels[i] = checked_levels(actions[agent], shape, self._core.n_levels)
+                except ValueError as err:
+                    raise ValueError(f"action of {agent}: {err}") from None
+            else:
+                act[0, i] = checked_action(actions[agent], shape, f"action of {agent}")
+        if self._core.n_levels:
+            act[0] = self._core.actions_of_levels(levels)
         reward = self._core.step(act)[0]  # checks finiteness, clips to [-1, 1]
         terminated = bool(self._core.diverged[0])
-        truncated = bool(self._core.steps[0] >= self.max_cycles)
+        truncated = bool(self._core.decisions[0] >= self.max_cycles)
         obs, infos = self._observations(), self._infos()
         rewards = {a: float(reward[i]) for i, a in enumerate(self.agents)}
         terminations = dict.fromkeys(self.agents, terminated)
@@ -723,16 +963,22 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     def _infos(self) -> dict[str, dict[str, Any]]:
         core = self._core
         time_s = float(core.steps[0]) * self.config.control_dt
-        return {
+        infos = {
             a: {
                 "gamma": float(core.gamma[0, i]),
                 "mode": int(core.modes[0, i]),
                 "contact": bool(core.contact[0, i]),
                 "time": time_s,
                 "diverged": bool(core.diverged[0]),
+                "driven": bool(core.drive[0, i] > 0.0),
             }
             for i, a in enumerate(self.possible_agents)
         }
+        if self.config.decision_steps > 1 and self.config.task == "mode":
+            met = core.met_intervals[0].tolist()
+            for i, a in enumerate(self.possible_agents):
+                infos[a]["met_intervals"] = met[i]
+        return infos
 
     def state(self) -> NDArray[np.float32]:
         """Global state for centralised critics (see the Observation Space section)."""
@@ -768,5 +1014,12 @@ def raw_env(**kwargs: Any):
 
 
 def env(**kwargs: Any):
-    """The AEC form with out-of-bounds actions clipped (PettingZoo's Box-action wrapper)."""
-    return wrappers.ClipOutOfBoundsWrapper(raw_env(**kwargs))
+    """The AEC form, wrapped as PettingZoo's envs are for their action space.
+
+    Box actions: out-of-bounds values clipped (``ClipOutOfBoundsWrapper``); ``gamma_levels``'
+    ``Discrete`` actions: an out-of-range index is an error (``AssertOutOfBoundsWrapper``).
+    """
+    aec = raw_env(**kwargs)
+    if isinstance(aec.action_space(aec.possible_agents[0]), spaces.Discrete):
+        return wrappers.AssertOutOfBoundsWrapper(aec)
+    return wrappers.ClipOutOfBoundsWrapper(aec)

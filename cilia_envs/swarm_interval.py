@@ -19,11 +19,15 @@ One control interval of :class:`~cilia_envs.swarm.SwarmCore` (B arenas of W walk
    velocity ``(y_end - y_start) / span`` (0 where diverged), the contact flag, the step count,
    the trail (:mod:`cilia_envs.envs.trails`' layout), the mode (the walker envs' scores
    :func:`~cilia_envs.analysis.modes.motion_scores` into the statistics' Schmitt trigger,
-   :func:`~cilia_envs.analysis.modes.next_mode_2d`) and the cooperative reward (the arena's
-   fraction of walkers in the commanded mode minus the walker's own costs).
+   :func:`~cilia_envs.analysis.modes.next_mode_2d`), the arena's fraction of walkers credited
+   in the commanded mode and the cooperative reward (that fraction minus the walker's own
+   costs). A walker's mode is credited only over an interval its plate drove (``a(Gamma) >
+   0``: :func:`~cilia_envs.envs.tasks.credited_mode`, the walker envs' rule, not a copy);
+   below the map's onset the walker coasts and the classifier keeps its old label.
 
 :func:`observe_swarm` writes the float32 observations from these outputs (the core calls it
-when an env asks, after a step or a reset).
+when an env asks, after a step or a reset), except the mode block of ``observe_mode``, which
+the core writes from its :class:`~cilia_envs.envs.mode_observation.ModeObserver`.
 
 The arithmetic is NumPy's, operation for operation (the shared plate's mean is NumPy's pairwise
 sum, :func:`numpy_mean`; the k nearest walkers are a stable sort's), so the outputs are the same
@@ -43,6 +47,7 @@ from numba import njit
 from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
 from cilia_envs.envs import controls
 from cilia_envs.envs.compiled import clip_entry, nan_to_num_value
+from cilia_envs.envs.tasks import credited_mode
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
@@ -70,6 +75,7 @@ CONSTANTS = np.dtype(
         ("leave", np.float64),  # mode classifier's leave threshold
         ("radius", np.float64),  # arena (ring) radius R: positions are observed / R (l0)
         ("rewarded", np.bool_),  # the "mode" task: rewards are computed (else 0)
+        ("n_mode_obs", np.int64),  # entries of the mode block (written by the core) before them
         ("n_task_obs", np.int64),  # one-hot entries of the commanded mode in the observation
         ("neighbors", np.int64),  # nearest walkers each observation lists
     ]
@@ -147,12 +153,22 @@ def in_target_mode(mode, target):  # pragma: no cover (compiled)
     return mode == Mode.ROTATION_CW or mode == Mode.ROTATION_CCW
 
 
+@njit(cache=True, inline="always")
+def credited_in_target(mode, drive, target):  # pragma: no cover (compiled)
+    """Whether the mode credited at ``drive`` (:func:`credited_mode`) is the commanded one."""
+    return in_target_mode(credited_mode(mode, drive), target)
+
+
 @njit(cache=True)
-def in_target_rows(modes, target, out):  # pragma: no cover (compiled)
-    """``out[b, w]``: walker ``w`` of arena ``b`` is in its arena's commanded mode."""
+def in_target_rows(modes, drive, target, out):  # pragma: no cover (compiled)
+    """``out[b, w]``: walker ``w`` of arena ``b`` is credited in its arena's commanded mode.
+
+    ``modes``, ``drive`` and ``out`` are ``(B, W)``, ``target`` ``(B,)``; the rule of the
+    reward (:func:`credited_in_target`).
+    """
     for b in range(modes.shape[0]):
         for w in range(modes.shape[1]):
-            out[b, w] = in_target_mode(modes[b, w], target[b])
+            out[b, w] = credited_in_target(modes[b, w], drive[b, w], target[b])
 
 
 @njit(cache=True)
@@ -230,6 +246,7 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
     target,
     trail,
     reward,
+    target_fraction,
 ):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
     """Outputs after the engine's interval (step 3 of the module docstring).
 
@@ -242,7 +259,9 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
         position, velocity, modes, contact, diverged, steps: updated, ``(B, W, 2)``,
             ``(B, W, 3)``, ``(B, W)`` int8, ``(B, W)`` bool, ``(B,)`` bool, ``(B,)`` int64.
         target: ``(B,)`` commanded mode index; trail: ``(B, W, L, 2)``.
-        reward: ``(B, W)``.
+        reward: ``(B, W)``; target_fraction: ``(B,)`` the arena's fraction of walkers
+            credited in the commanded mode (:func:`credited_in_target`), the reward's shared
+            term (written for every task).
     """
     B, W = position.shape[0], position.shape[1]
     c = consts[0]
@@ -283,8 +302,9 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
             modes[b, w] = next_mode_2d(
                 modes[b, w], speed_score, omega_score, c.enter, c.leave, scores
             )
-            hits += 1 if in_target_mode(modes[b, w], target[b]) else 0
+            hits += 1 if credited_in_target(modes[b, w], drive[r, 0], target[b]) else 0
         shared = hits / W
+        target_fraction[b] = shared
         for w in range(W):
             if c.rewarded:
                 reward[b, w] = shared - costs[b, w, 0] - costs[b, w, 1]
@@ -303,8 +323,9 @@ def observe_swarm(
     ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega``; the wall distance ``1 - |X| / R``; for
     each of the ``neighbors`` nearest other walkers (by centre distance, ties to the lower
     index), its position and planar velocity relative to this walker's, positions ``/ R``;
-    the commanded mode one-hot (``n_task_obs`` entries). NaN reads as 0; every entry is
-    clipped to ``bounds`` ``(2, n_obs)``.
+    ``n_mode_obs`` entries left to the core (the mode block of ``observe_mode``); the
+    commanded mode one-hot (``n_task_obs`` entries, the last). NaN reads as 0; every entry
+    written is clipped to ``bounds`` ``(2, n_obs)``.
     """
     B, W = position.shape[0], position.shape[1]
     c = consts[0]
@@ -348,7 +369,7 @@ def observe_swarm(
                 o[e + 1] = clip_entry((position[b, j, 1] - py) / R, bounds, e + 1)
                 o[e + 2] = clip_entry(velocity[b, j, 0] - velocity[b, i, 0], bounds, e + 2)
                 o[e + 3] = clip_entry(velocity[b, j, 1] - velocity[b, i, 1], bounds, e + 3)
-            e = 8 + 4 * k
+            e = 8 + 4 * k + c.n_mode_obs
             for m in range(c.n_task_obs):
                 o[e + m] = clip_entry(1.0 if m == target[b] else 0.0, bounds, e + m)
 
@@ -369,6 +390,7 @@ def _swarm_interval(
     target,
     trail,
     reward,
+    target_fraction,
     y,
     rng,
     status,
@@ -440,6 +462,7 @@ def _swarm_interval(
         target,
         trail,
         reward,
+        target_fraction,
     )
     return -1
 

@@ -67,10 +67,13 @@ def test_spaces_are_one_cached_object_for_all_agents():
     assert env.observation_space("walker_0") is env.observation_space("walker_4")
     assert len({id(env.action_space(a)) for a in env.possible_agents}) == 1
     assert env.possible_agents == [f"walker_{i}" for i in range(5)]
-    # 7 own + wall + 2 neighbours x 4 + commanded-mode one-hot
-    assert env.observation_space("walker_0").shape == (7 + 1 + 8 + 2,)
+    # 7 own + wall + 2 neighbours x 4 + the mode block (3 classes, clock, 1 action, 4 averages,
+    # the credited fraction) + commanded-mode one-hot
+    assert env.observation_space("walker_0").shape == (7 + 1 + 8 + 10 + 2,)
     assert env.state_space.shape == (7 * 5 + 2,)
-    assert swarm_v0.parallel_env(n_walkers=1).observation_space("walker_0").shape == (10,)
+    assert swarm_v0.parallel_env(n_walkers=1).observation_space("walker_0").shape == (20,)
+    old = swarm_v0.parallel_env(n_walkers=1, observe_mode=False)  # the observation of 0.2
+    assert old.observation_space("walker_0").shape == (10,)
     assert swarm_v0.parallel_env(**SMALL, nudges=True).action_space("walker_0").shape == (4,)
 
 

@@ -3,7 +3,9 @@
 The reference, :class:`NumpyStep`, is the swarm's interval written with NumPy on top of
 ``ActiveSolid.advance`` (how the core computed it before the compiled interval): controls, the
 engine call, pose and velocity, the Schmitt trigger stepped by ``update_modes``, the cooperative
-reward and the observation with a stable ``argsort`` for the nearest walkers.
+reward on the credited modes (a mode counts only over a driven interval) and the observation
+with a stable ``argsort`` for the nearest walkers and its own ``ModeObserver`` for the mode
+block.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from cilia_envs.analysis.modes import (
 from cilia_envs.envs import trails
 from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
+from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.swarm import TARGET_MODES, SwarmConfig, SwarmCore
@@ -33,6 +36,11 @@ class NumpyStep:
 
     def __init__(self, core: SwarmCore) -> None:
         self.core = core
+        cfg, rows = core.config, core.n_arenas * core.n_walkers
+        self.observer = ModeObserver(
+            rows, 3, core.n_actions, cfg.control_dt, core.speed_bound, core.rate_bound
+        )
+        self.fraction = np.zeros(core.n_arenas)
 
     def step(self, actions: np.ndarray) -> np.ndarray:
         core, cfg = self.core, self.core.config
@@ -75,12 +83,22 @@ class NumpyStep:
             core.velocity.reshape(-1, 3), core._drive[:, 0].copy(), core.omega_v, MODE_SCALE_FLOOR
         )
         core.modes[:] = update_modes(core.modes.ravel(), speed, omega).reshape(B, W)
-        if cfg.task == "none":
-            return np.zeros((B, W))
         translating = core.modes == Mode.TRANSLATION
         spinning = (core.modes == Mode.ROTATION_CW) | (core.modes == Mode.ROTATION_CCW)
-        hit = np.where((core.target == 0)[:, None], translating, spinning)
+        driven = np.asarray(drive).reshape(B, W) > 0.0
+        hit = np.where((core.target == 0)[:, None], translating, spinning) & driven
         shared = hit.mean(axis=1, keepdims=True)
+        self.fraction = shared[:, 0]
+        mode_class = np.where(translating, 1, np.where(spinning, 2, 0)).reshape(rows)
+        applied = np.concatenate(
+            [gamma.reshape(rows, 1) / cfg.gamma_max, actions[..., 1:].reshape(rows, -1)], axis=1
+        )
+        velocity = core.velocity.reshape(rows, 3)
+        self.observer.update(
+            mode_class, applied, np.hypot(velocity[:, 0], velocity[:, 1]), velocity[:, 2]
+        )
+        if cfg.task == "none":
+            return np.zeros((B, W))
         nudge = 0.0
         if cfg.nudges:
             squares = np.sum(actions[..., 1:] ** 2, axis=-1)
@@ -107,7 +125,11 @@ class NumpyStep:
         neighbours = np.concatenate([near_pos, near_vel], axis=-1).reshape(B, W, 4 * k)
         task = np.eye(len(TARGET_MODES))[core.target][:, : core.n_task_obs]
         task = np.repeat(task[:, None, :], W, axis=1)
-        obs = np.concatenate([own, wall[..., None], neighbours, task], axis=-1)
+        parts = [own, wall[..., None], neighbours]
+        if core.config.observe_mode and core.config.task == "mode":
+            fraction = np.repeat(self.fraction[:, None, None], W, axis=1)
+            parts += [self.observer.observation().reshape(B, W, -1), fraction]
+        obs = np.concatenate([*parts, task], axis=-1)
         low, high = core.obs_bounds()
         return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
 

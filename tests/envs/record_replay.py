@@ -91,6 +91,10 @@ W1, W2, CIL = "CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0"
 CIL_DT = 1.25e-5
 #: The swarm's engine when its scenarios were recorded (now symplectic Euler at 5 ms).
 SWARM_ENGINE = {"scheme": "euler", "physics_dt": 0.001}
+#: The swarm's engine since 0.2 (its default): pinned, as the walkers' HEUN_ENGINE is.
+SWARM_SYMPLECTIC = {"scheme": "symplectic", "physics_dt": 0.005}
+#: The swarm scenarios recorded before 0.3 pin ``observe_mode=False`` (the default since
+#: puts the mode block before the task's one-hot), so their observations replay the same bytes.
 #: The walker envs' engine when their scenarios were recorded (the default until Heun at 10 ms,
 #: issue 15): pinned, so they still replay the same numerics.
 WALKER_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
@@ -520,6 +524,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         frames=(0, 40),
         render_mode="rgb_array",
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3
             vibration=ISO,
             task="mode",
             design="square5",
@@ -536,11 +541,57 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         seed=21,
         steps=15,
         kwargs=dict(
+            observe_mode=False,  # the observation recorded before 0.3 (no block for "none")
             vibration=VibrationMap.isotropic(spacing_cm=0.3),
             task="none",
             n_walkers=2,
             shared_plate=True,
             **SWARM_ENGINE,
+        ),
+    ),
+    # 0.3's swarm defaults: the mode block, per-walker Discrete levels (0 parks a walker: its
+    # label kept, no credit) held for 4 intervals; two episodes truncated at 5 decisions
+    "swarm_levels_decisions": dict(
+        kind="swarm",
+        seed=27,
+        steps=10,
+        resets={5: 23},
+        frames=(0, 10),
+        render_mode="rgb_array",
+        kwargs=dict(
+            vibration=ISO,
+            task="mode",
+            design="square5",
+            n_walkers=3,
+            k_neighbors=2,
+            arena_radius_cm=6.0,
+            init="aligned",
+            trail_length=10,
+            gamma_levels=LEVELS,
+            decision_steps=4,
+            max_cycles=5,
+            **SWARM_SYMPLECTIC,
+        ),
+    ),
+    # the Box action with nudges on one plate, the mode block with its nudge entries, decisions
+    # of 3 intervals with the summed reward
+    "swarm_shared_nudges_decisions_sum": dict(
+        kind="swarm",
+        seed=24,
+        steps=12,
+        action_range=(-1.2, 1.2),
+        kwargs=dict(
+            vibration=ISO,
+            task="mode",
+            design="square5",
+            n_walkers=3,
+            k_neighbors=1,
+            nudges=True,
+            shared_plate=True,
+            arena_radius_cm=6.0,
+            decision_steps=3,
+            decision_reward="sum",
+            **SWARM_SYMPLECTIC,
         ),
     ),
 }
