@@ -39,6 +39,7 @@ from cilia_envs.envs.decisions import (
     check_decision,
     check_gamma_levels,
     checked_levels,
+    hold_decision,
 )
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
@@ -298,8 +299,6 @@ class SwarmCore:
         self.target_fraction = np.zeros(B)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
         self.reward = np.zeros((B, W))
-        self._decision_reward = np.zeros((B, W))
-        self._decision_intervals = np.zeros(B, dtype=np.int64)
         self._met_intervals = np.zeros((B, W), dtype=np.int64)
         self._set_up_compiled()
 
@@ -448,8 +447,6 @@ class SwarmCore:
         for name in ("velocity", "gamma", "drive", "steps", "decisions", "reward"):
             getattr(self, name)[indices] = 0
         self.target_fraction[indices] = 0.0
-        self._decision_reward[indices] = 0.0
-        self._decision_intervals[indices] = 0
         self._met_intervals[indices] = 0
         self.modes[indices] = Mode.STATIC
         self.contact[indices] = False
@@ -492,22 +489,16 @@ class SwarmCore:
     def _decision(self, actions: NDArray[np.float64], k: int) -> NDArray[np.float64]:
         """``k`` intervals with the same actions; the decision's ``(B, W)`` rewards.
 
-        Also counts, per walker, the decision's intervals credited in the commanded mode
-        (:attr:`met_intervals`).
+        :func:`~cilia_envs.envs.decisions.hold_decision`; also counts, per walker, the
+        decision's intervals credited in the commanded mode (:attr:`met_intervals`). An arena
+        whose engine diverges ends its decision.
         """
-        total, counted, met = self._decision_reward, self._decision_intervals, self._met_intervals
-        total[:], counted[:], met[:] = 0.0, 0, 0
-        live = np.ones(self.n_arenas, dtype=bool)
-        for _ in range(k):
-            reward = self._interval(actions)
-            total += np.where(live[:, None], reward, 0.0)
-            counted += live
-            met += self.in_target() & live[:, None]
-            live &= ~self.diverged
-            if not live.any():
-                break
-        if self.config.decision_reward == "mean":
-            total /= np.maximum(counted, 1)[:, None]
+        total, _, self._met_intervals = hold_decision(
+            lambda live: (self._interval(actions), self.diverged.copy(), self.in_target()),
+            np.ones(self.n_arenas, dtype=bool),
+            k,
+            self.config.decision_reward,
+        )
         return total
 
     @property

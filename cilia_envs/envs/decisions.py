@@ -110,9 +110,10 @@ def checked_levels(action: Any, shape: tuple[int, ...], n_levels: int) -> NDArra
     return indices
 
 
-#: One control interval of a batched core: ``interval(live) -> (reward, ended, met)``, each
-#: ``(B,)``; ``met`` (bool, or None for a task that does not say) marks the sub-envs that did
-#: what the task commands in that interval.
+#: One control interval of a batched core: ``interval(live) -> (reward, ended, met)``; ``live``
+#: and ``ended`` are ``(B,)`` (B arenas or sub-envs), ``reward`` is ``(B, ...)`` (one value per
+#: sub-env, or per walker of an arena), ``met`` (bool, shaped like ``reward``, or None for a task
+#: that does not say) marks what did what the task commands in that interval.
 Interval = Callable[
     [NDArray[np.bool_]],
     tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_] | None],
@@ -126,29 +127,31 @@ def hold_decision(
 
     A sub-env takes part (``live``) from the start if ``active`` and until it ends (terminates
     or its engine diverges), which ends its decision; the others keep stepping with the batch
-    (their outcome does not count, as for inactive rows of a single interval).
+    and their rewards do not count, as for inactive rows of a single interval.
 
     Returns:
         ``(reward, terminated, met_intervals)``: the mean (``rule="mean"``) or the sum of each
-        sub-env's live intervals' rewards, whether it ended, and how many of its live
-        intervals were met.
+        sub-env's live intervals' rewards (shaped like one interval's), whether it ended, and
+        how many of its live intervals were met (zeros where the task does not say).
     """
-    n = active.shape[0]
-    total = np.zeros(n)
-    counted = np.zeros(n, dtype=np.int64)
-    met_intervals = np.zeros(n, dtype=np.int64)
-    terminated = np.zeros(n, dtype=bool)
     live = np.asarray(active, dtype=bool).copy()
+    terminated = np.zeros(live.shape, dtype=bool)
+    counted = np.zeros(live.shape, dtype=np.int64)
+    total = met_intervals = None
     for _ in range(k):
         reward, ended, met = interval(live)
-        total += reward
+        rows = live.reshape(live.shape + (1,) * (np.ndim(reward) - 1))
+        if total is None:
+            total = np.zeros(np.shape(reward))
+            met_intervals = np.zeros(np.shape(reward), dtype=np.int64)
+        total += np.where(rows, reward, 0.0)
         counted += live
         if met is not None:
-            met_intervals += met & live
+            met_intervals += met & rows
         terminated |= ended & live
         live &= ~ended
         if not live.any():
             break
     if rule == "mean":
-        total /= np.maximum(counted, 1)
+        total /= np.maximum(counted, 1).reshape(rows.shape)
     return total, terminated, met_intervals
