@@ -23,7 +23,14 @@ Feedback heuristics (they read the commanded and the current mode from ``info``)
 * :class:`NudgeFeedback`: with ``nudges=True`` in 2D; a torque of the commanded handedness while
   a rotation is commanded and not achieved (the planning measurements: an angular impulse of about
   0.8 makes a vortex almost every time), a push towards the arena's centre and a braking torque
-  while translation is commanded and not achieved, nothing otherwise.
+  while translation is commanded and not achieved, nothing otherwise;
+* :class:`ShakeWhileOffBand`: Gamma only, for CiliaSwarm-v0: hold while the spinning fraction is
+  in the band around the command, shake while it is off.
+
+Per-walker policies of swarm_v0 (one policy shared by every walker, :class:`SharedPolicy`):
+
+* :func:`no_nudges`: every walker asks for the same Gamma and pushes nothing (open loop);
+* :func:`local_rule`: each walker pushes towards the commanded mode from its own observation.
 """
 
 from __future__ import annotations
@@ -36,10 +43,15 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.protocol import EvalProtocol, EvalResult, PolicyFactory, evaluate
+from agents.protocol import EvalProtocol, EvalResult, Policy, PolicyFactory, evaluate
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Motion, motion_matches, motion_of
 from cilia_envs.schedules import GammaSchedule, SchedulePolicy, Steps
+
+#: Gamma every swarm_v0 baseline holds (and the rule's walkers ask for): the paper's Fig 6 setting.
+BASELINE_GAMMA = 1.5
+#: A batched per-walker policy: ``(n, obs_dim)`` observations -> ``(n, A)`` actions.
+WalkerPolicy = Callable[[NDArray[np.float32]], NDArray[np.float32]]
 
 
 def schedule_baseline(schedule: GammaSchedule) -> PolicyFactory:
@@ -274,6 +286,101 @@ class NudgeFeedback:
         brake = -np.sign(obs[:, 6])
         actions[:, 3] = np.where(missing, np.where(translate, brake, spin) * self.twist, 0.0)
         return actions
+
+
+@dataclass
+class ShakeWhileOffBand(GammaFeedback):
+    """Gamma-only feedback for CiliaSwarm-v0: shake while the spinning fraction is off the command.
+
+    ``Gamma = shake`` while the last interval was outside the band (``info["in_band"]`` False:
+    too few or too many walkers spin), which re-draws the walkers' modes. ``Gamma = hold`` while
+    it was inside, where the modes persist.
+    """
+
+    hold: float = 1.5
+    shake: float = 6.0
+
+    def __call__(self, obs: NDArray[np.float32], info: Mapping[str, Any]) -> NDArray[np.float32]:
+        """The next interval's actions."""
+        off = ~np.asarray(info["in_band"], dtype=bool)
+        return self.actions(np.where(off, self.shake, self.hold))
+
+
+class SharedPolicy:
+    """One per-walker policy for every walker of a PettingZoo batch, asked once per arena.
+
+    ``obs`` ``(B, W, obs_dim)`` -> ``(B, W, A)``: arena b's walkers get ``walker(obs[b])``, the
+    call a single arena makes, so a batch of arenas gives the actions each would alone (a
+    network's output does not depend on what else is in its batch).
+
+    Args:
+        walker: ``(W, obs_dim) -> (W, A)``.
+    """
+
+    def __init__(self, walker: WalkerPolicy) -> None:
+        self.walker = walker
+
+    def __call__(self, obs: NDArray[np.float32], info: Mapping[str, Any]) -> NDArray[Any]:
+        """Every arena's actions."""
+        return np.stack([np.asarray(self.walker(arena)) for arena in obs])
+
+
+def shared(walker: WalkerPolicy) -> PolicyFactory:
+    """The policy factory of :class:`SharedPolicy` around ``walker``."""
+    policy: Policy = SharedPolicy(walker)
+    return lambda env: policy
+
+
+def _gamma_action(gamma: float, gamma_max: float) -> float:
+    return 2.0 * gamma / gamma_max - 1.0
+
+
+def no_nudges(
+    gamma: float = BASELINE_GAMMA, gamma_max: float = 6.0, n_actions: int = 4
+) -> WalkerPolicy:
+    """Every walker asks for ``gamma`` and pushes nothing: the passive plate of Fig 6.
+
+    ``n_actions``: 4 with nudges (Gamma, force x, force y, torque), 1 without.
+    """
+
+    def policy(obs: NDArray[np.float32]) -> NDArray[np.float32]:
+        actions = np.zeros((obs.shape[0], n_actions), np.float32)
+        actions[:, 0] = _gamma_action(gamma, gamma_max)
+        return actions
+
+    return policy
+
+
+def local_rule(
+    gamma: float = BASELINE_GAMMA, gamma_max: float = 6.0, gain: float = 1.0
+) -> WalkerPolicy:
+    """Each walker pushes its own motion towards the commanded mode, from its own observation.
+
+    swarm_v0's observation with nudges: commanded rotation (task one-hot, the last two
+    entries, = (0, 1)): torque ``+1`` along the walker's own spin sign (``omega``, entry 6;
+    counter-clockwise from rest), no force. Commanded translation: force ``(V_x, V_y) / |V|``
+    along its own velocity (entries 4, 5; along its heading ``(cos phi, sin phi)``, entries 2,
+    3, from rest), and torque ``-clip(gain omega, -1, 1)`` against its spin. Gamma: ``gamma``
+    for every walker.
+    """
+
+    def policy(obs: NDArray[np.float32]) -> NDArray[np.float32]:
+        n = obs.shape[0]
+        rotate = obs[:, -1] > 0.5
+        omega = obs[:, 6]
+        velocity = obs[:, 4:6]
+        speed = np.hypot(velocity[:, 0], velocity[:, 1])
+        direction = np.where(
+            (speed > 1e-6)[:, None], velocity / np.maximum(speed, 1e-6)[:, None], obs[:, 2:4]
+        )
+        actions = np.zeros((n, 4), np.float32)
+        actions[:, 0] = _gamma_action(gamma, gamma_max)
+        actions[:, 1:3] = np.where(rotate[:, None], 0.0, direction)
+        spin = np.where(omega >= 0.0, 1.0, -1.0)
+        actions[:, 3] = np.where(rotate, spin, -np.clip(gain * omega, -1.0, 1.0))
+        return actions
+
+    return policy
 
 
 def sweep(

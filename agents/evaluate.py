@@ -2,16 +2,28 @@
 
 Usage (from the repository root)::
 
-    PYTHONPATH=. python agents/evaluate.py --env CiliaWalker2D-v0 [--env-kwargs nudges:True] \
-        [--runs runs/ppo/CiliaWalker2D-v0_seed0 ...] [--out results/2d.json]
+    PYTHONPATH=. python agents/evaluate.py --env ENV [--env-kwargs KEY:VALUE ...] \
+        [--runs RUN_FOLDER ...] [--seed 1000000] [--episodes 100] [--max-steps N] \
+        [--out results.json]
 
-Baselines (:mod:`agents.baselines`): the constant Gamma sweep and the pulse-train grid are
-first scored on ``--sweep-episodes`` selection episodes (seeds from 2 000 000, never the
-protocol's), and only the best of each goes to the protocol, so that picking the best does not
-bias its score; the random Gamma schedule, the ramp and the feedback heuristics go straight to
-the protocol. Learned runs are loaded from their folders' ``model.zip`` and act
-deterministically. The JSON holds every result (per-episode measures, summaries, episode 0's
-trace) and the selection scores; the script prints the table of ``docs/agents.md``.
+``ENV`` is any env the protocol runs (:mod:`agents.protocol`): the walkers CiliaWalker1D-v0
+and CiliaWalker2D-v0, the single cilium CiliaSingleCilium-v0, the plate env CiliaSwarm-v0 and
+the PettingZoo ``swarm_v0``. Every policy goes through the same loop; the env's task chooses
+the measures (:func:`agents.protocol.meter_for`) and the baselines (:func:`baseline_groups`).
+
+Baselines (:mod:`agents.baselines`): groups with several candidates (the constant Gamma sweep,
+the pulse-train grid, the feedback rules' parameters) are first scored on ``--sweep-episodes``
+selection episodes (seeds from 2 000 000, never the protocol's), and only the best of each goes
+to the protocol, so that picking the best does not bias its score; the other groups go straight
+to the protocol. Learned runs are loaded from their folders' ``model.zip`` (``agents/train.py``
+folders with ``args.yml``, ``agents/train_swarm.py`` folders with ``args.json``) and act
+deterministically, holding each action as long as they were trained to (:func:`model_policy`).
+
+The JSON holds every result: ``name``, ``kind`` (``open-loop``, ``feedback`` or ``learned``),
+``from_scratch`` (a learned run without a warm start: no teacher in its record; null for a
+baseline), ``teacher``, the per-episode measures, their ``summary`` (mean, std, 95% t
+half-width ``ci95``, n) and episode 0's trace; beside them the selection scores and the
+protocol. The script prints the table of ``docs/agents.md`` (the env's measures as columns).
 """
 
 from __future__ import annotations
@@ -21,7 +33,7 @@ import json
 import math
 import sys
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -33,26 +45,49 @@ import numpy as np
 import yaml
 
 from agents.baselines import (
+    BASELINE_GAMMA,
     NudgeFeedback,
     PulseUntilMode,
     ShakeUntilMotion,
+    ShakeWhileOffBand,
     ShakeWhileWrong,
+    SharedPolicy,
     TrapAtTarget,
+    local_rule,
+    no_nudges,
     random_gamma,
     schedule_baseline,
+    shared,
     sweep,
 )
-from agents.protocol import EvalProtocol, EvalResult, PolicyFactory, evaluate
-from agents.run_spec import DECISION_KEYS, parse_env_kwargs, trained_env_kwargs
+from agents.protocol import (
+    PARALLEL_ENVS,
+    BandMeter,
+    EvalProtocol,
+    EvalResult,
+    PolicyFactory,
+    evaluate,
+    meter_for,
+)
+from agents.run_spec import (
+    CHANGED_DEFAULTS,
+    DECISION_KEYS,
+    parse_env_kwargs,
+    trained_env_kwargs,
+)
 from agents.train import algorithm_class, limit_threads
 from agents.wrappers import RepeatedActions, action_repeat_of
+from cilia_envs.envs.tasks import ModeSwitchTask, MotionSwitchTask, ShuttleTask
 from cilia_envs.schedules import Constant, PulseTrain, QuenchTrain, Ramp
 
 #: The env arguments that choose the engine (scheme and step), not the task.
 ENGINE_KEYS = ("scheme", "physics_dt")
+#: Env arguments of an episode's length in control intervals (swarm_v0's): a run may have been
+#: trained on another length than it is scored on.
+LENGTH_KEYS = ("max_cycles",)
 #: Seed of the selection episodes of the sweeps (disjoint from the protocol's and training's).
 SELECTION_SEED = 2_000_000
-#: Columns of the printed table: measure and heading.
+#: Columns of the walker and cilium table: measure and heading.
 COLUMNS = (
     ("return", "return"),
     ("commanded_fraction", "time in commanded mode"),
@@ -61,6 +96,28 @@ COLUMNS = (
     ("switch_time", "median time to the commanded mode (s)"),
     ("gamma_energy", "Gamma energy (s)"),
 )
+#: Columns of the plate env's table (CiliaSwarm-v0).
+PLATE_COLUMNS = (
+    ("time_in_band", "time in band"),
+    ("mean_error", "mean \\|f - c\\|"),
+    ("return", "return"),
+    ("gamma_energy", "Gamma energy (s)"),
+)
+#: Columns of swarm_v0's table.
+SWARM_COLUMNS = (
+    ("commanded_fraction", "commanded fraction"),
+    ("commanded_fraction_translation", "translation episodes"),
+    ("commanded_fraction_rotation", "rotation episodes"),
+    ("return", "return"),
+)
+#: Measures printed with three decimals (fractions of time or of walkers).
+FRACTIONS = (
+    "commanded_fraction",
+    "commanded_fraction_translation",
+    "commanded_fraction_rotation",
+    "time_in_band",
+    "mean_error",
+)
 
 
 @dataclass
@@ -68,14 +125,17 @@ class EvalConfig:
     """What :func:`run` evaluates.
 
     Attributes:
-        env_id: registered walker id.
+        env_id: a Gymnasium id or a PettingZoo env of :data:`~agents.protocol.PARALLEL_ENVS`.
         env_kwargs: env arguments (a learned run must have been trained with the same).
-        runs: run folders of :mod:`agents.train`.
+        runs: run folders of :mod:`agents.train` or :mod:`agents.train_swarm`.
         protocol: the scored episodes.
         sweep_episodes: selection episodes per sweep candidate.
         baselines: whether to score the baselines.
         gamma_step: step of the constant Gamma sweep.
-        groups: the baseline groups to score (None: all of :func:`baseline_groups`).
+        groups: the baseline groups to score (None: all of the groups).
+        baseline_groups: the groups themselves (None: :func:`baseline_groups` of the env).
+        select: pick the best candidate of a group on selection episodes (False: score every
+            candidate on the protocol).
     """
 
     env_id: str
@@ -86,6 +146,25 @@ class EvalConfig:
     baselines: bool = True
     gamma_step: float = 0.25
     groups: list[str] | None = None
+    baseline_groups: Mapping[str, Mapping[str, PolicyFactory]] | None = None
+    select: bool = True
+
+
+def swarm_groups(
+    gamma_max: float = 6.0, nudges: bool = True
+) -> dict[str, dict[str, PolicyFactory]]:
+    """swarm_v0's baselines: every walker holds :data:`~agents.baselines.BASELINE_GAMMA`.
+
+    *No nudges* pushes nothing (the passive plate of Fig 6); with ``nudges`` (the env's
+    force and torque actions) the *local rule* pushes each walker towards the commanded mode
+    from its own observation (:func:`~agents.baselines.local_rule`).
+    """
+    g = f"Gamma = {BASELINE_GAMMA:g}"
+    passive = no_nudges(gamma_max=gamma_max, n_actions=4 if nudges else 1)
+    groups = {"no nudges": {f"no nudges ({g})": shared(passive)}}
+    if nudges:
+        groups["local rule"] = {f"local rule ({g})": shared(local_rule(gamma_max=gamma_max))}
+    return groups
 
 
 def baseline_groups(
@@ -93,11 +172,20 @@ def baseline_groups(
 ) -> dict[str, dict[str, PolicyFactory]]:
     """The baselines of an env, in groups; a group with several candidates is swept.
 
-    The constant sweep covers Gamma from 1 to ``gamma_max`` in steps of ``gamma_step``.
+    Gymnasium envs: the open-loop schedules (the constant Gamma sweep from 1 to ``gamma_max``
+    in steps of ``gamma_step``, the pulse-train grid, a ramp, a random schedule) and the
+    feedback rules of the env's task, chosen by its type (the shuttle with a dwell, the
+    translate-or-spin task, the handed mode task) or, for the plate env, by its meter;
+    swarm_v0: :func:`swarm_groups`.
     """
+    if env_id in PARALLEL_ENVS:
+        config = env_config(env_id, env_kwargs)
+        return swarm_groups(float(config.gamma_max), bool(config.nudges))
     env = gym.make(env_id, **dict(env_kwargs))
     base = env.unwrapped
-    gmax, task = float(base.gamma_max), base.core.task.name
+    gmax = float(base.gamma_max)
+    task = getattr(base.core, "task", None)
+    meter = meter_for(base.core)
     nudges = bool(getattr(base.config, "nudges", False))
     duration = env.spec.max_episode_steps * base.control_dt
     env.close()
@@ -115,15 +203,18 @@ def baseline_groups(
         "ramp": {f"ramp 1 -> {gmax:g} over the episode": ramp},
         "random": {"random Gamma (uniform, 2 s steps)": random_gamma(2.0)},
     }
-    if task == "shuttle" and getattr(base.core.task, "dwell_s", 0.0) > 0:
-        reach = float(base.core.task.reach)
+    if meter is BandMeter:
+        groups["feedback"] = {
+            "shake while off the band (hold 1.5, shake 6)": ShakeWhileOffBand.factory()
+        }
+    if isinstance(task, ShuttleTask) and task.dwell_s > 0:
         groups["feedback"] = {
             f"trap at the target (Gamma {t:g} away, 1 there)": TrapAtTarget.factory(
-                travel=t, hold=1.0, reach=reach
+                travel=t, hold=1.0, reach=float(task.reach)
             )
             for t in (1.8, 2.4, 3.0)
         }
-    if task == "modes":
+    if isinstance(task, MotionSwitchTask):
         groups["quench train"] = {
             f"quench train: 0 for 3 s, {gmax:g} for 3 s, {h:g} until {p:g} s": schedule_baseline(
                 QuenchTrain(hold=h, peak=gmax, period=p, stop_s=3.0, shake_s=3.0)
@@ -150,20 +241,21 @@ def baseline_groups(
         groups["pulse feedback"] = {
             "pulse until the mode appears (feedback)": PulseUntilMode.factory()
         }
-    if task == "modes_handed":
+    if isinstance(task, ModeSwitchTask):
         groups["feedback"] = {"pulse until the mode appears (feedback)": PulseUntilMode.factory()}
         if nudges:
             groups["nudge feedback"] = {"torque pulse feedback (nudges)": NudgeFeedback.factory()}
     return groups
 
 
-#: Kind of each baseline group in the JSON and the tables.
+#: Kind of each baseline group in the JSON and the tables (a group not listed is feedback).
 GROUP_KINDS = {
     "constant": "open-loop",
     "pulse train": "open-loop",
     "ramp": "open-loop",
     "random": "open-loop",
     "quench train": "open-loop",
+    "no nudges": "open-loop",
 }
 
 
@@ -172,37 +264,120 @@ GROUP_KINDS = {
 POLICY_KEYS = ("observe_mode", "gamma_levels")
 
 
+def env_config(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+    """The config of ``env_id`` made with these arguments (a Gymnasium or PettingZoo env)."""
+    if env_id in PARALLEL_ENVS:
+        from agents.protocol import ParallelEpisodes
+
+        episodes = ParallelEpisodes(env_id, 1, env_kwargs)
+        config = episodes.config
+        episodes.close()
+        return config
+    env = gym.make(env_id, **dict(env_kwargs))
+    config = env.unwrapped.config
+    env.close()
+    return config
+
+
+def env_arguments(env_id: str) -> frozenset[str] | None:
+    """The argument names ``env_id`` accepts (its config's fields); None if it does not say."""
+    if env_id in PARALLEL_ENVS:
+        from cilia_envs.swarm import SwarmConfig
+
+        return frozenset(f.name for f in fields(SwarmConfig))
+    creator = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
+    config_class = getattr(creator, "config_class", None)
+    if config_class is None:
+        return None
+    return frozenset(f.name for f in fields(config_class)) | {"max_episode_steps"}
+
+
+def run_record(run: Path) -> dict[str, Any]:
+    """A run folder's record (``algo``, ``env``, ``seed``, ``n_timesteps``, ``env_kwargs``...).
+
+    It always has ``warm_start`` (the teacher's name, or None). ``args.yml``
+    (:mod:`agents.train`) as written; ``args.json`` (:mod:`agents.train_swarm`: shared PPO on
+    swarm_v0, never warm-started) with those keys filled in.
+
+    Raises:
+        FileNotFoundError: the folder has neither.
+    """
+    run = Path(run)
+    if (run / "args.yml").is_file():
+        args = yaml.safe_load((run / "args.yml").read_text())
+        return {"warm_start": None, **args}
+    if (run / "args.json").is_file():
+        args = json.loads((run / "args.json").read_text())
+        return {
+            "algo": "ppo",
+            "env": "swarm_v0",
+            "seed": args["seed"],
+            "n_timesteps": args["n_timesteps"],
+            "env_kwargs": dict(args.get("env_kwargs") or {}),
+            "warm_start": None,
+        }
+    raise FileNotFoundError(f"{run} holds no args.yml (agents/train.py) or args.json")
+
+
+def _trained_kwargs(run: Path) -> dict[str, Any]:
+    """The env arguments a run was trained on, as today's env spells them.
+
+    ``args.yml`` runs: :func:`~agents.run_spec.trained_env_kwargs`; ``args.json`` runs: their
+    ``env_kwargs`` with the same :data:`~agents.run_spec.CHANGED_DEFAULTS` (by the
+    ``cilia_envs`` version in ``versions.json``; none counts as older).
+    """
+    run = Path(run)
+    if (run / "args.yml").is_file():
+        return trained_env_kwargs(run)
+    kwargs = run_record(run)["env_kwargs"]
+    versions = run / "versions.json"
+    recorded = json.loads(versions.read_text()) if versions.is_file() else {}
+    version = str(recorded.get("cilia_envs") or recorded.get("cilia-envs") or "0")
+    trained = tuple(int("".join(c for c in p if c.isdigit()) or 0) for p in version.split(".")[:3])
+    for release, old in CHANGED_DEFAULTS:
+        if trained < release:
+            kwargs = {**old, **kwargs}
+    return kwargs
+
+
 def _task_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The env arguments without the engine's, the decisions' and the policy interface's."""
-    skip = (*ENGINE_KEYS, *DECISION_KEYS, *POLICY_KEYS)
+    """The env arguments without the engine's, the decisions', the length's and the interface's."""
+    skip = (*ENGINE_KEYS, *DECISION_KEYS, *LENGTH_KEYS, *POLICY_KEYS)
     return {k: v for k, v in dict(env_kwargs).items() if k not in skip}
 
 
 def run_env_kwargs(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """The env arguments a run is scored with: the evaluation's, with the run's interface.
 
-    The run's :data:`POLICY_KEYS` (:func:`~agents.run_spec.trained_env_kwargs`), no
+    The run's :data:`POLICY_KEYS` (:func:`~agents.run_spec.trained_env_kwargs`; a key the env
+    does not accept is left out: the env has only the interface the key's old value names), no
     :data:`~agents.run_spec.DECISION_KEYS` (the protocol steps one interval at a time and the
     policy holds its action, :func:`model_policy`), the rest the evaluation's, which must equal
-    the training's except the engine (:data:`ENGINE_KEYS`).
+    the training's except the engine (:data:`ENGINE_KEYS`) and the length
+    (:data:`LENGTH_KEYS`).
+
+    Raises:
+        ValueError: the run was trained on another env or task.
     """
-    args = yaml.safe_load((run / "args.yml").read_text())
-    trained = trained_env_kwargs(run)
-    if args["env"] != env_id or _task_kwargs(trained) != _task_kwargs(env_kwargs):
+    record = run_record(run)
+    trained = _trained_kwargs(run)
+    if record["env"] != env_id or _task_kwargs(trained) != _task_kwargs(env_kwargs):
+        allowed = ENGINE_KEYS + DECISION_KEYS + LENGTH_KEYS + POLICY_KEYS
         raise ValueError(
-            f"{run} was trained on {args['env']} {trained}, not {env_id} {dict(env_kwargs)} "
-            f"(only {', '.join(ENGINE_KEYS + DECISION_KEYS + POLICY_KEYS)} may differ)"
+            f"{run} was trained on {record['env']} {trained}, not {env_id} {dict(env_kwargs)} "
+            f"(only {', '.join(allowed)} may differ)"
         )
-    interface = {k: trained[k] for k in POLICY_KEYS if k in trained}
+    accepted = env_arguments(env_id)
+    interface = {
+        k: trained[k] for k in POLICY_KEYS if k in trained and (accepted is None or k in accepted)
+    }
     kept = {k: v for k, v in dict(env_kwargs).items() if k not in DECISION_KEYS + POLICY_KEYS}
     return {**kept, **interface}
 
 
 def engine_of(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """The engine an env steps with these arguments: its config's :data:`ENGINE_KEYS`."""
-    env = gym.make(env_id, **dict(env_kwargs))
-    config = env.unwrapped.config
-    env.close()
+    config = env_config(env_id, env_kwargs)
     return {key: getattr(config, key) for key in ENGINE_KEYS if hasattr(config, key)}
 
 
@@ -214,18 +389,28 @@ def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> Polic
     it is scored on is :func:`run_env_kwargs`'s: a policy sees observations, not the scheme
     that integrated them, so a run trained on one engine may be scored on another (the results
     record which, :func:`engine_of`), and a decision of k intervals is k steps of the env with
-    the action held (the same observations and rewards, ``tests/envs/test_decisions.py``).
+    the action held (the same observations and rewards, ``tests/envs/test_decisions.py``). On a
+    PettingZoo env the model is one policy shared by every walker, asked once per arena
+    (:class:`~agents.baselines.SharedPolicy`).
     """
-    args = yaml.safe_load((run / "args.yml").read_text())
+    run = Path(run)
+    record = run_record(run)
     run_env_kwargs(run, env_id, env_kwargs)  # the check
-    model = algorithm_class(args["algo"]).load(run / "model.zip", device="cpu")
-    repeat, observe_action, observe_mode = action_repeat_of(
-        yaml.safe_load((run / "config.yml").read_text())[env_id]
-    )
-    repeat *= int(trained_env_kwargs(run).get("decision_steps", 1))
+    model = algorithm_class(record["algo"]).load(run / "model.zip", device="cpu")
+    config = run / "config.yml"
+    entry = yaml.safe_load(config.read_text())[env_id] if config.is_file() else {}
+    repeat, observe_action, observe_mode = action_repeat_of(entry)
+    repeat *= int(_trained_kwargs(run).get("decision_steps", 1))
+
+    def predict(obs: np.ndarray) -> np.ndarray:
+        return model.predict(obs, deterministic=True)[0]
+
+    if env_id in PARALLEL_ENVS:
+        walkers = SharedPolicy(predict)
+        return lambda env: RepeatedActions(walkers, repeat, observe_action, observe_mode)
 
     def act(obs: np.ndarray, info: Mapping[str, Any]) -> np.ndarray:
-        return model.predict(obs, deterministic=True)[0]
+        return predict(obs)
 
     return lambda venv: RepeatedActions(act, repeat, observe_action, observe_mode)
 
@@ -245,48 +430,77 @@ def run_name(args: Mapping[str, Any], folder: str) -> str:
     return f"{algo} ({steps:,} steps, seed {seed}; {folder})"
 
 
+def score_baselines(
+    config: EvalConfig, log: Any = print
+) -> tuple[list[EvalResult], dict[str, Any]]:
+    """The baselines' results (with their kinds) and the selection scores of swept groups."""
+    results: list[EvalResult] = []
+    selection: dict[str, Any] = {}
+    select = EvalProtocol(
+        n_episodes=config.sweep_episodes,
+        seed=SELECTION_SEED,
+        batch=config.protocol.batch,
+        success_hold_s=config.protocol.success_hold_s,
+        max_steps=config.protocol.max_steps,
+    )
+    groups = config.baseline_groups
+    if groups is None:
+        groups = baseline_groups(config.env_id, config.env_kwargs, config.gamma_step)
+    unknown = sorted(set(config.groups or ()) - set(groups))
+    if unknown:
+        raise ValueError(
+            f"unknown baseline group(s) {unknown}; {config.env_id} has {sorted(groups)}"
+        )
+    for group, candidates in groups.items():
+        if config.groups is not None and group not in config.groups:
+            continue
+        if config.select and len(candidates) > 1:
+            best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
+            selection[group] = {"best": best, "scores": {r.name: r.summary for r in scored}}
+            log(f"{group}: best {best}")
+            candidates = {best: candidates[best]}
+        for name, make in candidates.items():
+            result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
+            results.append(replace(result, kind=GROUP_KINDS.get(group, "feedback")))
+            log(format_row(results[-1]))
+    return results, selection
+
+
+def score_run(path: Path, config: EvalConfig) -> EvalResult:
+    """A run folder's result: ``kind="learned"``, how it was trained (:func:`run_record`)."""
+    record = run_record(path)
+    make = model_policy(path, config.env_id, config.env_kwargs)
+    kwargs = run_env_kwargs(path, config.env_id, config.env_kwargs)
+    result = evaluate(
+        run_name(record, Path(path).name), make, config.env_id, kwargs, config.protocol
+    )
+    teacher = record.get("warm_start")
+    return replace(result, kind="learned", from_scratch=teacher is None, teacher=teacher)
+
+
 def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
-    """Evaluate the baselines and the runs; return a JSON-ready dict (see the module doc)."""
+    """Evaluate the baselines and the runs; return a JSON-ready dict (see the module doc).
+
+    Raises:
+        ValueError: a run folder is given twice, an unknown baseline group is asked for, or a
+            run was trained on another env or task (:func:`run_env_kwargs`).
+    """
+    folders = [Path(p).resolve() for p in config.runs]
+    twice = sorted({str(p) for p in folders if folders.count(p) > 1})
+    if twice:
+        raise ValueError(f"run folder(s) given twice: {twice}")
     results: list[EvalResult] = []
     selection: dict[str, Any] = {}
     if config.baselines:
-        select = EvalProtocol(
-            n_episodes=config.sweep_episodes,
-            seed=SELECTION_SEED,
-            batch=config.protocol.batch,
-            success_hold_s=config.protocol.success_hold_s,
-        )
-        groups = baseline_groups(config.env_id, config.env_kwargs, config.gamma_step)
-        unknown = sorted(set(config.groups or ()) - set(groups))
-        if unknown:
-            raise ValueError(
-                f"unknown baseline group(s) {unknown}; {config.env_id} has {sorted(groups)}"
-            )
-        for group, candidates in groups.items():
-            if config.groups is not None and group not in config.groups:
-                continue
-            if len(candidates) > 1:
-                best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
-                selection[group] = {"best": best, "scores": {r.name: r.summary for r in scored}}
-                log(f"{group}: best {best}")
-                candidates = {best: candidates[best]}
-            for name, make in candidates.items():
-                result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
-                results.append(replace(result, kind=GROUP_KINDS.get(group, "feedback")))
-                log(format_row(results[-1]))
+        results, selection = score_baselines(config, log)
     for path in config.runs:
-        args = yaml.safe_load((Path(path) / "args.yml").read_text())
-        make = model_policy(Path(path), config.env_id, config.env_kwargs)
-        name = run_name(args, Path(path).name)
-        kwargs = run_env_kwargs(Path(path), config.env_id, config.env_kwargs)
-        result = evaluate(name, make, config.env_id, kwargs, config.protocol)
-        results.append(replace(result, kind="learned"))
+        results.append(score_run(Path(path), config))
         log(format_row(results[-1]))
     return {
         "env_id": config.env_id,
         "env_kwargs": config.env_kwargs,
         "engine": engine_of(config.env_id, config.env_kwargs),
-        "protocol": vars(config.protocol),
+        "protocol": config.protocol.to_dict(),
         "selection": selection,
         "runs": [str(path) for path in config.runs],
         "results": [r.to_dict() for r in results],
@@ -299,7 +513,7 @@ def _cell(summary: Mapping[str, Mapping[str, float]], measure: str) -> str:
         return "n/a"
     digits = (
         3
-        if measure == "commanded_fraction"
+        if measure in FRACTIONS
         else 2
         if measure == "switch_success"
         else (1 if abs(s["mean"]) < 100 else 0)
@@ -307,17 +521,30 @@ def _cell(summary: Mapping[str, Mapping[str, float]], measure: str) -> str:
     return f"{s['mean']:.{digits}f} ± {s['ci95']:.{digits}f}"
 
 
-def format_row(result: EvalResult | Mapping[str, Any]) -> str:
+def columns_of(summary: Mapping[str, Any]) -> tuple[tuple[str, str], ...]:
+    """The table columns of a result: those of the first column set its summary has."""
+    for columns in (COLUMNS, PLATE_COLUMNS, SWARM_COLUMNS):
+        if all(m in summary for m, _ in columns):
+            return columns
+    return tuple((m, m) for m in summary)
+
+
+def format_row(
+    result: EvalResult | Mapping[str, Any], columns: Sequence[tuple[str, str]] | None = None
+) -> str:
     """One markdown table row: name and mean ± 95% half-width of each column's measure."""
     r = result.to_dict() if isinstance(result, EvalResult) else result
-    return "| " + " | ".join([r["name"], *(_cell(r["summary"], m) for m, _ in COLUMNS)]) + " |"
+    columns = columns_of(r["summary"]) if columns is None else columns
+    return "| " + " | ".join([r["name"], *(_cell(r["summary"], m) for m, _ in columns)]) + " |"
 
 
 def format_table(results: Sequence[EvalResult | Mapping[str, Any]]) -> str:
-    """The markdown table of ``results``."""
-    head = "| policy | " + " | ".join(h for _, h in COLUMNS) + " |"
-    rule = "|---" * (len(COLUMNS) + 1) + "|"
-    return "\n".join([head, rule, *(format_row(r) for r in results)])
+    """The markdown table of ``results`` (the columns of the first result's measures)."""
+    rows = [r.to_dict() if isinstance(r, EvalResult) else r for r in results]
+    columns = columns_of(rows[0]["summary"]) if rows else COLUMNS
+    head = "| policy | " + " | ".join(h for _, h in columns) + " |"
+    rule = "|---" * (len(columns) + 1) + "|"
+    return "\n".join([head, rule, *(format_row(r, columns) for r in rows)])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -328,7 +555,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", nargs="*", type=Path, default=[], help="run folders to score")
     p.add_argument("--episodes", type=int, default=100, help="protocol episodes [100]")
     p.add_argument("--seed", type=int, default=EvalProtocol.seed, help="protocol's first seed")
-    p.add_argument("--batch", type=int, default=100, help="episodes per vector env [100]")
+    p.add_argument("--batch", type=int, default=100, help="episodes side by side [100]")
+    p.add_argument(
+        "--max-steps", type=int, default=None, help="intervals per episode [registered length]"
+    )
     p.add_argument("--sweep-episodes", type=int, default=50, help="selection episodes [50]")
     p.add_argument("--no-baselines", action="store_true", help="score only the runs")
     p.add_argument("--gamma-step", type=float, default=0.25, help="constant sweep step [0.25]")
@@ -336,6 +566,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="write the results as JSON here")
     p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
     return p
+
+
+def write_results(results: Mapping[str, Any], out: Path | None) -> None:
+    """Print the table; write the JSON to ``out`` (when given)."""
+    print(format_table(results["results"]))
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(results, default=str) + "\n")
 
 
 def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
@@ -346,17 +584,14 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         env_id=args.env,
         env_kwargs=parse_env_kwargs(args.env_kwargs),
         runs=list(args.runs),
-        protocol=EvalProtocol(args.episodes, args.seed, args.batch),
+        protocol=EvalProtocol(args.episodes, args.seed, args.batch, max_steps=args.max_steps),
         sweep_episodes=args.sweep_episodes,
         baselines=not args.no_baselines,
         gamma_step=args.gamma_step,
         groups=args.groups,
     )
     results = run(config)
-    print(format_table(results["results"]))
-    if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(results, default=str) + "\n")
+    write_results(results, args.out)
     return results
 
 

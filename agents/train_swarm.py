@@ -6,9 +6,10 @@ Usage (from the repository root; needs the ``rl`` extra, which includes SuperSui
     PYTHONPATH=. python agents/train_swarm.py train [--n-timesteps 200000] [--arenas 4] \
         [--env-kwargs n_walkers:6 force_max:0.2] [--seed 0] [--out runs/swarm/ppo_seed0]
     # score trained policies (--model is repeatable) beside the two baselines (no nudges; the
-    # local rule), or alone with --skip-baselines
+    # local rule), or alone with --skip-baselines: agents/evaluate.py --env swarm_v0 with this
+    # script's env arguments (a thin wrapper)
     PYTHONPATH=. python agents/train_swarm.py evaluate --model runs/swarm/ppo_seed0/model.zip \
-        [--skip-baselines] [--episodes 100] [--seed 1000000] \
+        [--skip-baselines] [--episodes 100] [--seed 1000000] [--batch 10] [--out scores.json] \
         [--plot docs/figures/swarm_v0_protocol.png]
 
 This is the usual PettingZoo route into SB3. SuperSuit's ``pettingzoo_env_to_vec_env_v1``
@@ -30,6 +31,13 @@ limit as a plain ``done``; swarm_v0 ends an episode early only on a divergence
 
 The run folder holds ``model.zip``, ``args.json``, ``versions.json`` and ``timing.json``
 (wall time and agent steps per second).
+
+``evaluate`` scores through the one evaluation loop (:func:`agents.evaluate.run` on
+``swarm_v0``, :class:`agents.protocol.SwarmModeMeter`): episode ``i`` seeded ``seed + i``,
+commanding translation when ``i`` is even and rotation when odd; per episode the time average
+of the fraction of walkers in the commanded mode (overall and per commanded mode) and the mean
+over walkers of the summed rewards. ``--plot`` draws each policy's first translation and
+rotation episodes (protocol episodes 0 and 1, :func:`agents.protocol.trace_episodes`).
 """
 
 from __future__ import annotations
@@ -38,7 +46,8 @@ import argparse
 import json
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -48,14 +57,25 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.protocol import summarize
+from agents.baselines import BASELINE_GAMMA, local_rule, no_nudges
 from agents.run_spec import parse_env_kwargs
 from cilia_envs.errors import DependencyNotInstalled
 
+__all__ = [
+    "BASELINE_GAMMA",
+    "DEFAULT_ENV_KWARGS",
+    "PPO_KWARGS",
+    "local_rule",
+    "main",
+    "make_vec_env",
+    "no_nudges",
+    "parse_args",
+    "seeded_vec_env_class",
+    "train",
+]
+
 #: swarm_v0's arguments for the per-walker problem (each overridable by ``--env-kwargs``).
 DEFAULT_ENV_KWARGS: dict[str, Any] = {"n_walkers": 4, "shared_plate": True, "nudges": True}
-#: Gamma every baseline holds (and the rule's walkers ask for): the paper's Fig 6 setting.
-BASELINE_GAMMA = 1.5
 #: PPO's settings (SB3 names); ``n_steps`` is per sub-env, i.e. per walker.
 PPO_KWARGS: dict[str, Any] = {
     "n_steps": 256,
@@ -68,8 +88,6 @@ PPO_KWARGS: dict[str, Any] = {
 }
 #: Packages whose versions a run folder records.
 VERSIONED = ("numpy", "numba", "gymnasium", "pettingzoo", "supersuit", "torch", "stable-baselines3")
-#: A batched per-walker policy: ``(n, obs_dim)`` observations -> ``(n, 4)`` actions.
-WalkerPolicy = Callable[[NDArray[np.float32]], NDArray[np.float32]]
 
 
 def _sb3_and_supersuit() -> tuple[Any, Any]:
@@ -134,159 +152,6 @@ def make_vec_env(env_kwargs: Mapping[str, Any], arenas: int = 1, seed: int | Non
     return VecMonitor(venv)
 
 
-# -- baselines -------------------------------------------------------------------------------
-def _gamma_action(gamma: float, gamma_max: float) -> float:
-    return 2.0 * gamma / gamma_max - 1.0
-
-
-def no_nudges(gamma: float = BASELINE_GAMMA, gamma_max: float = 6.0) -> WalkerPolicy:
-    """Every walker asks for ``gamma`` and pushes nothing: the passive plate of Fig 6."""
-
-    def policy(obs: NDArray[np.float32]) -> NDArray[np.float32]:
-        actions = np.zeros((obs.shape[0], 4), np.float32)
-        actions[:, 0] = _gamma_action(gamma, gamma_max)
-        return actions
-
-    return policy
-
-
-def local_rule(
-    gamma: float = BASELINE_GAMMA, gamma_max: float = 6.0, gain: float = 1.0
-) -> WalkerPolicy:
-    """Each walker pushes its own motion towards the commanded mode, from its own observation.
-
-    Commanded rotation (task one-hot, the last two entries, = (0, 1)): torque ``+1`` along the
-    walker's own spin sign (``omega``, entry 6; counter-clockwise from rest), no force.
-    Commanded translation: force ``(V_x, V_y) / |V|`` along its own velocity (entries 4, 5;
-    along its heading ``(cos phi, sin phi)``, entries 2, 3, from rest), and torque
-    ``-clip(gain omega, -1, 1)`` against its spin. Gamma: ``gamma`` for every walker.
-    """
-
-    def policy(obs: NDArray[np.float32]) -> NDArray[np.float32]:
-        n = obs.shape[0]
-        rotate = obs[:, -1] > 0.5
-        omega = obs[:, 6]
-        velocity = obs[:, 4:6]
-        speed = np.hypot(velocity[:, 0], velocity[:, 1])
-        direction = np.where(
-            (speed > 1e-6)[:, None], velocity / np.maximum(speed, 1e-6)[:, None], obs[:, 2:4]
-        )
-        actions = np.zeros((n, 4), np.float32)
-        actions[:, 0] = _gamma_action(gamma, gamma_max)
-        actions[:, 1:3] = np.where(rotate[:, None], 0.0, direction)
-        spin = np.where(omega >= 0.0, 1.0, -1.0)
-        actions[:, 3] = np.where(rotate, spin, -np.clip(gain * omega, -1.0, 1.0))
-        return actions
-
-    return policy
-
-
-def sb3_policy(model: Any) -> WalkerPolicy:
-    """A trained SB3 model's deterministic action for each walker's observation."""
-
-    def policy(obs: NDArray[np.float32]) -> NDArray[np.float32]:
-        return model.predict(obs, deterministic=True)[0]
-
-    return policy
-
-
-# -- evaluation ------------------------------------------------------------------------------
-def _play(
-    env: Any, policy: WalkerPolicy, seed: int, target: str, trace: dict[str, list] | None = None
-) -> tuple[float, float]:
-    """One episode; returns its commanded fraction and mean-over-walkers return.
-
-    With ``trace``, each step appends the Gamma the plate got (``"gamma"``), the ``(W, 4)``
-    actions (``"actions"``) and which walkers were in the commanded mode (``"in_target"``).
-    """
-    obs, _ = env.reset(seed=seed, options={"target_mode": target})
-    in_target, total = [], 0.0
-    while env.agents:
-        acts = policy(np.stack([obs[a] for a in env.possible_agents]))
-        obs, rewards, *_ = env.step(dict(zip(env.possible_agents, acts, strict=True)))
-        hit = env.core.in_target()[0]
-        in_target.append(float(hit.mean()))
-        total += float(np.mean(list(rewards.values())))
-        if trace is not None:
-            trace["gamma"].append(float(env.core.gamma[0].mean()))
-            trace["actions"].append(np.asarray(acts, np.float64))
-            trace["in_target"].append(hit.copy())
-    return float(np.mean(in_target)), total
-
-
-def _episode_env(env_kwargs: Mapping[str, Any], max_cycles: int | None) -> Any:
-    from cilia_envs import swarm_v0
-
-    kwargs = dict(env_kwargs)
-    if max_cycles is not None:
-        kwargs["max_cycles"] = max_cycles
-    return swarm_v0.parallel_env(**kwargs)
-
-
-def evaluate(
-    policy: WalkerPolicy,
-    env_kwargs: Mapping[str, Any],
-    episodes: int,
-    seed: int,
-    max_cycles: int | None = None,
-) -> dict[str, Any]:
-    """Score ``policy`` on ``episodes`` episodes of swarm_v0, episode ``i`` seeded ``seed + i``.
-
-    Per episode: ``commanded_fraction``, the time average of the fraction of walkers in the
-    commanded mode (the shared reward without its costs), and ``return``, the mean over walkers
-    of the summed rewards. The commanded mode alternates with the episode index (even:
-    translation, odd: rotation), so both modes are scored equally often. Returns the per-episode
-    values and :func:`~agents.protocol.summarize`'s mean, std and 95% CI, over all episodes and
-    over each commanded mode's (``"summary_by_mode"``).
-    """
-    from cilia_envs.swarm import TARGET_MODES
-
-    env = _episode_env(env_kwargs, max_cycles)
-    fractions, returns = [], []
-    for i in range(episodes):
-        fraction, total = _play(env, policy, seed + i, TARGET_MODES[i % len(TARGET_MODES)])
-        fractions.append(fraction)
-        returns.append(total)
-    episodes_out = {"commanded_fraction": np.array(fractions), "return": np.array(returns)}
-    by_mode = {
-        mode: summarize({k: v[k_mode :: len(TARGET_MODES)] for k, v in episodes_out.items()})
-        for k_mode, mode in enumerate(TARGET_MODES)
-        if episodes > k_mode
-    }
-    return {
-        "episodes": {k: v.tolist() for k, v in episodes_out.items()},
-        "summary": summarize(episodes_out),
-        "summary_by_mode": by_mode,
-    }
-
-
-def trace_episode(
-    policy: WalkerPolicy,
-    env_kwargs: Mapping[str, Any],
-    seed: int,
-    target: str,
-    max_cycles: int | None = None,
-) -> dict[str, Any]:
-    """One episode's per-step record for :func:`agents.plots.plot_walker_protocols`.
-
-    ``time`` (s, the end of each control interval), ``gamma`` (the plate's), ``actions``
-    ``(T, W, 4)`` (Gamma entry, force x, force y, torque, each in ``[-1, 1]``), ``in_target``
-    ``(T, W)`` bool, ``target`` and ``commanded_fraction`` (as :func:`evaluate` scores it).
-    """
-    env = _episode_env(env_kwargs, max_cycles)
-    trace: dict[str, list] = {"gamma": [], "actions": [], "in_target": []}
-    fraction, _ = _play(env, policy, seed, target, trace)
-    steps = len(trace["gamma"])
-    return {
-        "time": env.core.config.control_dt * np.arange(1, steps + 1),
-        "gamma": np.asarray(trace["gamma"]),
-        "actions": np.stack(trace["actions"]),
-        "in_target": np.stack(trace["in_target"]),
-        "target": target,
-        "commanded_fraction": fraction,
-    }
-
-
 # -- training --------------------------------------------------------------------------------
 def train(
     env_kwargs: Mapping[str, Any],
@@ -338,9 +203,10 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     )
     e.add_argument("--skip-baselines", action="store_true", help="score the models only")
     e.add_argument("--episodes", type=int, default=100)
-    e.add_argument("--max-cycles", type=int, default=None, help="steps per episode")
+    e.add_argument("--max-cycles", type=int, default=None, help="steps per episode [1000]")
     e.add_argument("--seed", type=int, default=1_000_000)
-    e.add_argument("--out", type=Path, default=None, help="write the scores as JSON here")
+    e.add_argument("--batch", type=int, default=10, help="arenas side by side [10]")
+    e.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     e.add_argument(
         "--plot",
         type=Path,
@@ -350,8 +216,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     for q in (t, e):
         q.add_argument("--env-kwargs", nargs="*", default=[], help="swarm_v0 arguments, name:value")
     args = p.parse_args(argv)
-    for name in ("n_timesteps", "arenas", "episodes"):
-        if getattr(args, name, 1) < 1:
+    for name in ("n_timesteps", "arenas", "episodes", "batch", "max_cycles"):
+        value = getattr(args, name, None)
+        if value is not None and value < 1:
             p.error(f"--{name.replace('_', '-')} must be >= 1")
     return args
 
@@ -366,44 +233,49 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(json.dumps(done["timing"]))
         print(f"wrote {out}")
         return 0
-    sb3, _ = _sb3_and_supersuit()
+    return evaluate_command(args, env_kwargs)
+
+
+def evaluate_command(args: argparse.Namespace, env_kwargs: Mapping[str, Any]) -> int:
+    """``evaluate``: :func:`agents.evaluate.run` on swarm_v0 (every baseline and model scored).
+
+    ``--model`` names a run's ``model.zip`` (or its folder); the folder's ``args.json`` says how
+    it was trained. Prints the table, writes the JSON (``--out``) and the plot (``--plot``).
+    """
+    from agents.evaluate import EvalConfig, model_policy, run, swarm_groups, write_results
+    from agents.protocol import EvalProtocol, trace_episodes
+
+    _sb3_and_supersuit()
+    folders = [path if path.is_dir() else path.parent for path in args.model]
+    protocol = EvalProtocol(args.episodes, args.seed, args.batch, max_steps=args.max_cycles)
     gamma_max = float(env_kwargs.get("gamma_max", 6.0))
-    policies: dict[str, WalkerPolicy] = {}
-    if not args.skip_baselines:
-        policies["no_nudges"] = no_nudges(gamma_max=gamma_max)
-        policies["local_rule"] = local_rule(gamma_max=gamma_max)
-    for k, path in enumerate(args.model):
-        name = "ppo" if len(args.model) == 1 else f"ppo[{k}] {path.parent.name}"
-        policies[name] = sb3_policy(sb3.PPO.load(path, device="cpu"))
-    scores = {
-        name: evaluate(policy, env_kwargs, args.episodes, args.seed, args.max_cycles)
-        for name, policy in policies.items()
-    }
-    for name, score in scores.items():
-        s = score["summary"]["commanded_fraction"]
-        per_mode = ", ".join(
-            f"{mode} {v['commanded_fraction']['mean']:.3f}"
-            for mode, v in score["summary_by_mode"].items()
-        )
-        print(
-            f"{name:12s} commanded fraction {s['mean']:.3f} +- {s['ci95']:.3f} "
-            f"(n = {s['n']}; {per_mode})"
-        )
+    nudges = bool(env_kwargs.get("nudges", False))
+    groups = {} if args.skip_baselines else swarm_groups(gamma_max, nudges)
+    config = EvalConfig(
+        env_id="swarm_v0",
+        env_kwargs=dict(env_kwargs),
+        runs=folders,
+        protocol=protocol,
+        baselines=bool(groups),
+        baseline_groups=groups,
+        select=False,
+    )
+    results = run(config, log=lambda line: None)
+    write_results(results, args.out)
     if args.plot is not None:
         from agents.plots import plot_walker_protocols
-        from cilia_envs.swarm import TARGET_MODES
 
-        traces = {
-            (name, mode): trace_episode(policy, env_kwargs, args.seed + k, mode, args.max_cycles)
-            for name, policy in policies.items()
-            for k, mode in enumerate(TARGET_MODES)
-        }
+        policies = {name: make for group in groups.values() for name, make in group.items()}
+        names = [r["name"] for r in results["results"]]
+        for name, folder in zip(names[len(policies) :], folders, strict=True):
+            policies[name] = model_policy(folder, "swarm_v0", env_kwargs)
+        traces = {}
+        for name, make in policies.items():
+            for trace in trace_episodes(make, "swarm_v0", env_kwargs, protocol, (0, 1)):
+                traces[(name, trace.target)] = asdict(trace)
         args.plot.parent.mkdir(parents=True, exist_ok=True)
         plot_walker_protocols(traces, args.plot)
         print(f"wrote {args.plot}")
-    if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"env_kwargs": env_kwargs, "scores": scores}, indent=1))
     return 0
 
 

@@ -13,7 +13,16 @@ from agents.baselines import (
     random_gamma,
     schedule_baseline,
 )
-from agents.protocol import METERS, EvalProtocol, beats, evaluate, run_episodes, summarize
+from agents.protocol import (
+    EvalProtocol,
+    ModesMeter,
+    MotionMeter,
+    ShuttleMeter,
+    beats,
+    evaluate,
+    run_episodes,
+    summarize,
+)
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import Motion
 from cilia_envs.schedules import Constant, PulseTrain
@@ -69,7 +78,8 @@ def _modes_meter(hold_s=0.3):
         "mode": np.array([Mode.STATIC]),
         "gamma": np.array([1.0]),
     }
-    return METERS["modes_handed"](1, 0.1, np.zeros((1, 10)), info, hold_s), info
+    meter = ModesMeter(1, 0.1, np.zeros((1, 10)), info, EvalProtocol(success_hold_s=hold_s))
+    return meter, info
 
 
 def _feed(meter, info, commands, modes):
@@ -122,7 +132,7 @@ def test_motion_meter_counts_either_rotation_sense_as_spin():
         "mode": np.array([Mode.STATIC]),
         "gamma": np.array([1.0]),
     }
-    meter = METERS["modes"](1, 0.1, np.zeros((1, 10)), info, 0.2)
+    meter = MotionMeter(1, 0.1, np.zeros((1, 10)), info, EvalProtocol(success_hold_s=0.2))
     S, TR = Motion.SPIN, Motion.TRANSLATE
     commands = [TR, TR, S, S, S, S]
     modes = [Mode.TRANSLATION] * 4 + [Mode.ROTATION_CCW, Mode.ROTATION_CW]
@@ -152,7 +162,7 @@ def test_shuttle_meter_counts_arrivals():
         "mode": np.array([Mode.TRANSLATION]),
         "gamma": np.array([2.0]),
     }
-    meter = METERS["shuttle"](1, 0.1, np.array([[0.0, 0.0, 1.0]]), info, 1.0)
+    meter = ShuttleMeter(1, 0.1, np.array([[0.0, 0.0, 1.0]]), info, EvalProtocol())
     x = 0.0
     for target, dx in [(1, 0.05), (-1, 0.05), (-1, 0.05), (1, -0.05)]:
         step = {**info, "target_end": np.array([target])}
@@ -310,7 +320,7 @@ def test_an_undriven_interval_is_not_in_the_commanded_mode():
         "gamma": np.array([0.5, 3.0]),
         "driven": np.array([False, True]),
     }
-    meter = METERS["modes"](2, 0.1, np.zeros((2, 10)), info, 1.0)
+    meter = MotionMeter(2, 0.1, np.zeros((2, 10)), info, EvalProtocol())
     meter.update(np.zeros((2, 10)), np.zeros(2), info, np.ones(2, dtype=bool))
     np.testing.assert_array_equal(meter.results()["commanded_fraction"], [0.0, 1.0])
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import matplotlib.image
 import numpy as np
@@ -10,7 +12,6 @@ import pytest
 
 from agents import train_swarm
 from cilia_envs import swarm_v0
-from cilia_envs.analysis.modes import Mode
 
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("supersuit", reason='SuperSuit is part of the rl extra: pip install -e ".[rl]"')
@@ -72,44 +73,6 @@ def test_the_time_limit_is_a_truncation_and_the_episode_restarts():
     assert all("episode" in info for info in infos)  # VecMonitor's record, per walker
 
 
-def test_evaluation_against_a_direct_count_of_the_modes():
-    got = train_swarm.evaluate(train_swarm.no_nudges(), SMALL, episodes=2, seed=5)
-    for i, mode in enumerate(("translation", "rotation")):
-        env = swarm_v0.parallel_env(**SMALL)
-        env.reset(seed=5 + i, options={"target_mode": mode})
-        fractions = []
-        while env.agents:
-            actions = dict.fromkeys(env.possible_agents, np.array([-0.5, 0, 0, 0], np.float32))
-            *_, infos = env.step(actions)
-            modes = [infos[a]["mode"] for a in env.possible_agents]
-            wanted = (
-                (Mode.TRANSLATION,)
-                if mode == "translation"
-                else (Mode.ROTATION_CW, Mode.ROTATION_CCW)
-            )
-            fractions.append(np.mean([m in wanted for m in modes]))
-        assert got["episodes"]["commanded_fraction"][i] == pytest.approx(np.mean(fractions))
-        by_mode = got["summary_by_mode"][mode]["commanded_fraction"]
-        assert by_mode["n"] == 1
-        assert by_mode["mean"] == pytest.approx(np.mean(fractions))
-    assert got["summary"]["commanded_fraction"]["n"] == 2
-
-
-def test_the_trace_is_the_scored_episode_step_by_step():
-    policy = train_swarm.local_rule()
-    score = train_swarm.evaluate(policy, SMALL, episodes=2, seed=7)
-    for i, mode in enumerate(("translation", "rotation")):
-        trace = train_swarm.trace_episode(policy, SMALL, seed=7 + i, target=mode)
-        steps, walkers = SMALL["max_cycles"], SMALL["n_walkers"]
-        assert trace["actions"].shape == (steps, walkers, 4)
-        assert trace["in_target"].shape == (steps, walkers)
-        np.testing.assert_allclose(trace["time"], 0.1 * np.arange(1, steps + 1))
-        np.testing.assert_allclose(trace["gamma"], train_swarm.BASELINE_GAMMA)
-        fraction = trace["in_target"].mean()
-        assert trace["commanded_fraction"] == pytest.approx(fraction)
-        assert score["episodes"]["commanded_fraction"][i] == pytest.approx(fraction)
-
-
 def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
     monkeypatch.setattr(
         train_swarm, "PPO_KWARGS", {**train_swarm.PPO_KWARGS, "n_steps": 8, "batch_size": 16}
@@ -125,18 +88,56 @@ def test_train_and_evaluate_from_the_command_line(tmp_path, monkeypatch):
     argv = ["evaluate", "--model", str(run / "model.zip"), "--episodes", "2", "--out", str(scores)]
     assert train_swarm.main([*argv, "--plot", str(figure), *kwargs]) == 0
     assert matplotlib.image.imread(figure).shape[1] > 0
-    written = json.loads(scores.read_text())["scores"]
-    assert set(written) == {"no_nudges", "local_rule", "ppo"}
-    for score in written.values():
-        assert all(0.0 <= f <= 1.0 for f in score["episodes"]["commanded_fraction"])
+    written = json.loads(scores.read_text())
+    assert written["env_id"] == "swarm_v0"
+    assert written["env_kwargs"] == {
+        **train_swarm.DEFAULT_ENV_KWARGS,
+        "n_walkers": 2,
+        "max_cycles": 6,
+    }
+    assert [
+        (r["name"], r["kind"], r["from_scratch"], r["teacher"]) for r in written["results"]
+    ] == [
+        ("no nudges (Gamma = 1.5)", "open-loop", None, None),
+        ("local rule (Gamma = 1.5)", "feedback", None, None),
+        ("PPO (16 steps, seed 0; run)", "learned", True, None),
+    ]
+    for result in written["results"]:
+        assert all(0.0 <= f <= 1.0 for f in result["episodes"]["commanded_fraction"])
+        assert result["summary"]["commanded_fraction_translation"]["n"] == 1
+        assert len(result["trace"]["in_target"]) == 6
     model = ["--model", str(run / "model.zip")]
-    argv = ["evaluate", *model, *model, "--skip-baselines", "--episodes", "1", "--out", str(scores)]
-    assert train_swarm.main([*argv, *kwargs]) == 0
-    assert set(json.loads(scores.read_text())["scores"]) == {"ppo[0] run", "ppo[1] run"}
+    argv = ["evaluate", *model, "--model", str(run), "--skip-baselines", "--out", str(scores)]
+    with pytest.raises(ValueError, match="twice"):
+        train_swarm.main([*argv, *kwargs])
+    other = tmp_path / "other"
+    shutil.copytree(run, other)
+    argv = ["evaluate", *model, "--model", str(other), "--skip-baselines", "--episodes", "1"]
+    assert train_swarm.main([*argv, "--out", str(scores), *kwargs]) == 0
+    names = [r["name"] for r in json.loads(scores.read_text())["results"]]
+    assert names == ["PPO (16 steps, seed 0; run)", "PPO (16 steps, seed 0; other)"]
+    # a run trained on decisions of 3 intervals is scored one interval per step, holding them
+    args = json.loads((other / "args.json").read_text())
+    args["env_kwargs"]["decision_steps"] = 3
+    (other / "args.json").write_text(json.dumps(args))
+    argv = ["evaluate", "--model", str(other), "--skip-baselines", "--episodes", "1"]
+    assert train_swarm.main([*argv, "--out", str(scores), *kwargs]) == 0
+    actions = np.array(json.loads(scores.read_text())["results"][0]["trace"]["actions"])
+    assert actions.shape == (6, 2, 4)  # six intervals, not six decisions
+    for start in (0, 3):
+        np.testing.assert_array_equal(actions[start : start + 3], actions[[start] * 3])
+    assert not np.array_equal(actions[2], actions[3])
 
 
 @pytest.mark.parametrize(
-    "argv", [["train", "-n", "0"], ["train", "--arenas", "0"], ["evaluate", "--episodes", "0"]]
+    "argv",
+    [
+        ["train", "-n", "0"],
+        ["train", "--arenas", "0"],
+        ["evaluate", "--episodes", "0"],
+        ["evaluate", "--batch", "0"],
+        ["evaluate", "--max-cycles", "0"],
+    ],
 )
 def test_bad_arguments_are_refused(argv):
     with pytest.raises(SystemExit):
@@ -147,14 +148,30 @@ def test_the_committed_policies_act_in_the_env_they_were_trained_on():
     """agents/models/swarm_v0 (docs/agents.md's table): same env arguments, valid actions."""
     from stable_baselines3 import PPO
 
-    folder = train_swarm.Path(__file__).resolve().parents[2] / "agents" / "models" / "swarm_v0"
+    from agents.evaluate import EvalConfig, run_env_kwargs
+    from agents.evaluate import run as run_evaluation
+    from agents.protocol import EvalProtocol
+
+    folder = Path(__file__).resolve().parents[2] / "agents" / "models" / "swarm_v0"
     for seed in range(3):
         run = folder / f"ppo_seed{seed}"
         args = json.loads((run / "args.json").read_text())
         assert args["env_kwargs"] == train_swarm.DEFAULT_ENV_KWARGS
         assert args["seed"] == seed
         model = PPO.load(run / "model.zip", device="cpu")
-        kwargs = {**args["env_kwargs"], "max_cycles": 3}
+        kwargs = run_env_kwargs(run, "swarm_v0", args["env_kwargs"])
         assert model.observation_space == swarm_v0.parallel_env(**kwargs).observation_space("x")
-        score = train_swarm.evaluate(train_swarm.sb3_policy(model), kwargs, 1, 0)
-        assert 0.0 <= score["episodes"]["commanded_fraction"][0] <= 1.0
+    config = EvalConfig(
+        "swarm_v0",
+        dict(train_swarm.DEFAULT_ENV_KWARGS),
+        runs=[folder / f"ppo_seed{seed}" for seed in range(3)],
+        protocol=EvalProtocol(1, 0, 1, max_steps=3),
+        baselines=False,
+    )
+    for result in run_evaluation(config, log=lambda line: None)["results"]:
+        assert 0.0 <= result["episodes"]["commanded_fraction"][0] <= 1.0
+        assert (result["kind"], result["from_scratch"], result["teacher"]) == (
+            "learned",
+            True,
+            None,
+        )
