@@ -16,8 +16,9 @@
 # * each decision holds its level for 10 control intervals (1 s) inside one env call, rewarded
 #   by the mean of its intervals (a sum stalls PPO: ~100x the value loss, clipped gradients);
 #   600 decisions = the registered 600 s (max_episode_steps counts env steps, i.e. decisions).
-# gamma 0.98 per 1 s decision: a ~50 s horizon; ent_coef 0.01 keeps the shake explored (without
-# it one seed of three waited for a spontaneous switch). n_timesteps counts decisions.
+# gamma 0.995 per 1 s decision: a ~200 s horizon, the command's hold (0.98's ~50 s left the worst
+# of three seeds 0.03-0.06 below the rule; docs/agents.md); ent_coef 0.01 keeps the shake
+# explored (without it the walker waits for a spontaneous switch). n_timesteps counts decisions.
 CiliaWalker2D-v0:
   n_envs: 32
   n_timesteps: !!float 1e6
@@ -29,7 +30,7 @@ CiliaWalker2D-v0:
   n_steps: 64
   batch_size: 512
   n_epochs: 10
-  gamma: 0.98
+  gamma: 0.995
   gae_lambda: 0.95
   learning_rate: !!float 5e-4
   ent_coef: 0.01

@@ -3,6 +3,7 @@ env: CiliaWalker2D-v0
 seed: 0
 n_timesteps: 1000000
 env_kwargs:
+  decision_steps: 10
   gamma_levels:
   - 0.0
   - 1.1
@@ -10,7 +11,6 @@ env_kwargs:
   - 3.0
   - 4.5
   - 6.0
-  decision_steps: 10
   max_episode_steps: 600
 threads: 1
 numba_threads: 1

@@ -3,6 +3,7 @@ CiliaWalker2D-v0:
   clip_range: 0.2
   ent_coef: 0.01
   env_kwargs:
+    decision_steps: 10
     gamma_levels:
     - 0.0
     - 1.1
@@ -10,10 +11,9 @@ CiliaWalker2D-v0:
     - 3.0
     - 4.5
     - 6.0
-    decision_steps: 10
     max_episode_steps: 600
   gae_lambda: 0.95
-  gamma: 0.98
+  gamma: 0.995
   learning_rate: 0.0005
   n_envs: 32
   n_epochs: 10

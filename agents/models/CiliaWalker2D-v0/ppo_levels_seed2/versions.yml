@@ -8,4 +8,4 @@ stable-baselines3: 2.9.2
 rl-zoo3: 2.9.2
 tensorboard: 2.22.0
 machine: Linux-7.3.0-fc-v793-x86_64-with-glibc2.36
-git_commit: 7876168ace3953dfcb9f805ac11624b668506e71
+git_commit: 4493acfe10d1dd9c6495810572f1505ee877de47
