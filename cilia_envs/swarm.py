@@ -278,6 +278,7 @@ class SwarmCore:
                 cfg.control_dt,
                 self.speed_bound,
                 self.rate_bound,
+                class_table=mode_class_of(np.arange(len(Mode))),
             )
             if cfg.observe_mode and cfg.task == "mode"
             else None
@@ -557,12 +558,13 @@ class SwarmCore:
         if observer is None:
             return
         rows = self.n_arenas * self.n_walkers
-        applied = np.empty((rows, self.n_actions))
-        applied[:, 0] = self.gamma.reshape(rows) / self.config.gamma_max
-        applied[:, 1:] = np.clip(actions[..., 1:].reshape(rows, -1), -1.0, 1.0)
-        velocity = self.velocity.reshape(rows, 3)
-        speed = np.hypot(velocity[:, 0], velocity[:, 1])
-        observer.update(mode_class_of(self.modes.reshape(rows)), applied, speed, velocity[:, 2])
+        observer.record(
+            self.modes.reshape(rows),
+            self.gamma.reshape(rows),
+            self.config.gamma_max,
+            actions.reshape(rows, -1),
+            self.velocity.reshape(rows, 3),
+        )
 
     def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
         """``(n, 1)`` Box actions ``2 g_i / gamma_max - 1`` of ``gamma_levels`` indices ``(n,)``.

@@ -7,7 +7,11 @@ native vector env in interleaved rounds (:func:`bench_envs.interleaved`):
 * ``python loop``: ``decision_steps=1`` and ten env calls from Python, what a
   ``VecEnvWrapper`` that repeats the action (``agents.wrappers.ActionRepeat``) does;
 * ``observe_mode=False``: the python loop without the mode block of the observation (0.2's
-  observation), the price of showing the policy what its reward reads.
+  observation), the price of showing the policy what its reward reads;
+* ``SB3 decision_steps=10`` and ``SB3 ActionRepeat``: the same decision through the SB3
+  ``VecEnv`` adapter (:func:`~cilia_envs.envs.sb3.make_sb3_vec_env`, what a PPO run steps),
+  one call with the env option against ``agents.wrappers.ActionRepeat(repeat=10)`` (0.2's
+  recipe: ten adapter steps, each converting the infos to SB3's list of dicts).
 
 It prints decisions/s (sub-env decisions per second) and each way's cost against the python
 loop, medians of the rounds' ratios. Zero actions (Gamma at half its range).
@@ -38,18 +42,37 @@ K = 10
 WAYS = {
     "decision_steps=10": ({"decision_steps": K}, 1),
     "observe_mode=False": ({"observe_mode": False}, K),
+    "SB3 decision_steps=10": ({"decision_steps": K, "sb3": True}, 1),
+    "SB3 ActionRepeat": ({"sb3": True}, K),
     "python loop": ({}, K),
 }
 BASELINE = "python loop"
 
 
 def decision_runner(num_envs: int, env_kwargs: dict, calls: int) -> Callable[[int], None]:
-    """``run(n)``: n decisions of the native vector env, each ``calls`` env steps."""
-    vec = gym.make_vec(
-        ENV_ID, num_envs=num_envs, vectorization_mode="vector_entry_point", **env_kwargs
-    )
-    vec.reset(seed=0)
+    """``run(n)``: n decisions, each ``calls`` steps of the native vector env (or the SB3 one).
+
+    With ``sb3`` in ``env_kwargs`` the SB3 adapter is stepped, wrapped in ``ActionRepeat`` when
+    a decision takes several calls.
+    """
+    kwargs = dict(env_kwargs)
     actions = np.zeros((num_envs, 1), np.float32)
+    if kwargs.pop("sb3", False):
+        from agents.wrappers import ActionRepeat
+        from cilia_envs.envs.sb3 import make_sb3_vec_env
+
+        venv = make_sb3_vec_env(ENV_ID, num_envs=num_envs, seed=0, monitor=False, **kwargs)
+        if calls > 1:
+            venv = ActionRepeat(venv, repeat=calls)
+        venv.reset()
+
+        def run_sb3(n: int) -> None:
+            for _ in range(n):
+                venv.step(actions)
+
+        return run_sb3
+    vec = gym.make_vec(ENV_ID, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    vec.reset(seed=0)
 
     def run(n: int) -> None:
         for _ in range(n * calls):

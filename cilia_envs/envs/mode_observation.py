@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 #: Cap of the class clock (s): longer holds read 1.
@@ -45,12 +46,16 @@ class ModeObserver:
     """Per-sub-env classifier state and averages, updated once per control interval.
 
     Args:
-        n_envs: sub-envs B.
+        n_envs: rows B (sub-envs, or walkers of every arena).
         n_classes: classes of the task's one-hot (:attr:`~cilia_envs.envs.tasks.Task.mode_classes`).
         n_actions: components of one action (Gamma, then nudges).
         control_dt: control interval (s).
         speed_bound: bound of the speed averages (``V_ref``; the pose entries' bound).
         rate_bound: bound of the rotation averages (rad per ``t0``; 1D: the speed's).
+        class_table: ``class_table[mode]`` is the class of each
+            :class:`~cilia_envs.analysis.modes.Mode` value (the task's
+            :meth:`~cilia_envs.envs.tasks.Task.mode_class` of every mode); needed by
+            :meth:`record`, the compiled update.
 
     Attributes:
         mode_class: ``(B,)`` class index of the last interval.
@@ -67,12 +72,15 @@ class ModeObserver:
         control_dt: float,
         speed_bound: float,
         rate_bound: float,
+        class_table: NDArray[np.int64] | None = None,
     ) -> None:
         self.n_classes = n_classes
+        self.class_table = None if class_table is None else np.asarray(class_table, np.int64)
         self.n_actions = n_actions
         self.control_dt = control_dt
         self._alpha = np.array([1.0 - math.exp(-control_dt / tau) for tau in AVERAGE_TAUS_S] * 2)
         self._bounds = (speed_bound, rate_bound)
+        self._no_nudges = np.zeros((n_envs, 0))
         self.mode_class = np.zeros(n_envs, dtype=np.int64)
         self.held_s = np.zeros(n_envs)
         self.last_action = np.zeros((n_envs, n_actions))
@@ -130,6 +138,57 @@ class ModeObserver:
         sample = np.repeat(np.stack([speed, rotation], axis=1), n_taus, axis=1)
         self.averages += self._alpha * (np.nan_to_num(sample) - self.averages)
 
+    def record(
+        self,
+        modes: NDArray[np.int8],
+        gamma: NDArray[np.float64],
+        gamma_max: float,
+        actions: NDArray[np.floating],
+        velocity: NDArray[np.float64],
+    ) -> None:
+        """:meth:`update` from the core's outputs, in one compiled call (the per-interval path).
+
+        Args:
+            modes: ``(B,)`` classified modes (:class:`~cilia_envs.analysis.modes.Mode`).
+            gamma: ``(B,)`` the interval's Gamma.
+            gamma_max: the Gamma of action 1 (the observed action is ``Gamma / gamma_max``).
+            actions: ``(B, n_actions)`` the actions as given (the nudges are clipped here).
+            velocity: ``(B, 3)`` ``V_x, V_y, omega`` (2D) or ``(B, 1)`` ``V_x`` (1D): the speed
+                is ``hypot(V_x, V_y)`` or ``|V_x|``, the rotation ``omega`` or ``V_x``.
+        """
+        if self.class_table is None:
+            raise ValueError("record needs the class_table of the task's classes")
+        nudges = self._no_nudges
+        if self.n_actions > 1:
+            nudges = np.asarray(actions[:, 1:], dtype=np.float64)
+        _record_rows(
+            modes,
+            self.class_table,
+            gamma,
+            gamma_max,
+            nudges,
+            velocity,
+            self.held_s,
+            self.mode_class,
+            self.last_action,
+            self.averages,
+            self._alpha,
+            self.control_dt,
+        )
+
+    def write(self, obs: NDArray[np.float32], start: int, bounds: NDArray[np.float32]) -> None:
+        """Write :meth:`observation` clipped to ``bounds[:, start:]`` into ``obs[:, start:]``."""
+        _write_rows(
+            self.mode_class,
+            self.held_s,
+            self.last_action,
+            self.averages,
+            self.n_classes,
+            obs,
+            start,
+            bounds,
+        )
+
     def observation(self) -> NDArray[np.float64]:
         """``(B, n_obs)`` the appended entries (unclipped; the core clips to :meth:`bounds`)."""
         n = self.mode_class.shape[0]
@@ -137,3 +196,50 @@ class ModeObserver:
         one_hot[np.arange(n), self.mode_class] = 1.0
         clock = np.minimum(self.held_s, CLOCK_CAP_S)[:, None] / CLOCK_CAP_S
         return np.concatenate([one_hot, clock, self.last_action, self.averages], axis=1)
+
+
+@njit(cache=True)
+def _record_rows(
+    modes, table, gamma, gamma_max, nudges, velocity, held_s, mode_class, last, averages, alpha, dt
+):  # pragma: no cover (compiled; tests/envs/test_mode_observation.py checks it against update)
+    """:meth:`ModeObserver.record`'s loop: the class, its clock, the action and the averages."""
+    n_taus = alpha.shape[0] // 2
+    for b in range(modes.shape[0]):
+        c = table[modes[b]]
+        held_s[b] = held_s[b] + dt if c == mode_class[b] else dt
+        mode_class[b] = c
+        last[b, 0] = gamma[b] / gamma_max
+        for j in range(nudges.shape[1]):
+            last[b, 1 + j] = min(max(nudges[b, j], -1.0), 1.0)
+        if velocity.shape[1] == 3:
+            speed, rotation = math.hypot(velocity[b, 0], velocity[b, 1]), velocity[b, 2]
+        else:
+            speed, rotation = abs(velocity[b, 0]), velocity[b, 0]
+        speed = 0.0 if math.isnan(speed) else speed
+        rotation = 0.0 if math.isnan(rotation) else rotation
+        for j in range(n_taus):
+            averages[b, j] += alpha[j] * (speed - averages[b, j])
+            averages[b, n_taus + j] += alpha[n_taus + j] * (rotation - averages[b, n_taus + j])
+
+
+@njit(cache=True)
+def _write_rows(
+    mode_class, held_s, last, averages, n_classes, obs, start, bounds
+):  # pragma: no cover (compiled; tests/envs/test_mode_observation.py checks it)
+    """:meth:`ModeObserver.write`'s loop: every entry with NaN as 0, clipped, as float32."""
+    for b in range(mode_class.shape[0]):
+        j = start
+        for c in range(n_classes):
+            obs[b, j] = 1.0 if c == mode_class[b] else 0.0
+            j += 1
+        for k in range(1 + last.shape[1] + averages.shape[1]):
+            if k == 0:
+                value = min(held_s[b], CLOCK_CAP_S) / CLOCK_CAP_S
+            elif k <= last.shape[1]:
+                value = last[b, k - 1]
+            else:
+                value = averages[b, k - 1 - last.shape[1]]
+            value = 0.0 if math.isnan(value) else value
+            low, high = np.float64(bounds[0, j]), np.float64(bounds[1, j])
+            obs[b, j] = np.float32(min(max(value, low), high))
+            j += 1

@@ -595,8 +595,8 @@ class ModeSwitchTask(CommandTask):
         return np.where(commandable, modes - _FIRST_COMMANDABLE + 1, 0)
 
     def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_]:
-        """The credited mode is the commanded one."""
-        return credited_modes(modes, driven) == _COMMANDABLE[self.command]
+        """The credited mode is the commanded one (a table lookup: called every interval)."""
+        return _HANDED_MET[self.state[:, 0].astype(np.int64), modes] & driven
 
     def info(self) -> dict[str, NDArray[Any]]:
         """``commanded_mode``: the commanded :class:`Mode` of each sub-env."""
@@ -670,8 +670,8 @@ class MotionSwitchTask(CommandTask):
         return motion_of(modes) + 1
 
     def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_]:
-        """The credited mode does the commanded motion (:func:`motion_matches`)."""
-        return motion_matches(credited_modes(modes, driven), self.command)
+        """The credited mode does the commanded motion (:func:`motion_matches`; a lookup)."""
+        return _MOTION_MET[self.state[:, 0].astype(np.int64), modes] & driven
 
     @property
     def missing_s(self) -> NDArray[np.float64]:
@@ -686,6 +686,11 @@ class MotionSwitchTask(CommandTask):
         """``commanded_motion`` of sub-env ``b``."""
         return {"commanded_motion": int(self.state[b, 0])}
 
+
+#: ``[command, mode]``: whether a driven walker in ``mode`` meets the command (the tasks' ``met``).
+_ALL_MODES = np.arange(len(Mode))
+_HANDED_MET = _ALL_MODES[None, :] == _COMMANDABLE[:, None]
+_MOTION_MET = np.stack([motion_matches(_ALL_MODES, motion) for motion in Motion])
 
 TASKS: dict[str, type[Task]] = {
     t.name: t for t in (NoTask, ShuttleTask, ModeSwitchTask, MotionSwitchTask)

@@ -239,6 +239,7 @@ class WalkerCore(EnvCore):
                 config.control_dt,
                 self.speed_bound,
                 self.rate_bound if self.dim == 2 else self.speed_bound,
+                class_table=self.task.mode_class(np.arange(len(Mode))),
             )
             if config.observe_mode and self.task.mode_classes
             else None
@@ -587,6 +588,10 @@ class WalkerCore(EnvCore):
 
     def _write_python_observation(self, indices: NDArray[np.intp]) -> None:
         """The entries the compiled calls leave: a NumPy task's inputs and the cilia."""
+        if self.mode_observer is not None and not (self._python_task or self.config.observe_cilia):
+            start = self._n_pose + self.task.n_obs
+            self.mode_observer.write(self._obs, start, self._obs_bounds)  # every row: current
+            return
         parts = []
         if self._python_task:
             parts.append(self.task.observe(self.n_envs)[indices])
@@ -661,15 +666,9 @@ class WalkerCore(EnvCore):
 
     def _observe_mode(self, actions: NDArray[np.float64]) -> None:
         """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
-        applied = np.empty((self.n_envs, self.n_actions))
-        applied[:, 0] = self.gamma / self.config.gamma_max
-        applied[:, 1:] = np.clip(actions[:, 1:], -1.0, 1.0)
-        velocity = self.velocity
-        if self.dim == 2:
-            speed, rotation = np.hypot(velocity[:, 0], velocity[:, 1]), velocity[:, 2]
-        else:
-            speed, rotation = np.abs(velocity[:, 0]), velocity[:, 0]
-        self.mode_observer.update(self.task.mode_class(self.modes), applied, speed, rotation)
+        self.mode_observer.record(
+            self.modes, self.gamma, self.config.gamma_max, actions, self.velocity
+        )
 
     def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
         """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.decisions`)."""

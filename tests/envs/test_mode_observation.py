@@ -54,3 +54,36 @@ def test_reset_clears_only_the_given_rows_and_bounds_match_the_layout():
     np.testing.assert_array_equal(high[8:], [4.0, 4.0, 2.0, 2.0])
     assert np.all(low[8:10] == 0.0)
     assert np.all(low[10:] == -2.0)
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_the_compiled_record_and_write_equal_update_and_observation(dim):
+    rng = np.random.default_rng(dim)
+    table = np.array([0, 1, 2, 2, 0])  # the motion task's classes of the five modes
+    slow, fast = (
+        ModeObserver(5, 3, 2, 0.1, speed_bound=4.0, rate_bound=2.0, class_table=table)
+        for _ in range(2)
+    )
+    for _ in range(30):
+        modes = rng.integers(0, 5, 5).astype(np.int8)
+        gamma = rng.uniform(0, 6, 5)
+        actions = rng.uniform(-1.5, 1.5, (5, 2)).astype(np.float32)
+        velocity = rng.normal(0, 1, (5, 3 if dim == 2 else 1))
+        fast.record(modes, gamma, 6.0, actions, velocity)
+        speed = np.hypot(velocity[:, 0], velocity[:, 1]) if dim == 2 else np.abs(velocity[:, 0])
+        applied = np.stack([gamma / 6.0, np.clip(actions[:, 1], -1, 1)], axis=1)
+        slow.update(table[modes], applied, speed, velocity[:, -1] if dim == 2 else velocity[:, 0])
+    for name in ("mode_class", "held_s", "last_action", "averages"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=1e-15)
+    low, high = slow.bounds()
+    bounds = np.stack([np.r_[np.zeros(2), low], np.r_[np.zeros(2), high]]).astype(np.float32)
+    obs = np.full((5, 2 + slow.n_obs), -9.0, np.float32)
+    fast.write(obs, 2, bounds)
+    np.testing.assert_array_equal(obs[:, :2], -9.0)  # the entries before start untouched
+    np.testing.assert_array_equal(
+        obs[:, 2:], np.clip(slow.observation(), low, high).astype(np.float32)
+    )
+    with pytest.raises(ValueError, match="class_table"):
+        ModeObserver(1, 3, 1, 0.1, 1.0, 1.0).record(
+            np.zeros(1, np.int8), np.zeros(1), 6.0, np.zeros((1, 1)), np.zeros((1, 3))
+        )
