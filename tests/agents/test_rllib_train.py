@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from agents import rllib_common, rllib_train
-from agents.run_spec import RunSpec
+from agents.run_spec import HYPERPARAMS_DIR, RunSpec, read_file
 from cilia_envs.errors import DependencyNotInstalled
 
 HAVE_RLLIB = importlib.util.find_spec("ray") is not None and (
@@ -27,6 +27,8 @@ needs_rllib = pytest.mark.skipif(
     reason='ray[rllib] is not installed (the extra: pip install -e ".[distributed-rl]")',
 )
 #: The from-scratch 2D recipe's env options (agents/hyperparams/ppo.yml).
+#: The 2D entry of agents/hyperparams/ppo.yml, as the scripts read it.
+ENTRY_2D = read_file(HYPERPARAMS_DIR / "ppo.yml")["CiliaWalker2D-v0"]
 RECIPE_2D = {
     "gamma_levels": [0.0, 1.1, 2.0, 3.0, 4.5, 6.0],
     "decision_steps": 10,
@@ -52,7 +54,7 @@ def test_the_2d_recipe_maps_to_rllib():
     assert recipe.source == "agents/hyperparams/ppo.yml"
     assert recipe.env_kwargs == RECIPE_2D
     assert recipe.training == {
-        "gamma": 0.98,
+        "gamma": ENTRY_2D["gamma"],  # the entry's discount, whatever it is tuned to
         "lambda_": 0.95,
         "lr": 5e-4,
         "entropy_coeff": 0.01,
@@ -146,7 +148,7 @@ def test_env_kwargs_and_overrides_update_the_entry():
     recipe = rllib_train.recipe_from_args(args)
     assert recipe.env_kwargs == {**RECIPE_2D, "decision_steps": 5, "nudges": True}
     assert recipe.training["lr"] == 1e-3
-    assert recipe.training["gamma"] == 0.98  # the rest is the entry's
+    assert recipe.training["gamma"] == ENTRY_2D["gamma"]  # the rest is the entry's
     assert str(args.out) == "results/rllib_train/CiliaWalker2D-v0_seed0"
 
 
@@ -245,7 +247,7 @@ def test_one_tiny_iteration_on_the_2d_recipe_acts_in_a_plain_env(tmp_path):
     assert strict_loads((tmp_path / "progress.json").read_text()) == summary["progress"]
     recorded = strict_loads((tmp_path / "args.json").read_text())
     assert recorded["env_kwargs"] == RECIPE_2D
-    assert recorded["hyperparams"]["rllib"]["gamma"] == 0.98
+    assert recorded["hyperparams"]["rllib"]["gamma"] == ENTRY_2D["gamma"]
     assert strict_loads((tmp_path / "versions.json").read_text())["ray"] == "2.60.0"
 
     algo = summary["algo"]
