@@ -41,6 +41,9 @@ from agents.run_spec import RunSpec, load_hyperparams, parse_env_kwargs
 from agents.wrappers import action_repeat_of
 from cilia_envs.errors import DependencyNotInstalled
 
+#: The run folder's last word: "done ...", "interrupted ..." (the model so far is saved) or
+#: "failed: ..." (the error; no model).
+STATUS_FILE = "status.txt"
 #: Algorithms this script trains, by the zoo's names.
 ALGOS = ("ppo", "sac")
 #: Seed of the warm start's demonstrations (plus 1000 per training seed).
@@ -195,23 +198,41 @@ def train(
         )
     )
     start = time.perf_counter()
-    if warm_start is not None:
-        report = warm_start_model(model, spec, warm_start, seed)
-        (folder / "warm_start.json").write_text(json.dumps(report, indent=2) + "\n")
-    if spec.n_timesteps > 0:
-        model.learn(spec.n_timesteps, progress_bar=progress)
+    status = "done"
+    try:
+        if warm_start is not None:
+            report = warm_start_model(model, spec, warm_start, seed)
+            (folder / "warm_start.json").write_text(json.dumps(report, indent=2) + "\n")
+        if spec.n_timesteps > 0:
+            model.learn(spec.n_timesteps, progress_bar=progress)
+    except KeyboardInterrupt:  # Ctrl-C: keep what was learned, say so
+        status = "interrupted"
+    except BaseException as err:
+        (folder / STATUS_FILE).write_text(f"failed: {type(err).__name__}: {err}\n")
+        raise
     wall = time.perf_counter() - start
     model.save(folder / "model.zip")
     timing = {
         "wall_s": wall,
         "env_s": timed.seconds,
-        "env_fraction": timed.seconds / wall,
+        "env_fraction": timed.seconds / max(wall, 1e-12),
         "timesteps": int(model.num_timesteps),
-        "steps_per_s": model.num_timesteps / wall,
+        "steps_per_s": model.num_timesteps / max(wall, 1e-12),
     }
     (folder / "timing.json").write_text(json.dumps(timing, indent=2) + "\n")
+    (folder / STATUS_FILE).write_text(f"{status} after {int(model.num_timesteps)} steps\n")
     venv.close()
+    if status == "interrupted":
+        raise TrainingInterrupted(folder, int(model.num_timesteps))
     return folder
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C during training: the model so far is saved in ``folder`` (``status.txt`` says so)."""
+
+    def __init__(self, folder: Path, steps: int) -> None:
+        super().__init__(f"interrupted after {steps} steps; the model so far: {folder}/model.zip")
+        self.folder = folder
 
 
 def warm_start_model(model: Any, spec: RunSpec, teacher: str, seed: int) -> dict[str, Any]:
@@ -272,8 +293,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> Path:
-    """Parse ``argv``, train, print and return the run folder."""
-    args = build_parser().parse_args(argv)
+    """Parse ``argv``, train, print and return the run folder.
+
+    Arguments are checked before a run folder is made (a bad one exits with status 2 and a
+    one-line message); Ctrl-C saves the model so far, marks the folder ``interrupted`` and
+    exits with status 130 after one line.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.n_timesteps is not None and args.n_timesteps < (0 if args.warm_start else 1):
+        least = "0 (with --warm-start: the clone alone)" if args.warm_start else "1"
+        parser.error(f"-n/--n-timesteps must be at least {least}, got {args.n_timesteps}")
+    for name in ("threads", "numba_threads"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
     spec = load_hyperparams(
         args.algo, args.env, args.conf_file, parse_env_kwargs(args.env_kwargs), args.n_timesteps
     )
@@ -294,4 +327,8 @@ def main(argv: Sequence[str] | None = None) -> Path:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except TrainingInterrupted as stop:
+        print(f"agents/train.py: {stop}", file=sys.stderr)
+        sys.exit(130)
