@@ -270,6 +270,11 @@ class Meter:
     ) -> None:
         self.n = n
         self.control_dt = control_dt
+        self.protocol = protocol
+        self.start(obs, info)
+
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """Set up the accumulators from the reset ``obs`` and ``info`` (subclasses extend)."""
 
     @classmethod
     def reset_options(cls, episode: int) -> dict[str, Any] | None:
@@ -308,15 +313,10 @@ class WalkerMeter(Meter):
 
     measures = MEASURES
 
-    def __init__(
-        self,
-        n: int,
-        control_dt: float,
-        obs: NDArray[Any],
-        info: Mapping[str, Any],
-        protocol: EvalProtocol,
-    ) -> None:
-        super().__init__(n, control_dt, obs, info, protocol)
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """The accumulators of :attr:`measures` (see :meth:`Meter.start`)."""
+        super().start(obs, info)
+        n = self.n
         self.values = {name: np.zeros(n) for name in MEASURES}
         self.steps = np.zeros(n, dtype=np.int64)
         self.command = np.asarray(info[self.command_key]).copy() if self.command_key else None
@@ -383,16 +383,11 @@ class ModesMeter(WalkerMeter):
 
     command_key = "commanded_mode"
 
-    def __init__(
-        self,
-        n: int,
-        control_dt: float,
-        obs: NDArray[Any],
-        info: Mapping[str, Any],
-        protocol: EvalProtocol,
-    ) -> None:
-        super().__init__(n, control_dt, obs, info, protocol)
-        self.hold_steps = max(1, round(protocol.success_hold_s / control_dt))
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """The accumulators of :attr:`measures` (see :meth:`Meter.start`)."""
+        super().start(obs, info)
+        n = self.n
+        self.hold_steps = max(1, round(self.protocol.success_hold_s / self.control_dt))
         self.run = np.zeros(n, dtype=np.int64)
         self.after_change = np.zeros(n, dtype=bool)
         self.counted = np.zeros(n, dtype=bool)
@@ -449,15 +444,9 @@ class ShuttleMeter(WalkerMeter):
 
     command_key = "target_end"
 
-    def __init__(
-        self,
-        n: int,
-        control_dt: float,
-        obs: NDArray[Any],
-        info: Mapping[str, Any],
-        protocol: EvalProtocol,
-    ) -> None:
-        super().__init__(n, control_dt, obs, info, protocol)
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """The accumulators of :attr:`measures` (see :meth:`Meter.start`)."""
+        super().start(obs, info)
         self.position = np.asarray(obs[:, 0], dtype=np.float64).copy()
 
     def on_target(self, obs: NDArray, info: Mapping[str, Any]) -> NDArray[np.bool_]:
@@ -484,15 +473,10 @@ class BandMeter(Meter):
     measures = PLATE_MEASURES
     command_key = "commanded_fraction"
 
-    def __init__(
-        self,
-        n: int,
-        control_dt: float,
-        obs: NDArray[Any],
-        info: Mapping[str, Any],
-        protocol: EvalProtocol,
-    ) -> None:
-        super().__init__(n, control_dt, obs, info, protocol)
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """The accumulators of :attr:`measures` (see :meth:`Meter.start`)."""
+        super().start(obs, info)
+        n = self.n
         self.command = np.asarray(info[self.command_key], dtype=np.float64).copy()
         self.sums = {k: np.zeros(n) for k in ("in_band", "error", "return", "gamma", "gamma2")}
         self.steps = np.zeros(n)
@@ -552,15 +536,10 @@ class SwarmModeMeter(Meter):
     measures = SWARM_MEASURES
     command_key = "target"
 
-    def __init__(
-        self,
-        n: int,
-        control_dt: float,
-        obs: NDArray[Any],
-        info: Mapping[str, Any],
-        protocol: EvalProtocol,
-    ) -> None:
-        super().__init__(n, control_dt, obs, info, protocol)
+    def start(self, obs: NDArray[Any], info: Mapping[str, Any]) -> None:
+        """The accumulators of :attr:`measures` (see :meth:`Meter.start`)."""
+        super().start(obs, info)
+        n = self.n
         self.targets = np.asarray(info["target"], dtype=np.int64).copy()
         self.fractions: list[list[float]] = [[] for _ in range(n)]
         self.returns = np.zeros(n)
