@@ -27,7 +27,6 @@ from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
 from cilia_envs.envs.core import EnvCore
 from cilia_envs.envs.decisions import (
-    actions_of_levels,
     check_decision,
     check_gamma_levels,
     hold_decision,
@@ -267,8 +266,7 @@ class PlateCore(EnvCore):
         self.swarm = SwarmCore(cfg.swarm_config(render), B)
         self.n_walkers = cfg.n_walkers
         self.n_actions = 4 if cfg.nudges else 1
-        self.n_levels = len(cfg.gamma_levels or ())
-        self._gamma_levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
+        self.gamma_levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
         commanded = cfg.task == "spin_fraction"
         self.observes_band = commanded and cfg.observe_mode
         self.n_task_obs = (len(TASK_OBS) + len(BAND_OBS) * self.observes_band) * commanded
@@ -326,10 +324,6 @@ class PlateCore(EnvCore):
     def _hold(self, rng: np.random.Generator) -> int:
         least, most = self.config.hold_steps
         return int(rng.integers(least, most + 1))
-
-    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
-        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.envs.decisions`)."""
-        return actions_of_levels(indices, self._gamma_levels, self.config.gamma_max)
 
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]

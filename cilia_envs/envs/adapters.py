@@ -53,9 +53,8 @@ class _ConfigAttributes:
 
     def _single_action_space(self) -> spaces.Space:
         """``Discrete(k)`` with the core's ``gamma_levels``, else ``Box(-1, 1, (n_actions,))``."""
-        n_levels = getattr(self._core, "n_levels", 0)
-        if n_levels:
-            return spaces.Discrete(n_levels)
+        if self._core.n_levels:
+            return spaces.Discrete(self._core.n_levels)
         return spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
 
     def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -65,9 +64,8 @@ class _ConfigAttributes:
         continuous actions of their Gamma, ``shape + (1,)``; the core rejects non-finite
         values and clips.
         """
-        n_levels = getattr(self._core, "n_levels", 0)
-        if n_levels:
-            indices = checked_levels(action, shape, n_levels)
+        if self._core.n_levels:
+            indices = checked_levels(action, shape, self._core.n_levels)
             return self._core.actions_of_levels(indices.reshape(-1)).reshape(*shape, 1)
         return checked_action(action, shape)
 

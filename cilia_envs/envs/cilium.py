@@ -17,7 +17,6 @@ from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.decisions import (
-    actions_of_levels,
     check_decision,
     check_gamma_levels,
     hold_decision,
@@ -103,12 +102,11 @@ class CiliumConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.params, CiliumParams):
             raise ValueError(f"params must be a CiliumParams, got {type(self.params).__name__}")
-        check_positive("gamma_max", self.gamma_max)
+        for name in ("gamma_max", "control_dt"):
+            check_positive(name, getattr(self, name))
         levels = check_gamma_levels(self.gamma_levels, self.gamma_max, nudges=False)
         object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
         check_decision(self.decision_steps, self.decision_reward)
-        for name in ("gamma_max", "control_dt"):
-            check_positive(name, getattr(self, name))
         if self.physics_dt is None:
             object.__setattr__(self, "physics_dt", self._default_physics_dt())
         check_positive("physics_dt", self.physics_dt)
@@ -166,8 +164,7 @@ class CiliumCore(EnvCore):
         self.params = p = config.params
         self.n_envs = n = int(n_envs)
         self.n_actions = 1
-        self.n_levels = len(config.gamma_levels or ())
-        self._gamma_levels = np.array(config.gamma_levels or (), dtype=np.float64)
+        self.gamma_levels = np.array(config.gamma_levels or (), dtype=np.float64)
         self.state = initial_state(p, n)
         self.task = make_task(config.task, 1, ShuttleTask(dwell_s=DWELL_S)).spawn(n)
         self._allocate_outputs(n, 1)
@@ -293,10 +290,6 @@ class CiliumCore(EnvCore):
         self._clear(indices)
 
     # -- one control interval ------------------------------------------------------------------
-    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
-        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.decisions`)."""
-        return actions_of_levels(indices, self._gamma_levels, self.config.gamma_max)
-
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:

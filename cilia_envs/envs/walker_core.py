@@ -35,7 +35,6 @@ from cilia_envs.envs.compiled import (
 )
 from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.decisions import (
-    actions_of_levels,
     check_decision,
     check_gamma_levels,
     hold_decision,
@@ -229,8 +228,7 @@ class WalkerCore(EnvCore):
         self.state = self.solid.initial_state(0, config.init)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
-        self.n_levels = len(config.gamma_levels or ())
-        self._levels = np.array(config.gamma_levels or (), dtype=np.float64)
+        self.gamma_levels = np.array(config.gamma_levels or (), dtype=np.float64)
         self.mode_observer = (
             ModeObserver(
                 n,
@@ -669,10 +667,6 @@ class WalkerCore(EnvCore):
         self.mode_observer.record(
             self.modes, self.gamma, self.config.gamma_max, actions, self.velocity
         )
-
-    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
-        """``(B, 1)`` continuous actions of ``gamma_levels`` indices (:mod:`.decisions`)."""
-        return actions_of_levels(indices, self._levels, self.config.gamma_max)
 
     def _python_controls(self) -> None:
         """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
