@@ -27,6 +27,7 @@ from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.swarm import TARGET_MODES, SwarmConfig, SwarmCore
 from cilia_envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
+from tests.envs.test_mode_observation import reference_update
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 7.0, "k_neighbors": 2, "trail_length": 4}
 
@@ -94,8 +95,12 @@ class NumpyStep:
             [gamma.reshape(rows, 1) / cfg.gamma_max, actions[..., 1:].reshape(rows, -1)], axis=1
         )
         velocity = core.velocity.reshape(rows, 3)
-        self.observer.update(
-            mode_class, applied, np.hypot(velocity[:, 0], velocity[:, 1]), velocity[:, 2]
+        reference_update(
+            self.observer,
+            mode_class,
+            applied,
+            np.hypot(velocity[:, 0], velocity[:, 1]),
+            velocity[:, 2],
         )
         if cfg.task == "none":
             return np.zeros((B, W))

@@ -114,30 +114,6 @@ class ModeObserver:
         self.last_action[indices] = 0.0
         self.averages[indices] = 0.0
 
-    def update(
-        self,
-        mode_class: NDArray[np.int64],
-        action: NDArray[np.float64],
-        speed: NDArray[np.float64],
-        rotation: NDArray[np.float64],
-    ) -> None:
-        """Add one control interval of every sub-env.
-
-        Args:
-            mode_class: ``(B,)`` class of the interval's classified mode.
-            action: ``(B, n_actions)`` the interval's action as applied (``Gamma / gamma_max``,
-                then the clipped nudges).
-            speed: ``(B,)`` ``|V|`` over the interval (``V_ref``).
-            rotation: ``(B,)`` ``omega`` over the interval (rad per ``t0``; 1D: ``V_x``).
-        """
-        same = mode_class == self.mode_class
-        self.held_s = np.where(same, self.held_s + self.control_dt, self.control_dt)
-        self.mode_class[:] = mode_class
-        self.last_action[:] = action
-        n_taus = len(AVERAGE_TAUS_S)
-        sample = np.repeat(np.stack([speed, rotation], axis=1), n_taus, axis=1)
-        self.averages += self._alpha * (np.nan_to_num(sample) - self.averages)
-
     def record(
         self,
         modes: NDArray[np.int8],
@@ -146,7 +122,10 @@ class ModeObserver:
         actions: NDArray[np.floating],
         velocity: NDArray[np.float64],
     ) -> None:
-        """:meth:`update` from the core's outputs, in one compiled call (the per-interval path).
+        """Add one control interval of every row, in one compiled call.
+
+        The class of ``modes`` and its clock, the action as applied (``Gamma / gamma_max``, then
+        the clipped nudges), and the exponential averages of the module docstring.
 
         Args:
             modes: ``(B,)`` classified modes (:class:`~cilia_envs.analysis.modes.Mode`).
@@ -202,7 +181,10 @@ class ModeObserver:
 def _record_rows(
     modes, table, gamma, gamma_max, nudges, velocity, held_s, mode_class, last, averages, alpha, dt
 ):  # pragma: no cover (compiled; tests/envs/test_mode_observation.py checks it against update)
-    """:meth:`ModeObserver.record`'s loop: the class, its clock, the action and the averages."""
+    """:meth:`ModeObserver.record`'s loop: the class, its clock, the action and the averages.
+
+    ``tests/envs/test_mode_observation.py`` checks it against a NumPy statement of the same rules.
+    """
     n_taus = alpha.shape[0] // 2
     for b in range(modes.shape[0]):
         c = table[modes[b]]

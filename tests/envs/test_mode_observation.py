@@ -10,6 +10,18 @@ import pytest
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S, ModeObserver
 
 
+def reference_update(obs: ModeObserver, mode_class, action, speed, rotation) -> None:
+    """The module docstring's rules in NumPy: one interval of every row (the slow reference)."""
+    same = mode_class == obs.mode_class
+    obs.held_s = np.where(same, obs.held_s + obs.control_dt, obs.control_dt)
+    obs.mode_class[:] = mode_class
+    obs.last_action[:] = action
+    n_taus = len(AVERAGE_TAUS_S)
+    alpha = np.array([1.0 - math.exp(-obs.control_dt / tau) for tau in AVERAGE_TAUS_S] * 2)
+    sample = np.repeat(np.stack([speed, rotation], axis=1), n_taus, axis=1)
+    obs.averages += alpha * (np.nan_to_num(sample) - obs.averages)
+
+
 def observer(n: int = 2, n_actions: int = 1) -> ModeObserver:
     return ModeObserver(n, 3, n_actions, 0.1, speed_bound=4.0, rate_bound=2.0)
 
@@ -17,7 +29,9 @@ def observer(n: int = 2, n_actions: int = 1) -> ModeObserver:
 def test_constant_input_gives_the_geometric_sum_of_the_exponential_average():
     obs = observer()
     for _ in range(25):
-        obs.update(np.array([1, 2]), np.array([[0.5], [1.0]]), np.array([2.0, 0.5]), np.ones(2))
+        reference_update(
+            obs, np.array([1, 2]), np.array([[0.5], [1.0]]), np.array([2.0, 0.5]), np.ones(2)
+        )
     for j, tau in enumerate(AVERAGE_TAUS_S):
         weight = 1.0 - math.exp(-0.1 * 25 / tau)  # 1 - (1 - alpha)^n, alpha = 1 - e^(-dt/tau)
         np.testing.assert_allclose(obs.averages[:, j], [2.0 * weight, 0.5 * weight])
@@ -32,18 +46,18 @@ def test_the_clock_restarts_on_a_change_of_class_and_reads_one_past_the_cap():
     obs = observer(1)
     step = (np.array([[0.0]]), np.zeros(1), np.zeros(1))
     for _ in range(3):
-        obs.update(np.array([1]), *step)
+        reference_update(obs, np.array([1]), *step)
     assert obs.held_s[0] == pytest.approx(0.3)
-    obs.update(np.array([2]), *step)
+    reference_update(obs, np.array([2]), *step)
     assert obs.held_s[0] == pytest.approx(0.1)
     for _ in range(400):
-        obs.update(np.array([2]), *step)
+        reference_update(obs, np.array([2]), *step)
     assert obs.observation()[0, 3] == 1.0
 
 
 def test_reset_clears_only_the_given_rows_and_bounds_match_the_layout():
     obs = observer(2, n_actions=4)
-    obs.update(np.array([1, 1]), np.full((2, 4), 0.5), np.ones(2), np.ones(2))
+    reference_update(obs, np.array([1, 1]), np.full((2, 4), 0.5), np.ones(2), np.ones(2))
     obs.reset(np.array([0]))
     row = obs.observation()
     np.testing.assert_array_equal(row[0], [1, 0, 0] + [0] * (1 + 4 + 4))
@@ -57,7 +71,7 @@ def test_reset_clears_only_the_given_rows_and_bounds_match_the_layout():
 
 
 @pytest.mark.parametrize("dim", [1, 2])
-def test_the_compiled_record_and_write_equal_update_and_observation(dim):
+def test_the_compiled_record_and_write_equal_the_numpy_rules(dim):
     rng = np.random.default_rng(dim)
     table = np.array([0, 1, 2, 2, 0])  # the motion task's classes of the five modes
     slow, fast = (
@@ -72,7 +86,9 @@ def test_the_compiled_record_and_write_equal_update_and_observation(dim):
         fast.record(modes, gamma, 6.0, actions, velocity)
         speed = np.hypot(velocity[:, 0], velocity[:, 1]) if dim == 2 else np.abs(velocity[:, 0])
         applied = np.stack([gamma / 6.0, np.clip(actions[:, 1], -1, 1)], axis=1)
-        slow.update(table[modes], applied, speed, velocity[:, -1] if dim == 2 else velocity[:, 0])
+        reference_update(
+            slow, table[modes], applied, speed, velocity[:, -1] if dim == 2 else velocity[:, 0]
+        )
     for name in ("mode_class", "held_s", "last_action", "averages"):
         np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), rtol=1e-15)
     low, high = slow.bounds()
