@@ -5,18 +5,22 @@ or reinstalled; numba's default ``__pycache__/*.nbi``, ``*.nbc`` next to the sou
 ``pip uninstall`` and the leftover folder shadows a later editable install). The package's
 ``__init__`` therefore points numba at, in order of precedence:
 
-1. ``$NUMBA_CACHE_DIR`` when the user has set it (numba's own variable, left untouched);
+1. ``$NUMBA_CACHE_DIR`` when the user has set it (numba's own variable);
 2. ``$XDG_CACHE_HOME/cilia-envs/numba`` when ``XDG_CACHE_HOME`` is set;
 3. the platform's user cache folder + ``cilia-envs/numba``: ``~/.cache`` (Linux and other
    POSIX), ``~/Library/Caches`` (macOS), ``%LOCALAPPDATA%`` (Windows).
 
-Rules 2 and 3 add a subfolder named by a fingerprint of the package's sources (each ``.py``
-file's path, size and modification time): numba keys a cache entry only on the kernel's own file,
-so a kernel that inlines a function of another module kept that function's old code after an
-edit of that module, and the env's step crashed. Any edit now gets fresh entries. Old
+All three get a subfolder named by a fingerprint of the package's sources (each ``.py`` file's
+path, size and modification time): numba keys a cache entry only on the kernel's own file, so a
+kernel that inlines a function of another module (the env step inlines ``envs/tasks.py``), or a
+``named_copy`` that substitutes another module's globals, kept the old code after an edit of
+that module. Any edit now gets fresh entries, also in a folder the user chose (where a CI or
+cluster sets ``NUMBA_CACHE_DIR``, an edited reward once ran as the old one until the folder was
+cleared). The variable is rewritten to that subfolder, so numba code of the user's own in the
+same process caches there too. A folder already named by the current fingerprint is kept as it
+is, so a child process that inherits the variable reuses its parent's entries. Old
 fingerprints' folders stay until cleared (``rm -rf ~/.cache/cilia-envs/numba`` only costs one
-recompilation). With ``$NUMBA_CACHE_DIR`` set, clearing it after editing is the user's job.
-See ``docs/development.md``.
+recompilation). See ``docs/development.md``.
 """
 
 from __future__ import annotations
@@ -52,14 +56,19 @@ def source_fingerprint() -> str:
 
 
 def configure_numba_cache() -> str:
-    """Set ``NUMBA_CACHE_DIR`` unless the user did; return the folder numba will use.
+    """Point ``NUMBA_CACHE_DIR`` at this source version's subfolder; return that folder.
 
-    Runs before any module of the package imports numba. If numba was imported earlier (by the
-    user's own code) its config already read the variable, so the folder is set there too.
+    The base is the user's ``NUMBA_CACHE_DIR`` or :func:`numba_cache_dir`; the folder is
+    ``base / source_fingerprint()``, or ``base`` itself when it is already named by the
+    fingerprint (an inherited variable). Runs before any module of the package imports numba;
+    if numba was imported earlier (by the user's own code) its config already read the
+    variable, so the folder is set there too.
     """
-    default = numba_cache_dir() / source_fingerprint()
-    path = os.environ.setdefault("NUMBA_CACHE_DIR", str(default))
+    fingerprint = source_fingerprint()
+    base = Path(os.environ.get("NUMBA_CACHE_DIR") or numba_cache_dir())
+    path = str(base if base.name == fingerprint else base / fingerprint)
+    os.environ["NUMBA_CACHE_DIR"] = path
     numba = sys.modules.get("numba")
-    if numba is not None and not numba.config.CACHE_DIR:
+    if numba is not None:
         numba.config.CACHE_DIR = path
     return path

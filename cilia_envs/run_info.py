@@ -8,12 +8,17 @@ they record the same things under the same names:
 * :func:`machine`: platform, processor, CPU count, load average and numba's thread count;
 * :func:`git_commit`: the commit of the source tree the package was imported from (None for an
   installed copy outside a git checkout);
+* :func:`config_fingerprint`: a short hash of a configuration (an env id and its keyword
+  arguments, a study's parameters), equal for equal configurations whatever their key order;
+* :func:`provenance`: what every result file cites, ``{"cilia_envs_version", "git_commit",
+  "config_fingerprint"}`` (the versioning policy, ``docs/versioning.md``);
 * :func:`write_record`: a result as JSON with all three (the experiment scripts' ``--json``).
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.metadata
 import json
 import os
@@ -68,6 +73,38 @@ def git_commit(short: bool = False) -> str | None:
         return None
     commit = done.stdout.strip()
     return commit if done.returncode == 0 and commit else None
+
+
+def config_fingerprint(config: Any) -> str:
+    """The first 16 hex digits of the SHA-256 of ``config`` as canonical JSON.
+
+    ``config`` is anything JSON can encode once tuples become lists and NumPy scalars, arrays
+    and other objects their ``str`` (dataclasses: pass ``dataclasses.asdict``); keys are
+    sorted, so ``{"a": 1, "b": 2}`` and ``{"b": 2, "a": 1}`` give the same fingerprint.
+    """
+    canonical = json.dumps(config, sort_keys=True, separators=(",", ":"), default=_plain)
+    return hashlib.sha256(canonical.encode()).hexdigest()[:16]
+
+
+def _plain(value: Any) -> Any:
+    """JSON's fallback for :func:`config_fingerprint`: arrays as lists, the rest as ``str``."""
+    tolist = getattr(value, "tolist", None)
+    return tolist() if callable(tolist) else str(value)
+
+
+def provenance(config: Any) -> dict[str, str | None]:
+    """What a result cites: the package version, the source commit, the config's fingerprint.
+
+    Every result writer (``agents/evaluate.py``, ``agents/train.py``, ``stats --json``, sweeps,
+    ``accuracy``) adds these three keys, so a score says what it was measured on.
+    """
+    import cilia_envs
+
+    return {
+        "cilia_envs_version": cilia_envs.__version__,
+        "git_commit": git_commit(),
+        "config_fingerprint": config_fingerprint(config),
+    }
 
 
 def write_record(path: str | Path, **fields: Any) -> Path:

@@ -43,13 +43,24 @@ def test_kernels_cache_under_xdg_cache_home(tmp_path, prelude):
     assert _cache_files(PACKAGE, start) == []
 
 
-def test_user_numba_cache_dir_wins(tmp_path):
+@pytest.mark.parametrize("prelude", ["", "import numba; "], ids=["package-first", "numba-first"])
+def test_a_users_numba_cache_dir_is_split_by_the_source_fingerprint(tmp_path, prelude):
+    from cilia_envs._cache import source_fingerprint
+
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "mine"), XDG_CACHE_HOME=str(tmp_path))
-    code = "import os, cilia_envs; print(os.environ['NUMBA_CACHE_DIR'])"
+    code = f"{prelude}import os, numba, cilia_envs; print(os.environ['NUMBA_CACHE_DIR']); "
+    code += "print(numba.config.CACHE_DIR)"
     res = subprocess.run(
         [sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True
     )
-    assert res.stdout.strip() == str(tmp_path / "mine")
+    expected = str(tmp_path / "mine" / source_fingerprint())
+    assert res.stdout.split() == [expected, expected]
+    # a child that inherits the variable keeps its parent's folder instead of nesting another
+    env["NUMBA_CACHE_DIR"] = expected
+    res = subprocess.run(
+        [sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True
+    )
+    assert res.stdout.split() == [expected, expected]
 
 
 def test_platform_default_without_xdg(monkeypatch):

@@ -66,3 +66,22 @@ def test_write_record_adds_the_commit_machine_and_versions(tmp_path):
     assert saved["git_commit"] == run_info.git_commit()
     assert saved["versions"] == run_info.package_versions()
     assert saved["machine"]["cpus"] == run_info.machine()["cpus"]
+
+
+def test_the_fingerprint_ignores_key_order_and_sees_every_value():
+    a = {"env_id": "CiliaWalker2D-v0", "kwargs": {"gamma_max": 6.0, "levels": (0, 1.5)}}
+    b = {"kwargs": {"levels": [0, 1.5], "gamma_max": 6.0}, "env_id": "CiliaWalker2D-v0"}
+    assert run_info.config_fingerprint(a) == run_info.config_fingerprint(b)
+    changed = {**a, "kwargs": {"gamma_max": 6.0, "levels": (0, 1.6)}}
+    assert run_info.config_fingerprint(changed) != run_info.config_fingerprint(a)
+    assert run_info.config_fingerprint(np.arange(3)) == run_info.config_fingerprint([0, 1, 2])
+    assert re.fullmatch(r"[0-9a-f]{16}", run_info.config_fingerprint(a))
+
+
+def test_provenance_cites_the_version_the_commit_and_the_fingerprint():
+    cited = run_info.provenance({"x": 1})
+    assert cited == {
+        "cilia_envs_version": cilia_envs.__version__,
+        "git_commit": run_info.git_commit(),
+        "config_fingerprint": run_info.config_fingerprint({"x": 1}),
+    }
