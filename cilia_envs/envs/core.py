@@ -59,7 +59,7 @@ def checked_action(action: Any, shape: tuple[int, ...], name: str = "action") ->
     float32 (the action spaces' dtype) and float64 arrays pass without a copy; bool and integer
     arrays are converted to float64; any other dtype (complex, str, object) is a ``TypeError``
     and another shape a ``ValueError``, both naming ``name`` (e.g. ``"action of walker_0"``).
-    Finiteness is the caller's check (:func:`finite_clipped`).
+    Finiteness is checked where the actions are clipped (each core's compiled prepare).
     """
     arr = np.asarray(action)
     if arr.dtype.kind not in "biuf":
@@ -69,14 +69,6 @@ def checked_action(action: Any, shape: tuple[int, ...], name: str = "action") ->
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
     return arr
-
-
-def finite_clipped(actions: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``actions`` as float64 clipped to [-1, 1]; ``ValueError`` on a non-finite entry."""
-    actions = np.asarray(actions, dtype=np.float64)
-    if not np.all(np.isfinite(actions)):
-        raise ValueError(f"action must be finite, got {actions.tolist()}")
-    return np.clip(actions, -1.0, 1.0)
 
 
 class EnvCore:
