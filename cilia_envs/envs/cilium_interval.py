@@ -20,10 +20,8 @@ for a step: :func:`cilium_prepare` (step 1), the chain's kernel (step 2) and the
 6. the float32 observation (``_observe_rows``, also what a reset shows).
 
 The arrays are the core's own, updated in place, so these calls are all the env costs beyond
-the chain (the earlier NumPy post-processing cost 30 CartPole steps per step). Until issue 11's
-cold-start work the three were one call; with the chain kernel linked into it, its compilation
-took 1.7 s of a cold start, against about 3 us per step for the two extra calls
-(``docs/benchmarks.md``).
+the chain. They stay three calls: linking the chain kernel into one call costs more cold-start
+compilation than the two extra calls cost per step (``docs/benchmarks.md``).
 """
 
 from __future__ import annotations

@@ -19,9 +19,8 @@ One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is thre
 The first and the last are templates (with ``_observe_rows``): :func:`interval_functions`
 compiles, per scene dimension and task, a copy of each with the dimension (:data:`DIM`) and the
 task's rules fixed (:func:`~cilia_envs.physics.specialise.named_copy`), so a scene compiles only
-the code it runs. (Until this release, batches of fewer than four sub-envs ran the three as one
-compiled call: that saved under 1 us of a 14 us 1D step, 0.3 us of a 35 us 2D step, and its
-compilation cost 0.7 s and 1.2 s of a cold start; ``docs/benchmarks.md``.)
+the code it runs. The three stay separate calls for every batch size: fusing them saves less
+per step than its compilation costs a cold start (``docs/benchmarks.md``).
 
 Everything a sub-env's interval produces lives in one ``(B, n)`` float array ``out`` whose
 columns :class:`Columns` names; the core exposes them as views (``core.position``...). A map

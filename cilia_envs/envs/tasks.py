@@ -577,8 +577,7 @@ class ModeSwitchTask(CommandTask):
     is the commanded :class:`~cilia_envs.analysis.modes.Mode`. A command change goes to one of
     the two other modes. Gamma alone cannot choose the handedness of a rotation (it does not
     break mirror symmetry: ``docs/envs/control.md``), so this task needs ``nudges=True`` (the
-    torque) or, for a chance of timing, ``observe_cilia=True``. It was ``task="modes"``, the 2D
-    default, before 0.2.
+    torque) or, for a chance of timing, ``observe_cilia=True``.
     """
 
     name: ClassVar[str] = "modes_handed"

@@ -48,8 +48,8 @@ class Walker2DCore(WalkerCore):
     def preset_map(self) -> VibrationMap:
         """:meth:`VibrationMap.isotropic_erratic` for isotropic designs, else their preset.
 
-        The 2D default since 0.2 (it reaches the disordering end a Gamma protocol needs);
-        ``vibration=VibrationMap.isotropic()`` restores the earlier default.
+        The 2D default: it reaches the disordering end a Gamma protocol needs
+        (``vibration=VibrationMap.isotropic()`` is the plain isotropic preset).
         """
         preset = super().preset_map()
         if preset == VibrationMap.isotropic(preset.spacing_cm):
@@ -240,9 +240,8 @@ class CiliaWalker2DEnv(CoreEnv):
 
     with the arena's 200 pinned WCA particles, stochastic Heun at ``dt = physics_dt / t0``
     (0.02 by default, 0.0154 with nudges: the impact limit). Its switching rates are within
-    their errors of the converged ones (-4.0 ± 7.4 % at D = 0.3); the SI's Euler–Maruyama at
-    0.01 (``scheme="euler", physics_dt=0.005``, the envs' engine before 0.2) counts +52 ± 8 %
-    (``docs/accuracy.md``).
+    their errors of the converged ones; the SI's Euler–Maruyama at 0.01
+    (``scheme="euler", physics_dt=0.005``) counts too many switches (``docs/accuracy.md``).
     In the paper's units ``M(Gamma) = 4 (Gamma - 1)^0.5`` and ``D(Gamma) = min(0.1 (Gamma - 1),
     0.5)``: the noise reaches the order/disorder threshold ``D* = 0.5`` at Gamma = 6.
     The mode is the statistics' classifier

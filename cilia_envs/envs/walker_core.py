@@ -61,7 +61,7 @@ from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map
 from cilia_envs.validation import check_positive
 
 #: The SI's scheme and step as walker-env kwargs (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms): the
-#: paper's simulations, and the walker envs' default before 0.2.
+#: paper's simulations.
 SI_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
 
 
@@ -87,11 +87,10 @@ class WalkerConfig:
             resolves it; its ``config`` holds the step it runs.
         scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`): ``"heun"``
             (the default: weak order 2, two drift evaluations per step), ``"euler"``
-            (Euler–Maruyama, the SI's; the envs' default before 0.2, at ``physics_dt=0.005``)
-            or ``"symplectic"``. In the arena Euler–Maruyama at 5 ms (``dt = 0.01 t0``) counts
-            too many mode switches (+52 ± 8 % at D = 0.3, +8.7 ± 3.4 % at D = 0.4); Heun at
-            10 ms is within its error of the converged rate (-4.0 ± 7.4 %, -2.7 ± 3.4 %) at
-            1.1-1.2x the cost (``docs/accuracy.md``, "Arena, switching rates converged").
+            (Euler–Maruyama, the SI's, at ``physics_dt=0.005``: :data:`SI_ENGINE`) or
+            ``"symplectic"``. In the arena Euler–Maruyama at 5 ms (``dt = 0.01 t0``) counts
+            too many mode switches, Heun at 10 ms the converged rate within its error
+            (``docs/accuracy.md``, "Arena, switching rates converged", has the figures).
         observe_cilia: append every unit's active force to the observation.
         observe_mode: append what a mode task's reward reads (the classified mode's class,
             how long it has held, the last action, 1 s and 5 s averages of the speed and
@@ -338,11 +337,10 @@ class WalkerCore(EnvCore):
         """On a cold start, share the compilation with a helper process (``compile_ahead``).
 
         The helper compiles the interval's three calls, this process the kernel (here, at
-        construction). The arena's kernel is the larger share (about 5 s of compilation on
-        this machine against 2 s for the calls; the other way round, the first 2D step took
-        7.7 instead of 6.6 s); on the track the two are even (3.6 against 3.3 s; either way
-        4.3-4.8 s). The calls are compiled for the types :meth:`step` passes (the actions as
-        the action space's float32).
+        construction): in the arena the kernel is the larger share, so this split is the
+        faster one (``docs/benchmarks.md``, "The kernel compiles in a helper process"). The
+        calls are compiled for the types :meth:`step` passes (the actions as the action
+        space's float32).
         """
         n = self.n_envs
         spec = functools.partial(
