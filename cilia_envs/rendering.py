@@ -7,6 +7,9 @@ Every cilium is drawn as an arrow along its active force, coloured by the force'
 on a cyclic colour map (as the paper's Fig 4C and S9 snapshots), over the body outline, the
 track or arena, and a short trail of past centre positions. :func:`draw_cilium` takes the
 single-cilium chain in metres instead and draws it side on over the plate.
+The walker and swarm frames carry a HUD in their top-left corner, written by one function
+(:func:`stamp_label`) from the labels of :func:`walker_label` (one walker: Gamma, time, mode,
+command) and :func:`swarm_label` (many: the same, the modes counted).
 :class:`HumanViewer` shows frames in a matplotlib window for ``render_mode="human"``.
 """
 
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -120,8 +124,8 @@ def draw_arena(
         arena_radius: radius of the ring of pinned particles (``l0``).
         trail: ``(T, 2)`` past centre positions, oldest first, or None.
         size: image width and height in pixels.
-        label: text written in the top-left corner (the envs: Gamma, time, current and
-            commanded mode).
+        label: the HUD written in the top-left corner (:func:`stamp_label`; the envs:
+            :func:`walker_label`'s Gamma, time, current and commanded mode).
         colour_key: draw the key of the arrow colours (a wheel: colour = force direction).
 
     Returns:
@@ -199,20 +203,93 @@ class _ArenaPainter:
         canvas.restore_region(self.background)
         for artist in self.moving:
             self.ax.draw_artist(artist)
-        frame = np.asarray(canvas.buffer_rgba())[..., :3].astype(np.float32)
-        top = LABEL_MARGIN
-        for line in label.splitlines():
-            _stamp(frame, _text_mask(line), top, LABEL_MARGIN)
-            top += _text_mask("").shape[0]
-        return frame.astype(np.uint8)
+        return stamp_label(np.asarray(canvas.buffer_rgba())[..., :3], label)
+
+
+def stamp_label(frame: ArrayLike, label: str) -> NDArray[np.uint8]:
+    """``frame`` with ``label`` written over its top-left corner: the HUD of every env frame.
+
+    The one text drawing of the envs' frames (:func:`draw_arena`, :func:`draw_track`,
+    :func:`draw_swarm`): each line of ``label`` in black monospace at :data:`LABEL_FONTSIZE`
+    in a one-pixel white halo (legible over walls and walkers), the first :data:`LABEL_MARGIN`
+    pixels from the top and the left edges, one line every :func:`label_line_height` pixels;
+    text beyond the frame is clipped and no pixel outside the text's cells changes.
+
+    Args:
+        frame: ``(H, W, 3)`` RGB image (uint8 values); not modified.
+        label: the text, one line per line of the HUD (e.g. :func:`walker_label`); ``""``
+            writes nothing.
+
+    Returns:
+        A new ``(H, W, 3)`` uint8 image.
+    """
+    out = np.asarray(frame).astype(np.float32)
+    if out.ndim != 3 or out.shape[-1] != 3:
+        raise ValueError(f"frame must have shape (H, W, 3), got {out.shape}")
+    top = LABEL_MARGIN
+    for line in label.splitlines():
+        _stamp(out, _text_mask(line), top, LABEL_MARGIN)
+        top += label_line_height()
+    return out.astype(np.uint8)
+
+
+def label_line_height() -> int:
+    """Pixels from one line of a :func:`stamp_label` label to the next."""
+    return _text_mask("").shape[0]
+
+
+#: Width of the field names of a HUD label ("Gamma", "t", "mode", "command").
+_FIELD = 8
+
+
+def _hud(gamma: str, time_s: float, modes: Sequence[str], commanded: str | None) -> str:
+    """The HUD label's lines: Gamma, time, one or more mode lines and the command."""
+    lines = [f"{'Gamma':<{_FIELD}}{gamma}", f"{'t':<{_FIELD}}{time_s:.1f} s"]
+    lines += [f"{'mode' if i == 0 else '':<{_FIELD}}{m}" for i, m in enumerate(modes)]
+    if commanded is not None:
+        lines.append(f"{'command':<{_FIELD}}{_mode_text(commanded)}")
+    return "\n".join(lines)
 
 
 def walker_label(gamma: float, time_s: float, mode: str, commanded: str | None = None) -> str:
-    """The label of a walker frame: Gamma, time (s), the current and the commanded mode."""
-    lines = [f"Gamma   {gamma:.2f}", f"t       {time_s:.1f} s", f"mode    {_mode_text(mode)}"]
-    if commanded is not None:
-        lines.append(f"command {_mode_text(commanded)}")
-    return "\n".join(lines)
+    """The HUD label of a walker frame: Gamma, time (s), the current mode and the command.
+
+    Args:
+        gamma: the vibration strength of the last interval.
+        time_s: simulated time (s).
+        mode: the classified mode's name (a :class:`~cilia_envs.analysis.modes.Mode` name).
+        commanded: what the task commands (a mode's name, or any text such as
+            ``"right end"``), or None for a task without a command.
+
+    Returns:
+        The lines ``Gamma``, ``t``, ``mode`` and (with a command) ``command``; names are
+        written in lower case with spaces for underscores (``ROTATION_CW`` -> ``rotation cw``).
+    """
+    return _hud(f"{gamma:.2f}", time_s, [_mode_text(mode)], commanded)
+
+
+def swarm_label(
+    gammas: ArrayLike, time_s: float, modes: Sequence[str], commanded: str | None = None
+) -> str:
+    """The HUD label of a frame of many walkers: :func:`walker_label`'s lines, summarised.
+
+    Args:
+        gammas: ``(W,)`` each walker's Gamma over the last interval.
+        time_s: simulated time (s).
+        modes: ``(W,)`` each walker's classified mode name.
+        commanded: what the task commands (as :func:`walker_label`'s), or None.
+
+    Returns:
+        ``Gamma`` (one value when the walkers share it, else ``lowest to highest``), ``t``,
+        then one line per mode present, ``<count> <mode>``, in alphabetical order of the mode
+        (the first headed ``mode``; none for W = 0), and ``command``.
+    """
+    g = np.asarray(gammas, dtype=np.float64).reshape(-1)
+    low, high = (f"{np.min(g):.2f}", f"{np.max(g):.2f}") if g.size else ("-", "-")
+    gamma = low if low == high else f"{low} to {high}"
+    names = sorted(_mode_text(m) for m in modes)
+    counts = {name: names.count(name) for name in names}
+    return _hud(gamma, time_s, [f"{n} {name}" for name, n in counts.items()], commanded)
 
 
 def _mode_text(name: str) -> str:
@@ -266,11 +343,27 @@ def _char_mask(ch: str) -> NDArray[np.float32]:
 
 
 def _stamp(frame: NDArray[np.float32], mask: NDArray[np.float32], top: int, left: int) -> None:
-    """Darken ``frame`` (float RGB) by ``mask`` (black text) at ``(top, left)``, clipped."""
+    """Write ``mask`` (black text in a white halo) into ``frame`` (float RGB) at ``(top, left)``.
+
+    The halo (the mask grown by one pixel, inside the text's cells) whitens what lies under
+    the glyphs' outline, so the HUD stays legible over a wall, a walker or a trail; over the
+    frames' white background it changes nothing. Clipped at the frame's edges.
+    """
     h = min(mask.shape[0], frame.shape[0] - top)
     w = min(mask.shape[1], frame.shape[1] - left)
     if h > 0 and w > 0:
-        frame[top : top + h, left : left + w] *= 1.0 - mask[:h, :w, None]
+        halo = _grown(mask)[:h, :w, None]
+        region = frame[top : top + h, left : left + w]
+        region += (255.0 - region) * halo
+        region *= 1.0 - mask[:h, :w, None]
+
+
+def _grown(mask: NDArray[np.float32]) -> NDArray[np.float32]:
+    """``mask`` dilated by one pixel (the largest value of each 3 x 3 neighbourhood)."""
+    padded = np.pad(mask, 1)
+    h, w = mask.shape
+    shifted = [padded[i : i + h, j : j + w] for i in range(3) for j in range(3)]
+    return np.max(shifted, axis=0)
 
 
 def _colour_key(fig) -> None:
@@ -305,6 +398,7 @@ def draw_swarm(
     arena_radius: float,
     trails: ArrayLike | None = None,
     size: int = 500,
+    label: str = "",
 ) -> NDArray[np.uint8]:
     """Top view of W walkers in the disk arena (the paper's Fig 6A), as :func:`draw_arena`.
 
@@ -318,6 +412,8 @@ def draw_swarm(
         trails: ``(W, T, 2)`` past centre positions, oldest first (NaN where unfilled), or
             None.
         size: image width and height in pixels.
+        label: the HUD written in the top-left corner (:func:`stamp_label`; the envs:
+            :func:`swarm_label`).
 
     Returns:
         ``(size, size, 3)`` uint8 RGB image.
@@ -347,7 +443,7 @@ def draw_swarm(
         axis=-1,
     )
     _draw_arrows(ax, lab.reshape(-1, 2), f.reshape(-1, 2), 0.8, width=0.002, dot=1)
-    return _to_rgb(fig)
+    return stamp_label(_to_rgb(fig), label)
 
 
 def draw_track(
@@ -358,6 +454,7 @@ def draw_track(
     trail: ArrayLike | None = None,
     width: int = 600,
     height: int = 200,
+    label: str = "",
 ) -> NDArray[np.uint8]:
     """Top view of a walker on a 1D track (walls at ``+-track_length / 2``).
 
@@ -371,6 +468,8 @@ def draw_track(
         trail: ``(T,)`` past centre positions, or None; drawn along the track's axis.
         width: image width in pixels.
         height: image height in pixels.
+        label: the HUD written in the top-left corner (:func:`stamp_label`; the env:
+            :func:`walker_label`).
 
     Returns:
         ``(height, width, 3)`` uint8 RGB image.
@@ -392,7 +491,7 @@ def draw_track(
     centre = np.array([float(x), 0.0])
     ax.add_patch(Polygon(_body_corners(centre, 0.0, pos), fc="0.85", ec="0.3", zorder=2))
     _draw_units(ax, centre, 0.0, pos, f, scale=0.8)
-    return _to_rgb(fig)
+    return stamp_label(_to_rgb(fig), label)
 
 
 def draw_cilium(

@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from numpy.typing import NDArray
 from pettingzoo import ParallelEnv
@@ -56,7 +58,7 @@ from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_co
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
-from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm
+from cilia_envs.rendering import BODY_MARGIN, HumanRendering, draw_swarm, swarm_label
 from cilia_envs.swarm_interval import (
     CONSTANTS,
     finish_swarm,
@@ -73,6 +75,8 @@ TARGET_MODES = ("translation", "rotation")
 #: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
 #: commands (static, erratic), then :data:`TARGET_MODES` (rotation in either sense).
 MODE_CLASSES = ("other", *TARGET_MODES)
+#: The keys of ``reset(options=...)`` that swarm_v0 reads.
+RESET_OPTIONS = ("target_mode",)
 
 
 def mode_class_of(modes: NDArray[np.integer]) -> NDArray[np.int64]:
@@ -644,11 +648,26 @@ class SwarmCore:
         task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
         return np.concatenate([own, task], axis=1)
 
-    def draw(self, b: int, size: int = 500) -> NDArray[np.uint8]:
-        """RGB frame of arena ``b``: every walker, its cilia arrows and its trail."""
+    def draw(self, b: int, size: int = 500, commanded: str | None = None) -> NDArray[np.uint8]:
+        """RGB frame of arena ``b``: every walker, its cilia arrows, its trail and the HUD.
+
+        The HUD (:func:`~cilia_envs.rendering.swarm_label`) reads the last interval: the
+        walkers' Gamma (one value on a shared plate, else the range), the time
+        (``steps * control_dt``), the count of walkers in each mode and the command:
+        ``commanded`` where given (the plate env's), else the "mode" task's target mode
+        (no command line for ``task="none"``).
+        """
         W = self.n_walkers
         rows = slice(b * W, (b + 1) * W)
         forces = unit_forces(self.design, self.state)[rows]
+        if commanded is None and self.config.task == "mode":
+            commanded = TARGET_MODES[int(self.target[b])]
+        label = swarm_label(
+            self.gamma[b],
+            float(self.steps[b]) * self.config.control_dt,
+            [Mode(m).name for m in self.modes[b]],
+            commanded,
+        )
         return draw_swarm(
             self.position[b],
             np.nan_to_num(self.state.phi[rows]),
@@ -657,6 +676,7 @@ class SwarmCore:
             self.boundary.radius,
             trails=trails.ordered(self.trail[b], int(self.steps[b])),
             size=size,
+            label=label,
         )
 
 
@@ -759,7 +779,8 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     ``decision_steps=10`` pass ``max_cycles=100`` for 100 s (``info["time"]`` counts seconds).
     Termination of every agent only if the engine detects a numerical divergence
     (``info["diverged"]``); a decision ends at the interval that diverged. Agents leave
-    ``agents`` when done.
+    ``agents`` when done; a ``step`` once none is left (or before the first ``reset``) raises
+    ``gymnasium.error.ResetNeeded``: call ``reset()`` to start the next episode.
 
     ## Arguments
     ``swarm_v0.parallel_env(**kwargs)``; each kwarg is a field of :class:`SwarmConfig` (an
@@ -794,6 +815,17 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     ``decision_steps > 1`` and the "mode" task also ``met_intervals``, the decision's
     intervals in which the walker was credited in the commanded mode. All of the last
     interval of the step.
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns a 500 x 500 RGB frame of the arena from
+    above (the walkers' bodies, their cilia as arrows coloured by the force's direction, the
+    trails); ``"human"`` shows the same frames in a matplotlib window after each ``reset`` and
+    ``step``. A HUD in the top-left corner gives CiliaWalker2D-v0's label for the whole arena:
+    ``Gamma`` (one value on a shared plate, else the lowest and the highest walker's), ``t``
+    (simulated s), one ``mode`` line per mode present with its walker count
+    (``3 translation``, ``1 rotation cw``) and, for the "mode" task, the ``command``
+    (``rotation``). Without a ``render_mode`` nothing is drawn and ``render()`` returns None
+    (the trails are kept all the same: ``trail_length=0`` drops them).
 
     ## Saving and restoring
     ``get_state()`` returns a picklable, versioned :class:`~cilia_envs.envs.state.EnvState`
@@ -896,10 +928,17 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, NDArray[np.float32]], dict[str, dict[str, Any]]]:
-        """Start an episode; ``options["target_mode"]`` fixes the commanded mode."""
+        """Start an episode; ``options["target_mode"]`` fixes the commanded mode.
+
+        ``options`` is None or a dict (else ``ValueError``); a key other than
+        :data:`RESET_OPTIONS` is ignored with a ``UserWarning`` naming it (PettingZoo's API
+        tests pass ``{"options": 1}`` and expect a reset, so it is not an error); a
+        ``target_mode`` outside :data:`TARGET_MODES` raises ``ValueError``.
+        """
+        options = _checked_options(options)
         if seed is not None:
             self._np_random, _ = seeding.np_random(seed)
-        target = (options or {}).get("target_mode")
+        target = options.get("target_mode")
         if target is not None and target not in TARGET_MODES:
             raise ValueError(f"target_mode must be one of {TARGET_MODES}, got {target!r}")
         self._core.reset_arenas(np.array([0]), [self._np_random], target)
@@ -913,8 +952,15 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
 
         Level indices (``gamma_levels``) become the Box actions of their Gamma
         (:meth:`SwarmCore.actions_of_levels`); a wrong index, shape or type raises
-        ``ValueError`` naming the agent.
+        ``ValueError`` naming the agent. Every live agent acts; once none is live (the
+        episode ended, or ``reset`` was never called) ``gymnasium.error.ResetNeeded`` is
+        raised, whatever ``actions`` holds.
         """
+        if not self.agents:
+            raise ResetNeeded(
+                "step() called with no live agent: the episode is over (every agent was "
+                "terminated or truncated) or was never started; call reset() first"
+            )
         act = np.zeros((1, self.config.n_walkers, self._core.n_actions))
         shape = self._action_space.shape
         unknown = sorted(set(actions) - set(self.possible_agents), key=str)
@@ -990,10 +1036,30 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
         state.set_state(self, "swarm", saved)
 
     def render(self) -> NDArray[np.uint8] | None:
-        """RGB frame (``rgb_array``) or draw into a matplotlib window (``human``)."""
+        """The arena's frame with its HUD (the Rendering section).
+
+        ``rgb_array``: the ``(500, 500, 3)`` uint8 frame; ``human``: shows it in a matplotlib
+        window and returns None; no ``render_mode``: draws nothing and returns None.
+        """
         if self.render_mode is None:
             return None
         return self._present(self._core.draw(0))
+
+
+def _checked_options(options: dict[str, Any] | None) -> dict[str, Any]:
+    """``options`` of :meth:`SwarmParallelEnv.reset` as a dict; warn of the keys it ignores."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(RESET_OPTIONS), key=str)
+    if unknown:
+        warnings.warn(
+            f"reset ignores unknown option(s) {unknown}; swarm_v0 reads {list(RESET_OPTIONS)}",
+            UserWarning,
+            stacklevel=3,
+        )
+    return options
 
 
 def parallel_env(**kwargs: Any) -> SwarmParallelEnv:

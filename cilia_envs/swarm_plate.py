@@ -451,8 +451,16 @@ class PlateCore(EnvCore):
         return out
 
     def draw(self, b: int) -> NDArray[np.uint8]:
-        """RGB frame of arena ``b`` (swarm_v0's drawing)."""
-        return self.swarm.draw(b)
+        """RGB frame of arena ``b``: swarm_v0's drawing and HUD, with this task's command.
+
+        The HUD's command is the commanded spinning fraction (``spin fraction 0.30``) with
+        the spin_fraction task, none with ``task="none"``
+        (:meth:`~cilia_envs.swarm.SwarmCore.draw`).
+        """
+        commanded = None
+        if self.config.task == "spin_fraction":
+            commanded = f"spin fraction {self.command[b]:.2f}"
+        return self.swarm.draw(b, commanded=commanded)
 
     # -- next-step autoreset: undo one interval of the arenas just reset -----------------------
     def _arrays(self) -> dict[str, tuple[Any, str, int]]:
@@ -613,6 +621,17 @@ class CiliaSwarmEnv(CoreEnv):
     (default), same-step and disabled, as the walker envs. Sub-env b seeded ``s`` replays this
     env seeded ``s + b``. ``cilia_envs.envs.sb3.make_sb3_vec_env("CiliaSwarm-v0", ...)`` is the
     SB3 ``VecEnv``.
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns a 500 x 500 RGB frame of the arena from
+    above, swarm_v0's (the walkers' bodies, their cilia as arrows coloured by the force's
+    direction, the trails); ``"human"`` shows the same frames in a matplotlib window after
+    each ``reset`` and ``step``; the vector env renders ``rgb_array`` only, one frame per
+    sub-env. A HUD in the top-left corner gives the plate's ``Gamma``, ``t`` (simulated s),
+    one ``mode`` line per mode present with its walker count (``6 translation``,
+    ``3 rotation ccw``) and, for the spin_fraction task, the ``command``
+    (``spin fraction 0.30``). Without a ``render_mode`` nothing is drawn (no trail is kept)
+    and ``render()`` warns and returns None.
 
     ## Saving and restoring
     ``get_state()`` gives a picklable, versioned ``EnvState`` (the swarm core and its engine

@@ -12,6 +12,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+import cilia_envs
+
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 #: ``[text](target)`` and ``![alt](target)``, target without a scheme (external links are left out).
@@ -135,4 +137,35 @@ def test_roles_on_pages_link_full_paths_only_and_leave_code_blocks():
     assert sphinx_roles().on_page_markdown(page) == (
         "[`Design`][cilia_envs.physics.designs.Design] of `Walker1DConfig`\n"
         "```\n:class:`cilia_envs.kept`\n```\nshown as text: `` :func:`cilia_envs.kept` ``\n"
+    )
+
+
+def _page_builders():
+    """``docs/build_env_pages.py`` and ``docs/build_swarm_pages.py`` as modules."""
+    import sys
+
+    sys.path.insert(0, str(DOCS))
+    try:
+        import build_env_pages
+        import build_swarm_pages
+    finally:
+        sys.path.remove(str(DOCS))
+    return build_env_pages, build_swarm_pages
+
+
+@pytest.mark.parametrize("env_id", cilia_envs.ENV_IDS + cilia_envs.SWARM_ENV_IDS)
+def test_env_pages_are_their_env_docstrings(env_id):
+    env_pages, _ = _page_builders()
+    page = DOCS / "envs" / f"{env_id}.md"
+    assert page.read_text() == env_pages.page_text(env_id), (
+        f"{page.relative_to(ROOT)} is out of date: PYTHONPATH=. python docs/build_env_pages.py "
+        "(or build_swarm_pages.py) rewrites it from the docstring"
+    )
+
+
+def test_the_swarm_v0_section_is_its_docstring():
+    _, swarm_pages = _page_builders()
+    assert swarm_pages.SWARM_PAGE.read_text() == swarm_pages.swarm_page_text(), (
+        "docs/swarm.md's swarm_v0 section is out of date: PYTHONPATH=. python "
+        "docs/build_swarm_pages.py rewrites it from cilia_envs.swarm.SwarmParallelEnv's docstring"
     )

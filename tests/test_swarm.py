@@ -1,14 +1,18 @@
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
+from gymnasium.error import ResetNeeded
 from pettingzoo.test import api_test, parallel_api_test, render_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, Mode, classify_2d
+from cilia_envs.envs import trails
+from cilia_envs.physics.active_solid import unit_forces
 from cilia_envs.physics.vibration import VibrationMap
-from cilia_envs.rendering import draw_swarm
+from cilia_envs.rendering import HumanViewer, draw_swarm, swarm_label
 from cilia_envs.swarm import SwarmConfig, SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
@@ -23,12 +27,18 @@ def _paper_actions(env):
 
 
 # --- PettingZoo's own checks ------------------------------------------------------------------
+#: PettingZoo's API tests reset with ``options={"options": 1}``: ignored, with a warning.
+IGNORED_OPTION = r"unknown option\(s\) \['options'\]"
+
+
 def test_parallel_api():
-    parallel_api_test(swarm_v0.parallel_env(**FAST, max_cycles=40), num_cycles=40)
+    with pytest.warns(UserWarning, match=IGNORED_OPTION):
+        parallel_api_test(swarm_v0.parallel_env(**FAST, max_cycles=40), num_cycles=40)
 
 
 def test_aec_api_of_the_derived_turn_based_form():
-    api_test(swarm_v0.env(**FAST, max_cycles=40), num_cycles=40)
+    with pytest.warns(UserWarning, match=IGNORED_OPTION):
+        api_test(swarm_v0.env(**FAST, max_cycles=40), num_cycles=40)
 
 
 def test_render_rgb_and_human():
@@ -247,3 +257,103 @@ def test_action_dict_with_an_unknown_or_missing_agent_is_an_error():
 def test_a_step_beyond_the_arena_bound_is_rejected():
     with pytest.raises(ValueError, match=r"would diverge.*physics_dt <= "):
         swarm_v0.parallel_env(physics_dt=0.05)
+
+
+# --- the HUD and the episode's end (issue 27) -------------------------------------------------
+#: Rows and columns of the frame's top-left corner that the HUD covers.
+HUD_ROWS, HUD_COLS = 140, 200
+
+
+def _hud_only(frame, other):
+    """Whether ``frame`` differs from ``other`` in the HUD's corner, and nowhere else."""
+    changed = np.any(frame != other, axis=-1)
+    corner = np.zeros_like(changed)
+    corner[:HUD_ROWS, :HUD_COLS] = True
+    return changed[corner].sum() > 20 and not changed[~corner].any()
+
+
+def _hud_run(render_mode="rgb_array", **kwargs):
+    env = swarm_v0.parallel_env(**SMALL, render_mode=render_mode, **kwargs)
+    env.reset(seed=1, options={"target_mode": "rotation"})
+    for _ in range(3):
+        _, _, _, _, infos = env.step(_paper_actions(env))
+    return env, infos
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "command"), [({}, "rotation"), ({"task": "none", "shared_plate": True}, None)]
+)
+def test_the_frame_carries_the_hud_of_gamma_time_modes_and_command(kwargs, command):
+    env, infos = _hud_run(**kwargs)
+    frame = env.render()
+    core = env.core
+    label = swarm_label(
+        [infos[a]["gamma"] for a in env.possible_agents],
+        infos["walker_0"]["time"],
+        [Mode(infos[a]["mode"]).name for a in env.possible_agents],
+        command,
+    )
+    assert label.startswith("Gamma   1.50\nt       0.3 s\nmode    ")
+    assert ("command rotation" in label) == (command is not None)
+    expected = draw_swarm(
+        core.position[0],
+        core.state.phi,  # one arena: rows 0 .. W - 1
+        core.design.positions,
+        unit_forces(core.design, core.state),
+        core.boundary.radius,
+        trails=trails.ordered(core.trail[0], int(core.steps[0])),
+        label=label,
+    )
+    np.testing.assert_array_equal(frame, expected)
+    # another Gamma changes the frame where the HUD is, and only there
+    core.gamma[0, 0] = 4.0
+    assert _hud_only(env.render(), frame)
+
+
+def test_a_human_window_shows_the_same_frames(monkeypatch):
+    shown = []
+    monkeypatch.setattr(HumanViewer, "show", lambda self, frame: shown.append(frame))
+    human, _ = _hud_run("human")
+    assert len(shown) == 4  # the reset and three steps
+    rgb, _ = _hud_run("rgb_array")
+    np.testing.assert_array_equal(shown[-1], rgb.render())
+    assert human.render() is None
+
+
+def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
+    from cilia_envs import swarm
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("drew a frame without a render_mode")
+
+    monkeypatch.setattr(swarm, "draw_swarm", refuse)
+    env, _ = _hud_run(None)
+    assert env.render() is None
+
+
+def test_a_step_after_the_episode_ended_asks_for_a_reset():
+    env = swarm_v0.parallel_env(**SMALL, max_cycles=2)
+    with pytest.raises(ResetNeeded, match=r"call reset\(\)"):  # never started
+        env.step(_paper_actions(env))
+    env.reset(seed=0)
+    actions = _paper_actions(env)
+    while env.agents:
+        env.step(actions)
+    for late in ({}, actions):
+        with pytest.raises(ResetNeeded, match=r"the episode is over .* call reset\(\)"):
+            env.step(late)
+    env.reset(seed=0)  # and the next episode runs
+    _, rewards, *_ = env.step(actions)
+    assert set(rewards) == set(env.possible_agents)
+
+
+def test_unknown_reset_options_are_named_and_a_non_dict_is_an_error():
+    env = swarm_v0.parallel_env(**SMALL)
+    with pytest.warns(UserWarning, match=r"unknown option\(s\) \['target'\].*'target_mode'"):
+        env.reset(seed=0, options={"target": "rotation"})
+    with pytest.raises(ValueError, match="options must be a dict"):
+        env.reset(options=["target_mode"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a known key alone is quiet
+        env.reset(seed=0, options={"target_mode": "translation"})
+    assert env.core.target[0] == 0

@@ -18,6 +18,7 @@ from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.swarm import SwarmConfig, SwarmCore
 from tests.envs.test_state import assert_same
+from tests.test_swarm import IGNORED_OPTION
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}
 #: the 2D recipe's levels (0: parked, 1.1: just above the map's onset)
@@ -114,12 +115,14 @@ def test_a_level_is_the_box_action_of_its_gamma_bit_for_bit():
 
 def test_parallel_api_with_levels_and_decisions():
     env = swarm_v0.parallel_env(**SMALL, gamma_levels=LEVELS, decision_steps=3, max_cycles=15)
-    parallel_api_test(env, num_cycles=15)
+    with pytest.warns(UserWarning, match=IGNORED_OPTION):
+        parallel_api_test(env, num_cycles=15)
 
 
 def test_aec_api_with_levels_and_decisions():
     env = swarm_v0.env(**SMALL, gamma_levels=LEVELS, decision_steps=3, max_cycles=15)
-    api_test(env, num_cycles=15)
+    with pytest.warns(UserWarning, match=IGNORED_OPTION):
+        api_test(env, num_cycles=15)
 
 
 def test_max_cycles_counts_decisions():

@@ -12,6 +12,9 @@ from gymnasium.utils.env_checker import check_env
 import cilia_envs
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs import trails
+from cilia_envs.physics.active_solid import unit_forces
+from cilia_envs.rendering import HumanViewer, draw_swarm, swarm_label
 from cilia_envs.swarm_plate import (
     BAND_OBS,
     SUMMARY,
@@ -20,6 +23,7 @@ from cilia_envs.swarm_plate import (
     SwarmPlateConfig,
     plate_summary,
 )
+from tests.test_swarm import _hud_only
 
 ID = "CiliaSwarm-v0"
 #: Short command holds, so that a few dozen steps see several command changes.
@@ -350,3 +354,65 @@ def test_plate_levels_are_the_box_actions_of_their_gamma():
         gym.make(ID, gamma_levels=(0.0, 6.0), nudges=True)
     with pytest.raises(ValueError, match="reward must be one of"):
         gym.make(ID, reward="in band")
+
+
+# --- the HUD (issue 27) -----------------------------------------------------------------------
+def _plate_run(render_mode="rgb_array", **kwargs):
+    env = gym.make(ID, n_walkers=3, render_mode=render_mode, **kwargs)
+    env.reset(seed=2)
+    for _ in range(3):
+        _, _, _, _, info = env.step(gamma_action(2.0))
+    return env, info
+
+
+@pytest.mark.parametrize("task", ["spin_fraction", "none"])
+def test_the_frame_carries_the_hud_of_the_plate_and_its_command(task):
+    env, info = _plate_run(task=task)
+    frame = env.render()
+    swarm = env.unwrapped.core.swarm
+    command = f"spin fraction {info['commanded_fraction']:.2f}" if task != "none" else None
+    label = swarm_label(
+        [info["gamma"]] * 3, info["time"], [Mode(m).name for m in swarm.modes[0]], command
+    )
+    assert label.startswith("Gamma   2.00\nt       0.3 s\nmode    ")
+    assert ("command spin fraction 0." in label) == (task != "none")
+    np.testing.assert_array_equal(frame, swarm.draw(0, commanded=command))
+    expected = draw_swarm(
+        swarm.position[0],
+        swarm.state.phi,
+        swarm.design.positions,
+        unit_forces(swarm.design, swarm.state),
+        swarm.boundary.radius,
+        trails=trails.ordered(swarm.trail[0], int(swarm.steps[0])),
+        label=label,
+    )
+    np.testing.assert_array_equal(frame, expected)
+    swarm.gamma[0] = 5.0  # another Gamma: the frame changes where the HUD is, only there
+    assert _hud_only(env.render(), frame)
+
+
+def test_human_and_vector_frames_carry_the_same_hud(monkeypatch):
+    shown = []
+    monkeypatch.setattr(HumanViewer, "show", lambda self, frame: shown.append(frame))
+    _plate_run("human")
+    assert len(shown) == 4  # the reset and three steps
+    rgb, _ = _plate_run("rgb_array")
+    np.testing.assert_array_equal(shown[-1], rgb.render())
+    vec = gym.make_vec(ID, 2, "vector_entry_point", n_walkers=3, render_mode="rgb_array")
+    vec.reset(seed=2)
+    for _ in range(3):
+        vec.step(np.repeat(gamma_action(2.0)[None], 2, axis=0))
+    np.testing.assert_array_equal(vec.render()[0], shown[-1])  # sub-env 0 replays seed 2
+
+
+def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
+    from cilia_envs import swarm
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("drew a frame without a render_mode")
+
+    monkeypatch.setattr(swarm, "draw_swarm", refuse)
+    env, _ = _plate_run(None)
+    assert env.unwrapped.core.swarm.trail.shape[-2] == 0  # no trail kept either
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert env.render() is None

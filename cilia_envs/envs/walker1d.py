@@ -8,16 +8,19 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.core import scene_argument
 from cilia_envs.envs.walker_core import WalkerConfig, WalkerCore
 from cilia_envs.physics.boundaries import Track
 from cilia_envs.physics.designs import Design
-from cilia_envs.rendering import BODY_MARGIN, draw_track
+from cilia_envs.rendering import BODY_MARGIN, draw_track, walker_label
 from cilia_envs.validation import check_positive
 
 #: Distance (``l0``) from a wall within which a stopped walker counts as trapped there.
 TRAPPED_DISTANCE = 0.25
+#: The HUD's command of the shuttle task: its ``info["target_end"]`` as the frame writes it.
+END_NAMES = {1: "right end", -1: "left end"}
 
 
 @dataclass(frozen=True)
@@ -74,13 +77,23 @@ class Walker1DCore(WalkerCore):
         return np.array([-1.0, -self.speed_bound]), np.array([1.0, self.speed_bound])
 
     def draw(self, b: int) -> NDArray[np.uint8]:
-        """RGB frame of sub-env ``b``: the track, the walker, its units' forces and its trail."""
+        """RGB frame of sub-env ``b``: the track, the walker, its units' forces, trail and HUD.
+
+        The HUD (:func:`~cilia_envs.rendering.walker_label`, the 2D frame's) reads
+        :meth:`info`: Gamma, time, mode and, with the shuttle task, the commanded end
+        (:data:`END_NAMES`).
+        """
+        info = self.info(b)
+        end = info.get("target_end")
+        commanded = END_NAMES.get(end, f"end {end}") if end is not None else None
+        label = walker_label(info["gamma"], info["time"], Mode(info["mode"]).name, commanded)
         return draw_track(
             float(self.position[b, 0]),
             self.design.positions,
             self.unit_forces()[b],
             self.boundary.length,
             trail=self.trail_of(b)[:, 0],
+            label=label,
         )
 
 
@@ -161,6 +174,16 @@ class CiliaWalker1DEnv(CoreEnv):
     ``info``: ``gamma``, ``mode`` (a :class:`~cilia_envs.analysis.modes.Mode`: TRANSLATION,
     TRAPPED at a wall, STATIC elsewhere), ``time`` (s), ``wall_contact``, ``diverged``,
     ``driven`` (the map's drive ``a(Gamma) > 0``), ``target_end`` (shuttle).
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns a 600 x 200 RGB frame of the track from
+    above (the walls, the body, its cilia as arrows coloured by the force's direction, the
+    trail); ``"human"`` shows the same frames in a matplotlib window after each ``reset`` and
+    ``step``; the vector env renders ``rgb_array`` only, one frame per sub-env. A HUD in the
+    top-left corner, CiliaWalker2D-v0's, gives ``Gamma``, ``t`` (simulated s), the ``mode``
+    (translation, trapped, static) and, for the shuttle task, the ``command`` (``right end``
+    or ``left end``). Without a ``render_mode`` nothing is drawn (no trail is kept) and
+    ``render()`` warns and returns None.
 
     ## Vectorized environment
     ``gym.make_vec("CiliaWalker1D-v0", num_envs=256, vectorization_mode="vector_entry_point")``
