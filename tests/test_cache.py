@@ -91,3 +91,42 @@ def test_an_edited_source_gets_a_fresh_cache_folder(tmp_path):
         assert _cache.source_fingerprint() != before
     finally:
         _cache.__file__ = original
+
+
+STEP_REWARDS = (
+    "import gymnasium as gym, numpy as np, cilia_envs\n"
+    "assert cilia_envs.__file__.startswith({root!r}), cilia_envs.__file__\n"
+    "env = gym.make('CiliaWalker1D-v0', gamma_cost=0.0, init='aligned')\n"
+    "env.reset(seed=0)\n"
+    "a = np.array([0.0], np.float32)\n"
+    "print(repr(sum(float(env.step(a)[1]) for _ in range(20))))\n"
+)
+
+
+def test_an_edited_task_rule_is_compiled_afresh_in_a_users_numba_cache_dir(tmp_path):
+    """An edit of a task rule is seen with the user's own cache folder.
+
+    The issue-25 hazard: the env step inlines tasks.py's rule into a named copy of a template
+    of another file, and numba keys its cache on the template's file alone.
+    """
+    import shutil
+
+    root = tmp_path / "copy"
+    shutil.copytree(PACKAGE, root / "cilia_envs", ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(os.environ, PYTHONPATH=str(root), NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    code = STEP_REWARDS.format(root=str(root))
+
+    def rewards() -> float:
+        done = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, cwd=tmp_path
+        )
+        assert done.returncode == 0, done.stderr
+        return float(done.stdout.strip().splitlines()[-1])
+
+    before = rewards()
+    assert before != 0.0
+    tasks = root / "cilia_envs" / "envs" / "tasks.py"
+    rule = "    reward = target * dx / x_max\n"
+    assert rule in tasks.read_text()
+    tasks.write_text(tasks.read_text().replace(rule, "    reward = 100.0 * target * dx / x_max\n"))
+    assert rewards() == pytest.approx(100.0 * before, rel=1e-9)
