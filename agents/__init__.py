@@ -8,7 +8,8 @@ agents/train.py ...``. Modules:
   ``agents/hyperparams/``.
 * :mod:`agents.protocol` is the evaluation protocol (fixed seeds, task measures, 95% intervals).
 * :mod:`agents.baselines` holds the open-loop schedules and feedback heuristics it compares with.
-* :mod:`agents.train` and :mod:`agents.evaluate` are the command-line scripts;
+* :mod:`agents.train` and :mod:`agents.evaluate` are the command-line scripts, with
+  :mod:`agents.script_errors` their one error handler (one line, exit status 2, ``--debug``);
   :mod:`agents.plots` draws learning curves and a learned protocol; :mod:`agents.wrappers`
   holds actions for several intervals; :mod:`agents.warm_start` clones a baseline into a policy.
 

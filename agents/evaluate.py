@@ -23,7 +23,17 @@ The JSON holds every result: ``name``, ``kind`` (``open-loop``, ``feedback`` or 
 ``from_scratch`` (a learned run without a warm start: no teacher in its record; null for a
 baseline), ``teacher``, the per-episode measures, their ``summary`` (mean, std, 95% t
 half-width ``ci95``, n) and episode 0's trace; beside them the selection scores and the
-protocol. The script prints the table of ``docs/agents.md`` (the env's measures as columns).
+protocol, and what the scores cite (:func:`agents.train.run_provenance` of the env id and
+arguments: ``cilia_envs_version``, ``git_commit``, ``config_fingerprint``). The script prints the
+table of ``docs/agents.md`` (the env's measures as columns) and each row as it is scored.
+
+On a terminal (stdout) a progress bar on stderr counts the episodes run, selection episodes
+included (``--progress`` shows it anywhere, ``--quiet`` hides it and the rows as they come: only
+the table is printed). Every run folder is loaded and checked against the env before any
+episode runs; an unknown env id, env arguments the env does not take, a missing run folder, a
+model trained on another env (its observation or action shape), or an ``--out`` that cannot be
+written end the script with one line and status 2 (``--debug``: the traceback;
+:mod:`agents.script_errors`).
 """
 
 from __future__ import annotations
@@ -32,8 +42,9 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields, replace
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -75,7 +86,18 @@ from agents.run_spec import (
     parse_env_kwargs,
     trained_env_kwargs,
 )
-from agents.train import algorithm_class, limit_threads
+from agents.script_errors import (
+    ScriptError,
+    add_debug_option,
+    check_env_id,
+    check_env_kwargs,
+    check_output_file,
+    check_run_folder,
+    env_arguments,
+    known_env_ids,
+    run_main,
+)
+from agents.train import algorithm_class, limit_threads, run_provenance
 from agents.wrappers import RepeatedActions, action_repeat_of
 from cilia_envs.envs.tasks import ModeSwitchTask, MotionSwitchTask, ShuttleTask
 from cilia_envs.schedules import Constant, PulseTrain, QuenchTrain, Ramp
@@ -279,19 +301,6 @@ def env_config(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
     return config
 
 
-def env_arguments(env_id: str) -> frozenset[str] | None:
-    """The argument names ``env_id`` accepts (its config's fields); None if it does not say."""
-    if env_id in PARALLEL_ENVS:
-        from cilia_envs.swarm import SwarmConfig
-
-        return frozenset(f.name for f in fields(SwarmConfig))
-    creator = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
-    config_class = getattr(creator, "config_class", None)
-    if config_class is None:
-        return None
-    return frozenset(f.name for f in fields(config_class)) | {"max_episode_steps"}
-
-
 def run_record(run: Path) -> dict[str, Any]:
     """A run folder's record (``algo``, ``env``, ``seed``, ``n_timesteps``, ``env_kwargs``...).
 
@@ -381,6 +390,70 @@ def engine_of(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return {key: getattr(config, key) for key in ENGINE_KEYS if hasattr(config, key)}
 
 
+def policy_spaces(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[Any, Any]:
+    """The observation and action spaces a policy of ``env_id`` sees (one walker's on swarm_v0)."""
+    if env_id in PARALLEL_ENVS:
+        from agents.protocol import ParallelEpisodes
+
+        episodes = ParallelEpisodes(env_id, 1, env_kwargs)
+        env, agent = episodes.envs[0], episodes.possible_agents[0]
+        spaces = (env.observation_space(agent), env.action_space(agent))
+        episodes.close()
+        return spaces
+    env = gym.make(env_id, **dict(env_kwargs))
+    spaces = (env.observation_space, env.action_space)
+    env.close()
+    return spaces
+
+
+def _space_text(space: Any) -> str:
+    """``Discrete(6)`` or ``Box(shape (5,))``."""
+    n = getattr(space, "n", None)
+    return (
+        f"Discrete({int(n)})" if n is not None else f"{type(space).__name__}(shape {space.shape})"
+    )
+
+
+def check_model_fits(
+    model: Any,
+    run: Path,
+    env_id: str,
+    env_kwargs: Mapping[str, Any],
+    observe_action: bool = False,
+    observe_mode: bool = False,
+) -> None:
+    """Check that ``model`` (of the run folder ``run``) acts in ``env_id`` with ``env_kwargs``.
+
+    Its observation must be the env's (:func:`policy_spaces`) with what its
+    :class:`~agents.wrappers.ActionRepeat` appends (the held action with ``observe_action``,
+    the motion's one-hot with ``observe_mode``), and its action space the env's.
+
+    Raises:
+        ValueError: one line naming both shapes: the model was trained on another env (a
+            ``model.zip`` copied into another run's folder, a run folder of another env).
+    """
+    from agents.wrappers import N_MOTION_OBS
+
+    observation, action = policy_spaces(env_id, env_kwargs)
+    width = int(np.prod(observation.shape))
+    if observe_action:
+        width += int(np.prod(action.shape)) if action.shape else 1
+    if observe_mode:
+        width += N_MOTION_OBS
+    expected = (width,)
+    got_obs, got_action = tuple(model.observation_space.shape), model.action_space
+    same_action = type(got_action) is type(action) and (
+        getattr(got_action, "n", None) == getattr(action, "n", None)
+        and got_action.shape == action.shape
+    )
+    if got_obs != expected or not same_action:
+        raise ScriptError(
+            f"{run}/model.zip does not fit {env_id} {dict(env_kwargs)}: it takes observations "
+            f"of shape {got_obs} and gives {_space_text(got_action)} actions, the env has "
+            f"{expected} and {_space_text(action)} (a model trained on another env)"
+        )
+
+
 def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> PolicyFactory:
     """The deterministic policy of a run folder's final model.
 
@@ -392,14 +465,19 @@ def model_policy(run: Path, env_id: str, env_kwargs: Mapping[str, Any]) -> Polic
     the action held (the same observations and rewards, ``tests/envs/test_decisions.py``). On a
     PettingZoo env the model is one policy shared by every walker, asked once per arena
     (:class:`~agents.baselines.SharedPolicy`).
+
+    Raises:
+        ValueError: the run was trained on another env or task (:func:`run_env_kwargs`), or its
+            model does not fit the env's observation and action (:func:`check_model_fits`).
     """
     run = Path(run)
     record = run_record(run)
-    run_env_kwargs(run, env_id, env_kwargs)  # the check
+    kwargs = run_env_kwargs(run, env_id, env_kwargs)  # the env and task check
     model = algorithm_class(record["algo"]).load(run / "model.zip", device="cpu")
     config = run / "config.yml"
     entry = yaml.safe_load(config.read_text())[env_id] if config.is_file() else {}
     repeat, observe_action, observe_mode = action_repeat_of(entry)
+    check_model_fits(model, run, env_id, kwargs, observe_action, observe_mode)
     repeat *= int(_trained_kwargs(run).get("decision_steps", 1))
 
     def predict(obs: np.ndarray) -> np.ndarray:
@@ -430,19 +508,58 @@ def run_name(args: Mapping[str, Any], folder: str) -> str:
     return f"{algo} ({steps:,} steps, seed {seed}; {folder})"
 
 
-def score_baselines(
-    config: EvalConfig, log: Any = print
-) -> tuple[list[EvalResult], dict[str, Any]]:
-    """The baselines' results (with their kinds) and the selection scores of swept groups."""
-    results: list[EvalResult] = []
-    selection: dict[str, Any] = {}
-    select = EvalProtocol(
+class EpisodeProgress:
+    """A tqdm bar on stderr over the episodes an evaluation runs; nothing with ``show=False``.
+
+    Each call of the loop (one policy on the protocol, or a group's sweep on its selection
+    episodes) runs inside :meth:`scoring`, which names it on the bar and counts its episodes
+    when it is done; :meth:`say` prints a line above the bar.
+
+    Args:
+        total: the episodes to run (:func:`planned_episodes`).
+        show: draw the bar.
+    """
+
+    def __init__(self, total: int, show: bool) -> None:
+        from tqdm import tqdm
+
+        self._tqdm = tqdm
+        self.bar = tqdm(total=total, unit="episode", disable=not show, file=sys.stderr)
+
+    @contextmanager
+    def scoring(self, name: str, episodes: int) -> Iterator[None]:
+        """Show ``name`` while the block runs; count ``episodes`` when it returns."""
+        self.bar.set_description_str(name if len(name) <= 40 else name[:39] + "…")
+        yield
+        self.bar.update(episodes)
+
+    def say(self, log: Callable[[str], Any], line: str) -> None:
+        """``log(line)``, with the bar cleared and drawn again around it."""
+        with self._tqdm.external_write_mode(file=sys.stderr):
+            log(line)
+
+    def close(self) -> None:
+        """Leave the bar at its last state."""
+        self.bar.close()
+
+
+def _selection_protocol(config: EvalConfig) -> EvalProtocol:
+    """The selection episodes of the swept groups (seeds from :data:`SELECTION_SEED`)."""
+    return EvalProtocol(
         n_episodes=config.sweep_episodes,
         seed=SELECTION_SEED,
         batch=config.protocol.batch,
         success_hold_s=config.protocol.success_hold_s,
         max_steps=config.protocol.max_steps,
     )
+
+
+def chosen_groups(config: EvalConfig) -> dict[str, Mapping[str, PolicyFactory]]:
+    """The baseline groups ``config`` scores: its ``groups`` of its (or the env's) groups.
+
+    Raises:
+        ValueError: ``config.groups`` names a group the env does not have.
+    """
     groups = config.baseline_groups
     if groups is None:
         groups = baseline_groups(config.env_id, config.env_kwargs, config.gamma_step)
@@ -451,25 +568,59 @@ def score_baselines(
         raise ValueError(
             f"unknown baseline group(s) {unknown}; {config.env_id} has {sorted(groups)}"
         )
-    for group, candidates in groups.items():
-        if config.groups is not None and group not in config.groups:
-            continue
-        if config.select and len(candidates) > 1:
-            best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
+    return {g: c for g, c in groups.items() if config.groups is None or g in config.groups}
+
+
+def _swept(config: EvalConfig, candidates: Mapping[str, PolicyFactory]) -> bool:
+    return config.select and len(candidates) > 1
+
+
+def planned_episodes(config: EvalConfig, groups: Mapping[str, Mapping[str, PolicyFactory]]) -> int:
+    """The episodes :func:`run` steps: each swept group's selection, each policy's protocol."""
+    n = config.protocol.n_episodes
+    total = n * len(config.runs)
+    for candidates in groups.values():
+        if _swept(config, candidates):
+            total += len(candidates) * config.sweep_episodes + n
+        else:
+            total += len(candidates) * n
+    return total
+
+
+def score_baselines(
+    config: EvalConfig, log: Any = print, progress: EpisodeProgress | None = None
+) -> tuple[list[EvalResult], dict[str, Any]]:
+    """The baselines' results (with their kinds) and the selection scores of swept groups.
+
+    ``progress`` (default: none shown) counts the episodes.
+    """
+    progress = progress or EpisodeProgress(0, show=False)
+    results: list[EvalResult] = []
+    selection: dict[str, Any] = {}
+    select = _selection_protocol(config)
+    for group, candidates in chosen_groups(config).items():
+        if _swept(config, candidates):
+            with progress.scoring(f"selecting {group}", len(candidates) * select.n_episodes):
+                best, scored = sweep(candidates, config.env_id, config.env_kwargs, select)
             selection[group] = {"best": best, "scores": {r.name: r.summary for r in scored}}
-            log(f"{group}: best {best}")
+            progress.say(log, f"{group}: best {best}")
             candidates = {best: candidates[best]}
         for name, make in candidates.items():
-            result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
+            with progress.scoring(name, config.protocol.n_episodes):
+                result = evaluate(name, make, config.env_id, config.env_kwargs, config.protocol)
             results.append(replace(result, kind=GROUP_KINDS.get(group, "feedback")))
-            log(format_row(results[-1]))
+            progress.say(log, format_row(results[-1]))
     return results, selection
 
 
-def score_run(path: Path, config: EvalConfig) -> EvalResult:
-    """A run folder's result: ``kind="learned"``, how it was trained (:func:`run_record`)."""
+def score_run(path: Path, config: EvalConfig, make: PolicyFactory | None = None) -> EvalResult:
+    """A run folder's result: ``kind="learned"``, how it was trained (:func:`run_record`).
+
+    ``make``: the run's :func:`model_policy` when already loaded.
+    """
     record = run_record(path)
-    make = model_policy(path, config.env_id, config.env_kwargs)
+    if make is None:
+        make = model_policy(path, config.env_id, config.env_kwargs)
     kwargs = run_env_kwargs(path, config.env_id, config.env_kwargs)
     result = evaluate(
         run_name(record, Path(path).name), make, config.env_id, kwargs, config.protocol
@@ -478,27 +629,43 @@ def score_run(path: Path, config: EvalConfig) -> EvalResult:
     return replace(result, kind="learned", from_scratch=teacher is None, teacher=teacher)
 
 
-def run(config: EvalConfig, log: Any = print) -> dict[str, Any]:
+def run(config: EvalConfig, log: Any = print, progress: bool = False) -> dict[str, Any]:
     """Evaluate the baselines and the runs; return a JSON-ready dict (see the module doc).
 
+    Every run folder is loaded and checked (:func:`model_policy`) before the first episode.
+
+    Args:
+        config: what to evaluate.
+        log: called with each line (the selected candidates, each row as it is scored).
+        progress: show a progress bar of the episodes on stderr (:class:`EpisodeProgress`).
+
     Raises:
-        ValueError: a run folder is given twice, an unknown baseline group is asked for, or a
-            run was trained on another env or task (:func:`run_env_kwargs`).
+        ValueError: a run folder is given twice, an unknown baseline group is asked for, a
+            run was trained on another env or task (:func:`run_env_kwargs`), or its model does
+            not fit the env (:func:`check_model_fits`).
     """
     folders = [Path(p).resolve() for p in config.runs]
     twice = sorted({str(p) for p in folders if folders.count(p) > 1})
     if twice:
         raise ValueError(f"run folder(s) given twice: {twice}")
+    learned = [model_policy(Path(p), config.env_id, config.env_kwargs) for p in config.runs]
+    groups = chosen_groups(config) if config.baselines else {}
+    bar = EpisodeProgress(planned_episodes(config, groups), progress)
     results: list[EvalResult] = []
     selection: dict[str, Any] = {}
-    if config.baselines:
-        results, selection = score_baselines(config, log)
-    for path in config.runs:
-        results.append(score_run(Path(path), config))
-        log(format_row(results[-1]))
+    try:
+        if config.baselines:
+            results, selection = score_baselines(replace(config, baseline_groups=groups), log, bar)
+        for path, make in zip(config.runs, learned, strict=True):
+            with bar.scoring(Path(path).name, config.protocol.n_episodes):
+                results.append(score_run(Path(path), config, make))
+            bar.say(log, format_row(results[-1]))
+    finally:
+        bar.close()
     return {
         "env_id": config.env_id,
         "env_kwargs": config.env_kwargs,
+        **run_provenance(config.env_id, config.env_kwargs),
         "engine": engine_of(config.env_id, config.env_kwargs),
         "protocol": config.protocol.to_dict(),
         "selection": selection,
@@ -565,6 +732,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--groups", nargs="+", help="score only these baseline groups [all]")
     p.add_argument("--out", type=Path, help="write the results as JSON here")
     p.add_argument("--numba-threads", type=int, default=1, help="physics kernel threads [1]")
+    shown = p.add_mutually_exclusive_group()
+    shown.add_argument(
+        "--progress",
+        action="store_true",
+        help="show a progress bar of the episodes on stderr [when stdout is a terminal]",
+    )
+    shown.add_argument(
+        "--quiet", action="store_true", help="print only the table: no bar, no row as it comes"
+    )
+    add_debug_option(p)
     return p
 
 
@@ -577,23 +754,34 @@ def write_results(results: Mapping[str, Any], out: Path | None) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
-    """Parse ``argv``, evaluate, print the table, write the JSON."""
+    """Parse ``argv``, evaluate, print the table, write the JSON.
+
+    The env id, the run folders and ``--out`` are checked before anything runs (raising
+    :class:`~agents.script_errors.ScriptError`; the script prints it as one line, status 2).
+    """
     args = build_parser().parse_args(argv)
+    check_env_id(args.env, known_env_ids())
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    check_env_kwargs(args.env, env_kwargs)
+    runs = [check_run_folder(path, "--runs") for path in args.runs]
+    if args.out is not None:
+        check_output_file(args.out, "--out")
     limit_threads(1, args.numba_threads)
     config = EvalConfig(
         env_id=args.env,
-        env_kwargs=parse_env_kwargs(args.env_kwargs),
-        runs=list(args.runs),
+        env_kwargs=env_kwargs,
+        runs=runs,
         protocol=EvalProtocol(args.episodes, args.seed, args.batch, max_steps=args.max_steps),
         sweep_episodes=args.sweep_episodes,
         baselines=not args.no_baselines,
         gamma_step=args.gamma_step,
         groups=args.groups,
     )
-    results = run(config)
+    show = args.progress or (not args.quiet and sys.stdout.isatty())
+    results = run(config, log=(lambda line: None) if args.quiet else print, progress=show)
     write_results(results, args.out)
     return results
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main, "agents/evaluate.py"))

@@ -32,6 +32,12 @@ limit as a plain ``done``; swarm_v0 ends an episode early only on a divergence
 The run folder holds ``model.zip``, ``args.json``, ``versions.json`` and ``timing.json``
 (wall time and agent steps per second).
 
+Errors in the arguments (env arguments swarm_v0 does not take, a ``--model`` that is no run
+folder or whose model was trained on another env, an ``--out`` or ``--plot`` that cannot be
+written) are found before anything
+runs and end the script with one line and status 2 (``--debug``: the traceback;
+:mod:`agents.script_errors`).
+
 ``evaluate`` scores through the one evaluation loop (:func:`agents.evaluate.run` on
 ``swarm_v0``, :class:`agents.protocol.SwarmModeMeter`): episode ``i`` seeded ``seed + i``,
 commanding translation when ``i`` is even and rotation when odd; per episode the time average
@@ -59,6 +65,14 @@ from numpy.typing import NDArray
 
 from agents.baselines import BASELINE_GAMMA, local_rule, no_nudges
 from agents.run_spec import parse_env_kwargs
+from agents.script_errors import (
+    add_debug_option,
+    check_env_kwargs,
+    check_output_file,
+    check_output_folder,
+    check_run_folder,
+    run_main,
+)
 from cilia_envs.errors import DependencyNotInstalled
 
 __all__ = [
@@ -215,6 +229,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     )
     for q in (t, e):
         q.add_argument("--env-kwargs", nargs="*", default=[], help="swarm_v0 arguments, name:value")
+        add_debug_option(q)
     args = p.parse_args(argv)
     for name in ("n_timesteps", "arenas", "episodes", "batch", "max_cycles"):
         value = getattr(args, name, None)
@@ -224,11 +239,20 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Train or evaluate (see the module docstring)."""
+    """Train or evaluate (see the module docstring); return the exit status (0).
+
+    Raises:
+        ValueError: bad ``--env-kwargs``, ``--out``, ``--plot`` or ``--model`` (an
+            :class:`~agents.script_errors.ScriptError`, before anything runs; the script
+            prints it as one line, status 2).
+        ValueError: a model trained on another env or task (:func:`agents.evaluate.run`).
+    """
     args = parse_args(argv)
     env_kwargs = {**DEFAULT_ENV_KWARGS, **parse_env_kwargs(args.env_kwargs)}
+    check_env_kwargs("swarm_v0", env_kwargs)
     if args.command == "train":
         out = args.out or Path("runs/swarm") / f"ppo_seed{args.seed}"
+        check_output_folder(out, "--out")
         done = train(env_kwargs, args.n_timesteps, args.arenas, args.seed, out)
         print(json.dumps(done["timing"]))
         print(f"wrote {out}")
@@ -245,8 +269,11 @@ def evaluate_command(args: argparse.Namespace, env_kwargs: Mapping[str, Any]) ->
     from agents.evaluate import EvalConfig, model_policy, run, swarm_groups, write_results
     from agents.protocol import EvalProtocol, trace_episodes
 
+    folders = [check_run_folder(path, "--model") for path in args.model]
+    for option, path in (("--out", args.out), ("--plot", args.plot)):
+        if path is not None:
+            check_output_file(path, option)
     _sb3_and_supersuit()
-    folders = [path if path.is_dir() else path.parent for path in args.model]
     protocol = EvalProtocol(args.episodes, args.seed, args.batch, max_steps=args.max_cycles)
     gamma_max = float(env_kwargs.get("gamma_max", 6.0))
     nudges = bool(env_kwargs.get("nudges", False))
@@ -280,4 +307,4 @@ def evaluate_command(args: argparse.Namespace, env_kwargs: Mapping[str, Any]) ->
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main, "agents/train_swarm.py"))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
@@ -358,3 +359,53 @@ def test_a_swarm_run_brings_its_interface_and_leaves_its_decisions(tmp_path):
     assert evaluate.run_name(evaluate.run_record(run), run.name) == "PPO (1 steps, seed 0; run)"
     with pytest.raises(ValueError, match="was trained on"):
         evaluate.run_env_kwargs(run, "swarm_v0", {**SWARM, "n_walkers": 3})
+
+
+#: A quick command line: two groups of CiliaWalker1D-v0's baselines (one swept), 5 intervals.
+QUICK = ["--env", "CiliaWalker1D-v0", "--env-kwargs", "max_episode_steps:5", "--episodes", "2",
+         "--batch", "2", "--sweep-episodes", "1", "--gamma-step", "2.5", "--groups", "constant",
+         "random"]  # fmt: skip
+
+
+def test_the_progress_bar_counts_every_episode_on_a_terminal_only(capsys, monkeypatch):
+    results = evaluate.main([*QUICK, "--progress"])
+    out, err = capsys.readouterr()
+    config = evaluate.EvalConfig(
+        "CiliaWalker1D-v0",
+        {"max_episode_steps": 5},
+        protocol=EvalProtocol(2, batch=2, max_steps=None),
+        sweep_episodes=1,
+        gamma_step=2.5,
+        groups=["constant", "random"],
+    )
+    total = evaluate.planned_episodes(config, evaluate.chosen_groups(config))
+    assert total == 3 * 1 + 2 + 2  # three constants on a selection episode each, two winners
+    assert f"{total}/{total}" in err
+    assert "episode" in err
+    table = evaluate.format_table(results["results"])
+    assert out.endswith(table + "\n")
+    assert "constant: best" in out  # the rows as they come, above the bar
+    evaluate.main(QUICK)  # stdout is not a terminal here: no bar
+    out, err = capsys.readouterr()
+    assert "episode" not in err
+    assert "constant: best" in out
+    evaluate.main([*QUICK, "--quiet"])  # the table alone
+    out, err = capsys.readouterr()
+    assert (out, err) == (table + "\n", "")
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
+    evaluate.main(QUICK)  # a terminal: the bar
+    assert f"{total}/{total}" in capsys.readouterr().err
+
+
+def test_the_json_cites_the_version_the_commit_and_the_env_fingerprint(tmp_path):
+    from cilia_envs import run_info
+
+    out = tmp_path / "scores.json"
+    evaluate.main([*QUICK, "--quiet", "--out", str(out)])
+    written = json.loads(out.read_text())
+    cited = run_info.provenance(
+        {"env_id": "CiliaWalker1D-v0", "env_kwargs": {"max_episode_steps": 5}}
+    )
+    assert {k: written[k] for k in cited} == cited
+    other = evaluate.main([*QUICK[:3], "max_episode_steps:6", *QUICK[4:], "--quiet"])
+    assert other["config_fingerprint"] != written["config_fingerprint"]

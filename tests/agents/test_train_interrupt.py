@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.processes import default_sigint
+
 ROOT = Path(__file__).resolve().parents[2]
 ENTRY = """CiliaWalker1D-v0:
   n_envs: 2
@@ -26,7 +28,13 @@ def _train(tmp_path: Path, *args: str) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1"}
     command = [sys.executable, str(ROOT / "agents" / "train.py"), "--algo", "ppo", *args]
     return subprocess.Popen(
-        command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        command,
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_sigint,
     )
 
 
@@ -58,7 +66,9 @@ def test_ctrl_c_saves_the_model_and_marks_the_folder(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     assert "Traceback" not in err
-    assert err.strip().splitlines()[-1].startswith("agents/train.py: interrupted after ")
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("agents/train.py: interrupted after ")
+    assert last.endswith(f"--resume {progress.parent.relative_to(tmp_path)} continues it)")
     folder = progress.parent
     assert (folder / "model.zip").stat().st_size > 0
     assert (folder / "status.txt").read_text().startswith("interrupted after ")

@@ -120,6 +120,11 @@ def test_missing_sb3_names_the_extra_and_baselines_need_neither(monkeypatch):
     assert results["selection"]["constant"]["best"].startswith("constant")
 
 
+def timing_steps(folder):
+    """The step count a run folder's ``timing.json`` records."""
+    return json.loads((folder / "timing.json").read_text())["timesteps"]
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     pytest.importorskip("stable_baselines3")
@@ -146,6 +151,7 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
         "args.yml",
         "command.txt",
         "versions.yml",
+        "provenance.json",
         "progress.csv",
         "monitor.csv",
         "model.zip",
@@ -158,6 +164,9 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     assert args["env_kwargs"] == {"max_episode_steps": 20}
     assert "--conf-file" in (folder / "command.txt").read_text()
     assert yaml.safe_load((folder / "versions.yml").read_text())["stable-baselines3"]
+    cited = json.loads((folder / "provenance.json").read_text())
+    assert set(cited) == {"cilia_envs_version", "git_commit", "config_fingerprint"}
+    assert (folder / "status.txt").read_text() == f"done after {timing_steps(folder)} steps\n"
     timing = json.loads((folder / "timing.json").read_text())
     assert timing["timesteps"] >= TINY[algo]["n_timesteps"]
     assert 0 < timing["env_fraction"] < 1
@@ -188,6 +197,8 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
         json.loads(out.read_text())["results"][0]["episodes"], result["episodes"]
     )
     assert results["engine"] == {"scheme": "heun", "physics_dt": 0.01}  # the env's default
+    # the run and its scores on the same env arguments cite the same configuration
+    assert results["config_fingerprint"] == cited["config_fingerprint"]
     with pytest.raises(ValueError, match="trained on"):
         evaluate.model_policy(folder, "CiliaWalker2D-v0", {"nudges": True})
     # the engine may differ from the training's: the same policy, scored on other physics
