@@ -24,14 +24,23 @@ time units of one walker's time, their error the standard error over walkers) an
 are fractions of walker-time. A contact is a wall or walker–walker force at some step since
 the previous sample; ``contacts_per_1000`` counts the contacts that begin (a sample with
 contact after one without) per walker.
+
+Ctrl-C during :func:`simulate` (so during :func:`scene_statistics`) raises
+:class:`SceneInterrupted`, a ``KeyboardInterrupt`` that keeps the chunks finished before it:
+its :meth:`~SceneInterrupted.statistics` are those of the time simulated so far, marked
+``"partial": true``. Progress bars (tqdm, on stderr) show the chunks of a run; a function whose
+``progress`` is left at None shows them when the environment variable :data:`PROGRESS_ENV` is
+``1`` (:func:`progress_default` sets it for a block: ``cilia-envs figure`` runs a figure's
+script inside one, and worker processes started in it inherit it).
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
@@ -69,6 +78,8 @@ SCENES = ("track", "track-bidirectional", "arena")
 CHUNK_TIME = 1000.0
 #: Fraction of this machine's physical memory a scene's records may take (:func:`check_memory`).
 MEMORY_FRACTION = 0.5
+#: Environment variable: ``1`` shows the progress bars of calls whose ``progress`` is None.
+PROGRESS_ENV = "CILIA_ENVS_PROGRESS"
 
 
 @dataclass(frozen=True)
@@ -288,17 +299,120 @@ def check_memory(config: SceneConfig, names: Mapping[str, str] | None = None) ->
     )
 
 
-def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, float, int]:
+def progress_wanted(progress: bool | None) -> bool:
+    """Whether to show a progress bar: ``progress`` if given, else :data:`PROGRESS_ENV` is "1".
+
+    ``progress`` None leaves the choice to the environment (:func:`progress_default`).
+    """
+    if progress is not None:
+        return bool(progress)
+    return os.environ.get(PROGRESS_ENV) == "1"
+
+
+@contextlib.contextmanager
+def progress_default(enabled: bool) -> Iterator[None]:
+    """Within the block, calls whose ``progress`` is None show their bars iff ``enabled``.
+
+    Sets :data:`PROGRESS_ENV` to ``"1"`` or ``"0"`` (so processes started inside the block
+    inherit the choice) and restores its previous value, or its absence, afterwards.
+    """
+    before = os.environ.get(PROGRESS_ENV)
+    os.environ[PROGRESS_ENV] = "1" if enabled else "0"
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(PROGRESS_ENV, None)
+        else:
+            os.environ[PROGRESS_ENV] = before
+
+
+@contextlib.contextmanager
+def progress_bar(total: int, desc: str, progress: bool | None) -> Iterator[Callable[[], None]]:
+    """A tqdm bar of ``total`` chunks on stderr, when :func:`progress_wanted` says so.
+
+    Yields a callable that advances the bar by one chunk (it does nothing when no bar is shown).
+    ``desc`` names the run at the bar's left. The bar is closed when the block ends, also by an
+    exception (it then stays as it was).
+    """
+    if not progress_wanted(progress):
+        yield lambda: None
+        return
+    from tqdm import tqdm
+
+    with tqdm(total=total, desc=desc, unit="chunk") as bar:
+        yield bar.update
+
+
+def chunk_sizes(total: int, chunk: int) -> list[int]:
+    """``total`` steps as calls of ``chunk`` steps and one shorter call for the rest, if any."""
+    return [chunk] * (total // chunk) + ([total % chunk] if total % chunk else [])
+
+
+def join_records(pieces: list[Records]) -> Records:
+    """The records of consecutive engine calls as one (samples joined along the last axis)."""
+    return Records(
+        *(np.concatenate([getattr(p, f.name) for p in pieces], axis=-1) for f in fields(Records))
+    )
+
+
+class SceneInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :func:`simulate`; holds what the chunks finished before it recorded.
+
+    A ``KeyboardInterrupt``, so code that does not look for it stops as on any Ctrl-C. The
+    chunk running when the signal came (the engine notices it only when the compiled call
+    returns) is not kept.
+
+    Attributes:
+        config: the scene.
+        records: the finished chunks' records after the transient (None if none finished).
+        seconds: kernel seconds of the transient and the finished chunks.
+        steps: walker-steps of the transient and the finished chunks (0 if none finished).
+        simulated: time per walker the records cover (``l0 / V0``; 0 if none).
+    """
+
+    def __init__(
+        self,
+        config: SceneConfig,
+        records: Records | None,
+        seconds: float,
+        steps: int,
+        simulated: float,
+    ) -> None:
+        super().__init__(
+            f"after {simulated:g} of {config.duration:g} time units per walker were simulated"
+        )
+        self.config = config
+        self.records = records
+        self.seconds = seconds
+        self.steps = steps
+        self.simulated = simulated
+
+    def statistics(self) -> dict | None:
+        """:func:`summarize` of the finished chunks, or None when no chunk finished.
+
+        The dict has ``"partial": true`` and the time they cover as ``simulated_duration``.
+        """
+        if self.records is None:
+            return None
+        return summarize(
+            self.config, self.records, self.seconds, self.steps, duration=self.simulated
+        )
+
+
+def simulate(config: SceneConfig, progress: bool | None = None) -> tuple[Records, float, int]:
     """Run a scene; return its records after the transient, the kernel seconds, walker-steps.
 
     The records have one row per walker (walker ``w`` of arena ``b`` in row ``b n + w``).
 
     The run is split into calls of at most :data:`CHUNK_TIME` time units; ``progress`` shows a
-    tqdm bar over them.
+    tqdm bar over them on stderr (None: as :func:`progress_wanted` says).
 
     Raises:
         ValueError: before anything is allocated, if the records would take more than
             :data:`MEMORY_FRACTION` of this machine's physical memory (:func:`check_memory`).
+        SceneInterrupted: on Ctrl-C (``KeyboardInterrupt``) during the run, with the records
+            of the chunks finished before it.
     """
     check_memory(config)
     solid = config.build()
@@ -307,24 +421,31 @@ def simulate(config: SceneConfig, progress: bool = False) -> tuple[Records, floa
     n_transient = round(config.transient / config.dt)
     n_total = round(config.duration / config.dt)
     chunk = max(every, round(CHUNK_TIME / config.dt) // every * every)
+    sizes = chunk_sizes(n_total, chunk)
     seconds = 0.0
-    t0 = time.perf_counter()
-    solid.advance(state, n_transient)
-    seconds += time.perf_counter() - t0
-    pieces: list[Records] = []
-    sizes = [chunk] * (n_total // chunk) + ([n_total % chunk] if n_total % chunk else [])
-    if progress:
-        from tqdm import tqdm
-
-        sizes = tqdm(sizes, desc=f"{config.scene} {config.design}", unit="chunk")
-    for size in sizes:
-        t0 = time.perf_counter()
-        rec = solid.advance(state, size, record_every=every)
-        seconds += time.perf_counter() - t0
-        pieces.append(rec)
-    merged = Records(
-        *(np.concatenate([getattr(p, f.name) for p in pieces], axis=-1) for f in fields(Records))
-    )
+    done: list[tuple[int, Records]] = []  # (steps, records) of each finished chunk
+    desc = f"{config.scene} {config.design}" + (f" x{config.walkers}" if config.walkers > 1 else "")
+    with progress_bar(len(sizes), desc, progress) as advanced:
+        try:
+            t0 = time.perf_counter()
+            solid.advance(state, n_transient)
+            seconds += time.perf_counter() - t0
+            for size in sizes:
+                t0 = time.perf_counter()
+                rec = solid.advance(state, size, record_every=every)
+                seconds += time.perf_counter() - t0
+                done.append((size, rec))
+                advanced()
+        except KeyboardInterrupt as exc:
+            n_done = sum(size for size, _ in done)
+            raise SceneInterrupted(
+                config,
+                join_records([rec for _, rec in done]) if done else None,
+                seconds,
+                (n_transient + n_done) * config.rows if done else 0,
+                n_done * config.dt,
+            ) from exc
+    merged = join_records([rec for _, rec in done])
     return merged, seconds, (n_transient + n_total) * config.rows
 
 
@@ -332,7 +453,7 @@ def _peak_dict(peak) -> dict[str, float]:
     return {"position": peak.position, "low": peak.low, "high": peak.high}
 
 
-def scene_statistics(progress: bool = False, **options: object) -> dict:
+def scene_statistics(progress: bool | None = None, **options: object) -> dict:
     """Run the scene ``SceneConfig(**options)`` and return its statistics as a JSON-able dict.
 
     Keys: ``config``; ``trapped_fraction`` and ``vx2`` (1D, else None); ``v0`` (translational
@@ -346,13 +467,16 @@ def scene_statistics(progress: bool = False, **options: object) -> dict:
     time unit of a contact); ``mode_definition`` (the classifier, one line:
     :meth:`ModeDefinition.describe` and the scores); ``contact_fraction``;
     ``contacts_per_1000`` (contacts begun per walker); ``integration_steps`` (walker-steps);
-    ``wall_seconds`` (kernel time only, compilation excluded by a warm-up call). With several
-    walkers every rate and fraction is per walker (see the module docstring).
+    ``wall_seconds`` (kernel time only, compilation excluded by a warm-up call);
+    ``simulated_duration`` (time per walker the statistics cover) and ``partial`` (false; true
+    only in the statistics of :class:`SceneInterrupted`). With several walkers every rate and
+    fraction is per walker (see the module docstring). ``progress``: as :func:`simulate`'s.
 
     Raises:
         ValueError: for invalid options (:class:`SceneConfig`), or, before anything runs, a
             run whose records would not fit in :data:`MEMORY_FRACTION` of this machine's
             physical memory (:func:`check_memory`).
+        SceneInterrupted: on Ctrl-C during the simulation (see :func:`simulate`).
     """
     config = scene_config(**options)
     check_memory(config)  # before the warm-up's compilation
@@ -377,8 +501,20 @@ def scene_config(**options: object) -> SceneConfig:
 scene_statistics.validate = scene_config  # type: ignore[attr-defined]
 
 
-def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> dict:
-    """Reduce the records of :func:`simulate` to the dict of :func:`scene_statistics`."""
+def summarize(
+    config: SceneConfig,
+    rec: Records,
+    seconds: float,
+    steps: int,
+    duration: float | None = None,
+) -> dict:
+    """Reduce the records of :func:`simulate` to the dict of :func:`scene_statistics`.
+
+    ``duration`` is the time per walker the records cover (default ``config.duration``; the
+    records of an interrupted run cover less): rates are per that time, and the result's
+    ``partial`` is true when it is shorter than ``config.duration``.
+    """
+    duration = config.duration if duration is None else duration
     one_d = config.scene != "arena"
     t = rec.t
     omega_ref = vortex_rotation_rate(get_design(config.design), config.tau_n)
@@ -388,7 +524,7 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         for modes, contact in zip(all_modes, rec.contact, strict=True)
     ]
     n_switch = sum(len(ev) for ev, _ in events)
-    total_time = config.duration * config.rows
+    total_time = duration * config.rows
     types: dict[str, int] = {}
     for ev, _ in events:
         for a, b in zip(ev.from_mode, ev.to_mode, strict=True):
@@ -423,7 +559,7 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "mode_fractions": mode_fractions(np.concatenate(all_modes)),
         "switches": n_switch,
         "switches_per_1000": 1000.0 * n_switch / total_time,
-        "switches_per_1000_err": _rate_error(events, config.duration),
+        "switches_per_1000_err": _rate_error(events, duration),
         "switch_types": types,
         "switches_near_contact": sum(near) / n_switch if n_switch else None,
         "mode_definition": config.mode_definition.describe()
@@ -432,6 +568,8 @@ def summarize(config: SceneConfig, rec: Records, seconds: float, steps: int) -> 
         "contacts_per_1000": 1000.0 * contacts_begun(rec.contact) / total_time,
         "integration_steps": steps,
         "wall_seconds": seconds,
+        "simulated_duration": duration,
+        "partial": duration < config.duration,
     }
 
 

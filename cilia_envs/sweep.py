@@ -21,9 +21,12 @@ function before the first one runs (:func:`check_points`).
 Each finished point is written, as soon as it finishes, to its own file
 ``OUT/points/<point id>.json`` (write to a temporary file, then ``os.replace``: a file is
 either complete or absent) holding the point, the seed, the result, the config hash, the
-package versions and a timestamp. The point id hashes the function's name and the keyword
-arguments, so a rerun of a killed sweep skips the points already on disk, never recomputes or
-overwrites them, and a grid extended later reuses the points it shares with the old one.
+package versions, a timestamp and the keys of ``cilia_envs.run_info.provenance`` of the
+point's call ``{"function", "kwargs"}`` (``cilia_envs_version``, ``git_commit``: the worker's;
+``config_fingerprint``: a hash of the call, the same as the point id). The point id hashes
+the function's name and the keyword arguments, so a rerun of a killed sweep skips the points
+already on disk, never recomputes or overwrites them, and a grid extended later reuses the
+points it shares with the old one.
 Points whose function raised are written to ``OUT/failed/<point id>.json`` with the traceback
 and are retried by the next run. One sweep at a time writes to an output directory: it holds
 an ``fcntl.flock`` lock on ``OUT/.sweep.lock`` (:func:`lock_folder`), and a second one raises
@@ -65,7 +68,7 @@ import numpy as np
 import yaml
 
 from cilia_envs.errors import DependencyNotInstalled, OutputLocked
-from cilia_envs.run_info import git_commit, package_versions
+from cilia_envs.run_info import git_commit, package_versions, provenance
 
 try:
     import fcntl
@@ -372,7 +375,9 @@ def evaluate_point(function: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """Run one point (in a worker): call the function and describe where and how long it ran.
 
     Returns:
-        ``result`` (JSON-compatible), ``elapsed_s``, ``host``, ``versions``.
+        ``result`` (JSON-compatible), ``elapsed_s``, ``host``, ``versions`` and the keys of
+        ``cilia_envs.run_info.provenance`` of ``{"function": function, "kwargs": kwargs}``
+        (version and commit of the worker's package).
 
     Raises:
         TypeError: if the function does not return a JSON-serialisable dict.
@@ -391,6 +396,7 @@ def evaluate_point(function: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         "elapsed_s": elapsed,
         "host": socket.gethostname(),
         "versions": package_versions(),
+        **provenance({"function": function, "kwargs": dict(kwargs)}),
     }
 
 

@@ -1,4 +1,8 @@
 import json
+import os
+import re
+import subprocess
+import sys
 import textwrap
 from pathlib import Path
 
@@ -16,6 +20,7 @@ from cilia_envs.figures import (
     run_figure,
     script_main,
 )
+from cilia_envs.stats import PROGRESS_ENV, progress_default, progress_wanted
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 OURS = {
@@ -59,6 +64,9 @@ def plot(results, out_dir):
     path.write_text(",".join(str(v) for v in results["values"]))
     return [path]
 '''
+
+
+FAKE_SPEC = "FIGURE = FigureSpec(name='fake', title='Fake')"
 
 
 def write_fake(folder: Path, stem: str, spec: str = "") -> Path:
@@ -171,3 +179,98 @@ def test_experiments_folder_resolution(tmp_path, monkeypatch):
     (tmp_path / "repo" / "experiments").mkdir()
     monkeypatch.chdir(nested)
     assert experiments_dir() == tmp_path / "repo" / "experiments"
+
+
+SIMULATING = '''
+"""A fake figure that runs one short scene through cilia_envs.stats."""
+from dataclasses import dataclass
+from pathlib import Path
+
+from cilia_envs.figures import FigureSpec
+from cilia_envs.stats import SceneConfig, simulate
+
+FIGURE = FigureSpec(name="simulating", title="Simulating")
+
+
+@dataclass(frozen=True)
+class Config:
+    duration: float = 3000.0
+
+    @classmethod
+    def smoke(cls):
+        return cls(duration=2000.0)
+
+
+def run(config):
+    records, _, _ = simulate(SceneConfig(scene="track", design="square5", duration=config.duration))
+    return {"samples": records.t.size}
+
+
+def plot(results, out_dir):
+    path = Path(out_dir) / "simulating.txt"
+    path.write_text(str(results["samples"]))
+    return [path]
+'''
+
+
+@pytest.fixture
+def simulating(tmp_path):
+    folder = tmp_path / "figs_simulating"
+    folder.mkdir()
+    (folder / "simulating.py").write_text(SIMULATING)
+    return folder
+
+
+def test_a_figure_shows_the_bars_of_its_simulations_when_asked_and_not_in_a_pipe(
+    simulating, tmp_path, capsys, monkeypatch
+):
+    monkeypatch.delenv(PROGRESS_ENV, raising=False)
+    argv = ["figure", "simulating", "--smoke", "--experiments", str(simulating)]
+    assert main([*argv, "--out", str(tmp_path / "a"), "--progress"]) == 0
+    assert re.search(r"track square5: 100%.*\| 2/2 ", capsys.readouterr().err)
+    assert main([*argv, "--out", str(tmp_path / "b")]) == 0  # stderr is no terminal here
+    assert capsys.readouterr().err == ""
+    assert main([*argv, "--out", str(tmp_path / "c"), "--no-progress"]) == 0
+    assert capsys.readouterr().err == ""
+    assert PROGRESS_ENV not in os.environ  # the choice does not outlive the run
+
+
+def test_progress_default_reaches_processes_started_inside_and_is_restored(monkeypatch):
+    monkeypatch.delenv(PROGRESS_ENV, raising=False)
+    code = f"import os; print(os.environ.get({PROGRESS_ENV!r}))"
+    with progress_default(True):
+        assert progress_wanted(None)
+        assert not progress_wanted(False)
+        child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert child.stdout.strip() == "1"
+        with progress_default(False):
+            assert not progress_wanted(None)
+        assert progress_wanted(None)
+    assert PROGRESS_ENV not in os.environ
+
+
+def test_the_figure_json_cites_the_version_commit_and_the_config_fingerprint(tmp_path):
+    import cilia_envs
+    from cilia_envs.run_info import config_fingerprint, git_commit
+
+    entry = get_figure("fake", write_fake(tmp_path / "figs_cite", "fig7", FAKE_SPEC).parent)
+    smoke = json.loads(run_figure(entry, tmp_path / "s", smoke=True).data.read_text())
+    full = json.loads(run_figure(entry, tmp_path / "f").data.read_text())
+    for record in (smoke, full):
+        assert record["cilia_envs_version"] == cilia_envs.__version__
+        assert record["git_commit"] == git_commit()
+        assert record["config_fingerprint"] == config_fingerprint(record["config"])
+    assert smoke["config"] == {"n": 2}
+    assert full["config"] == {"n": 5}
+    assert smoke["config_fingerprint"] != full["config_fingerprint"]
+
+
+def test_the_walker_runs_of_the_figures_show_a_bar_when_asked(capsys, monkeypatch):
+    from cilia_envs.figures.common import run_walkers
+
+    monkeypatch.delenv(PROGRESS_ENV, raising=False)
+    runs = run_walkers("track", "square5", [2.0, 3.0], 1, 1.0, transient_s=0.5, progress=True)
+    assert runs.records.x.shape[0] == 2
+    assert re.search(r"track square5, 2 Gamma x 1: 100%", capsys.readouterr().err)
+    run_walkers("track", "square5", [2.0], 1, 1.0, transient_s=0.5)  # None: the environment's
+    assert capsys.readouterr().err == ""

@@ -18,6 +18,7 @@ from cilia_envs.sweep import (
     LOCK_FILE,
     SweepConfig,
     check_points,
+    evaluate_point,
     load_results,
     lock_folder,
     run_sweep,
@@ -141,6 +142,31 @@ def test_a_sweep_writes_every_point_once_and_a_rerun_recomputes_nothing(tmp_path
     extended = grid_config(tmp_path, xs=(1.0, 2.0, 3.0, 4.0))  # reuses the shared points
     assert run_sweep(extended, out, workers=2, progress=False).completed == 2
     assert len(calls(tmp_path)) == 8
+
+
+def test_every_point_record_cites_the_version_commit_and_a_fingerprint_of_its_call(tmp_path):
+    import cilia_envs
+    from cilia_envs.run_info import config_fingerprint, git_commit
+
+    config = grid_config(tmp_path, xs=(1.0, 2.0), seeds=(0,))
+    run_sweep(config, tmp_path / "out", workers=1, progress=False)
+    records = load_results(tmp_path / "out")
+    assert len(records) == 2
+    for record in records:
+        call = {"function": CHEAP, "kwargs": {**record["fixed"], **record["params"], "seed": 0}}
+        assert record["cilia_envs_version"] == cilia_envs.__version__
+        assert record["git_commit"] == git_commit()
+        assert record["config_fingerprint"] == config_fingerprint(call)
+    assert records[0]["config_fingerprint"] != records[1]["config_fingerprint"]  # x differs
+    same = evaluate_point(CHEAP, {"x": 1.0, "y": 2.0})
+    assert (
+        same["config_fingerprint"]
+        == evaluate_point(CHEAP, {"y": 2.0, "x": 1.0})["config_fingerprint"]
+    )
+    assert (
+        same["config_fingerprint"]
+        != evaluate_point(CHEAP, {"x": 1.0, "y": 3.0})["config_fingerprint"]
+    )
 
 
 def test_failed_points_are_recorded_and_retried_without_recomputing_the_others(tmp_path):

@@ -42,6 +42,7 @@ from cilia_envs.accuracy.estimates import (
     standard_error,
 )
 from cilia_envs.accuracy.scenes import Run, Scene, get_scene
+from cilia_envs.run_info import provenance
 
 
 @dataclass(frozen=True)
@@ -178,7 +179,11 @@ def run_study(
         ``{"scene", "parameters", "size", "seed", "order_tolerance", "resolved_sigmas",
         "schemes": [{"scheme", "expected_order", "reference": {observable: {...}},
         "steps": [{"dt", "wall_seconds", "diverged", "message",
-        "observables": {observable: {"value", "stat_error", "bias", "bias_error"}}}]}]}``.
+        "observables": {observable: {"value", "stat_error", "bias", "bias_error"}}}]}],
+        "cilia_envs_version", "git_commit", "config_fingerprint"}``: the last three are
+        ``cilia_envs.run_info.provenance`` of the study's configuration, the keys before
+        ``schemes`` with the schemes run (``{"scene", "parameters", "size", "seed",
+        "order_tolerance", "resolved_sigmas", "schemes": [names]}``).
     """
     import sys
 
@@ -223,14 +228,18 @@ def run_study(
         out_schemes.append(
             {"scheme": name, "expected_order": order, "reference": refs, "steps": steps}
         )
-    return {
+    config = {
         "scene": scene.name,
         "parameters": scene.parameters(),
         "size": {"dts": list(size.dts), "systems": size.systems, "duration": size.duration},
         "seed": seed,
         "order_tolerance": tolerance,
         "resolved_sigmas": sigmas,
+    }
+    return {
+        **config,
         "schemes": out_schemes,
+        **provenance({**config, "schemes": chosen}),
     }
 
 

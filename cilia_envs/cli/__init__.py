@@ -12,6 +12,16 @@ stderr and exit status 2; ``--debug`` shows the traceback instead. Subcommands t
 wrong with the paths they are given (a missing file, an output folder that is a file or not
 writable, a file that is not JSON) into such a ``ValueError`` before any simulation starts
 (:mod:`cilia_envs.cli._paths`).
+
+Ctrl-C (``KeyboardInterrupt``) ends any subcommand with one line on stderr, ``cilia-envs
+COMMAND: interrupted`` and what the interrupt says (``stats``: how much was simulated; it
+prints the statistics of that part first), and exit status 130 (128 + SIGINT), as a shell
+reports a process that SIGINT ended; ``--debug`` shows the traceback. ``sweep`` handles SIGINT
+itself (:mod:`cilia_envs.cli.sweep`).
+
+Help text: option help says what the option does (never only its name) and is plain text; a
+module docstring used as a ``--help`` description goes through
+:func:`cilia_envs.cli._help.plain_text`.
 """
 
 from __future__ import annotations
@@ -20,6 +30,9 @@ import argparse
 import importlib
 import sys
 from collections.abc import Iterable, Sequence
+
+#: Exit status after Ctrl-C: 128 + SIGINT, as a shell reports a process ended by SIGINT.
+INTERRUPTED_STATUS = 130
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS: tuple[str, ...] = ("demo", "stats", "sweep", "figure", "cilium", "compression")
@@ -36,7 +49,9 @@ def build_parser(full: Iterable[str] | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="cilia-envs", description="Simulate, analyse and control vibrated ciliary walkers."
     )
-    parser.add_argument("--debug", action="store_true", help="show the full traceback of an error")
+    parser.add_argument(
+        "--debug", action="store_true", help="show the full traceback of an error or interrupt"
+    )
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     chosen = set(COMMANDS if full is None else full)
     for name in COMMANDS:
@@ -67,3 +82,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         parser.exit(2, f"cilia-envs {args.command}: error: {exc}\n")
         return 2  # pragma: no cover (parser.exit exits)
+    except KeyboardInterrupt as exc:  # Ctrl-C: one line and 130, not a trace
+        if args.debug:
+            raise
+        detail = f" {exc}" if str(exc) else ""
+        print(f"cilia-envs {args.command}: interrupted{detail}", file=sys.stderr)
+        return INTERRUPTED_STATUS

@@ -8,7 +8,10 @@ then the one beside the package's source) and writes ``NAME.json`` and the figur
 files into ``DIR`` (default ``results/NAME``; ``results/NAME-smoke`` with ``--smoke``, so that a
 smoke run never replaces a full run's files). ``--from-json FILE`` redraws the figure from a
 previous run's JSON without simulating (default ``DIR`` as for the run that wrote it: the
-``-smoke`` folder for a smoke run's JSON). See ``docs/reproducing.md``.
+``-smoke`` folder for a smoke run's JSON). While a figure runs, each of its simulations shows a
+progress bar on stderr when stderr is a terminal (``--progress`` / ``--no-progress`` decide
+otherwise). ``NAME.json`` records the provenance of the figure's configuration
+(``cilia_envs_version``, ``git_commit``, ``config_fingerprint``). See ``docs/reproducing.md``.
 """
 
 from __future__ import annotations
@@ -16,24 +19,42 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cilia_envs.cli._help import plain_text
+from cilia_envs.cli._progress import add_progress_option, show_progress
+
 #: One-line summary for ``cilia-envs --help``.
 HELP = "list or run the paper-figure reproductions"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``figure`` subcommand."""
-    parser = subparsers.add_parser("figure", help=HELP, description=__doc__)
-    parser.add_argument("name", nargs="?", help="figure to run (see --list)")
+    parser = subparsers.add_parser("figure", help=HELP, description=plain_text(__doc__))
+    parser.add_argument("name", nargs="?", help="the figure to run or redraw (see --list)")
     parser.add_argument("--list", action="store_true", help="list the figures, one per line")
-    parser.add_argument("--smoke", action="store_true", help="a few seconds, same code path")
+    parser.add_argument(
+        "--smoke", action="store_true", help="run a few seconds' size on the same code path"
+    )
     parser.add_argument(
         "--out",
         type=Path,
         default=None,
         help="output folder [results/NAME; results/NAME-smoke with --smoke]",
     )
-    parser.add_argument("--experiments", type=Path, default=None, help="folder of the scripts")
-    parser.add_argument("--from-json", type=Path, default=None, help="redraw from this JSON")
+    parser.add_argument(
+        "--experiments",
+        type=Path,
+        default=None,
+        help="folder of the figure scripts [$CILIA_ENVS_EXPERIMENTS, else the nearest "
+        "experiments/ at or above the current folder]",
+    )
+    parser.add_argument(
+        "--from-json",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="redraw the figure from this JSON of an earlier run, without simulating",
+    )
+    add_progress_option(parser, "each simulation")
     parser.set_defaults(func=run)
 
 
@@ -78,5 +99,5 @@ def _run(args: argparse.Namespace) -> int:
         for path in replot(entry, args.from_json, out):
             print(f"wrote {path}")
         return 0
-    report(run_figure(entry, out, smoke=args.smoke))
+    report(run_figure(entry, out, smoke=args.smoke, progress=show_progress(args.progress)))
     return 0

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from cilia_envs.cli._progress import add_progress_option, show_progress
+
 #: One-line summary for ``cilia-envs --help``.
 HELP = "run or resume a parameter sweep from a YAML config"
 
@@ -17,16 +19,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=HELP,
         description=(
             "Evaluate a point function over a grid or list of parameters and seeds. Each "
-            "finished point is written to OUT/points/<id>.json at once; rerunning the same "
-            "command resumes a killed sweep without recomputing finished points."
+            "finished point is written to OUT/points/<id>.json at once, with the package "
+            "version, git commit and fingerprint of its call; rerunning the same command "
+            "resumes a killed sweep without recomputing finished points."
         ),
     )
-    parser.add_argument("config", type=Path, help="sweep config (YAML)")
+    parser.add_argument("config", type=Path, help="the sweep's YAML file (docs/sweeps.md)")
     parser.add_argument(
-        "--out", type=Path, default=None, help="output directory (default: runs/sweeps/<config>)"
+        "--out",
+        type=Path,
+        default=None,
+        help="folder the points are written to (default: runs/sweeps/<config>)",
     )
     parser.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes that evaluate points (default: all cores)",
     )
     parser.add_argument(
         "--dask",
@@ -34,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="run on a Dask cluster: a scheduler address (tcp://host:8786) or 'local'",
     )
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_progress_option(parser, "the points done")
     parser.set_defaults(func=run)
 
 
@@ -64,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     check_output_folder(out, option)
     try:
         report = run_sweep(
-            config, out, workers=args.workers, dask=args.dask, progress=not args.no_progress
+            config, out, workers=args.workers, dask=args.dask, progress=show_progress(args.progress)
         )
     except SweepInterrupted as exc:  # the workers are stopped; finished points are on disk
         done = exc.report

@@ -33,10 +33,19 @@ experiments/<stem>.py`` would, so a figure script may import its sibling scripts
 
 ## What a run writes
 :func:`run_figure` writes ``OUT/<name>.json``: ``figure``, ``title``, ``smoke``, ``config``,
-``command``, ``git_commit``, ``versions``, ``cpu_count``, ``load_average`` (1-minute load before
-and after), ``run_seconds`` (the ``run`` call) and ``results``; then it calls ``plot``. The
-command line's default ``OUT`` is :func:`default_out_dir`: ``results/<name>``, and
-``results/<name>-smoke`` for a smoke run, which so never replaces a full run's files.
+``command``, the keys of :func:`cilia_envs.run_info.provenance` of the config
+(``cilia_envs_version``, ``git_commit``, ``config_fingerprint``), ``versions``, ``cpu_count``,
+``load_average`` (1-minute load before and after), ``run_seconds`` (the ``run`` call) and
+``results``; then it calls ``plot``. The command line's default ``OUT`` is
+:func:`default_out_dir`: ``results/<name>``, and ``results/<name>-smoke`` for a smoke run,
+which so never replaces a full run's files.
+
+## Progress
+``run(config)`` runs inside :func:`cilia_envs.stats.progress_default`: with ``progress=True``
+every simulation it makes through :func:`cilia_envs.stats.simulate` or
+:func:`cilia_envs.figures.common.run_walkers` shows a tqdm bar of its engine calls on stderr
+(also in the worker processes it starts), with ``progress=False`` none does. A script's own
+loops and other simulators (the single cilium's) show none.
 """
 
 from __future__ import annotations
@@ -276,6 +285,7 @@ def run_figure(
     out_dir: str | os.PathLike[str],
     smoke: bool = False,
     command: Sequence[str] | None = None,
+    progress: bool | None = None,
 ) -> FigureRun:
     """Run a figure's ``run`` at its full (or smoke) size, save its data, draw it.
 
@@ -284,16 +294,21 @@ def run_figure(
         out_dir: folder for ``<name>.json`` and the figure files (created).
         smoke: run ``Config.smoke()`` instead of ``Config()``.
         command: the command line to record (default ``sys.argv``).
+        progress: show the progress bars of the simulations (module docstring, "Progress");
+            None leaves it to :data:`cilia_envs.stats.PROGRESS_ENV`.
     """
-    from cilia_envs.run_info import git_commit, package_versions
+    from cilia_envs.run_info import package_versions, provenance
+    from cilia_envs.stats import progress_default, progress_wanted
 
     module = entry.load()
     config = module.Config.smoke() if smoke else module.Config()
+    plain_config = json.loads(json.dumps(config, default=_plain))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     load_before = os.getloadavg()[0]
     start = time.perf_counter()
-    results = module.run(config)
+    with progress_default(progress_wanted(progress)):
+        results = module.run(config)
     seconds = time.perf_counter() - start
     load_after = os.getloadavg()[0]
     record = {
@@ -301,9 +316,9 @@ def run_figure(
         "title": entry.spec.title,
         "paper": entry.spec.paper,
         "smoke": smoke,
-        "config": config,
+        "config": plain_config,
         "command": list(sys.argv if command is None else command),
-        "git_commit": git_commit(),
+        **provenance(plain_config),
         "versions": package_versions(),
         "cpu_count": os.cpu_count(),
         "load_average": [load_before, load_after],
@@ -332,10 +347,12 @@ def replot(
 def script_main(path: str, argv: Sequence[str] | None = None) -> int:
     """Command line of a figure script: ``python experiments/<stem>.py [--smoke] [--out DIR]``.
 
-    A script ends with ``raise SystemExit(script_main(__file__))``; it runs exactly what
-    ``cilia-envs figure NAME`` runs.
+    ``--progress`` / ``--no-progress`` as for ``cilia-envs figure``. A script ends with ``raise
+    SystemExit(script_main(__file__))``; it runs exactly what ``cilia-envs figure NAME`` runs.
     """
     import argparse
+
+    from cilia_envs.cli._progress import add_progress_option, show_progress
 
     script = Path(path)
     spec = read_spec(script)
@@ -347,9 +364,10 @@ def script_main(path: str, argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--out", type=Path, default=None, help="output folder [results/NAME, or NAME-smoke]"
     )
+    add_progress_option(parser, "the simulations")
     args = parser.parse_args(argv)
     out = args.out if args.out is not None else default_out_dir(spec.name, smoke=args.smoke)
-    done = run_figure(entry, out, smoke=args.smoke)
+    done = run_figure(entry, out, smoke=args.smoke, progress=show_progress(args.progress))
     report(done)
     return 0
 

@@ -57,7 +57,7 @@ from cilia_envs.physics.active_solid import (
 )
 from cilia_envs.physics.designs import Design, UnitKind, get_design
 from cilia_envs.physics.vibration import VibrationMap
-from cilia_envs.stats import SceneConfig
+from cilia_envs.stats import SceneConfig, chunk_sizes, join_records, progress_bar
 
 #: Scenes of :func:`run_walkers`.
 WALKER_SCENES = ("track", "arena")
@@ -130,6 +130,7 @@ def run_walkers(
     duration_s: float,
     transient_s: float = 20.0,
     seed: int = 0,
+    progress: bool | None = None,
 ) -> WalkerRuns:
     """Run ``systems`` walkers at each Gamma of ``gammas`` in one batch (module docstring).
 
@@ -141,6 +142,8 @@ def run_walkers(
         duration_s: recorded time per walker (s, > 0).
         transient_s: time run before recording (s, >= 0).
         seed: seed of the batch (system ``b`` draws from its own stream).
+        progress: show a tqdm bar over the engine calls on stderr (None: as
+            :func:`cilia_envs.stats.progress_wanted` says, so ``cilia-envs figure`` decides).
     """
     from cilia_envs.envs.walker1d import Walker1DConfig, Walker1DCore
     from cilia_envs.envs.walker2d import Walker2DConfig, Walker2DCore
@@ -165,22 +168,20 @@ def run_walkers(
     state = solid.initial_state(seed, config.init)
     every = config.n_substeps
     chunk = max(every, MAX_BUFFER // gamma.size // every * every)
-    n_transient = round(transient_s / config.physics_dt)
-    for size in _chunks(n_transient, chunk):
-        solid.advance(state, size, drive=drive, noise=noise)
+    warm = chunk_sizes(round(transient_s / config.physics_dt), chunk)
     n_total = round(duration_s / config.physics_dt) // every * every
-    pieces = [
-        solid.advance(state, size, drive=drive, noise=noise, record_every=every)
-        for size in _chunks(n_total, chunk)
-    ]
-    records = Records(
-        *(np.concatenate([getattr(p, f.name) for p in pieces], axis=-1) for f in fields(Records))
-    )
+    recorded = chunk_sizes(n_total, chunk)
+    desc = f"{scene} {design}, {len(gammas)} Gamma x {systems}"
+    with progress_bar(len(warm) + len(recorded), desc, progress) as advanced:
+        for size in warm:
+            solid.advance(state, size, drive=drive, noise=noise)
+            advanced()
+        pieces: list[Records] = []
+        for size in recorded:
+            pieces.append(solid.advance(state, size, drive=drive, noise=noise, record_every=every))
+            advanced()
+    records = join_records(pieces)
     return WalkerRuns(scene, core.design, vibration, gamma, records, float(core.position_limit))
-
-
-def _chunks(total: int, chunk: int) -> list[int]:
-    return [chunk] * (total // chunk) + ([total % chunk] if total % chunk else [])
 
 
 # -- reductions --------------------------------------------------------------------------------

@@ -134,3 +134,28 @@ def test_sizes_and_schemes_are_validated():
         run_study(OrnsteinUhlenbeck(), StudySize((0.1,), 2, 1.0), schemes=["rk4"])
     with pytest.raises(ValueError, match="size must be"):
         run_study(OrnsteinUhlenbeck(), "smoke")
+
+
+def test_the_study_cites_the_version_commit_and_a_fingerprint_of_its_configuration():
+    import cilia_envs
+    from cilia_envs.run_info import config_fingerprint, git_commit
+
+    size = StudySize((0.2, 0.1), 3, 5.0)
+    result = run_study(OrnsteinUhlenbeck(paths=20), size, schemes=["euler"])
+    assert result["cilia_envs_version"] == cilia_envs.__version__
+    assert result["git_commit"] == git_commit()
+    config = {k: result[k] for k in ("scene", "parameters", "size", "seed")}
+    config |= {"order_tolerance": result["order_tolerance"]}
+    config |= {"resolved_sigmas": result["resolved_sigmas"], "schemes": ["euler"]}
+    assert result["config_fingerprint"] == config_fingerprint(config)
+    changes = [
+        {"seed": 1},
+        {"schemes": ["heun"]},
+        {"size": StudySize((0.2, 0.1), 3, 6.0)},
+        {"scene": OrnsteinUhlenbeck(paths=21)},
+    ]
+    base = {"scene": OrnsteinUhlenbeck(paths=20), "size": size, "schemes": ["euler"]}
+    for change in changes:
+        args = {**base, **change}
+        other = run_study(args.pop("scene"), args.pop("size"), **args)
+        assert other["config_fingerprint"] != result["config_fingerprint"], change

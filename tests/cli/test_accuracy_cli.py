@@ -61,6 +61,7 @@ def test_out_writes_the_json_and_the_figure_and_options_override_the_size(tmp_pa
     assert "trapped_weight" in text
     data = json.loads((tmp_path / "accuracy_track.json").read_text())
     assert data["size"] == {"dts": [0.02, 0.01], "systems": 3, "duration": 10.0}
+    assert {"cilia_envs_version", "git_commit", "config_fingerprint"} <= set(data)
     assert (tmp_path / "accuracy_track.png").stat().st_size > 1000
 
 

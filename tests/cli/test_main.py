@@ -1,3 +1,5 @@
+import argparse
+import re
 import subprocess
 import sys
 
@@ -76,3 +78,78 @@ def test_bad_dt_is_one_line_naming_the_option(argv, expected, capsys):
 def test_debug_shows_the_traceback():
     with pytest.raises(ValueError, match="--dt must be a finite number > 0"):
         main(["--debug", "stats", "--dt", "-0.01"])
+
+
+def _parsers() -> dict[str, argparse.ArgumentParser]:
+    """Every subcommand's full parser, by name, and the top-level one as ``cilia-envs``."""
+    top = build_parser()
+    sub = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
+    return {"cilia-envs": top, **sub.choices}
+
+
+#: reStructuredText that would reach the terminal as is: literals, roles, interpreted text.
+RST = re.compile(r"``|:[a-z]+:`|`[^`]*`")
+#: Words that do not say what an option does.
+FILLER = {"the", "a", "an", "of", "default", "s"}
+
+
+def _words(text: str) -> set[str]:
+    return set(re.findall(r"[a-z0-9]+", text.lower())) - FILLER
+
+
+@pytest.mark.parametrize("name", ["cilia-envs", *COMMANDS])
+def test_every_help_line_says_what_the_option_does_in_plain_text(name):
+    parser = _parsers()[name]
+    texts = {"description": parser.description or ""}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            texts |= {f"{c.dest} (summary)": c.help for c in action._choices_actions}
+            continue
+        label = "/".join(action.option_strings) or action.dest
+        assert action.help, f"{name} {label} has no help"
+        texts[label] = action.help
+        named = _words(" ".join([action.dest, *action.option_strings, action.metavar or ""]))
+        said = _words(action.help.replace("%(default)s", ""))
+        assert said - named, f"{name} {label}: the help {action.help!r} only repeats the name"
+    for label, text in texts.items():
+        assert not RST.search(text), f"{name} {label} shows markup: {text!r}"
+    assert parser.format_help()  # every %(...)s in the help lines expands
+
+
+def test_the_help_check_catches_a_name_repeated_and_markup():
+    assert not _words("wall force [%(default)s]".replace("%(default)s", "")) - _words(
+        "wall_force --wall-force"
+    )
+    assert RST.search("see :func:`cilia_envs.stats.simulate`")
+    assert RST.search("the ``--dt`` option")
+
+
+def test_ctrl_c_in_any_command_is_one_line_and_exit_130(monkeypatch, capsys):
+    from cilia_envs.cli import figure
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figure, "run", interrupted)
+    try:
+        code = main(["figure", "--list"])
+    except KeyboardInterrupt:
+        pytest.fail("the KeyboardInterrupt escaped cilia_envs.cli.main")
+    assert code == 130
+    captured = capsys.readouterr()
+    assert captured.err == "cilia-envs figure: interrupted\n"
+    with pytest.raises(KeyboardInterrupt):
+        main(["--debug", "figure", "--list"])
+
+
+def test_plain_text_takes_the_markup_out_of_a_docstring():
+    from cilia_envs.cli._help import plain_text
+
+    rst = (
+        ":func:`~cilia_envs.stats.simulate` runs; :class:`the scene <cilia_envs.stats.SceneConfig>`"
+        " and :py:data:`cilia_envs.stats.PROGRESS_ENV`;\n``--dt 0.01`` or `x`"
+    )
+    assert plain_text(rst) == (
+        "simulate runs; the scene and cilia_envs.stats.PROGRESS_ENV;\n--dt 0.01 or x"
+    )
+    assert plain_text(None) == ""

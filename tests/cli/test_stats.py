@@ -1,4 +1,12 @@
+import io
 import json
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -9,12 +17,14 @@ from cilia_envs.cli import main
 from cilia_envs.physics.active_solid import vortex_rotation_rate
 from cilia_envs.stats import (
     SceneConfig,
+    SceneInterrupted,
     classify_rows,
     contacts_begun,
     scene_statistics,
     simulate,
     summarize,
 )
+from tests.processes import default_sigint
 
 
 def test_stats_json_has_the_documented_keys(capsys):
@@ -198,3 +208,188 @@ def test_walkers_option_is_validated():
         SceneConfig(scene="track", walkers=2)
     with pytest.raises(ValueError, match="do not fit"):
         scene_statistics(design="square10", arena_radius=15.0, walkers=4, duration=1.0)
+
+
+# --- Ctrl-C: partial statistics, one line, exit 130 (issue 27) -------------------------------
+SMALL_ARENA = ["--design", "square5", "--arena-radius", "10", "--transient", "10"]
+
+
+def _stop_on_chunk(monkeypatch, chunk: int) -> None:
+    """Make the engine's ``chunk``-th recording call (1-based) end in a Ctrl-C.
+
+    The one-step call of :func:`~cilia_envs.stats.warm_up` is not counted.
+    """
+    from cilia_envs.physics.active_solid import ActiveSolid
+
+    real = ActiveSolid.advance
+    calls = {"recording": 0}
+
+    def advance(self, state, n_steps, *args, **kwargs):
+        if kwargs.get("record_every") and n_steps > 1:
+            calls["recording"] += 1
+            if calls["recording"] == chunk:
+                raise KeyboardInterrupt
+        return real(self, state, n_steps, *args, **kwargs)
+
+    monkeypatch.setattr(ActiveSolid, "advance", advance)
+
+
+def test_an_interrupted_scene_keeps_the_statistics_of_the_chunks_done(monkeypatch):
+    config = SceneConfig(design="square5", arena_radius=10.0, duration=5000.0, transient=10.0)
+    shorter = replace(config, duration=2000.0)
+    rec, _seconds, steps = simulate(shorter)
+    _stop_on_chunk(monkeypatch, 3)  # two chunks of 1000 time units finish, the third is cut
+    with pytest.raises(KeyboardInterrupt) as info:
+        simulate(config)
+    exc = info.value
+    assert isinstance(exc, SceneInterrupted)
+    assert exc.simulated == pytest.approx(2000.0)
+    assert exc.records.speed.shape == (1, round(2000 / 0.1))
+    np.testing.assert_array_equal(exc.records.x, rec.x)  # the same run, cut after two chunks
+    assert exc.steps == steps
+    partial = exc.statistics()
+    assert partial["partial"] is True
+    assert partial["simulated_duration"] == pytest.approx(2000.0)
+    assert partial["config"]["duration"] == 5000.0  # what was asked, not what was done
+    # rates per the time simulated: the numbers of a complete 2000-unit run
+    complete = summarize(shorter, rec, 0.0, steps)
+    assert complete["partial"] is False
+    for key in ("switches_per_1000", "switches_per_1000_err", "contacts_per_1000"):
+        assert partial[key] == pytest.approx(complete[key])
+    assert "after 2000 of 5000 time units" in str(exc)
+
+
+def test_an_interrupt_before_any_chunk_has_no_statistics(monkeypatch):
+    _stop_on_chunk(monkeypatch, 1)
+    with pytest.raises(KeyboardInterrupt) as info:  # not SceneInterrupted: a plain one fails
+        simulate(SceneConfig(design="square5", arena_radius=10.0, duration=3000.0))
+    assert isinstance(info.value, SceneInterrupted)
+    assert info.value.records is None
+    assert info.value.statistics() is None
+
+
+def test_ctrl_c_in_the_command_prints_the_partial_json_and_exits_130(monkeypatch, capsys):
+    _stop_on_chunk(monkeypatch, 2)
+    argv = ["stats", *SMALL_ARENA, "--duration", "3000", "--json", "--no-progress"]
+    assert main_catching_interrupts(argv) == 130
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["partial"] is True
+    assert out["simulated_duration"] == pytest.approx(1000.0)
+    assert captured.err == (
+        "cilia-envs stats: interrupted after 1000 of 3000 time units per walker were simulated\n"
+    )
+
+
+def main_catching_interrupts(argv: list[str]) -> int:
+    """``main(argv)``, failing the test (not ending the session) if a Ctrl-C escapes it."""
+    try:
+        return main(argv)
+    except KeyboardInterrupt:
+        pytest.fail("the KeyboardInterrupt escaped cilia_envs.cli.main")
+
+
+def _read_into(stream, chunks: list[str]) -> threading.Thread:
+    """Read ``stream`` a character at a time into ``chunks`` on a daemon thread."""
+
+    def read() -> None:
+        while character := stream.read(1):
+            chunks.append(character)
+
+    thread = threading.Thread(target=read, daemon=True)
+    thread.start()
+    return thread
+
+
+def test_sigint_to_a_running_stats_process_stops_it_cleanly_with_partial_json():
+    """A real process, a real SIGINT: no traceback, exit 130, the JSON of what was simulated."""
+    command = [sys.executable, "-m", "cilia_envs", "stats", *SMALL_ARENA]
+    command += ["--duration", "200000", "--json", "--progress"]  # 200 chunks, minutes
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_sigint,
+    )
+    err: list[str] = []
+    reader = _read_into(process.stderr, err)
+    try:
+        deadline = time.monotonic() + 300  # a cold numba cache compiles first
+        while not re.search(r"\|\s*[1-9]\d*/200 ", "".join(err)):  # a chunk is done
+            assert process.poll() is None, "".join(err)
+            assert time.monotonic() < deadline, "no chunk finished in 300 s"
+            time.sleep(0.05)
+        process.send_signal(signal.SIGINT)
+        out = process.stdout.read()
+        process.wait(timeout=60)
+        reader.join(timeout=10)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    err_text = "".join(err)
+    assert process.returncode == 130, err_text
+    assert "Traceback" not in err_text
+    last = err_text.strip().splitlines()[-1]
+    assert last.startswith("cilia-envs stats: interrupted after ")
+    result = json.loads(out)
+    assert result["partial"] is True
+    assert 1000.0 <= result["simulated_duration"] < 200000.0
+    assert result["config"]["duration"] == 200000.0
+    assert result["integration_steps"] == round((10 + result["simulated_duration"]) / 0.01)
+
+
+# --- progress bar: on a terminal by default, never in a pipe unless asked ---------------------
+def test_the_progress_bar_shows_when_asked_and_not_by_default_in_a_pipe(capsys):
+    argv = ["stats", "--scene", "track", "--design", "square5", "--duration", "2000", "--json"]
+    assert main([*argv, "--progress"]) == 0
+    assert re.search(r"track square5: 100%.*\| 2/2 ", capsys.readouterr().err)
+    assert main(argv) == 0  # captured streams are no terminal: no bar
+    assert capsys.readouterr().err == ""
+
+
+class Terminal(io.StringIO):
+    """A captured stream that says it is a terminal."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize(
+    ("argv", "tty_stdout", "bar"),
+    [
+        ([], False, True),  # text output, stderr a terminal: the bar
+        (["--json"], True, True),  # JSON to the terminal: the bar
+        (["--json"], False, False),  # JSON to a pipe: no bar beside it
+        (["--json", "--progress"], False, True),  # unless asked
+        (["--no-progress"], True, False),
+    ],
+)
+def test_the_bar_is_on_by_default_on_a_terminal_and_off_for_json_to_a_pipe(
+    argv, tty_stdout, bar, monkeypatch
+):
+    stderr = Terminal()
+    stdout = Terminal() if tty_stdout else io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stderr)
+    monkeypatch.setattr(sys, "stdout", stdout)
+    scene = ["stats", "--scene", "track", "--design", "square5", "--duration", "2000"]
+    assert main([*scene, *argv]) == 0
+    assert ("track square5: 100%" in stderr.getvalue()) is bar
+
+
+# --- provenance -----------------------------------------------------------------------------
+def test_stats_json_cites_the_version_commit_and_a_fingerprint_of_the_scene(capsys):
+    from cilia_envs.run_info import provenance
+
+    argv = ["stats", "--scene", "track", "--design", "square5", "--duration", "20", "--json"]
+    outputs = []
+    for noise in ("0.2", "0.3"):
+        assert main([*argv, "--noise", noise]) == 0
+        outputs.append(json.loads(capsys.readouterr().out))
+    for out in outputs:
+        assert {k: out[k] for k in provenance({})} == provenance(out["config"])
+        assert out["git_commit"] is None or re.fullmatch(r"[0-9a-f]{40}", out["git_commit"])
+    assert outputs[0]["config_fingerprint"] != outputs[1]["config_fingerprint"]
+    assert main([*argv, "--noise", "0.2"]) == 0  # the same scene, the same fingerprint
+    again = json.loads(capsys.readouterr().out)
+    assert again["config_fingerprint"] == outputs[0]["config_fingerprint"]
