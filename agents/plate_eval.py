@@ -11,7 +11,7 @@ Gamma per ``--gammas`` (each scored on the protocol, none selected) and the feed
 :class:`~agents.baselines.ShakeWhileOffBand`: the one evaluation loop
 (:func:`agents.protocol.run_episodes`) and its plate meter (:class:`agents.protocol.BandMeter`:
 ``time_in_band``, ``mean_error``, ``return``, ``mean_gamma``, ``gamma_energy``), the same
-seeding (episode ``i`` seeded ``seed + i``), the same JSON (:func:`agents.evaluate.run`).
+seeding (episode ``i`` seeded ``seed + i``), the same JSON (:func:`agents.evaluation.run`).
 ``--max-steps`` is the protocol's episode length for every policy. ``--plot`` draws, for each
 policy, its Gamma and the commanded and actual spinning fraction over the first protocol
 episode (the trace in its result, :func:`agents.plots.plot_protocols`).
@@ -74,7 +74,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Score the baselines and any run folders; print the table, optionally write JSON, plot."""
-    from agents.evaluate import EvalConfig, run, write_results
+    from agents.evaluation import EvalConfig, run, write_results
 
     args = parse_args(argv)
     if args.skip_baselines and not args.runs:

@@ -1,4 +1,4 @@
-"""Figures and tables of ``docs/agents.md`` from the JSON files of :mod:`agents.evaluate`.
+"""Figures and tables of ``docs/agents.md`` from the JSON files of :mod:`agents.evaluation`.
 
 Usage (from the repository root)::
 
@@ -32,13 +32,13 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import numpy as np
 
-from agents.evaluate import format_table
+from agents.evaluation import format_table
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.tasks import motion_of
 
-#: Prefixes of open-loop baseline names (see :func:`agents.evaluate.baseline_groups`).
+#: Prefixes of open-loop baseline names (see :func:`agents.evaluation.baseline_groups`).
 OPEN_LOOP = ("constant", "pulse train", "ramp", "random", "quench train")
-#: Prefixes of learned policies' result names (see :func:`agents.evaluate.run`).
+#: Prefixes of learned policies' result names (see :func:`agents.evaluation.run`).
 LEARNED = ("PPO", "SAC")
 _MODE_NAMES = {
     Mode.STATIC: "static",

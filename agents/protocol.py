@@ -974,7 +974,7 @@ class EvalResult:
         episodes: per-episode values of each measure of the task's meter.
         summary: :func:`summarize` of ``episodes``.
         trace: the meter's trace of episode 0.
-        kind: ``"open-loop"``, ``"feedback"`` or ``"learned"`` (set by :mod:`agents.evaluate`).
+        kind: ``"open-loop"``, ``"feedback"`` or ``"learned"`` (set by :mod:`agents.evaluation`).
         from_scratch: for a learned policy, whether it was trained without a warm start (no
             teacher in its run record); None for a baseline (nothing was trained).
         teacher: the warm start's teacher (``agents/train.py --warm-start``), else None.
@@ -1032,7 +1032,7 @@ def paired_difference(
     """``a - b`` on the same episodes: the mean per-episode difference and its 95% interval.
 
     ``a`` and ``b`` are :class:`EvalResult` dicts (``to_dict``, or the JSON of
-    :mod:`agents.evaluate`) scored under the same protocol (same seeds, same count), so the
+    :mod:`agents.evaluation`) scored under the same protocol (same seeds, same count), so the
     episode-to-episode spread they share (the commands, the initial cilia) cancels: the
     interval is the paired Student-t one, ``t_{0.975, n-1} s_d / sqrt(n)``.
 

@@ -7,11 +7,15 @@ zoo's own keys, ``n_envs``, ``n_timesteps``, ``policy``, ``env_kwargs`` and ``ve
 are understood here; the rest of an entry goes to the algorithm's constructor. Zoo keys that need
 its machinery (per-env wrappers, frame stacking, normalisation, callbacks, string-coded
 schedules) are rejected with a message rather than silently ignored.
+
+:func:`run_provenance` is what a run (and its evaluation) cites: version, commit and the
+fingerprint of its env id and arguments.
 """
 
 from __future__ import annotations
 
 import importlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -201,3 +205,15 @@ def parse_env_kwargs(items: list[str] | None) -> dict[str, Any]:
             raise ValueError(f"env kwargs are key:value, got {item!r}")
         out[key] = yaml.safe_load(value)
     return out
+
+
+def run_provenance(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, str | None]:
+    """What a result on ``env_id`` with ``env_kwargs`` cites (:func:`.run_info.provenance`).
+
+    The fingerprint is that of ``{"env_id": env_id, "env_kwargs": env_kwargs}``: a training
+    run (``provenance.json``) and an evaluation (``agents/evaluate.py``'s JSON) on the same env
+    arguments share it, and any change of an argument changes it.
+    """
+    from cilia_envs.run_info import provenance
+
+    return provenance({"env_id": env_id, "env_kwargs": dict(env_kwargs)})

@@ -63,7 +63,16 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import yaml
 
-from agents.run_spec import RunSpec, hyperparams_path, load_hyperparams, parse_env_kwargs, read_file
+from agents.held_actions import action_repeat_of
+from agents.learners import ALGOS, algorithm_class, limit_threads
+from agents.run_spec import (
+    RunSpec,
+    hyperparams_path,
+    load_hyperparams,
+    parse_env_kwargs,
+    read_file,
+    run_provenance,
+)
 from agents.script_errors import (
     ScriptError,
     add_debug_option,
@@ -74,9 +83,7 @@ from agents.script_errors import (
     one_line,
     run_main,
 )
-from agents.wrappers import action_repeat_of
 from cilia_envs.cli._paths import os_error_reason
-from cilia_envs.errors import DependencyNotInstalled
 
 #: The run folder's last word: "done ...", "interrupted ..." (the model so far is saved) or
 #: "failed: ..." (the error; no model).
@@ -93,8 +100,6 @@ VECNORMALIZE_FILE = "vecnormalize.pkl"
 REPLAY_BUFFER_FILE = "replay_buffer.pkl"
 #: The column of ``progress.csv`` that says at which step a row was logged.
 LOGGED_STEPS = "time/total_timesteps"
-#: Algorithms this script trains, by the zoo's names.
-ALGOS = ("ppo", "sac")
 #: Seed of the warm start's demonstrations (plus 1000 per training seed).
 DEMO_SEED = 3_000_000
 #: Packages whose versions a run folder records.
@@ -120,36 +125,6 @@ RUN_OPTIONS = {
 }
 
 
-def algorithm_class(algo: str) -> type:
-    """The SB3 class of ``algo``; :class:`DependencyNotInstalled` without the ``rl`` extra."""
-    try:
-        import stable_baselines3
-    except ImportError as err:
-        raise DependencyNotInstalled("stable-baselines3", "rl") from err
-    if algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
-    return getattr(stable_baselines3, algo.upper())
-
-
-def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> None:
-    """Set torch's (when installed) and numba's thread counts.
-
-    numba's parallel kernels wait for every worker thread at each call; on a loaded shared
-    machine a descheduled worker stalls the whole batch, and one thread measured 4x faster at
-    32 sub-envs and 18x at 2 (2D walker, load average 10 on 2 cores).
-    """
-    import numba
-
-    numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
-    if torch_threads is None:
-        return
-    try:
-        import torch
-    except ImportError:  # baselines-only evaluation runs without the rl extra
-        return
-    torch.set_num_threads(torch_threads)
-
-
 def versions() -> dict[str, Any]:
     """Python, package versions, git commit and machine, for a run folder."""
     from cilia_envs.run_info import git_commit, machine, package_versions
@@ -159,18 +134,6 @@ def versions() -> dict[str, Any]:
         "machine": machine()["platform"],
         "git_commit": git_commit(),
     }
-
-
-def run_provenance(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, str | None]:
-    """What a result on ``env_id`` with ``env_kwargs`` cites (:func:`.run_info.provenance`).
-
-    The fingerprint is that of ``{"env_id": env_id, "env_kwargs": env_kwargs}``: a training
-    run (``provenance.json``) and an evaluation (``agents/evaluate.py``'s JSON) on the same env
-    arguments share it, and any change of an argument changes it.
-    """
-    from cilia_envs.run_info import provenance
-
-    return provenance({"env_id": env_id, "env_kwargs": dict(env_kwargs)})
 
 
 def run_folder(log_folder: Path, spec: RunSpec, seed: int) -> Path:

@@ -38,7 +38,7 @@ written) are found before anything
 runs and end the script with one line and status 2 (``--debug``: the traceback;
 :mod:`agents.script_errors`).
 
-``evaluate`` scores through the one evaluation loop (:func:`agents.evaluate.run` on
+``evaluate`` scores through the one evaluation loop (:func:`agents.evaluation.run` on
 ``swarm_v0``, :class:`agents.protocol.SwarmModeMeter`): episode ``i`` seeded ``seed + i``,
 commanding translation when ``i`` is even and rotation when odd; per episode the time average
 of the fraction of walkers in the commanded mode (overall and per commanded mode) and the mean
@@ -245,7 +245,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         ValueError: bad ``--env-kwargs``, ``--out``, ``--plot`` or ``--model`` (an
             :class:`~agents.script_errors.ScriptError`, before anything runs; the script
             prints it as one line, status 2).
-        ValueError: a model trained on another env or task (:func:`agents.evaluate.run`).
+        ValueError: a model trained on another env or task (:func:`agents.evaluation.run`).
     """
     args = parse_args(argv)
     env_kwargs = {**DEFAULT_ENV_KWARGS, **parse_env_kwargs(args.env_kwargs)}
@@ -261,12 +261,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def evaluate_command(args: argparse.Namespace, env_kwargs: Mapping[str, Any]) -> int:
-    """``evaluate``: :func:`agents.evaluate.run` on swarm_v0 (every baseline and model scored).
+    """``evaluate``: :func:`agents.evaluation.run` on swarm_v0 (every baseline and model scored).
 
     ``--model`` names a run's ``model.zip`` (or its folder); the folder's ``args.json`` says how
     it was trained. Prints the table, writes the JSON (``--out``) and the plot (``--plot``).
     """
-    from agents.evaluate import EvalConfig, model_policy, run, swarm_groups, write_results
+    from agents.evaluation import EvalConfig, model_policy, run, swarm_groups, write_results
     from agents.protocol import EvalProtocol, trace_episodes
 
     folders = [check_run_folder(path, "--model") for path in args.model]

@@ -9,7 +9,7 @@ policies learned from scratch.
 
 How: :func:`collect` runs the teacher on a Gymnasium vector env for one registered episode and
 records, at each decision (every ``repeat`` control intervals), the input the trained policy
-will see (:func:`~agents.wrappers.decision_input`, the same as
+will see (:func:`~agents.held_actions.decision_input`, the same as
 :class:`~agents.wrappers.ActionRepeat` builds), the teacher's action and the discounted return
 of the decisions that follow. :func:`clone` fits the PPO actor's mean action to the teacher's
 (mean squared error) and its critic to those returns, and sets the exploration noise.
@@ -25,9 +25,9 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.baselines import ShakeWhileWrong, TrapAtTarget
+from agents.baselines import ShakeWhileOffBand, ShakeWhileWrong, TrapAtTarget
+from agents.held_actions import decision_input, motion_one_hot
 from agents.protocol import PolicyFactory
-from agents.wrappers import decision_input, motion_one_hot
 
 
 def _trap_at_target(venv: gym.vector.VectorEnv) -> TrapAtTarget:
@@ -41,15 +41,8 @@ def _trap_at_target(venv: gym.vector.VectorEnv) -> TrapAtTarget:
 TEACHERS: dict[str, Callable[[], PolicyFactory]] = {
     "shake-while-wrong": lambda: ShakeWhileWrong.factory(),
     "trap-at-target": lambda: _trap_at_target,
-    "shake-while-off-band": lambda: _shake_while_off_band(),
+    "shake-while-off-band": lambda: ShakeWhileOffBand.factory(),  # CiliaSwarm-v0's rule
 }
-
-
-def _shake_while_off_band() -> PolicyFactory:
-    """CiliaSwarm-v0's feedback rule (hold Gamma 1.5 in the band, shake at 6 off it)."""
-    from agents.plate_eval import ShakeWhileOffBand
-
-    return ShakeWhileOffBand.factory()
 
 
 @dataclass(frozen=True)

@@ -1,26 +1,20 @@
-"""Agent-side wrappers: an action held for several control intervals, in training and in use.
+"""Agent-side wrappers: an action held for several control intervals in SB3 training.
 
 :class:`ActionRepeat` is an SB3 ``VecEnvWrapper`` named in a hyperparameter entry the zoo's way
 (``vec_env_wrapper: {agents.wrappers.ActionRepeat: {repeat: 10}}``), so that ``agents/train.py``
-and ``rl_zoo3.train``/``enjoy`` build the same env; :class:`RepeatedActions` applies a trained
-model the same way in the evaluation protocol (:mod:`agents.evaluate`).
-
-Why: a Gamma protocol acts on the scale of seconds (a re-draw shakes the cilia for 1–3 s), the
-env's control interval is 0.1 s, and an exploring policy that draws a new Gamma every interval
-averages its own noise away: it never shakes. Holding each action for ``repeat`` intervals makes
-the exploration noise last that long and shortens the horizon of the decisions by ``repeat``.
-The env itself is unchanged (its control interval, reward and classifier are the task's).
+and ``rl_zoo3.train``/``enjoy`` build the same env; :class:`agents.held_actions.RepeatedActions`
+applies a trained model the same way in the evaluation protocol. This module imports
+Stable-Baselines3 (the ``rl`` extra); :mod:`agents.held_actions` does not.
 
 ``observe_mode`` appends the classified motion of the last interval (one-hot: neither,
 translate, spin; from ``info["mode"]``, the env's own classifier, which keeps a hysteresis a
-single interval's velocity does not show). Why: the best feedback rule reads that mode; the
-same rule written on the observation alone (thresholds on the interval's speed and rotation
-rate) scores 0.54 instead of 0.73 at one decision per second (``docs/agents.md``).
+single interval's velocity does not show). Since 0.3 the envs hold an action themselves
+(``decision_steps``) and observe their mode (``observe_mode=True``); the wrapper is kept for the
+0.2 run configurations that name it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -28,31 +22,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from cilia_envs.envs.tasks import motion_of
-
-#: Entries :func:`motion_one_hot` appends: neither, translate, spin.
-N_MOTION_OBS = 3
-
-
-def motion_one_hot(modes: NDArray[Any]) -> NDArray[np.float32]:
-    """``(n, 3)`` one-hot of each classified mode's motion: neither, translate, spin."""
-    out = np.zeros((len(modes), N_MOTION_OBS), dtype=np.float32)
-    out[np.arange(len(modes)), motion_of(np.asarray(modes)) + 1] = 1.0
-    return out
-
-
-def decision_input(
-    obs: NDArray[Any], *, action: NDArray[Any] | None = None, motion: NDArray[Any] | None = None
-) -> NDArray[np.float32]:
-    """``obs`` with the held ``action`` and the one-hot ``motion`` appended (each if given)."""
-    parts = [obs] + [extra for extra in (action, motion) if extra is not None]
-    return np.concatenate(parts, axis=-1).astype(np.float32)
-
-
-def _check_repeat(repeat: int) -> int:
-    if isinstance(repeat, bool) or not isinstance(repeat, (int, np.integer)) or repeat < 1:
-        raise ValueError(f"repeat must be an integer >= 1, got {repeat!r}")
-    return int(repeat)
+from agents.held_actions import N_MOTION_OBS, check_repeat, decision_input, motion_one_hot
 
 
 class ActionRepeat(VecEnvWrapper):
@@ -96,7 +66,7 @@ class ActionRepeat(VecEnvWrapper):
             dtype=np.float32,
         )
         super().__init__(venv, observation_space=space)
-        self.repeat = _check_repeat(repeat)
+        self.repeat = check_repeat(repeat)
         self._actions: NDArray[Any] | None = None
         self._last = np.zeros((self.num_envs, *venv.action_space.shape), dtype=np.float32)
         self._rest = motion_one_hot(np.full(self.num_envs, -1))
@@ -143,70 +113,3 @@ class ActionRepeat(VecEnvWrapper):
         self._last = np.where(dones[:, None], 0.0, held).astype(np.float32)
         motion = np.where(dones[:, None], self._rest, motion)
         return self._augment(obs, self._last, motion), total, dones, infos
-
-
-class RepeatedActions:
-    """A batched policy that decides every ``repeat`` intervals and holds its actions between.
-
-    The evaluation protocol runs its episodes in lockstep (they start together and all last
-    the registered length), so one counter serves every sub-env. With ``observe_action`` and
-    ``observe_mode`` the decision's input gets the held action and the classified motion of
-    ``info["mode"]`` appended, as :class:`ActionRepeat` trained it.
-
-    Args:
-        act: ``act(obs, info) -> actions`` (a trained model's deterministic prediction).
-        repeat: control intervals per decision (>= 1).
-        observe_action: append the held action (clipped to [-1, 1]; zeros at first) to ``obs``.
-        observe_mode: append :func:`motion_one_hot` of ``info["mode"]``.
-    """
-
-    def __init__(
-        self,
-        act: Callable[[NDArray[Any], Mapping[str, Any]], NDArray[Any]],
-        repeat: int,
-        observe_action: bool = False,
-        observe_mode: bool = False,
-    ) -> None:
-        self.act = act
-        self.repeat = _check_repeat(repeat)
-        self.observe_action = bool(observe_action)
-        self.observe_mode = bool(observe_mode)
-        self.step = 0
-        self.held: NDArray[Any] | None = None
-
-    def reset(self, seeds: Sequence[int]) -> None:
-        """Start new episodes: the next call decides."""
-        self.step = 0
-        self.held = None
-
-    def __call__(self, obs: NDArray[Any], info: Mapping[str, Any]) -> NDArray[Any]:
-        """The held actions, renewed every ``repeat`` calls."""
-        if self.held is None or self.step % self.repeat == 0:
-            last = np.zeros((len(obs), 1), np.float32) if self.held is None else self.held
-            obs = decision_input(
-                obs,
-                action=np.clip(last, -1.0, 1.0) if self.observe_action else None,
-                motion=motion_one_hot(np.asarray(info["mode"])) if self.observe_mode else None,
-            )
-            self.held = np.asarray(self.act(obs, info))  # (B, A) Box or (B,) level indices
-        self.step += 1
-        return self.held
-
-
-def action_repeat_of(hyperparams: Mapping[str, Any]) -> tuple[int, bool, bool]:
-    """``(repeat, observe_action, observe_mode)`` of an entry's :class:`ActionRepeat`.
-
-    ``(1, False, False)`` for an entry without it.
-    """
-    wrapper = hyperparams.get("vec_env_wrapper")
-    if wrapper is None:
-        return 1, False, False
-    name, kwargs = (wrapper, {}) if isinstance(wrapper, str) else next(iter(wrapper.items()))
-    if name.rsplit(".", 1)[-1] != ActionRepeat.__name__:
-        return 1, False, False
-    kwargs = kwargs or {}
-    return (
-        _check_repeat(kwargs.get("repeat", 10)),
-        bool(kwargs.get("observe_action", False)),
-        bool(kwargs.get("observe_mode", False)),
-    )

@@ -162,3 +162,64 @@ def test_the_check_finds_an_upward_import(tmp_path, path, source, expected):
     (tmp_path / "cilia_envs/physics/designs.py").touch()
     (tmp_path / path).write_text(source)
     assert len(violations(tmp_path, ("cilia_envs", "agents"))) == expected
+
+
+def import_cycles(root: Path, package: str) -> list[list[str]]:
+    """The import circles among ``package``'s modules (every import, lazy ones included).
+
+    Each circle is listed once, as the modules of one strongly connected component of the
+    import graph (Tarjan's algorithm), sorted.
+    """
+    graph: dict[str, set[str]] = {}
+    for path in sorted((root / package).rglob("*.py")):
+        importer = module_name(path, root)
+        graph[importer] = {
+            target for _, target in imported_modules(path, root) if _matches(target, package)
+        }
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles: list[list[str]] = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        for target in graph.get(node, ()):
+            if target not in graph:
+                continue
+            if target not in index:
+                visit(target)
+                low[node] = min(low[node], low[target])
+            elif target in stack:
+                low[node] = min(low[node], index[target])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1 or node in graph[node]:
+                cycles.append(sorted(component))
+
+    for node in graph:
+        if node not in index:
+            visit(node)
+    return cycles
+
+
+def test_the_cycle_finder_finds_a_lazy_circle(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from pkg import b\n")
+    (pkg / "b.py").write_text("def f():\n    from pkg.c import x\n")
+    (pkg / "c.py").write_text("import pkg.a\nx = 1\n")
+    (pkg / "d.py").write_text("from pkg import a\n")
+    assert import_cycles(tmp_path, "pkg") == [["pkg.a", "pkg.b", "pkg.c"]]
+
+
+@pytest.mark.parametrize("package", ["agents", "cilia_envs"])
+def test_no_import_circle(package):
+    """agents/ is a library with thin scripts over it: no module reaches back to its importer."""
+    assert import_cycles(ROOT, package) == []

@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents import evaluate
+from agents import evaluate, evaluation
 from agents.baselines import ShakeWhileOffBand, local_rule, no_nudges, schedule_baseline, shared
 from agents.protocol import (
     PLATE_MEASURES,
@@ -233,8 +233,8 @@ def test_the_committed_swarm_scores_re_score_bit_for_bit():
         assert got[key].tolist() == scores["no_nudges"]["episodes"][key][:2]
     pytest.importorskip("stable_baselines3")
     run = MODELS / "swarm_v0" / "ppo_seed0"
-    make = evaluate.model_policy(run, "swarm_v0", SWARM)
-    kwargs = evaluate.run_env_kwargs(run, "swarm_v0", SWARM)  # its observation (0.1's)
+    make = evaluation.model_policy(run, "swarm_v0", SWARM)
+    kwargs = evaluation.run_env_kwargs(run, "swarm_v0", SWARM)  # its observation (0.1's)
     got, _ = run_episodes(make, "swarm_v0", kwargs, EvalProtocol(1, 1_000_000, 1))
     for key in ("commanded_fraction", "return"):
         assert got[key].tolist() == scores["ppo[0] ppo_seed0"]["episodes"][key][:1]
@@ -256,7 +256,7 @@ def test_the_episode_length_is_given_once():
 def test_plate_results_say_what_each_policy_is_and_how_it_was_trained():
     pytest.importorskip("stable_baselines3")
     runs = [MODELS / "CiliaSwarm-v0" / name for name in ("ppo_seed0", "ppo_warm_seed0")]
-    config = evaluate.EvalConfig(
+    config = evaluation.EvalConfig(
         env_id="CiliaSwarm-v0",
         env_kwargs={},
         runs=runs,
@@ -266,7 +266,7 @@ def test_plate_results_say_what_each_policy_is_and_how_it_was_trained():
             "feedback": {"shake": ShakeWhileOffBand.factory()},
         },
     )
-    out = evaluate.run(config, log=lambda line: None)
+    out = evaluation.run(config, log=lambda line: None)
     head = [(r["name"], r["kind"], r["from_scratch"], r["teacher"]) for r in out["results"]]
     assert head == [
         ("constant Gamma = 4", "open-loop", None, None),
@@ -292,13 +292,15 @@ def test_plate_results_say_what_each_policy_is_and_how_it_was_trained():
         "success_hold_s": 1.0,
         "max_steps": 4,
     }
-    table = evaluate.format_table(out["results"])
+    table = evaluation.format_table(out["results"])
     assert table.splitlines()[0] == (
         "| policy | time in band | mean \\|f - c\\| | return | Gamma energy (s) |"
     )
     assert table.count("\n") == 5
     with pytest.raises(ValueError, match="given twice"):
-        evaluate.run(evaluate.EvalConfig("CiliaSwarm-v0", runs=[runs[0], runs[0]], baselines=False))
+        evaluation.run(
+            evaluation.EvalConfig("CiliaSwarm-v0", runs=[runs[0], runs[0]], baselines=False)
+        )
 
 
 def test_the_command_line_scores_swarm_v0_runs_and_baselines(tmp_path):
@@ -319,7 +321,7 @@ def test_the_command_line_scores_swarm_v0_runs_and_baselines(tmp_path):
     assert written["engine"] == {"scheme": "symplectic", "physics_dt": 0.005}
     with pytest.raises(ValueError, match="was trained on"):
         evaluate.main([*argv[:2], "--runs", argv[7], "--no-baselines", "--episodes", "1"])
-    passive = evaluate.baseline_groups("swarm_v0", {"n_walkers": 2})  # no nudges: Gamma only
+    passive = evaluation.baseline_groups("swarm_v0", {"n_walkers": 2})  # no nudges: Gamma only
     assert list(passive) == ["no nudges"]
     got, _ = run_episodes(
         passive["no nudges"]["no nudges (Gamma = 1.5)"],
@@ -333,18 +335,18 @@ def test_the_command_line_scores_swarm_v0_runs_and_baselines(tmp_path):
 def test_a_run_is_scored_with_only_the_interface_its_env_has():
     """A run from before 0.3 brings observe_mode=False; an env without that argument drops it."""
     run = MODELS / "CiliaSingleCilium-v0" / "ppo_warm_seed0"
-    assert evaluate.trained_env_kwargs(run) == {"observe_mode": False}
-    kwargs = evaluate.run_env_kwargs(run, "CiliaSingleCilium-v0", {})
-    accepted = evaluate.env_arguments("CiliaSingleCilium-v0")
+    assert evaluation.trained_env_kwargs(run) == {"observe_mode": False}
+    kwargs = evaluation.run_env_kwargs(run, "CiliaSingleCilium-v0", {})
+    accepted = evaluation.env_arguments("CiliaSingleCilium-v0")
     assert ("observe_mode" in kwargs) == ("observe_mode" in accepted)
     gym.make("CiliaSingleCilium-v0", **kwargs).close()  # the env it is scored on exists
     swarm = MODELS / "swarm_v0" / "ppo_seed0"
-    assert evaluate.run_record(swarm)["env"] == "swarm_v0"
-    assert evaluate.run_record(swarm)["warm_start"] is None
-    kwargs = evaluate.run_env_kwargs(swarm, "swarm_v0", {**SWARM, "max_cycles": 10})
+    assert evaluation.run_record(swarm)["env"] == "swarm_v0"
+    assert evaluation.run_record(swarm)["warm_start"] is None
+    kwargs = evaluation.run_env_kwargs(swarm, "swarm_v0", {**SWARM, "max_cycles": 10})
     assert kwargs["max_cycles"] == 10  # the evaluation's length, not the training's
     with pytest.raises(FileNotFoundError, match="args"):
-        evaluate.run_record(MODELS)
+        evaluation.run_record(MODELS)
 
 
 def test_a_swarm_run_brings_its_interface_and_leaves_its_decisions(tmp_path):
@@ -353,12 +355,12 @@ def test_a_swarm_run_brings_its_interface_and_leaves_its_decisions(tmp_path):
     trained = {**SWARM, "max_cycles": 100, "decision_steps": 5, "observe_mode": True}
     (run / "args.json").write_text(json.dumps({"env_kwargs": trained, "seed": 0, "n_timesteps": 1}))
     (run / "versions.json").write_text(json.dumps({"cilia_envs": "0.3.0"}))
-    accepted = evaluate.env_arguments("swarm_v0")
-    kwargs = evaluate.run_env_kwargs(run, "swarm_v0", {**SWARM, "observe_mode": False})
+    accepted = evaluation.env_arguments("swarm_v0")
+    kwargs = evaluation.run_env_kwargs(run, "swarm_v0", {**SWARM, "observe_mode": False})
     assert kwargs == {**SWARM, **({"observe_mode": True} if "observe_mode" in accepted else {})}
-    assert evaluate.run_name(evaluate.run_record(run), run.name) == "PPO (1 steps, seed 0; run)"
+    assert evaluation.run_name(evaluation.run_record(run), run.name) == "PPO (1 steps, seed 0; run)"
     with pytest.raises(ValueError, match="was trained on"):
-        evaluate.run_env_kwargs(run, "swarm_v0", {**SWARM, "n_walkers": 3})
+        evaluation.run_env_kwargs(run, "swarm_v0", {**SWARM, "n_walkers": 3})
 
 
 #: A quick command line: two groups of CiliaWalker1D-v0's baselines (one swept), 5 intervals.
@@ -370,7 +372,7 @@ QUICK = ["--env", "CiliaWalker1D-v0", "--env-kwargs", "max_episode_steps:5", "--
 def test_the_progress_bar_counts_every_episode_on_a_terminal_only(capsys, monkeypatch):
     results = evaluate.main([*QUICK, "--progress"])
     out, err = capsys.readouterr()
-    config = evaluate.EvalConfig(
+    config = evaluation.EvalConfig(
         "CiliaWalker1D-v0",
         {"max_episode_steps": 5},
         protocol=EvalProtocol(2, batch=2, max_steps=None),
@@ -378,11 +380,11 @@ def test_the_progress_bar_counts_every_episode_on_a_terminal_only(capsys, monkey
         gamma_step=2.5,
         groups=["constant", "random"],
     )
-    total = evaluate.planned_episodes(config, evaluate.chosen_groups(config))
+    total = evaluation.planned_episodes(config, evaluation.chosen_groups(config))
     assert total == 3 * 1 + 2 + 2  # three constants on a selection episode each, two winners
     assert f"{total}/{total}" in err
     assert "episode" in err
-    table = evaluate.format_table(results["results"])
+    table = evaluation.format_table(results["results"])
     assert out.endswith(table + "\n")
     assert "constant: best" in out  # the rows as they come, above the bar
     evaluate.main(QUICK)  # stdout is not a terminal here: no bar

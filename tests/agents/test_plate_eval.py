@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from agents import evaluate, plate_eval
+from agents import evaluate, evaluation, plate_eval
 from agents.protocol import PLATE_MEASURES, EvalProtocol
 
 KWARGS = {"n_walkers": 3, "hold_min_s": 0.2, "hold_max_s": 0.4}
@@ -87,13 +87,13 @@ def test_the_committed_plate_controllers_act_in_their_env(name):
     pytest.importorskip("stable_baselines3")
     run = MODELS / name
     assert (run / "model.zip").is_file()
-    config = evaluate.EvalConfig(
+    config = evaluation.EvalConfig(
         plate_eval.ENV_ID,
         runs=[run],
         protocol=EvalProtocol(1, 5, 1, max_steps=12),
         baselines=False,
     )
-    (result,) = evaluate.run(config, log=lambda line: None)["results"]
+    (result,) = evaluation.run(config, log=lambda line: None)["results"]
     assert 0.0 <= result["episodes"]["time_in_band"][0] <= 1.0
     assert 0.0 <= result["episodes"]["mean_gamma"][0] <= 6.0
     assert result["from_scratch"] is ("warm" not in name)

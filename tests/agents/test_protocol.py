@@ -278,7 +278,7 @@ def test_shake_while_wrong_shakes_only_the_walkers_doing_the_other_motion():
 
 
 def test_run_names_say_whether_a_run_was_warm_started():
-    from agents.evaluate import run_name
+    from agents.evaluation import run_name
 
     plain = {"algo": "ppo", "n_timesteps": 1_000_000, "seed": 2}
     assert run_name(plain, "f") == "PPO (1,000,000 steps, seed 2; f)"

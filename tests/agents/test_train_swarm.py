@@ -148,8 +148,8 @@ def test_the_committed_policies_act_in_the_env_they_were_trained_on():
     """agents/models/swarm_v0 (docs/agents.md's table): same env arguments, valid actions."""
     from stable_baselines3 import PPO
 
-    from agents.evaluate import EvalConfig, run_env_kwargs
-    from agents.evaluate import run as run_evaluation
+    from agents.evaluation import EvalConfig, run_env_kwargs
+    from agents.evaluation import run as run_evaluation
     from agents.protocol import EvalProtocol
 
     folder = Path(__file__).resolve().parents[2] / "agents" / "models" / "swarm_v0"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from agents import evaluate, train
+from agents import evaluate, evaluation, train
 from agents.run_spec import (
     HYPERPARAMS_DIR,
     RUN_KEYS,
@@ -200,11 +200,14 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     # the run and its scores on the same env arguments cite the same configuration
     assert results["config_fingerprint"] == cited["config_fingerprint"]
     with pytest.raises(ValueError, match="trained on"):
-        evaluate.model_policy(folder, "CiliaWalker2D-v0", {"nudges": True})
+        evaluation.model_policy(folder, "CiliaWalker2D-v0", {"nudges": True})
     # the engine may differ from the training's: the same policy, scored on other physics
     euler = {**args["env_kwargs"], "scheme": "euler", "physics_dt": 0.005}
-    assert callable(evaluate.model_policy(folder, "CiliaWalker2D-v0", euler))
-    assert evaluate.engine_of("CiliaWalker2D-v0", euler) == {"scheme": "euler", "physics_dt": 0.005}
+    assert callable(evaluation.model_policy(folder, "CiliaWalker2D-v0", euler))
+    assert evaluation.engine_of("CiliaWalker2D-v0", euler) == {
+        "scheme": "euler",
+        "physics_dt": 0.005,
+    }
 
 
 def test_evaluate_script_scores_every_baseline_group(tmp_path):
@@ -232,7 +235,7 @@ def test_evaluate_script_scores_every_baseline_group(tmp_path):
     assert any("feedback" in n for n in names)
     assert any("torque" in n for n in names)
     assert len(names) == 6
-    table = evaluate.format_table(results["results"])
+    table = evaluation.format_table(results["results"])
     assert table.count("\n") == len(names) + 1
 
 
@@ -322,7 +325,7 @@ def test_a_run_trained_before_a_changed_default_is_scored_with_the_old_one(tmp_p
 
 def test_a_run_is_scored_with_its_interface_and_one_interval_per_step(tmp_path):
     pytest.importorskip("stable_baselines3")
-    from agents.evaluate import run_env_kwargs
+    from agents.evaluation import run_env_kwargs
 
     levels = [0.0, 3.0, 6.0]
     trained = {"gamma_levels": levels, "decision_steps": 10, "max_episode_steps": 600}
