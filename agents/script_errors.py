@@ -30,7 +30,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-from cilia_envs.cli._paths import check_output_folder as _check_output_folder
+from cilia_envs.cli.paths import check_output_folder as _check_output_folder
 from cilia_envs.errors import DependencyNotInstalled, OutputLocked, SimulationDiverged
 
 __all__ = [
@@ -219,7 +219,7 @@ def check_env_kwargs(
 def check_output_folder(path: Path | str, option: str) -> None:
     """Check that ``path`` is, or can be created as, a folder this user can write in.
 
-    Nothing is created (:func:`cilia_envs.cli._paths.check_output_folder`).
+    Nothing is created (:func:`cilia_envs.cli.paths.check_output_folder`).
 
     Raises:
         ScriptError: ``"<option> <path>: <what is wrong>"`` (a file where the folder should be,

@@ -83,7 +83,7 @@ from agents.script_errors import (
     one_line,
     run_main,
 )
-from cilia_envs.cli._paths import os_error_reason
+from cilia_envs.cli.paths import os_error_reason
 
 #: The run folder's last word: "done ...", "interrupted ..." (the model so far is saved) or
 #: "failed: ..." (the error; no model).

@@ -147,6 +147,9 @@ class SceneConfig:
             )
         for name in ("duration", "sample_every", "trapped_threshold"):
             check_positive(name, getattr(self, name))
+        # both lengths, whichever scene uses one: a negative length is never meant
+        for name in ("track_length", "arena_radius"):
+            check_positive(name, getattr(self, name))
         for name in ("transient", "min_dwell"):
             check_positive(name, getattr(self, name), allow_zero=True)
         if not isinstance(self.systems, int) or self.systems < 1:

@@ -17,6 +17,12 @@ this process). A case ends in one of:
   exception type or a message that does not name the input;
 * ``accepted``: the bad input is silently taken (exit 0, or no exception).
 
+One API case expects a warning, not an error: ``swarm_v0``'s ``reset`` ignores an unknown key
+of ``options`` with a ``UserWarning`` that names it (the Gymnasium envs raise), because
+PettingZoo's API tests (``pettingzoo.test.parallel_api_test``, ``api_test``) call
+``reset(seed=0, options={"options": 1})`` and require the reset to happen. The case records the
+warnings of its call and counts a ``UserWarning`` naming the key as ``one line``.
+
 The table this prints is the one in ``docs/benchmarks.md`` ("Bad inputs"); the goal is 0
 tracebacks and 0 accepted.
 """
@@ -31,6 +37,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -38,6 +45,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 OUTCOMES: tuple[str, ...] = ("one line", "traceback", "accepted")
+
+
+class ExpectedWarning(ValueError):
+    """A case's expected warning, raised so that it counts as ``one line`` (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -111,6 +122,7 @@ def _agents(label: str, command: str) -> Case:
 
 def command_cases() -> list[Case]:
     """Bad command lines of ``cilia-envs`` and of the ``agents/`` scripts."""
+    fig4 = "fig4_isotropic"  # a figure that exists, so that the option is what is refused
     cli = [
         _cli("no subcommand"),
         _cli("unknown subcommand", "simulate"),
@@ -126,7 +138,7 @@ def command_cases() -> list[Case]:
         _cli("stats: negative dt", "stats", "--dt", "-0.01"),
         _cli("stats: dt larger than the run", "stats", "--dt", "1e6", "--duration", "10"),
         _cli("stats: unknown scheme", "stats", "--scheme", "rk4"),
-        _cli("stats: transient longer than run", "stats", "--transient", "1e9"),
+        _cli("stats: negative transient", "stats", "--transient", "-5"),
         _cli("stats: zero systems", "stats", "--systems", "0"),
         _cli("stats: non-integer systems", "stats", "--systems", "two"),
         _cli("stats: unknown design", "stats", "--design", "triangle"),
@@ -152,14 +164,14 @@ def command_cases() -> list[Case]:
         _cli("sweep: zero workers", "sweep", "docs/sweeps/example.yaml", "--workers", "0"),
         _cli("figure: unknown name", "figure", "fig99"),
         _cli("figure: no name", "figure"),
-        _cli("figure: --from-json missing", "figure", "fig4", "--from-json", "{tmp}/no.json"),
-        _cli("figure: --from-json not JSON", "figure", "fig4", "--from-json", "README.md"),
-        _cli("figure: --out is a file", "figure", "fig4", "--smoke", "--out", "README.md"),
-        _cli("figure: --experiments missing", "figure", "fig4", "--experiments", "{tmp}/e"),
+        _cli("figure: --from-json missing", "figure", fig4, "--from-json", "{tmp}/no.json"),
+        _cli("figure: --from-json not JSON", "figure", fig4, "--from-json", "README.md"),
+        _cli("figure: --out is a file", "figure", fig4, "--smoke", "--out", "README.md"),
+        _cli("figure: --experiments missing", "figure", fig4, "--experiments", "{tmp}/e"),
         _cli("cilium: negative Gamma", "cilium", "--gamma", "-1"),
         _cli("cilium: NaN Gamma", "cilium", "--gamma", "nan"),
         _cli("cilium: zero duration", "cilium", "--duration", "0"),
-        _cli("cilium: negative dt", "cilium", "--dt", "-1e-4"),
+        _cli("cilium: negative dt", "cilium", "--dt=-1e-4"),  # argparse: -1e-4 is no number
         _cli("cilium: unknown method", "cilium", "--method", "euler"),
         _cli("cilium: unknown field", "cilium", "--set", "colour=3"),
         _cli("cilium: --set without =", "cilium", "--set", "length"),
@@ -245,6 +257,21 @@ def api_cases() -> list[Case]:
     def swarm(**kwargs: object) -> Callable[[], object]:
         return lambda: parallel_env(**kwargs).reset(seed=0)
 
+    def swarm_reset_warns(options: dict) -> Callable[[], object]:
+        """swarm_v0's reset warns of an unknown option instead of raising (module docstring)."""
+
+        def go() -> object:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                result = parallel_env().reset(seed=0, options=options)
+            warned = [w for w in caught if issubclass(w.category, UserWarning)]
+            naming = [w for w in warned if any(str(key) in str(w.message) for key in options)]
+            for warning in naming or warned:  # the one naming the key, else any other
+                raise ExpectedWarning(f"UserWarning: {warning.message}")
+            return result
+
+        return go
+
     w2, w1, cil = "CiliaWalker2D-v0", "CiliaWalker1D-v0", "CiliaSingleCilium-v0"
     plate = "CiliaSwarm-v0"
     cases = [
@@ -286,12 +313,7 @@ def api_cases() -> list[Case]:
         _api("vector: num_envs 2.5", "num_envs", vec(2.5)),
         _api("swarm_v0: n_walkers 0", "n_walkers", swarm(n_walkers=0)),
         _api("swarm_v0: unknown task", "task", swarm(task="fly")),
-        Case(
-            "api",
-            "swarm_v0: unknown reset option",
-            call=lambda: parallel_env().reset(seed=0, options={"colour": 1}),
-            names="colour",
-        ),
+        _api("swarm_v0: unknown reset option", "colour", swarm_reset_warns({"colour": 1})),
     ]
     return cases
 

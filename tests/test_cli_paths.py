@@ -103,7 +103,7 @@ def test_accuracy_checkpoint_is_checked_as_an_output_folder(tmp_path):
 @pytest.mark.parametrize("argv", [["demo"], ["accuracy", "track", "--smoke"]])
 def test_an_unwritable_out_is_one_line(tmp_path, monkeypatch, capsys, argv):
     """``os.access`` says no (as it does for a non-root user in a read-only folder)."""
-    import cilia_envs.cli._paths as paths
+    import cilia_envs.cli.paths as paths
 
     real = os.access
 
@@ -130,6 +130,43 @@ def test_a_read_only_folder_is_one_line_for_a_real_user(tmp_path):
     finally:
         locked.chmod(0o755)
     assert_one_line_error(res, "demo", "permission denied, this user cannot write in locked")
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="no /proc file system")
+@pytest.mark.parametrize("command", sorted(OUT_COMMANDS))
+def test_an_out_the_file_system_refuses_is_one_line_even_for_root(tmp_path, command):
+    """/proc takes no new folder, whatever its permission bits and ``os.access`` say."""
+    (tmp_path / "tiny.yaml").write_text(SWEEP)
+    res = cli(*OUT_COMMANDS[command], "--out", "/proc/cilia", cwd=tmp_path)
+    assert_one_line_error(
+        res, command, "--out /proc/cilia: cannot be made: /proc refuses a new folder"
+    )
+    assert res.stdout == ""  # refused before the run
+
+
+def test_the_write_probe_leaves_nothing_and_names_what_the_os_says(tmp_path, monkeypatch):
+    import errno
+    import tempfile
+
+    from cilia_envs.cli.paths import check_output_folder
+
+    check_output_folder(tmp_path / "new" / "deeper", "--out")
+    check_output_folder(tmp_path, "--out")
+    assert list(tmp_path.iterdir()) == []  # the probe folders are gone again
+
+    def refuse(code):
+        def mkdtemp(*args, **kwargs):
+            raise OSError(code, os.strerror(code))
+
+        return mkdtemp
+
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse(errno.ENOENT))
+    with pytest.raises(ValueError, match=r"refuses a new folder \(its file system allows none"):
+        check_output_folder(tmp_path / "new", "--out")
+    monkeypatch.setattr(tempfile, "mkdtemp", refuse(errno.EACCES))
+    denied = r"^--checkpoint \S+: cannot write in it \(permission denied\)$"
+    with pytest.raises(ValueError, match=denied):
+        check_output_folder(tmp_path, "--checkpoint")
 
 
 def test_stats_too_large_for_the_memory_is_refused_before_allocating(tmp_path):

@@ -50,7 +50,8 @@ class StudySize:
     """How big a study is.
 
     Attributes:
-        dts: the ladder, coarse to fine (scene units: ``l0 / V0``, or s for the cilium).
+        dts: the ladder, coarse to fine, at least two steps (scene units: ``l0 / V0``, or s
+            for the cilium).
         systems: independent groups per step (>= 2, for a standard error).
         duration: simulated time per group after the transient.
     """
@@ -64,6 +65,11 @@ class StudySize:
             raise ValueError(f"dts must be finite steps > 0, got {self.dts!r}")
         if any(b >= a for a, b in zip(self.dts, self.dts[1:], strict=False)):
             raise ValueError(f"dts must decrease strictly (coarse to fine), got {self.dts!r}")
+        if len(self.dts) < 2:  # one step would be its own reference: a bias of 0, always
+            raise ValueError(
+                "dts must hold at least two steps, coarse to fine (the bias of each is measured "
+                f"against the finest), got {self.dts!r}"
+            )
         if not isinstance(self.systems, int) or self.systems < 2:
             raise ValueError(f"systems must be an integer >= 2, got {self.systems!r}")
         if not (math.isfinite(self.duration) and self.duration > 0):

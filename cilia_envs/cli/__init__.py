@@ -11,7 +11,7 @@ Errors: a ``ValueError``, :class:`~cilia_envs.errors.SimulationDiverged` or
 stderr and exit status 2; ``--debug`` shows the traceback instead. Subcommands turn what goes
 wrong with the paths they are given (a missing file, an output folder that is a file or not
 writable, a file that is not JSON) into such a ``ValueError`` before any simulation starts
-(:mod:`cilia_envs.cli._paths`).
+(:mod:`cilia_envs.cli.paths`).
 
 Ctrl-C (``KeyboardInterrupt``) ends any subcommand with one line on stderr, ``cilia-envs
 COMMAND: interrupted`` and what the interrupt says (``stats``: how much was simulated; it

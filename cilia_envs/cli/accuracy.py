@@ -23,7 +23,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("scene", choices=SCENES, help="the scene to study")
     parser.add_argument("--smoke", action="store_true", help="a seconds-long size (tests)")
     parser.add_argument(
-        "--dts", type=float, nargs="+", default=None, help="steps, coarse to fine (override)"
+        "--dts",
+        type=float,
+        nargs="+",
+        default=None,
+        help="steps, coarse to fine, at least two (override)",
     )
     parser.add_argument("--systems", type=int, default=None, help="independent systems per step")
     parser.add_argument("--duration", type=float, default=None, help="simulated time per system")
@@ -53,11 +57,13 @@ def run(args: argparse.Namespace) -> int:
 
     Raises:
         ValueError: before any run, if ``--out`` or ``--checkpoint`` is not (and cannot be
-            created as) a folder this user can write in.
+            created as) a folder this user can write in, or ``--dts`` (at least two steps,
+            coarse to fine), ``--systems`` or ``--duration`` is refused by
+            :class:`~cilia_envs.accuracy.study.StudySize`.
     """
     from dataclasses import replace
 
-    from cilia_envs.cli._paths import check_output_folder
+    from cilia_envs.cli.paths import check_output_folder
 
     for option, folder in (("--out", args.out), ("--checkpoint", args.checkpoint)):
         if folder is not None:
@@ -76,7 +82,16 @@ def run(args: argparse.Namespace) -> int:
         "systems": args.systems,
         "duration": args.duration,
     }
-    size = replace(size, **{k: v for k, v in changes.items() if v is not None})
+    given = {k: v for k, v in changes.items() if v is not None}
+    try:
+        size = replace(size, **given)
+    except ValueError as exc:  # StudySize's message starts with the field's name
+        field = str(exc).split(" ", 1)[0]
+        if field not in given:
+            raise
+        value = given[field]
+        shown = " ".join(f"{v:g}" for v in value) if isinstance(value, tuple) else f"{value:g}"
+        raise ValueError(f"--{field} {shown}: {exc}") from exc
     result = run_study(
         args.scene,
         size,

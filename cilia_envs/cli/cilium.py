@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 
-from cilia_envs.cli._cilium_options import add_cilium_options
+from cilia_envs.cli._cilium_options import add_cilium_options, with_overrides
 
 #: One-line summary for ``cilia-envs --help``.
 HELP = "simulate a single vibrated cilium (SI section 2) and report its regime"
@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from cilia_envs.physics.cilium.regimes import analyse
     from cilia_envs.physics.cilium.stability import check_stability
 
-    p = CiliumParams.readings()[args.reading].with_overrides(args.overrides)
+    p = with_overrides(CiliumParams.readings()[args.reading], args.overrides)
     dt = DEFAULT_DT if args.dt is None else args.dt
     record_dt = 1.0 / (10.0 * p.frequency)  # simulate's default: ten samples per plate period
     if not (math.isfinite(dt) and 0 < dt <= record_dt):

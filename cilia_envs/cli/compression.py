@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from cilia_envs.cli._cilium_options import add_cilium_options
+from cilia_envs.cli._cilium_options import add_cilium_options, with_overrides
 
 #: One-line summary for ``cilia-envs --help``.
 HELP = "quasi-static compression of the x5 cilium (Fig S3B): peak force and displacement"
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from cilia_envs.physics.cilium import CiliumParams
     from cilia_envs.physics.cilium.compression import CompressionTest, run_compression
 
-    p = CiliumParams().with_overrides(args.overrides)
+    p = with_overrides(CiliumParams(), args.overrides)
     test = CompressionTest(scale=args.scale, compression=args.compression, n_points=args.points)
     res = run_compression(p, test)
     force, disp = res.peak

@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         ValueError: before simulating, if ``--out`` is not (and cannot be created as) a
             folder this user can write in, or the run's records would not fit in memory.
     """
-    from cilia_envs.cli._paths import check_output_folder
+    from cilia_envs.cli.paths import check_output_folder
 
     check_output_folder(args.out, "--out")  # before the heavy imports and the run
     from cilia_envs.analysis.modes import classify_2d

@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from cilia_envs.cli._paths import check_output_folder, read_json
+    from cilia_envs.cli.paths import check_output_folder, read_json
     from cilia_envs.figures import default_out_dir, discover, get_figure, replot, report, run_figure
 
     if args.list:

@@ -60,7 +60,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``stats`` subcommand: one option per :class:`~cilia_envs.stats.SceneConfig` field."""
     from cilia_envs.stats import SCENES, SceneConfig
 
-    parser = subparsers.add_parser("stats", help=HELP, description=plain_text(__doc__))
+    # a short usage line: argparse's own lists every option (16 lines above a refused value)
+    parser = subparsers.add_parser(
+        "stats", help=HELP, description=plain_text(__doc__), usage="%(prog)s [options]"
+    )
     for field in fields(SceneConfig):
         parser.add_argument(
             "--" + field.name.replace("_", "-"),
@@ -83,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the scene and print the statistics, with the provenance of its configuration.
 
     Raises:
-        ValueError: before anything runs, for a ``--dt`` the scene cannot run, or a run whose
+        ValueError: before anything runs, for a ``--dt`` the scene cannot run, a
+            ``--transient`` not shorter than ``--duration``, or a run whose
             records would take more than half of this machine's physical memory
             (:func:`cilia_envs.stats.check_memory`, naming ``--duration`` and the limit).
         SceneInterrupted: on Ctrl-C during the simulation, after the statistics of the part

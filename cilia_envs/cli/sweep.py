@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         OutputLocked: if another sweep is writing to the output folder (its PID and start
             time in the message).
     """
-    from cilia_envs.cli._paths import check_output_folder, os_error_reason
+    from cilia_envs.cli.paths import check_output_folder, os_error_reason
     from cilia_envs.sweep import SweepConfig, SweepInterrupted, run_sweep
 
     try:

@@ -129,11 +129,21 @@ def test_sizes_and_schemes_are_validated():
     with pytest.raises(ValueError, match="decrease strictly"):
         StudySize((0.01, 0.02), 2, 1.0)
     with pytest.raises(ValueError, match="systems must be an integer >= 2"):
-        StudySize((0.01,), 1, 1.0)
+        StudySize((0.02, 0.01), 1, 1.0)
     with pytest.raises(ValueError, match="schemes must be among"):
-        run_study(OrnsteinUhlenbeck(), StudySize((0.1,), 2, 1.0), schemes=["rk4"])
+        run_study(OrnsteinUhlenbeck(), StudySize((0.2, 0.1), 2, 1.0), schemes=["rk4"])
     with pytest.raises(ValueError, match="size must be"):
         run_study(OrnsteinUhlenbeck(), "smoke")
+
+
+@pytest.mark.parametrize("dts", [(0.01,), (0.01, 0.01), ()])
+def test_a_ladder_needs_two_distinct_steps(dts):
+    # one step would be its own reference: every bias 0, whatever the scheme's error
+    with pytest.raises(ValueError, match=r"^dts must (hold at least two|decrease strictly|be)"):
+        StudySize(dts, 2, 1.0)
+    if len(dts) == 1:
+        with pytest.raises(ValueError, match="at least two steps, coarse to fine"):
+            StudySize(dts, 2, 1.0)
 
 
 def test_the_study_cites_the_version_commit_and_a_fingerprint_of_its_configuration():

@@ -69,3 +69,28 @@ def test_a_bad_scheme_is_a_one_line_error(capsys):
     with pytest.raises(SystemExit):
         main(["accuracy", "track", "--smoke", "--schemes", "rk4"])
     assert "schemes must be among" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--dts", "0.01"], "--dts 0.01: dts must hold at least two steps, coarse to fine"),
+        (["--dts", "0.01", "0.02"], "--dts 0.01 0.02: dts must decrease strictly"),
+        (["--systems", "1"], "--systems 1: systems must be an integer >= 2, got 1"),
+    ],
+)
+def test_a_bad_size_is_one_line_naming_the_option_before_any_run(
+    monkeypatch, capsys, argv, expected
+):
+    import cilia_envs.accuracy.study as study
+
+    def never(*args, **kwargs):
+        raise AssertionError("ran a refused study")
+
+    monkeypatch.setattr(study, "run_study", never)
+    with pytest.raises(SystemExit) as info:
+        main(["accuracy", "track", "--smoke", *argv])
+    err = capsys.readouterr().err
+    assert info.value.code == 2
+    assert err.count("\n") == 1, err
+    assert err.startswith(f"cilia-envs accuracy: error: {expected}")

@@ -65,7 +65,10 @@ def test_cilium_text_output(capsys: pytest.CaptureFixture[str]) -> None:
     ("argv", "message"),
     [
         (["--set", "k_N=-1"], "k_N must be a finite number > 0, got -1.0"),
-        (["--set", "kN=1"], "an assignment must be FIELD=VALUE"),
+        (["--set", "kN=1"], "--set kN=1: an assignment must be FIELD=VALUE"),
+        (["--set", "length=long"], "--set length=long: length must be a number, got 'long'"),
+        (["--set", "n_nodes=3.5"], "--set n_nodes=3.5: n_nodes must be an integer, got '3.5'"),
+        (["--set", "length=0.01", "--set", "k_N=x"], "error: --set k_N=x: k_N must be a number"),
         (["--gamma", "-2"], "gamma must be finite and >= 0, got -2.0"),
         (["--duration", "0"], "duration must be a finite number > 0, got 0.0"),
     ],

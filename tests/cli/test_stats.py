@@ -1,5 +1,6 @@
 import io
 import json
+import math
 import re
 import signal
 import subprocess
@@ -144,6 +145,67 @@ def test_bad_options_are_reported(capsys):
         scene_statistics(nosie=0.1)
     with pytest.raises(ValueError, match="duration"):
         SceneConfig(duration=0.0)
+
+
+def _refused_before_simulating(monkeypatch, capsys, argv: list[str]) -> str:
+    """The one line ``main(argv)`` ends in; asserts exit 2 and that nothing was simulated."""
+    import cilia_envs.stats
+
+    def never(*args, **kwargs):
+        raise AssertionError("simulated a refused scene")
+
+    monkeypatch.setattr(cilia_envs.stats, "scene_statistics", never)
+    monkeypatch.setattr(cilia_envs.stats, "simulate", never)
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    err = capsys.readouterr().err
+    assert info.value.code == 2
+    assert err.count("\n") == 1, err
+    assert err.startswith("cilia-envs stats: error: ")
+    return err
+
+
+def test_a_negative_transient_is_refused_before_simulating(monkeypatch, capsys):
+    err = _refused_before_simulating(monkeypatch, capsys, ["stats", "--transient", "-5"])
+    assert "transient must be a finite number >= 0, got -5.0" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--track-length", "-10"], "track_length must be a finite number > 0, got -10.0"),
+        (["--scene", "track", "--track-length", "0"], "track_length must be a finite number > 0"),
+        (["--scene", "track", "--arena-radius", "-1"], "arena_radius must be a finite number > 0"),
+    ],
+)
+def test_a_length_that_is_not_positive_is_refused_whatever_the_scene(
+    monkeypatch, capsys, argv, expected
+):
+    assert expected in _refused_before_simulating(monkeypatch, capsys, ["stats", *argv])
+
+
+def test_scene_config_refuses_lengths_that_are_not_positive():
+    for name in ("track_length", "arena_radius"):
+        for value in (-10.0, 0.0, math.nan):
+            with pytest.raises(ValueError, match=f"{name} must be a finite number > 0"):
+                SceneConfig(**{name: value})
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--scene", "cube"], "argument --scene: invalid choice: 'cube'"),
+        (["--systems", "two"], "argument --systems: invalid int value: 'two'"),
+    ],
+)
+def test_a_refused_option_value_has_a_short_usage_above_its_line(capsys, argv, expected):
+    # argparse's own usage lists every field's option: 14 lines above the one that matters
+    with pytest.raises(SystemExit) as info:
+        main(["stats", *argv])
+    usage, line = capsys.readouterr().err.splitlines()
+    assert info.value.code == 2
+    assert usage == "usage: cilia-envs stats [options]"
+    assert line.startswith(f"cilia-envs stats: error: {expected}")
 
 
 # --- several walkers per arena ----------------------------------------------------------------
@@ -381,7 +443,8 @@ def test_the_bar_is_on_by_default_on_a_terminal_and_off_for_json_to_a_pipe(
 def test_stats_json_cites_the_version_commit_and_a_fingerprint_of_the_scene(capsys):
     from cilia_envs.run_info import provenance
 
-    argv = ["stats", "--scene", "track", "--design", "square5", "--duration", "20", "--json"]
+    argv = ["stats", "--scene", "track", "--design", "square5", "--duration", "20"]
+    argv += ["--transient", "10", "--json"]  # the transient must be shorter than the run
     outputs = []
     for noise in ("0.2", "0.3"):
         assert main([*argv, "--noise", noise]) == 0

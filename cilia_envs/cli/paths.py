@@ -3,16 +3,22 @@
 Every subcommand that reads or writes files checks its paths with these helpers before any
 simulation starts, and each problem becomes a ``ValueError`` whose message names the option,
 the path and what is wrong with it; :func:`cilia_envs.cli.main` prints it as one line and exits
-with status 2 (``--debug`` shows the traceback).
+with status 2 (``--debug`` shows the traceback). The scripts of ``agents/`` use the same checks
+(``agents/script_errors.py``), so this module is public; it imports nothing beyond the standard
+library.
 """
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
+
+__all__ = ["check_output_folder", "os_error_reason", "read_json"]
 
 #: What an ``OSError``'s errno means for a path a user gave (other errnos: the OS's words).
 _REASONS = {
@@ -42,9 +48,11 @@ def _nearest_existing(path: Path) -> Path:
 def check_output_folder(path: Path, option: str = "--out") -> None:
     """Check that ``path`` is, or can be created as, a folder this process can write in.
 
-    Nothing is created: the nearest existing ancestor of ``path`` (``path`` itself if it exists)
-    must be a folder, searchable and writable by this user (``os.access``; root passes) and not
-    on a read-only file system.
+    Nothing is left behind: the nearest existing ancestor of ``path`` (``path`` itself if it
+    exists) must be a folder, searchable and writable by this user (``os.access``; root passes)
+    and not on a read-only file system, and it must take a new folder: one is made in it and
+    removed again (some file systems, ``/proc``, refuse one whatever the permission bits and
+    ``os.access`` say, even to root).
 
     Args:
         path: the output folder.
@@ -52,8 +60,8 @@ def check_output_folder(path: Path, option: str = "--out") -> None:
 
     Raises:
         ValueError: one line, ``"<option> <path>: <what is wrong>"``: a file (or a broken
-            link) stands where a folder is needed, a folder is not writable, or the file
-            system is read-only.
+            link) stands where a folder is needed, a folder is not writable, the file
+            system is read-only, or it refuses a new folder (``"cannot be made"``).
     """
     existing = _nearest_existing(path)
     where = f"{option} {path}"
@@ -72,6 +80,17 @@ def check_output_folder(path: Path, option: str = "--out") -> None:
         raise ValueError(f"{where}: {here} is on a read-only file system")
     if not os.access(existing, with_write):
         raise ValueError(f"{where}: permission denied, this user cannot write in {existing}")
+    try:
+        probe = tempfile.mkdtemp(prefix=".cilia-envs-probe-", dir=existing)
+    except OSError as exc:
+        # ENOENT for a folder that exists: its file system allows no new entry there (/proc)
+        why = "its file system allows none" if exc.errno == errno.ENOENT else os_error_reason(exc)
+        if existing == path:
+            raise ValueError(f"{where}: cannot write in it ({why})") from exc
+        refused = f"{where}: cannot be made: {existing} refuses a new folder ({why})"
+        raise ValueError(refused) from exc
+    with contextlib.suppress(OSError):
+        os.rmdir(probe)
 
 
 def read_json(path: Path, option: str) -> Any:
