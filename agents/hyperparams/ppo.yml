@@ -57,21 +57,29 @@ CiliaWalker1D-v0:
     net_arch: [64, 64]
     log_std_init: -1.0
 
-# Single cilium, shuttle with a 2 s dwell (Gamma only). 2000 physics steps per control step make
-# the env ~100x costlier than the walkers', hence fewer sub-envs and steps; an interval is 25 ms,
-# a crossing ~4 s = 160 steps, hence gamma = 0.995.
+# Single cilium, shuttle with a 2 s dwell (Gamma only), learned from scratch with the 2D recipe:
+# six Gamma levels (stop, the trap 1, 1.5, the rule's travel values 2.4 and 3, 4), each held for
+# 8 intervals of 25 ms (0.2 s decisions) inside one env call, rewarded by the mean of its
+# intervals; 125 decisions = the registered 25 s. gamma 0.99 per 0.2 s decision (a ~20 s
+# horizon: a crossing takes ~4 s, a dwell 2 s); ent_coef 0.01 keeps the levels explored. The
+# cilium's chain (2000 physics steps per interval) makes a decision ~50x a walker's, so 8e5
+# decisions (6.4e6 intervals) take 19-38 min on this 2-core machine (quiet to loaded); 0.1 s
+# decisions and 4e5 of them left every seed short of the rule (docs/agents.md).
 CiliaSingleCilium-v0:
   n_envs: 16
-  n_timesteps: !!float 4e5
+  n_timesteps: !!float 8e5
   policy: 'MlpPolicy'
-  n_steps: 256
+  env_kwargs:
+    gamma_levels: [0.0, 1.0, 1.5, 2.4, 3.0, 4.0]
+    decision_steps: 8
+    max_episode_steps: 125
+  n_steps: 128
   batch_size: 512
   n_epochs: 5
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: !!float 3e-4
-  ent_coef: 0.0
+  ent_coef: 0.01
   clip_range: 0.2
   policy_kwargs:
     net_arch: [64, 64]
-    log_std_init: -1.0
