@@ -67,7 +67,13 @@ class Case:
 
 
 def _run_command(case: Case, scratch: Path) -> tuple[str, str]:
-    """Run a command case; return its outcome and the first line of its stderr."""
+    """Run a command case; return its outcome and its error line (``{tmp}`` for ``scratch``)."""
+    outcome, message = _classify_command(case, scratch)
+    return outcome, message.replace(str(scratch), "{tmp}")
+
+
+def _classify_command(case: Case, scratch: Path) -> tuple[str, str]:
+    """Run a command case in ``scratch``; return its outcome and the line that says why."""
     argv = [arg.replace("{tmp}", str(scratch)) for arg in case.argv]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     try:

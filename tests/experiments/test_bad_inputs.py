@@ -29,6 +29,14 @@ def test_a_command_is_accepted_a_traceback_or_one_line(tmp_path, code, outcome):
     assert bad._run_command(_command(code), tmp_path)[0] == outcome
 
 
+def test_the_scratch_folder_is_reported_as_tmp(tmp_path):
+    code = (
+        "import sys; sys.stderr.write('p: error: ' + sys.argv[1] + ' is missing\\n'); sys.exit(2)"
+    )
+    case = bad.Case("cli", "synthetic", argv=("-c", code, "{tmp}/x"))
+    assert bad._run_command(case, tmp_path) == ("one line", "p: error: {tmp}/x is missing")
+
+
 def test_the_error_line_is_reported_below_argparses_usage(tmp_path):
     code = "import sys; sys.stderr.write('usage: p [-h]\\np: error: no --y\\n'); sys.exit(2)"
     assert bad._run_command(_command(code), tmp_path) == ("one line", "p: error: no --y")
