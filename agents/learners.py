@@ -38,10 +38,15 @@ def limit_threads(torch_threads: int | None = None, numba_threads: int = 1) -> N
     numba's parallel kernels wait for every worker thread at each call, so on a loaded shared
     machine a descheduled worker stalls the whole batch; the agents therefore default to one
     thread of each (``docs/agents.md``, ``docs/benchmarks.md``). ``numba_threads`` is capped
-    at numba's pool size; ``torch_threads=None`` leaves torch as it is.
+    at numba's pool size; ``torch_threads=None`` leaves torch as it is. numba's pool is
+    started with the package's wait policy first (:func:`cilia_envs.physics.threads.apply`):
+    setting the thread count starts it.
     """
     import numba
 
+    from cilia_envs.physics import threads
+
+    threads.apply()
     numba.set_num_threads(min(numba_threads, numba.config.NUMBA_NUM_THREADS))
     if torch_threads is None:
         return

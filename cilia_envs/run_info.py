@@ -48,6 +48,17 @@ def package_versions(packages: tuple[str, ...] = CORE_PACKAGES) -> dict[str, str
     return versions
 
 
+def _numba_threads(numba: Any) -> int:
+    """The thread count of numba, without starting its pool (which fixes the pool's wait policy).
+
+    The current count (:func:`numba.get_num_threads`) once the pool runs, else the pool's size.
+    """
+    from numba.np.ufunc import parallel
+
+    started = getattr(parallel, "_is_initialized", True)
+    return numba.get_num_threads() if started else numba.config.NUMBA_NUM_THREADS
+
+
 def machine() -> dict[str, Any]:
     """Platform, processor, CPU count, load average (1, 5, 15 min) and numba's threads."""
     import numba
@@ -57,7 +68,7 @@ def machine() -> dict[str, Any]:
         "processor": platform.processor() or platform.machine(),
         "cpus": os.cpu_count(),
         "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
-        "numba_threads": numba.get_num_threads(),
+        "numba_threads": _numba_threads(numba),
     }
 
 

@@ -23,15 +23,29 @@ medians over rounds of quantities measured side by side on this shared, noisy ma
 Writes ``bench_envs.json`` and ``bench_envs.csv`` (machine, versions, commit) to ``--out``.
 
     PYTHONPATH=. python experiments/bench_envs.py --out /tmp/bench
+
+``--threads`` runs only the threads comparison (issue 27 §3, :func:`run_threads`): the 2D
+walker's native vector env at B = 1, 16, 64, 256 with numba's threads under the package's
+policy (:mod:`cilia_envs.physics.threads`) against one thread (``NUMBA_NUM_THREADS=1``), and
+with ``--numba-default`` against numba's own defaults too (``CILIA_ENVS_THREADS=numba``),
+each in a process of its own, timed in the same rounds over a pipe.
+``--busy N`` keeps N busy loops running beside it for the duration (processes of NumPy matrix
+products on its BLAS threads, or with ``--busy-kind python`` empty Python loops; each in a
+session of its own like another user's job, at ``--busy-nice``; the measured process is never
+reniced). Writes ``bench_threads.json``.
+
+    PYTHONPATH=. python experiments/bench_envs.py --threads --numba-default --busy 2
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import os
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -202,7 +216,6 @@ def first_call_seconds(env_id: str, root: Path | None = None) -> dict[str, float
     first on ``PYTHONPATH``: ``python -c`` puts its working folder first on ``sys.path``);
     the installed package by default.
     """
-    import sys
     import tempfile
 
     code = _FIRST_CALL.format(env_id=env_id)
@@ -369,14 +382,275 @@ def summary(res: dict) -> list[str]:
     return lines
 
 
+# ----------------------------------------------------------------------------------------------
+# Threads: numba's threads against one thread, idle or beside busy cores (issue 27 §3)
+# ----------------------------------------------------------------------------------------------
+
+#: The env and batch sizes of the threads comparison.
+THREADS_ENV = "CiliaWalker2D-v0"
+THREADS_SIZES = (1, 16, 64, 256)
+#: Seconds between two timed runs of the threads comparison: threads that spin when out of
+#: work (numba's defaults: up to ``GOMP_SPINCOUNT`` = 300 000 iterations) stop before the next
+#: run starts, so they do not slow it down.
+PAUSE = 0.05
+#: The busy loops run beside the benchmark (``--busy``, ``--busy-kind``), one process per
+#: core: ``numpy``, 256 x 256 matrix products back to back (NumPy's BLAS runs them on its own
+#: threads, one per core, which wait for work by spinning a while, like the agents' torch in a
+#: training run), or ``python``, an empty loop (one core each).
+SPINS = {
+    "numpy": (
+        "import os, sys\nos.nice(int(sys.argv[1]))\nimport numpy as np\n"
+        "a = np.random.default_rng(0).random((256, 256))\nwhile True:\n    a @ a\n"
+    ),
+    "python": "import os, sys\nos.nice(int(sys.argv[1]))\nwhile True:\n    pass\n",
+}
+
+
+@contextlib.contextmanager
+def busy_cores(n: int, nice: int = 0, kind: str = "numpy"):
+    """``n`` busy loops (:data:`SPINS` ``[kind]``) for the duration of the block, a process each.
+
+    Each starts in a session of its own (``start_new_session``): the kernel's autogroups then
+    schedule it as another user's job, not as a part of this one; ``nice`` renices the loops
+    only (within their own group). Killed when the block ends, however it ends.
+    """
+    code = SPINS[kind]
+    procs = [
+        subprocess.Popen([sys.executable, "-c", code, str(nice)], start_new_session=True)
+        for _ in range(n)
+    ]
+    try:
+        if procs:
+            time.sleep(1.0)  # let them start and take their cores
+        yield procs
+    finally:
+        for proc in procs:
+            proc.kill()
+        for proc in procs:
+            proc.wait()
+
+
+#: The variants of the threads comparison: the environment variables each one's process
+#: runs with, over this process's (None: removed).
+THREAD_VARIANTS: dict[str, dict[str, str | None]] = {
+    # what `import cilia_envs` gives in this environment: the package's threading policy
+    "default threads": {},
+    "one thread": {"NUMBA_NUM_THREADS": "1"},
+    # numba's own defaults (GNU OpenMP spinning before it sleeps), as before the policy
+    "numba default": {
+        "CILIA_ENVS_THREADS": "numba",
+        **{name: None for name in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "KMP_BLOCKTIME")},
+    },
+}
+
+
+class EnvServer:
+    """A process stepping the native vector env at each B, timed on request, over a pipe.
+
+    Started with this process's environment changed by ``overrides`` (a variable set to None
+    is removed) and the package this process imported first on its path, it builds the env at
+    each B and steps it twice, then, for each request, times ``k`` steps and sends back the
+    seconds. Every variant of the threads comparison runs in one of these, so none of them
+    shares a process (numba's thread pool, the interpreter) with another or with the
+    benchmark, which waits, asleep, while a server runs.
+    """
+
+    def __init__(self, env_id: str, sizes: tuple[int, ...], overrides: dict[str, str | None]):
+        env = dict(os.environ)
+        for name, value in overrides.items():
+            if value is None:
+                env.pop(name, None)
+            else:
+                env[name] = value
+        root = str(Path(cilia_envs.__file__).resolve().parents[1])
+        env["PYTHONPATH"] = os.pathsep.join([root, env.get("PYTHONPATH", "")])
+        args = [sys.executable, __file__, "--serve", env_id, *map(str, sizes)]
+        self.proc = subprocess.Popen(
+            args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True
+        )
+        self.info = json.loads(self._readline())
+
+    def _readline(self) -> str:
+        line = self.proc.stdout.readline()
+        if not line:
+            raise RuntimeError("an env server of the threads comparison ended")
+        return line
+
+    def seconds(self, num_envs: int, k: int) -> float:
+        """Seconds of ``k`` steps at ``num_envs``, measured in the server."""
+        self.proc.stdin.write(f"{num_envs} {k}\n")
+        self.proc.stdin.flush()
+        return float(self._readline())
+
+    def close(self) -> None:
+        """End the server (its stdin closes, its loop ends)."""
+        with contextlib.suppress(OSError):
+            self.proc.stdin.close()
+        self.proc.wait(timeout=30)
+        self.proc.stdout.close()
+
+
+def serve(env_id: str, sizes: list[int]) -> None:
+    """The loop of an :class:`EnvServer`'s process (``--serve``)."""
+    import numba
+
+    from cilia_envs.physics import threads
+
+    runners = {b: vector_runner(env_id, b) for b in sizes}
+    for run in runners.values():
+        run(2)
+    info = {
+        "layer": numba.threading_layer(),
+        "threads": numba.get_num_threads(),
+        "policy": threads.state(),
+        "pid": os.getpid(),
+    }
+    print(json.dumps(info), flush=True)
+    for line in sys.stdin:
+        b, k = map(int, line.split())
+        start = time.perf_counter()
+        runners[b](k)
+        print(time.perf_counter() - start, flush=True)
+
+
+def run_threads(
+    n: int,
+    repeats: int,
+    sizes: tuple[int, ...] = THREADS_SIZES,
+    env_id: str = THREADS_ENV,
+    numba_default: bool = False,
+    busy: int = 0,
+    busy_nice: int = 0,
+    busy_kind: str = "numpy",
+) -> dict:
+    """Env-steps/s of the native vector env: default threads, one thread (numba's defaults).
+
+    Each variant of :data:`THREAD_VARIANTS` ("numba default" only with ``numba_default``)
+    steps in a process of its own (:class:`EnvServer`). ``n`` env steps per timed run
+    (``max(n // B, 20)`` calls); ``repeats`` interleaved rounds, each timing every variant at
+    every B once, in turn (each round starting one run later, :data:`PAUSE` between runs), after
+    one warm-up each. ``busy``, ``busy_nice``, ``busy_kind``: loops beside it
+    (:func:`busy_cores`). The load average is read before the loops start and after the
+    rounds. Rows: ``what`` (the variant), ``B``, ``seconds`` per env step in each round,
+    ``rate`` (env-steps/s, from the median).
+    """
+    names = [v for v in THREAD_VARIANTS if numba_default or v != "numba default"]
+    servers: dict[str, EnvServer] = {}
+    try:
+        for name in names:
+            servers[name] = EnvServer(env_id, sizes, THREAD_VARIANTS[name])
+        runs = [(name, b, max(n // b, 20)) for b in sizes for name in names]
+        load_before = list(os.getloadavg())
+        seconds: dict[tuple[str, int], list[float]] = {(name, b): [] for name, b, _ in runs}
+        with busy_cores(busy, busy_nice, busy_kind):
+            for name, b, k in runs:
+                servers[name].seconds(b, max(k // 10, 2))
+            for r in range(repeats):
+                # each round starts one run later (no run always follows the same one)
+                for name, b, k in runs[r % len(runs) :] + runs[: r % len(runs)]:
+                    time.sleep(PAUSE)
+                    seconds[(name, b)].append(servers[name].seconds(b, k) / k / b)
+        load_after = list(os.getloadavg())
+    finally:
+        for server in servers.values():
+            server.close()
+    rows = [
+        {"what": what, "B": b, "seconds": secs, "rate": float(1.0 / np.median(secs))}
+        for (what, b), secs in seconds.items()
+    ]
+    return {
+        "env": env_id,
+        "commit": git_commit(short=True),
+        "cpus": os.cpu_count(),
+        "affinity": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "variants": {name: servers[name].info for name in names},
+        "busy": busy,
+        "busy_nice": busy_nice,
+        "busy_kind": busy_kind,
+        "load_before": load_before,
+        "load_after": load_after,
+        "repeats": repeats,
+        "rows": rows,
+    }
+
+
+def _describe(info: dict) -> str:
+    policy = info.get("policy") or {}
+    if policy.get("applied"):
+        how = f"policy {policy.get('wait_policy')}"
+    else:
+        how = f"policy not applied: {policy.get('reason', 'no threaded kernel')}"
+    return f"layer {info['layer']}, {info['threads']} threads, {how}"
+
+
+def threads_summary(res: dict) -> list[str]:
+    """One line per B: rates and the per-round ratios' medians against one thread."""
+    secs = {(r["what"], r["B"]): np.asarray(r["seconds"]) for r in res["rows"]}
+    lines = [
+        f"{res['env']}, native vector env, zero actions; {res['cpus']} cpus "
+        f"({res['affinity']} usable); every variant in a process of its own:"
+    ]
+    lines += [f"  {name}: {_describe(info)}" for name, info in res["variants"].items()]
+    lines.append(
+        f"busy loops beside it: {res['busy']} ({res['busy_kind']}, nice {res['busy_nice']}); "
+        f"load average {res['load_before'][0]:.2f} before them, "
+        f"{res['load_after'][0]:.2f} after the rounds"
+    )
+    has_numba = "numba default" in res["variants"]
+    head = f"{'B':>5} {'default':>10} {'one thread':>11} {'default/one':>12}"
+    if has_numba:
+        head += f" {'numba dflt':>11} {'numba/one':>10}"
+    lines.append(head + "   (env-steps/s; ratios: medians of per-round ratios)")
+    for b in sorted({b for _, b in secs}):
+        d, o = secs[("default threads", b)], secs[("one thread", b)]
+        line = f"{b:5d} {1 / np.median(d):10.0f} {1 / np.median(o):11.0f} {np.median(o / d):12.2f}"
+        if has_numba:
+            nd = secs[("numba default", b)]
+            line += f" {1 / np.median(nd):11.0f} {np.median(o / nd):10.2f}"
+        lines.append(line)
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("bench_out"))
     parser.add_argument("--steps", type=int, default=2000, help="env steps per timed run")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--smoke", action="store_true", help="tiny run for tests")
+    parser.add_argument(
+        "--threads", action="store_true", help="only the threads comparison (run_threads)"
+    )
+    parser.add_argument(
+        "--sizes", type=int, nargs="+", default=list(THREADS_SIZES), help="B of --threads"
+    )
+    parser.add_argument(
+        "--numba-default",
+        action="store_true",
+        help="--threads: also numba's own defaults, in a second process",
+    )
+    parser.add_argument("--busy", type=int, default=0, help="busy loops beside --threads")
+    parser.add_argument("--busy-nice", type=int, default=0, help="the busy loops' nice")
+    parser.add_argument("--busy-kind", choices=sorted(SPINS), default="numpy")
+    parser.add_argument("--serve", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.serve:
+        serve(args.serve[0], [int(b) for b in args.serve[1:]])
+        return
     steps, repeats = (50, 1) if args.smoke else (args.steps, args.repeats)
+    if args.threads:
+        res = run_threads(
+            steps,
+            repeats,
+            tuple(args.sizes),
+            numba_default=args.numba_default,
+            busy=args.busy,
+            busy_nice=args.busy_nice,
+            busy_kind=args.busy_kind,
+        )
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "bench_threads.json").write_text(json.dumps(res, indent=1))
+        print("\n".join(threads_summary(res)))
+        return
     res = run(steps, repeats, (1, 4) if args.smoke else (1, 16, 256), first_call=not args.smoke)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_envs.json").write_text(json.dumps(res, indent=1))

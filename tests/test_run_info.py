@@ -85,3 +85,20 @@ def test_provenance_cites_the_version_the_commit_and_the_fingerprint():
         "git_commit": run_info.git_commit(),
         "config_fingerprint": run_info.config_fingerprint({"x": 1}),
     }
+
+
+def test_machine_does_not_start_numbas_thread_pool():
+    """Starting the pool would fix its wait policy before the kernels could choose it."""
+    import subprocess
+    import sys
+
+    code = (
+        "from cilia_envs import run_info\n"
+        "from numba.np.ufunc import parallel\n"
+        "threads = run_info.machine()['numba_threads']\n"
+        "import numba\n"
+        "print(parallel._is_initialized, threads == numba.config.NUMBA_NUM_THREADS)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "True"]

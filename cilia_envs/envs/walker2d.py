@@ -220,7 +220,11 @@ class CiliaWalker2DEnv(CoreEnv):
     between two compiled calls that map the actions to the controls and compute the outputs,
     modes, rewards and observations (no per-sub-env Python for the built-in tasks and maps);
     autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
-    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
+    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``. From 4 sub-envs the
+    engine runs on numba's threads, which sleep when out of work
+    (:mod:`cilia_envs.physics.threads`): faster than one thread on idle cores, about as fast
+    beside busy ones; ``NUMBA_NUM_THREADS=1`` for one thread, the same bits either way
+    (``docs/benchmarks.md``, "Threads", has the figures).
 
     ## Saving and restoring
     ``get_state()`` (on ``env.unwrapped`` or the vector env) returns a picklable, versioned

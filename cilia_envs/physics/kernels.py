@@ -45,6 +45,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import register_jitable
 
+from cilia_envs.physics import threads
 from cilia_envs.physics.boundaries import ring_force, wca_pair
 from cilia_envs.physics.fastmath import sincos
 from cilia_envs.physics.rng import fill_standard_normal
@@ -584,7 +585,12 @@ def compiled_kernel(dim: int, scheme: str, units: int, parallel: bool) -> Callab
         units: ``POLAR``, ``BISTABLE`` or ``MIXED`` (:func:`unit_mix` of the design's kinds);
             a pure value with units of the other kind gives wrong results, so let
             :func:`unit_mix` choose it.
-        parallel: threads over systems (``prange``) when true.
+        parallel: threads over systems (``prange``) when true. The first threaded copy starts
+            numba's thread pool with the package's wait policy
+            (:func:`~cilia_envs.physics.threads.apply`: threads out of work sleep instead of
+            spinning, which stalled the threaded kernel beside other jobs); the systems are
+            split evenly over numba's threads, and every system's result is the same bits
+            serial, with one thread or with several.
     """
     if dim not in (1, 2):
         raise ValueError(f"dim must be 1 or 2, got {dim!r}")
@@ -597,6 +603,8 @@ def compiled_kernel(dim: int, scheme: str, units: int, parallel: bool) -> Callab
         name = helper.__name__
         fixed[name] = register_jitable(named_copy(helper, f"{name}_{suffix}", **fixed))
     impl = _advance_1d_impl if dim == 1 else _advance_2d_impl
+    if parallel:
+        threads.apply()  # before numba's pool starts: compiling or loading this copy starts it
     name = f"advance_{suffix}_{'parallel' if parallel else 'serial'}"
     return njit(cache=True, parallel=bool(parallel))(named_copy(impl, name, **fixed))
 

@@ -72,3 +72,24 @@ def test_baselines_are_scored_without_stable_baselines3_or_torch():
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == [DependencyNotInstalled.__name__, "[]"]
+
+
+def test_limit_threads_starts_numbas_pool_with_the_packages_wait_policy():
+    code = (
+        "import os; os.environ.pop('OMP_WAIT_POLICY', None)\n"
+        "from agents.learners import limit_threads\n"
+        "limit_threads(None, 1)\n"
+        "import numba; from cilia_envs.physics import threads\n"
+        "print(threads.state()['applied'], numba.get_num_threads())\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("CILIA_ENVS_THREADS", "GOMP_SPINCOUNT")}
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        env={**env, "PYTHONPATH": str(ROOT)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True", "1"]
