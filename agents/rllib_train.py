@@ -96,11 +96,8 @@ from agents.rllib_common import (
     write_run_files,
 )
 from agents.run_spec import HYPERPARAMS_DIR, RunSpec, load_hyperparams, parse_env_kwargs
-from cilia_envs import ENV_IDS as WALKER_ENV_IDS
-from cilia_envs import SWARM_ENV_IDS
+from cilia_envs import ENV_IDS  # the Gymnasium ids this script trains: all the package's
 
-#: The Gymnasium ids this script trains.
-ENV_IDS: tuple[str, ...] = (*WALKER_ENV_IDS, *SWARM_ENV_IDS)
 #: Where an env's default entry is looked for, in order.
 HYPERPARAM_FILES: tuple[Path, ...] = (
     HYPERPARAMS_DIR / "ppo.yml",

@@ -24,12 +24,11 @@ try:  # one source: pyproject.toml's version, as installed (docs/versioning.md)
 except PackageNotFoundError:  # a checkout on sys.path that was never installed
     __version__ = "0+unknown"
 
-#: Environment ids registered with Gymnasium by importing the package.
-ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0")
-#: Gymnasium ids of the swarm layer (``cilia_envs.swarm_plate``), registered alongside but kept
-#: out of :data:`ENV_IDS`: the suites that iterate ENV_IDS (saving and restoring, the fuzz and
-#: soak runs, the env benchmark) assume walker-env features this env does not have yet
-#: (``get_state``); its own tests are ``tests/test_swarm_plate.py``.
+#: Environment ids registered with Gymnasium by importing the package: every suite that
+#: iterates them (the checkers, saving and restoring, the fuzz and soak runs, the env
+#: benchmark) covers all four.
+ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0", "CiliaSwarm-v0")
+#: Gymnasium ids of the swarm layer (``cilia_envs.swarm_plate``; also in :data:`ENV_IDS`).
 SWARM_ENV_IDS = ("CiliaSwarm-v0",)
 
 register(

@@ -1,11 +1,9 @@
-"""Write the swarm layer's env pages from their docstrings.
+"""Write the ``swarm_v0`` section of ``docs/swarm.md`` from its docstring.
 
-* ``docs/envs/<id>.md`` for the swarm layer's Gymnasium envs (``cilia_envs.SWARM_ENV_IDS``):
-  the walker envs' generator (:mod:`build_env_pages`) does the work, with the same frame (150
-  steps at Gamma = 2.5 from ``init="aligned"``) and the same page layout;
-* the ``swarm_v0`` section of ``docs/swarm.md`` (between its ``SWARM_V0_BEGIN`` marker and the
-  ``SWARM_V0_END`` heading): the docstring of :class:`cilia_envs.swarm.SwarmParallelEnv`, its
-  frame (``figures/swarm_v0.png``) after the title line. Only the text is rewritten.
+The section lies between the page's ``SWARM_V0_BEGIN`` marker and the ``SWARM_V0_END``
+heading: the docstring of :class:`cilia_envs.swarm.SwarmParallelEnv`, its frame
+(``figures/swarm_v0.png``) after the title line. Only the text is rewritten. The Gymnasium
+envs' pages, CiliaSwarm-v0's included, are :mod:`build_env_pages`'.
 
 PYTHONPATH=. python docs/build_swarm_pages.py
 
@@ -17,9 +15,7 @@ from __future__ import annotations
 import inspect
 from pathlib import Path
 
-from build_env_pages import DOCS, build
-
-import cilia_envs
+from build_env_pages import DOCS
 
 SWARM_PAGE: Path = DOCS / "swarm.md"
 SWARM_V0_BEGIN = (
@@ -48,7 +44,5 @@ def swarm_page_text() -> str:
 
 
 if __name__ == "__main__":
-    for env_id in cilia_envs.SWARM_ENV_IDS:
-        print("wrote", build(env_id))
     SWARM_PAGE.write_text(swarm_page_text())
     print("wrote", SWARM_PAGE)

@@ -287,6 +287,9 @@ def cilium_no_physics_runner(env_id: str, num_envs: int) -> Runner:
 ENGINES = {"CiliaSingleCilium-v0": cilium_engine_runner}
 #: The bare-kernel runner of each id.
 KERNELS = {"CiliaSingleCilium-v0": cilium_kernel_runner}
+#: The envs measured against their engine: the walkers and the single cilium (the plate env,
+#: ``cilia_envs.SWARM_ENV_IDS``, is measured against its engine by ``bench_swarm.py``).
+BENCHED_IDS = tuple(e for e in cilia_envs.ENV_IDS if e not in cilia_envs.SWARM_ENV_IDS)
 #: The env step without its physics, where the kernel's cost depends on the state.
 NO_PHYSICS = {"CiliaSingleCilium-v0": cilium_no_physics_runner}
 
@@ -297,7 +300,7 @@ def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -
     ``first_call`` adds :func:`first_call_seconds` per env (a cold compilation each: ~1 min).
     """
     rows = []
-    for env_id in cilia_envs.ENV_IDS:
+    for env_id in BENCHED_IDS:
         engine = ENGINES.get(env_id, engine_runner)
         runners = {
             "gym.make": single_runner(env_id),
@@ -320,9 +323,7 @@ def run(n: int, repeats: int, sizes: tuple[int, ...], first_call: bool = True) -
                 rows.append({"what": name, "env": env_id, "B": b, "seconds": [x / b for x in secs]})
     for row in rows:
         row["rate"] = float(1.0 / np.median(row["seconds"]))
-    first = (
-        {env_id: first_call_seconds(env_id) for env_id in cilia_envs.ENV_IDS} if first_call else {}
-    )
+    first = {env_id: first_call_seconds(env_id) for env_id in BENCHED_IDS} if first_call else {}
     return {
         "machine": machine(),
         "versions": package_versions(),
@@ -337,7 +338,7 @@ def summary(res: dict) -> list[str]:
     """Rates, env overhead per step (median over rounds) and vector/engine ratios."""
     secs = {(r["what"], r["env"], r["B"]): np.asarray(r["seconds"]) for r in res["rows"]}
     lines = []
-    for env_id in cilia_envs.ENV_IDS:
+    for env_id in BENCHED_IDS:
         env, cart = secs[("gym.make", env_id, 1)], secs[("CartPole-v1 gym.make", env_id, 1)]
         lines.append(
             f"{env_id} gym.make: {1 / np.median(env):8.0f} steps/s "

@@ -48,6 +48,7 @@ SOAK_KWARGS = {
     "CiliaWalker1D-v0": {"nudges": True},
     "CiliaWalker2D-v0": {"nudges": True},
     "CiliaSingleCilium-v0": {},
+    "CiliaSwarm-v0": {"nudges": True},
 }
 
 

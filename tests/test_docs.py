@@ -153,7 +153,7 @@ def _page_builders():
     return build_env_pages, build_swarm_pages
 
 
-@pytest.mark.parametrize("env_id", cilia_envs.ENV_IDS + cilia_envs.SWARM_ENV_IDS)
+@pytest.mark.parametrize("env_id", cilia_envs.ENV_IDS)
 def test_env_pages_are_their_env_docstrings(env_id):
     env_pages, _ = _page_builders()
     page = DOCS / "envs" / f"{env_id}.md"

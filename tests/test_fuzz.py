@@ -99,8 +99,31 @@ def cilium_kwargs() -> st.SearchStrategy[dict]:
     )
 
 
+@st.composite
+def plate_kwargs(draw) -> dict:
+    """Any valid CiliaSwarm-v0 configuration (a few walkers, to keep the examples cheap)."""
+    return {
+        "n_walkers": draw(st.integers(1, 4)),
+        "design": draw(st.sampled_from(DESIGNS)),
+        "gamma_max": draw(st.floats(0.5, 8.0)),
+        "nudges": draw(st.booleans()),
+        "force_max": draw(st.floats(0.01, 1.0)),
+        "torque_max": draw(st.floats(0.01, 2.0)),
+        "gamma_cost": draw(st.floats(0.0, 1.0)),
+        "nudge_cost": draw(st.floats(0.0, 1.0)),
+        "init": draw(st.sampled_from(("random", "aligned", "vortex"))),
+        "trail_length": draw(st.integers(0, 20)),
+        "task": draw(st.sampled_from(("spin_fraction", "none"))),
+        "reward": draw(st.sampled_from(("band", "distance"))),
+        "arena_radius_cm": draw(st.floats(10.0, 20.0)),
+        **draw(step_times(st.sampled_from((0.0025, 0.005)), 40)),
+    }
+
+
 def env_kwargs(env_id: str) -> st.SearchStrategy[dict]:
-    return cilium_kwargs() if env_id == "CiliaSingleCilium-v0" else walker_kwargs(env_id)
+    if env_id == "CiliaSingleCilium-v0":
+        return cilium_kwargs()
+    return plate_kwargs() if env_id == "CiliaSwarm-v0" else walker_kwargs(env_id)
 
 
 REAL_DTYPES = (np.float32, np.float64, np.int64, np.int8, np.bool_, np.float16)

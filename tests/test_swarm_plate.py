@@ -34,9 +34,9 @@ def gamma_action(gamma: float, gamma_max: float = 6.0) -> np.ndarray:
     return np.array([2.0 * gamma / gamma_max - 1.0], np.float32)
 
 
-def test_registered_apart_from_the_walker_ids():
+def test_registered_with_the_other_gymnasium_ids():
     assert ID in cilia_envs.SWARM_ENV_IDS
-    assert ID not in cilia_envs.ENV_IDS
+    assert ID in cilia_envs.ENV_IDS  # the checker, state, fuzz and soak suites cover it
     spec = gym.spec(ID)
     assert spec.max_episode_steps == 2000
     assert spec.vector_entry_point is not None

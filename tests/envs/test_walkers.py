@@ -205,10 +205,15 @@ def test_info_types_and_time(env_id):
     assert isinstance(terminated, bool)
     assert isinstance(info["gamma"], float)
     assert info["gamma"] == pytest.approx(3.0)
-    assert isinstance(info["mode"], int)
-    assert isinstance(info["wall_contact"], bool)
+    if env_id in cilia_envs.SWARM_ENV_IDS:  # one plate, many walkers: their spinning fraction
+        assert isinstance(info["spin_fraction"], float)
+        assert 0.0 <= info["spin_fraction"] <= 1.0
+    else:
+        assert isinstance(info["mode"], int)
+        assert isinstance(info["wall_contact"], bool)
     assert info["time"] == pytest.approx(3 * env.unwrapped.control_dt)
-    assert gym.spec(env_id).max_episode_steps == (6000 if env_id == "CiliaWalker2D-v0" else 1000)
+    registered = {"CiliaWalker2D-v0": 6000, "CiliaSwarm-v0": 2000}
+    assert gym.spec(env_id).max_episode_steps == registered.get(env_id, 1000)
 
 
 @pytest.mark.parametrize("env_id", WALKER_IDS)

@@ -33,7 +33,8 @@ def test_interleaved_times_every_runner_each_round():
 def test_smoke_run_reports_every_env():
     res = bench_envs.run(5, 2, (1, 2), first_call=False)
     lines = bench_envs.summary(res)
-    for env_id in cilia_envs.ENV_IDS:
+    assert set(bench_envs.BENCHED_IDS) == set(cilia_envs.ENV_IDS) - set(cilia_envs.SWARM_ENV_IDS)
+    for env_id in bench_envs.BENCHED_IDS:
         assert any(line.startswith(env_id) for line in lines)
     kinds = {(r["what"], r["env"], r["B"]) for r in res["rows"]}
     assert ("kernel", "CiliaWalker2D-v0", 1) in kinds
