@@ -620,7 +620,8 @@ class CiliaSwarmEnv(CoreEnv):
     80 walkers advance in one compiled engine call per step; autoreset modes next-step
     (default), same-step and disabled, as the walker envs. Sub-env b seeded ``s`` replays this
     env seeded ``s + b``. ``cilia_envs.envs.sb3.make_sb3_vec_env("CiliaSwarm-v0", ...)`` is the
-    SB3 ``VecEnv``.
+    SB3 ``VecEnv``. From 4 arenas the engine runs them on numba's threads, which sleep when out
+    of work (:mod:`cilia_envs.physics.threads`; the same bits with one thread or several).
 
     ## Rendering
     ``render_mode="rgb_array"``: ``render()`` returns a 500 x 500 RGB frame of the arena from

@@ -191,7 +191,10 @@ class CiliaWalker1DEnv(CoreEnv):
     between two compiled calls that map the actions to the controls and compute the outputs,
     modes, rewards and observations (no per-sub-env Python for the built-in tasks and maps);
     autoreset modes next-step (default), same-step and disabled; ``vibration`` may be one map
-    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``.
+    per sub-env. Sub-env b seeded ``s`` replays this env seeded ``s + b``. From 4 sub-envs the
+    engine runs on numba's threads, which sleep when out of work
+    (:mod:`cilia_envs.physics.threads`; ``NUMBA_NUM_THREADS=1`` for one thread, the same bits
+    either way; ``docs/benchmarks.md``, "Threads").
 
     ## Saving and restoring
     ``env.unwrapped.get_state()`` returns a picklable, versioned ``EnvState`` holding the walker
