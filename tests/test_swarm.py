@@ -9,11 +9,10 @@ from pettingzoo.test import api_test, parallel_api_test, render_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, Mode, classify_2d
-from cilia_envs.envs import trails
-from cilia_envs.physics.active_solid import unit_forces
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.rendering import HumanViewer, draw_swarm, swarm_label
 from cilia_envs.swarm import SwarmConfig, SwarmCore
+from tests.swarm_frames import drawn_by_hand, hud_only
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}  # three 10x10 walkers in a 16 cm disk
 #: the default 5 ms symplectic step is inside the walker-collision bound with nudges
@@ -260,18 +259,6 @@ def test_a_step_beyond_the_arena_bound_is_rejected():
 
 
 # --- the HUD and the episode's end (issue 27) -------------------------------------------------
-#: Rows and columns of the frame's top-left corner that the HUD covers.
-HUD_ROWS, HUD_COLS = 140, 200
-
-
-def _hud_only(frame, other):
-    """Whether ``frame`` differs from ``other`` in the HUD's corner, and nowhere else."""
-    changed = np.any(frame != other, axis=-1)
-    corner = np.zeros_like(changed)
-    corner[:HUD_ROWS, :HUD_COLS] = True
-    return changed[corner].sum() > 20 and not changed[~corner].any()
-
-
 def _hud_run(render_mode="rgb_array", **kwargs):
     env = swarm_v0.parallel_env(**SMALL, render_mode=render_mode, **kwargs)
     env.reset(seed=1, options={"target_mode": "rotation"})
@@ -295,19 +282,10 @@ def test_the_frame_carries_the_hud_of_gamma_time_modes_and_command(kwargs, comma
     )
     assert label.startswith("Gamma   1.50\nt       0.3 s\nmode    ")
     assert ("command rotation" in label) == (command is not None)
-    expected = draw_swarm(
-        core.position[0],
-        core.state.phi,  # one arena: rows 0 .. W - 1
-        core.design.positions,
-        unit_forces(core.design, core.state),
-        core.boundary.radius,
-        trails=trails.ordered(core.trail[0], int(core.steps[0])),
-        label=label,
-    )
-    np.testing.assert_array_equal(frame, expected)
+    np.testing.assert_array_equal(frame, drawn_by_hand(core, label))
     # another Gamma changes the frame where the HUD is, and only there
     core.gamma[0, 0] = 4.0
-    assert _hud_only(env.render(), frame)
+    assert hud_only(env.render(), frame)
 
 
 def test_a_human_window_shows_the_same_frames(monkeypatch):

@@ -12,9 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import cilia_envs
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs import trails
-from cilia_envs.physics.active_solid import unit_forces
-from cilia_envs.rendering import HumanViewer, draw_swarm, swarm_label
+from cilia_envs.rendering import HumanViewer, swarm_label
 from cilia_envs.swarm_plate import (
     BAND_OBS,
     SUMMARY,
@@ -23,7 +21,7 @@ from cilia_envs.swarm_plate import (
     SwarmPlateConfig,
     plate_summary,
 )
-from tests.test_swarm import _hud_only
+from tests.swarm_frames import drawn_by_hand, hud_only
 
 ID = "CiliaSwarm-v0"
 #: Short command holds, so that a few dozen steps see several command changes.
@@ -377,18 +375,9 @@ def test_the_frame_carries_the_hud_of_the_plate_and_its_command(task):
     assert label.startswith("Gamma   2.00\nt       0.3 s\nmode    ")
     assert ("command spin fraction 0." in label) == (task != "none")
     np.testing.assert_array_equal(frame, swarm.draw(0, commanded=command))
-    expected = draw_swarm(
-        swarm.position[0],
-        swarm.state.phi,
-        swarm.design.positions,
-        unit_forces(swarm.design, swarm.state),
-        swarm.boundary.radius,
-        trails=trails.ordered(swarm.trail[0], int(swarm.steps[0])),
-        label=label,
-    )
-    np.testing.assert_array_equal(frame, expected)
+    np.testing.assert_array_equal(frame, drawn_by_hand(swarm, label))
     swarm.gamma[0] = 5.0  # another Gamma: the frame changes where the HUD is, only there
-    assert _hud_only(env.render(), frame)
+    assert hud_only(env.render(), frame)
 
 
 def test_human_and_vector_frames_carry_the_same_hud(monkeypatch):
