@@ -17,6 +17,7 @@ from pettingzoo.test import api_test, parallel_api_test
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.swarm import SwarmConfig, SwarmCore
+from tests.decision_cases import BAD_DECISION_ARGUMENTS
 from tests.envs.test_state import assert_same
 from tests.test_swarm import IGNORED_OPTION
 
@@ -160,21 +161,7 @@ def test_a_diverged_arena_ends_its_decision_and_the_others_go_on():
     np.testing.assert_array_equal(coarse.decisions, [1, 1])
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"gamma_levels": (3.0,)}, "at least two"),
-        ({"gamma_levels": (0.0, 7.0)}, r"\[0, gamma_max"),
-        ({"gamma_levels": (1.0, 1.0)}, "distinct"),
-        ({"gamma_levels": "0,6"}, "sequence"),
-        ({"gamma_levels": (0.0, 6.0), "nudges": True}, "does not combine with nudges"),
-        ({"decision_steps": 0}, "decision_steps"),
-        ({"decision_steps": 2.0}, "decision_steps"),
-        ({"decision_steps": True}, "decision_steps"),
-        ({"decision_reward": "max"}, "decision_reward"),
-        ({"observe_mode": 1}, "observe_mode"),
-    ],
-)
+@pytest.mark.parametrize(("kwargs", "match"), BAD_DECISION_ARGUMENTS)
 def test_bad_decision_arguments_say_what_is_allowed(kwargs, match):
     with pytest.raises(ValueError, match=match):
         swarm_v0.parallel_env(**SMALL, **kwargs)

@@ -9,6 +9,7 @@ import pytest
 import cilia_envs  # noqa: F401 (registers the envs)
 from cilia_envs.envs.decisions import actions_of_levels, check_gamma_levels, checked_levels
 from cilia_envs.envs.tasks import MotionSwitchTask
+from tests.decision_cases import BAD_DECISION_ARGUMENTS
 from tests.envs.test_compiled import commanded_indicator
 
 LEVELS = (0.0, 1.1, 2.0, 3.0, 4.5, 6.0)
@@ -134,22 +135,7 @@ def test_the_sb3_adapter_takes_level_indices():
     assert all("met_intervals" in info for info in infos)
 
 
-@pytest.mark.parametrize(
-    ("kwargs", "match"),
-    [
-        ({"gamma_levels": (3.0,)}, "at least two"),
-        ({"gamma_levels": (0.0, 7.0)}, r"\[0, gamma_max"),
-        ({"gamma_levels": (1.0, 1.0)}, "distinct"),
-        ({"gamma_levels": (0.0, float("nan"))}, r"\[0, gamma_max"),
-        ({"gamma_levels": "0,6"}, "sequence"),
-        ({"gamma_levels": (0.0, 6.0), "nudges": True}, "does not combine with nudges"),
-        ({"decision_steps": 0}, "decision_steps"),
-        ({"decision_steps": 2.0}, "decision_steps"),
-        ({"decision_steps": True}, "decision_steps"),
-        ({"decision_reward": "max"}, "decision_reward"),
-        ({"observe_mode": 1}, "observe_mode"),
-    ],
-)
+@pytest.mark.parametrize(("kwargs", "match"), BAD_DECISION_ARGUMENTS)
 def test_bad_decision_arguments_say_what_is_allowed(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make("CiliaWalker2D-v0", **kwargs)
