@@ -35,7 +35,7 @@ from pettingzoo.utils import parallel_to_aec, wrappers
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.compiled import make_constants
-from cilia_envs.envs.core import checked_action, make_config
+from cilia_envs.envs.core import checked_action, make_config, scene_argument
 from cilia_envs.envs.decisions import (
     actions_of_levels,
     check_decision,
@@ -244,14 +244,15 @@ class SwarmCore:
         params = ActiveSolidParams(
             inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt, scheme=cfg.scheme
         )
-        self.solid = ActiveSolid(
-            self.design,
-            params,
-            self.boundary,
-            n_systems=B,
-            walkers=W,
-            walker_contact=WalkerContact(),
-        )
+        with scene_argument("arena_radius_cm", cfg.arena_radius_cm, self.design):
+            self.solid = ActiveSolid(
+                self.design,
+                params,
+                self.boundary,
+                n_systems=B,
+                walkers=W,
+                walker_contact=WalkerContact(),
+            )
         self._template = ActiveSolid(
             self.design, params, self.boundary, walkers=W, walker_contact=WalkerContact()
         )

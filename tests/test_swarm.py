@@ -335,3 +335,8 @@ def test_unknown_reset_options_are_named_and_a_non_dict_is_an_error():
         warnings.simplefilter("error")  # a known key alone is quiet
         env.reset(seed=0, options={"target_mode": "translation"})
     assert env.core.target[0] == 0
+
+
+def test_an_arena_too_small_for_the_walkers_names_arena_radius_cm():
+    with pytest.raises(ValueError, match=r"arena_radius_cm = 1.0 is too small for design"):
+        swarm_v0.parallel_env(arena_radius_cm=1.0)

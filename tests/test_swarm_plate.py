@@ -405,3 +405,8 @@ def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
     assert env.unwrapped.core.swarm.trail.shape[-2] == 0  # no trail kept either
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+def test_an_arena_too_small_for_the_walkers_names_arena_radius_cm():
+    with pytest.raises(ValueError, match=r"arena_radius_cm = 1.0 is too small for design"):
+        gym.make(ID, arena_radius_cm=1.0)
