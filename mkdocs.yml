@@ -40,7 +40,7 @@ plugins:
               - docs/sphinx_roles.py  # the docstrings' Sphinx roles become links
             docstring_style: google
             docstring_options:
-              # Numba kernels take unannotated arguments (envs/compiled.py, physics/cilium/kernels.py)
+              # Numba kernels take unannotated arguments (envs/walker_interval.py, physics/cilium/kernels.py)
               # and physics/cilium/kernels.py:165 (`rhs`) documents two arguments on one line
               # ("X, F: ..."), which griffe reads as one unknown parameter. griffe loads the package
               # once, so these cannot be switched off per page; broken links still fail the build.
@@ -83,9 +83,10 @@ nav:
       - cilia_envs.physics: api/physics.md
       - cilia_envs.analysis: api/analysis.md
       - cilia_envs.envs: api/envs.md
-      - cilia_envs.swarm: api/swarm.md
-      - cilia_envs.swarm_plate: api/swarm_plate.md
-      - cilia_envs.swarm_interval: api/swarm_interval.md
+      - cilia_envs.envs.swarm_core: api/swarm_core.md
+      - cilia_envs.envs.swarm_env: api/swarm_env.md
+      - cilia_envs.envs.plate: api/plate.md
+      - cilia_envs.envs.swarm_interval: api/swarm_interval.md
       - cilia_envs.stats: api/stats.md
       - cilia_envs.accuracy: api/accuracy.md
       - cilia_envs.sweep: api/sweep.md

@@ -62,8 +62,8 @@ Measures per episode, by meter:
   walkers of their summed rewards; ``commanded_fraction_translation`` and
   ``commanded_fraction_rotation``, the same fraction on the episodes that command that mode
   and NaN on the others (so their summaries are the per-mode scores). Episode ``i`` commands
-  :data:`~cilia_envs.swarm.TARGET_MODES` ``[i % 2]`` (even: translation, odd: rotation), so
-  both modes are scored equally often (:meth:`Meter.reset_options`).
+  :data:`~cilia_envs.envs.swarm_core.TARGET_MODES` ``[i % 2]`` (even: translation, odd:
+  rotation), so both modes are scored equally often (:meth:`Meter.reset_options`).
 
 :func:`summarize` gives the mean, the standard deviation and the half-width of the 95% Student-t
 interval of the mean over episodes for each measure (a NaN entry left out).
@@ -529,8 +529,8 @@ class SwarmModeMeter(Meter):
     """swarm_v0's ``"mode"`` task: :data:`SWARM_MEASURES` (episodes alternate the command).
 
     Reads ``info["in_target"]`` ``(B, W)`` (whether each walker is in its arena's commanded
-    mode, :meth:`~cilia_envs.swarm.SwarmCore.in_target`), ``info["target"]`` ``(B,)`` (the
-    command's index in :data:`~cilia_envs.swarm.TARGET_MODES`) and the ``(B, W)`` rewards.
+    mode, :meth:`~cilia_envs.envs.swarm_core.SwarmCore.in_target`), ``info["target"]`` ``(B,)`` (the
+    command's index in :data:`~cilia_envs.envs.swarm_core.TARGET_MODES`) and the ``(B, W)`` rewards.
     """
 
     measures = SWARM_MEASURES
@@ -547,7 +547,7 @@ class SwarmModeMeter(Meter):
     @classmethod
     def reset_options(cls, episode: int) -> dict[str, Any]:
         """Even episodes command translation, odd ones rotation."""
-        from cilia_envs.swarm import TARGET_MODES
+        from cilia_envs.envs.swarm_core import TARGET_MODES
 
         return {"target_mode": TARGET_MODES[episode % len(TARGET_MODES)]}
 
@@ -562,7 +562,7 @@ class SwarmModeMeter(Meter):
 
     def results(self) -> dict[str, NDArray[np.float64]]:
         """Time-averaged fraction in the commanded mode, overall and per commanded mode."""
-        from cilia_envs.swarm import TARGET_MODES
+        from cilia_envs.envs.swarm_core import TARGET_MODES
 
         fraction = np.array([np.mean(f) if f else np.nan for f in self.fractions])
         out = {"commanded_fraction": fraction}
@@ -573,7 +573,7 @@ class SwarmModeMeter(Meter):
 
     def new_trace(self, b: int, config: Any) -> SwarmTrace:
         """An empty trace naming the episode's commanded mode."""
-        from cilia_envs.swarm import TARGET_MODES
+        from cilia_envs.envs.swarm_core import TARGET_MODES
 
         return SwarmTrace(target=TARGET_MODES[int(self.targets[b])])
 
@@ -605,12 +605,12 @@ TASK_METERS: dict[type[Task], type[Meter]] = {
 def config_meters() -> dict[type, dict[str, type[Meter]]]:
     """Meters of the envs whose task is a config string: config type -> task -> meter.
 
-    CiliaSwarm-v0 (:class:`~cilia_envs.swarm_plate.SwarmPlateConfig`, ``"spin_fraction"``)
-    and swarm_v0 (:class:`~cilia_envs.swarm.SwarmConfig`, ``"mode"``); their passive
+    CiliaSwarm-v0 (:class:`~cilia_envs.envs.plate.SwarmPlateConfig`, ``"spin_fraction"``)
+    and swarm_v0 (:class:`~cilia_envs.envs.swarm_core.SwarmConfig`, ``"mode"``); their passive
     ``"none"`` tasks have nothing to score.
     """
-    from cilia_envs.swarm import SwarmConfig
-    from cilia_envs.swarm_plate import SwarmPlateConfig
+    from cilia_envs.envs.plate import SwarmPlateConfig
+    from cilia_envs.envs.swarm_core import SwarmConfig
 
     return {SwarmPlateConfig: {"spin_fraction": BandMeter}, SwarmConfig: {"mode": SwarmModeMeter}}
 

@@ -28,7 +28,7 @@ except PackageNotFoundError:  # a checkout on sys.path that was never installed
 #: iterates them (the checkers, saving and restoring, the fuzz and soak runs, the env
 #: benchmark) covers all four.
 ENV_IDS = ("CiliaWalker1D-v0", "CiliaWalker2D-v0", "CiliaSingleCilium-v0", "CiliaSwarm-v0")
-#: Gymnasium ids of the swarm layer (``cilia_envs.swarm_plate``; also in :data:`ENV_IDS`).
+#: Gymnasium ids of the swarm layer (``cilia_envs.envs.plate``; also in :data:`ENV_IDS`).
 SWARM_ENV_IDS = ("CiliaSwarm-v0",)
 
 register(
@@ -53,8 +53,8 @@ register(
 
 register(
     id="CiliaSwarm-v0",
-    entry_point="cilia_envs.swarm_plate:CiliaSwarmEnv",
-    vector_entry_point="cilia_envs.swarm_plate:CiliaSwarmVectorEnv",
+    entry_point="cilia_envs.envs.plate:CiliaSwarmEnv",
+    vector_entry_point="cilia_envs.envs.plate:CiliaSwarmVectorEnv",
     max_episode_steps=2000,  # 200 s: two to three commands (holds of 50-100 s)
 )
 

@@ -1,7 +1,7 @@
 """Write the ``swarm_v0`` section of ``docs/swarm.md`` from its docstring.
 
 The section lies between the page's ``SWARM_V0_BEGIN`` marker and the ``SWARM_V0_END``
-heading: the docstring of :class:`cilia_envs.swarm.SwarmParallelEnv`, its frame
+heading: the docstring of :class:`cilia_envs.envs.swarm_env.SwarmParallelEnv`, its frame
 (``figures/swarm_v0.png``) after the title line. Only the text is rewritten. The Gymnasium
 envs' pages, CiliaSwarm-v0's included, are :mod:`build_env_pages`'.
 
@@ -19,7 +19,8 @@ from build_env_pages import DOCS
 
 SWARM_PAGE: Path = DOCS / "swarm.md"
 SWARM_V0_BEGIN = (
-    "<!-- from here to the Fig 6 section: the docstring of cilia_envs.swarm.SwarmParallelEnv -->"
+    "<!-- from here to the Fig 6 section: the docstring of "
+    "cilia_envs.envs.swarm_env.SwarmParallelEnv -->"
 )
 SWARM_V0_END = "## Fig 6"
 SWARM_V0_IMAGE = "![swarm_v0: ten walkers after 30 s at Gamma = 1.5](figures/swarm_v0.png)"
@@ -27,7 +28,7 @@ SWARM_V0_IMAGE = "![swarm_v0: ten walkers after 30 s at Gamma = 1.5](figures/swa
 
 def swarm_v0_section() -> str:
     """The text between the markers: the docstring with the frame after its title line."""
-    from cilia_envs.swarm import SwarmParallelEnv
+    from cilia_envs.envs.swarm_env import SwarmParallelEnv
 
     title, _, body = inspect.cleandoc(SwarmParallelEnv.__doc__).partition("\n")
     return f"\n{title}\n\n{SWARM_V0_IMAGE}\n{body}\n\n"

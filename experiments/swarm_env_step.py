@@ -2,8 +2,9 @@
 
 For each Gamma and each engine (``--engines SCHEME:PHYSICS_DT ...``; default the swarm's
 engine before 0.2, ``euler:0.001``, and now, ``symplectic:0.005``), ``--arenas`` arenas of
-``--walkers`` walkers on one plate (:class:`~cilia_envs.swarm.SwarmCore`, passive, constant
-Gamma, the env's own mode classifier) run ``--duration`` seconds from the same seeds. Per arena:
+``--walkers`` walkers on one plate (:class:`~cilia_envs.envs.swarm_core.SwarmCore`, passive,
+constant Gamma, the env's own mode classifier) run ``--duration`` seconds from the same seeds.
+Per arena:
 
 * the **spinning fraction**, the share of walker-intervals in a rotation mode (Fig 6's
   statistic);
@@ -32,8 +33,8 @@ from tqdm import tqdm
 from cilia_envs.accuracy.estimates import standard_error
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.analysis.switching import switching_events
+from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
 from cilia_envs.run_info import write_record
-from cilia_envs.swarm import SwarmConfig, SwarmCore
 from cilia_envs.validation import check_positive
 
 #: The swarm's engine before version 0.2 and its default now (scheme, physics_dt in s).

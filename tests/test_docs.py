@@ -167,5 +167,6 @@ def test_the_swarm_v0_section_is_its_docstring():
     _, swarm_pages = _page_builders()
     assert swarm_pages.SWARM_PAGE.read_text() == swarm_pages.swarm_page_text(), (
         "docs/swarm.md's swarm_v0 section is out of date: PYTHONPATH=. python "
-        "docs/build_swarm_pages.py rewrites it from cilia_envs.swarm.SwarmParallelEnv's docstring"
+        "docs/build_swarm_pages.py rewrites it from "
+        "cilia_envs.envs.swarm_env.SwarmParallelEnv's docstring"
     )

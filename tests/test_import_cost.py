@@ -43,3 +43,10 @@ def test_importing_the_package_loads_nothing_heavy():
 def test_the_cilium_model_does_not_import_the_reference_solver(module):
     # scipy.integrate is needed only by simulate_ivp (the rk45-paper method); it is imported there
     assert "scipy.integrate" not in loaded_after(f"import {module}")
+
+
+def test_the_one_plate_swarm_env_does_not_import_pettingzoo():
+    # CiliaSwarm-v0 is a Gymnasium env over the swarm core; only swarm_v0's module needs PettingZoo
+    loaded = loaded_after("import gymnasium as gym, cilia_envs; gym.make('CiliaSwarm-v0')")
+    assert "pettingzoo" not in loaded
+    assert "pettingzoo" in loaded_after("import cilia_envs.swarm_v0")

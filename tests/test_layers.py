@@ -5,9 +5,8 @@ Layers, bottom up (``docs/development.md``, "Layers"):
 0. the package root (``cilia_envs/__init__.py``: registrations by string), ``errors``, ``_cache``,
    ``run_info``, ``validation``;
 1. ``physics`` and ``analysis``, which do not import each other;
-2. ``envs`` and ``rendering``;
-3. ``swarm`` (and ``swarm_v0``, ``swarm_plate``, ``swarm_interval``), ``stats``, ``sweep``,
-   ``schedules``, ``accuracy``;
+2. ``envs`` (the swarm's core, interval and envs included) and ``rendering``;
+3. ``swarm_v0`` (PettingZoo's entry module), ``stats``, ``sweep``, ``schedules``, ``accuracy``;
 4. ``figures``, ``cli`` (and ``__main__``);
 5. ``agents`` and ``experiments``.
 
@@ -35,10 +34,7 @@ LAYERS = {
     "cilia_envs.analysis": 1,
     "cilia_envs.envs": 2,
     "cilia_envs.rendering": 2,
-    "cilia_envs.swarm": 3,
     "cilia_envs.swarm_v0": 3,
-    "cilia_envs.swarm_interval": 3,
-    "cilia_envs.swarm_plate": 3,
     "cilia_envs.stats": 3,
     "cilia_envs.sweep": 3,
     "cilia_envs.schedules": 3,
@@ -146,9 +142,9 @@ def test_every_project_module_has_a_layer():
         ("cilia_envs/physics/bad.py", "def f():\n    from cilia_envs.envs import core\n", 1),
         ("cilia_envs/physics/bad.py", "from cilia_envs.analysis.modes import Mode\n", 1),
         ("cilia_envs/analysis/bad.py", "import cilia_envs.physics.designs\n", 1),
-        ("cilia_envs/envs/bad.py", "from ..swarm import SwarmCore\n", 1),
+        ("cilia_envs/envs/bad.py", "from ..stats import mode_statistics\n", 1),
         ("cilia_envs/envs/bad.py", "from . import core\nfrom ..physics import designs\n", 0),
-        ("cilia_envs/swarm.py", "from agents import train\nimport numpy\n", 1),
+        ("cilia_envs/stats.py", "from agents import train\nimport numpy\n", 1),
         ("agents/bad.py", "from cilia_envs.cli import main\n", 0),
     ],
 )
@@ -157,7 +153,7 @@ def test_the_check_finds_an_upward_import(tmp_path, path, source, expected):
     for package in ("cilia_envs/physics", "cilia_envs/analysis", "cilia_envs/envs", "agents"):
         (tmp_path / package).mkdir(parents=True, exist_ok=True)
         (tmp_path / package / "__init__.py").write_text("")
-    for module in ("cilia_envs/envs/core.py", "cilia_envs/swarm.py", "cilia_envs/cli.py"):
+    for module in ("cilia_envs/envs/interface.py", "cilia_envs/stats.py", "cilia_envs/cli.py"):
         (tmp_path / module).touch()
     (tmp_path / "cilia_envs/physics/designs.py").touch()
     (tmp_path / path).write_text(source)

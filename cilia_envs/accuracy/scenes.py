@@ -18,8 +18,8 @@ arena, an arena of walkers, a cilium) and once pooled:
   the setting "switching" of ``experiments/fig6_density.py``, ``M = 4``, ``D = 0.3``, four
   walkers): the fraction of walker-time
   spent spinning and the switches per walker per 1000 time units. The PettingZoo env
-  (:mod:`cilia_envs.swarm`) steps the same engine with its fixed Euler scheme; the engine's
-  scene is used here because it takes the scheme as a parameter.
+  (:mod:`cilia_envs.envs.swarm_core`) steps the same engine with its fixed Euler scheme; the
+  engine's scene is used here because it takes the scheme as a parameter.
 * ``cilium`` (SI 2, :mod:`cilia_envs.physics.cilium`): the cruise speed (cm/s), ``<V_x^2>``
   (cm^2/s^2) and the regime of each cilium, a categorical observable. The cilium is
   deterministic; its systems differ in the seed of the initial bow.

@@ -1,4 +1,4 @@
-"""Gymnasium adapters over any :class:`~cilia_envs.envs.core.EnvCore`: a single env, a vector env.
+"""Gymnasium adapters over any :class:`~cilia_envs.envs.interface.EnvCore`: single and vector env.
 
 :class:`CoreEnv` is the single env, the B = 1 case of its core; :class:`CoreVectorEnv` is the
 native Gymnasium ``VectorEnv`` over B sub-envs of the same core (one batched engine call per
@@ -21,8 +21,9 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from cilia_envs.envs.core import EnvCore, checked_action, make_config
+from cilia_envs.envs.arguments import checked_action, make_config
 from cilia_envs.envs.decisions import checked_levels
+from cilia_envs.envs.interface import EnvCore
 from cilia_envs.rendering import HumanRendering
 
 
@@ -58,7 +59,7 @@ class _ConfigAttributes:
         return spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
 
     def _checked(self, action: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
-        """``action`` as a float array (:func:`~cilia_envs.envs.core.checked_action`).
+        """``action`` as a float array (:func:`~cilia_envs.envs.arguments.checked_action`).
 
         ``shape`` is the action space's. Level indices (``gamma_levels``) become the
         continuous actions of their Gamma, ``shape + (1,)``; the core rejects non-finite

@@ -13,14 +13,15 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
+from cilia_envs.envs.arguments import check_whole_multiple
 from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_prepare
 from cilia_envs.envs.controls import gamma_cost
-from cilia_envs.envs.core import EnvCore, check_whole_multiple
 from cilia_envs.envs.decisions import (
     check_decision,
     check_gamma_levels,
     hold_decision,
 )
+from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
 from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state

@@ -1,8 +1,8 @@
 """The action -> Gamma mapping and the control costs, one implementation for every core.
 
 Plain arithmetic on floats or NumPy arrays: the single-cilium core and the swarm call these on
-arrays, and :mod:`~cilia_envs.envs.compiled` compiles the same functions for the walker cores'
-per-interval step (so every env maps and charges alike, bit for bit).
+arrays, and :mod:`~cilia_envs.envs.walker_interval` compiles the same functions for the walker
+cores' per-interval step (so every env maps and charges alike, bit for bit).
 """
 
 from __future__ import annotations

@@ -22,8 +22,8 @@ task whose :attr:`Task.charged` is true.
 ## Compiled tasks
 The built-in tasks keep their per-sub-env state in one ``(B, 2)`` float array
 (:attr:`Task.state`) and have a :attr:`Task.code`: the walker envs' compiled step
-(:mod:`~cilia_envs.envs.compiled`) runs their reward rule inside the same compiled call as the
-observation, through :func:`task_interval`, which their Python :meth:`Task.step` (used by the
+(:mod:`~cilia_envs.envs.walker_interval`) runs their reward rule inside the same compiled call
+as the observation, through :func:`task_interval`, which their Python :meth:`Task.step` (used by the
 single-cilium env) calls too: one implementation per rule. Random draws (the mode-switching
 task's next command) stay in Python (:meth:`Task.on_due`), called only for the sub-envs whose
 command is due. A user's subclass keeps ``code = -1`` and implements :meth:`Task.step` (and

@@ -2,9 +2,10 @@
 
 A trail of length ``L`` is an array ``(..., L, dim)``: the position after a tracker's step ``s``
 sits at index ``s % L`` of its ``L`` axis (the position at reset is step 0), unset rows are NaN.
-The walker core's compiled interval writes its trail this way (:mod:`cilia_envs.envs.compiled`);
-the cilium and swarm cores use :func:`restart` and :func:`record`. Nothing is copied per step,
-and a trail of length 0 (no ``render_mode``) costs nothing.
+The walker core's compiled interval writes its trail this way
+(:mod:`cilia_envs.envs.walker_interval`); the cilium and swarm cores use :func:`restart` and
+:func:`record`. Nothing is copied per step, and a trail of length 0 (no ``render_mode``) costs
+nothing.
 """
 
 from __future__ import annotations

@@ -3,11 +3,11 @@
 :class:`WalkerCore` holds B walkers of one scene (the 1D track or the 2D arena) and does all
 the per-interval work on arrays: action -> (Gamma, nudges) -> the engine's controls through the
 vibration map -> one compiled engine call of ``control_dt / physics_dt`` steps ->
-observation, locomotion mode, task reward (:mod:`~cilia_envs.envs.compiled`). Scene specifics
+observation, locomotion mode, task reward (:mod:`~cilia_envs.envs.walker_interval`). Scene specifics
 (boundary, pose observation, mode rule, drawing) are the few abstract methods that
 :mod:`~cilia_envs.envs.walker1d` and :mod:`~cilia_envs.envs.walker2d` implement; the
 Gymnasium adapters (:mod:`~cilia_envs.envs.adapters`) drive it through
-:class:`~cilia_envs.envs.core.EnvCore`.
+:class:`~cilia_envs.envs.interface.EnvCore`.
 """
 
 from __future__ import annotations
@@ -23,22 +23,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
-from cilia_envs.envs import compiled
-from cilia_envs.envs.compiled import (
-    MAP_PARAMS,
-    N_PER_ENV,
-    ROTATION_RATE,
-    SCALARS,
-    Columns,
-    interval_functions,
-    make_constants,
-)
-from cilia_envs.envs.core import EnvCore, check_whole_multiple
+from cilia_envs.envs import walker_interval
+from cilia_envs.envs.arguments import check_whole_multiple
 from cilia_envs.envs.decisions import (
     check_decision,
     check_gamma_levels,
     hold_decision,
 )
+from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import (
     check_contact_stability,
@@ -47,6 +39,15 @@ from cilia_envs.envs.stability import (
 )
 from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
 from cilia_envs.envs.trails import trail_in_order
+from cilia_envs.envs.walker_interval import (
+    MAP_PARAMS,
+    N_PER_ENV,
+    ROTATION_RATE,
+    SCALARS,
+    Columns,
+    interval_functions,
+    make_constants,
+)
 from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.active_solid import (
     INITIAL_CONDITIONS,
@@ -168,8 +169,8 @@ class WalkerCore(EnvCore):
 
     Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_bounds`,
     :meth:`position_scale`, :meth:`near_wall_distance` and :meth:`draw`. One control interval
-    is three compiled calls (:mod:`~cilia_envs.envs.compiled`): the controls from the actions,
-    the engine's kernel bound once to the state (:meth:`ActiveSolid.bound_kernel`), and the
+    is three compiled calls (:mod:`~cilia_envs.envs.walker_interval`): the controls from the
+    actions, the engine's kernel bound once to the state (:meth:`ActiveSolid.bound_kernel`), and the
     outputs, mode, task reward and observation. A vibration map that is not a
     :class:`~cilia_envs.physics.vibration.VibrationMap`, a task with ``code = PYTHON_TASK`` and
     ``observe_cilia`` add NumPy work around them.
@@ -198,7 +199,7 @@ class WalkerCore(EnvCore):
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
         # a cold start's helper starts up while the scene is built (_start_helper hands it the jobs)
         self._early_helper = compile_ahead.spawn_if_cold(
-            interval_functions(self.dim, self.task.code).finish, (compiled.__name__,)
+            interval_functions(self.dim, self.task.code).finish, (walker_interval.__name__,)
         )
         self.design = get_design(config.design)
         self.maps = self._resolve_maps(config.vibration, self.preset_map())
@@ -345,7 +346,7 @@ class WalkerCore(EnvCore):
         n = self.n_envs
         spec = functools.partial(
             compile_ahead.KernelSpec,
-            compiled.__name__,
+            walker_interval.__name__,
             "interval_functions",
             (self.dim, self.task.code),
         )

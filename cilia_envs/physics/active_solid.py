@@ -700,7 +700,7 @@ class ActiveSolid:
         ``state.status`` (``on_divergence="flag"``); one sample is recorded at the end into
         ``records[:, 0]``; ``state.time`` is left to the caller, and so is, with several
         walkers per arena, the arena's freeze (:meth:`advance` spreads a diverged walker's
-        status to its arena's other rows; :mod:`cilia_envs.swarm_interval` does it too).
+        status to its arena's other rows; :mod:`cilia_envs.envs.swarm_interval` does it too).
 
         Args:
             state: the state advanced in place by every call.

@@ -10,7 +10,7 @@ import cilia_envs  # noqa: F401 (registers the envs)
 from cilia_envs.envs.decisions import actions_of_levels, check_gamma_levels, checked_levels
 from cilia_envs.envs.tasks import MotionSwitchTask
 from tests.decision_cases import BAD_DECISION_ARGUMENTS
-from tests.envs.test_compiled import commanded_indicator
+from tests.envs.test_walker_interval import commanded_indicator
 
 LEVELS = (0.0, 1.1, 2.0, 3.0, 4.5, 6.0)
 

@@ -16,7 +16,7 @@ import pytest
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
-from cilia_envs.swarm import MODE_CLASSES, SwarmConfig, SwarmCore, mode_class_of
+from cilia_envs.envs.swarm_core import MODE_CLASSES, SwarmConfig, SwarmCore, mode_class_of
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6; -1: Gamma = 0

@@ -1,8 +1,8 @@
 """The swarm's control interval, compiled: actions -> controls -> engine -> outputs.
 
-One control interval of :class:`~cilia_envs.swarm.SwarmCore` (B arenas of W walkers, walker
-``w`` of arena ``b`` in engine row ``r = b W + w``) is three compiled steps, fused into one call
-(:func:`swarm_interval`) when the engine runs its serial kernel and the Gamma map is a
+One control interval of :class:`~cilia_envs.envs.swarm_core.SwarmCore` (B arenas of W walkers,
+walker ``w`` of arena ``b`` in engine row ``r = b W + w``) is three compiled steps, fused into
+one call (:func:`swarm_interval`) when the engine runs its serial kernel and the Gamma map is a
 :class:`~cilia_envs.physics.vibration.VibrationMap`:
 
 1. :func:`prepare_swarm`: check the ``(B, W, A)`` actions (finite), clip them to [-1, 1], map
@@ -32,7 +32,7 @@ the core writes from its :class:`~cilia_envs.envs.mode_observation.ModeObserver`
 The arithmetic is NumPy's, operation for operation (the shared plate's mean is NumPy's pairwise
 sum, :func:`numpy_mean`; the k nearest walkers are a stable sort's), so the outputs are the same
 bits as the NumPy post-processing this replaced (the recorded scenarios of ``tests/envs`` replay
-bit for bit, and ``tests/test_swarm_interval.py`` compares it with a NumPy step).
+bit for bit, and ``tests/envs/test_swarm_interval.py`` compares it with a NumPy step).
 """
 
 from __future__ import annotations
@@ -46,8 +46,8 @@ from numba import njit
 
 from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.compiled import clip_entry, nan_to_num_value
 from cilia_envs.envs.tasks import credited_mode
+from cilia_envs.envs.walker_interval import clip_entry, nan_to_num_value
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.vibration import power_law
@@ -57,7 +57,7 @@ _gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
 _nudge_cost = njit(cache=True, inline="always")(controls.nudge_cost)
 
 #: Fields of the ``consts`` record of the compiled calls (one row of this dtype, made by
-#: :func:`cilia_envs.envs.compiled.make_constants`).
+#: :func:`cilia_envs.envs.walker_interval.make_constants`).
 CONSTANTS = np.dtype(
     [
         ("gamma_max", np.float64),  # Gamma at action 1
@@ -174,7 +174,7 @@ def in_target_rows(modes, drive, target, out):  # pragma: no cover (compiled)
 @njit(cache=True)
 def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in groups)
     actions, consts, map_params, y, before, gamma, costs, drive, noise, force, torque
-):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Controls of one interval (step 1 of the module docstring); returns -1 or a bad index.
 
     Args:
@@ -247,7 +247,7 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
     trail,
     reward,
     target_fraction,
-):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Outputs after the engine's interval (step 3 of the module docstring).
 
     Args:
@@ -315,7 +315,7 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
 @njit(cache=True)
 def observe_swarm(
     y, position, velocity, target, consts, bounds, obs
-):  # pragma: no cover (compiled; tests/test_swarm_interval.py checks it against NumPy)
+):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Every walker's float32 observation ``obs[b, w]`` (the env docstring's table).
 
     Positions are finite (a diverged walker keeps its last one), so the distances are too.

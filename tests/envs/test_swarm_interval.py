@@ -1,4 +1,4 @@
-"""cilia_envs/swarm_interval.py: the swarm's compiled interval against a NumPy step, bit for bit.
+"""cilia_envs/envs/swarm_interval.py: the compiled swarm interval against a NumPy step, bitwise.
 
 The reference, :class:`NumpyStep`, is the swarm's interval written with NumPy on top of
 ``ActiveSolid.advance`` (how the core computed it before the compiled interval): controls, the
@@ -20,13 +20,13 @@ from cilia_envs.analysis.modes import (
     update_modes,
 )
 from cilia_envs.envs import trails
-from cilia_envs.envs.compiled import make_constants
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 from cilia_envs.envs.mode_observation import ModeObserver
+from cilia_envs.envs.swarm_core import TARGET_MODES, SwarmConfig, SwarmCore
+from cilia_envs.envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
+from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
-from cilia_envs.swarm import TARGET_MODES, SwarmConfig, SwarmCore
-from cilia_envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
 from tests.envs.test_mode_observation import reference_update
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 7.0, "k_neighbors": 2, "trail_length": 4}

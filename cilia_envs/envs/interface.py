@@ -1,16 +1,14 @@
-"""The interface between a batched env core and the Gymnasium adapters, and config helpers.
+"""The interface between a batched env core and the Gymnasium adapters.
 
 :class:`EnvCore` is what the single env and the native vector env of
 :mod:`~cilia_envs.envs.adapters` need from a batched core of B systems (the walker cores of
-:mod:`~cilia_envs.envs.walker_core`, the single-cilium core of :mod:`~cilia_envs.envs.cilium`).
-The helpers build and check the frozen config dataclasses the envs take their kwargs into.
+:mod:`~cilia_envs.envs.walker_core`, the single-cilium core of :mod:`~cilia_envs.envs.cilium`,
+the plate core of :mod:`~cilia_envs.envs.plate`).
 """
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Sequence
-from dataclasses import fields
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -20,55 +18,6 @@ from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.decisions import actions_of_levels
 from cilia_envs.envs.tasks import Task
 from cilia_envs.physics.compile_ahead import Pending
-from cilia_envs.physics.designs import Design
-
-
-def check_whole_multiple(control_dt: float, unit: float, name: str) -> None:
-    """Raise ``ValueError`` unless ``control_dt`` is a positive whole multiple of ``unit`` (s)."""
-    ratio = control_dt / unit
-    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-        raise ValueError(
-            f"control_dt must be a positive whole multiple of the {name} ({unit:g} s), "
-            f"got control_dt / {unit:g} = {ratio}"
-        )
-
-
-@contextlib.contextmanager
-def scene_argument(name: str, value: float, design: Design) -> Iterator[None]:
-    """Re-raise the engine's ``ValueError`` about the scene's size naming the env argument."""
-    try:
-        yield
-    except ValueError as err:
-        raise ValueError(
-            f"{name} = {value} is too small for design {design.name!r} (engine: {err})"
-        ) from err
-
-
-def make_config(config_class: type[Any], kwargs: dict[str, Any]) -> Any:
-    """Build the config from env kwargs; an unknown name raises ``TypeError`` listing them."""
-    allowed = {f.name for f in fields(config_class)}
-    unknown = sorted(set(kwargs) - allowed)
-    if unknown:
-        raise TypeError(f"unknown argument(s) {unknown}; allowed: {sorted(allowed)}")
-    return config_class(**kwargs)
-
-
-def checked_action(action: Any, shape: tuple[int, ...], name: str = "action") -> NDArray:
-    """``action`` as a real array of ``shape``: the one type and shape check of every env's step.
-
-    float32 (the action spaces' dtype) and float64 arrays pass without a copy; bool and integer
-    arrays are converted to float64; any other dtype (complex, str, object) is a ``TypeError``
-    and another shape a ``ValueError``, both naming ``name`` (e.g. ``"action of walker_0"``).
-    Finiteness is checked where the actions are clipped (each core's compiled prepare).
-    """
-    arr = np.asarray(action)
-    if arr.dtype.kind not in "biuf":
-        raise TypeError(f"{name} must be real numbers, got dtype {arr.dtype}: {action!r}")
-    if arr.dtype != np.float32:
-        arr = arr.astype(np.float64)
-    if arr.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
-    return arr
 
 
 class EnvCore:

@@ -2,10 +2,11 @@
 
 The single-agent counterpart of ``swarm_v0``: the arena of the paper's Fig 6, where every
 walker stands on the same plate and one Gamma drives them all. :class:`PlateCore` is an
-:class:`~cilia_envs.envs.core.EnvCore` over a :class:`~cilia_envs.swarm.SwarmCore` of B arenas
-(the physics, the mode classifier and the drawing are the swarm's, not copied): it broadcasts
-the one action to every walker of an arena, summarises the arena into a fixed-size,
-permutation-invariant observation and runs the commanded spinning fraction. The single env
+:class:`~cilia_envs.envs.interface.EnvCore` over a
+:class:`~cilia_envs.envs.swarm_core.SwarmCore` of B arenas (the physics, the mode classifier
+and the drawing are the swarm's, not copied): it broadcasts the one action to every walker of
+an arena, summarises the arena into a fixed-size, permutation-invariant observation and runs
+the commanded spinning fraction. The single env
 (:class:`CiliaSwarmEnv`) and the native vector env (:class:`CiliaSwarmVectorEnv`) are the
 walker envs' adapters (:mod:`~cilia_envs.envs.adapters`) over that core, so the SB3 adapter
 (:func:`~cilia_envs.envs.sb3.make_sb3_vec_env`) takes ``"CiliaSwarm-v0"`` as it takes the
@@ -25,17 +26,17 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
-from cilia_envs.envs.core import EnvCore
 from cilia_envs.envs.decisions import (
     check_decision,
     check_gamma_levels,
     hold_decision,
 )
+from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
+from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
 from cilia_envs.envs.tasks import credited_modes
 from cilia_envs.physics.designs import Design
 from cilia_envs.physics.vibration import GammaMap
-from cilia_envs.swarm import SwarmConfig, SwarmCore
 from cilia_envs.validation import check_positive
 
 #: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
@@ -68,7 +69,8 @@ BAND_OBS = ("driven_spin_fraction", "in_band", "band_clock", "spin_fraction_1s",
 class SwarmPlateConfig:
     """Arguments of CiliaSwarm-v0 (each env kwarg is one field; see :class:`CiliaSwarmEnv`).
 
-    The scene's fields (``n_walkers`` to ``vibration``) are :class:`~cilia_envs.swarm.SwarmConfig`'s
+    The scene's fields (``n_walkers`` to ``vibration``) are
+    :class:`~cilia_envs.envs.swarm_core.SwarmConfig`'s
     and are checked by it; the others set the task.
 
     Attributes:
@@ -250,8 +252,9 @@ def plate_summary(
 class PlateCore(EnvCore):
     """B arenas of W walkers on B plates (one Gamma per arena): the EnvCore of CiliaSwarm-v0.
 
-    Attributes (besides :class:`~cilia_envs.envs.core.EnvCore`'s; ``(B,)`` unless noted):
-        swarm: the :class:`~cilia_envs.swarm.SwarmCore` that owns the physics and the modes.
+    Attributes (besides :class:`~cilia_envs.envs.interface.EnvCore`'s; ``(B,)`` unless noted):
+        swarm: the :class:`~cilia_envs.envs.swarm_core.SwarmCore` that owns the physics and the
+            modes.
         summary: ``(B, 10)`` the last interval's :func:`plate_summary`.
         command: commanded spinning fraction; command_since: interval of its last change;
         next_change: interval at which it changes next.
@@ -455,7 +458,7 @@ class PlateCore(EnvCore):
 
         The HUD's command is the commanded spinning fraction (``spin fraction 0.30``) with
         the spin_fraction task, none with ``task="none"``
-        (:meth:`~cilia_envs.swarm.SwarmCore.draw`).
+        (:meth:`~cilia_envs.envs.swarm_core.SwarmCore.draw`).
         """
         commanded = None
         if self.config.task == "spin_fraction":
@@ -501,9 +504,9 @@ class CiliaSwarmEnv(CoreEnv):
     every control interval (with ``nudges=True`` also one gentle body force and torque, the
     same for every walker: a plate tilt and twist) to hold the **fraction of walkers
     spinning** at a commanded level that changes during the episode. The physics, the mode
-    classifier and the drawing are swarm_v0's (:class:`~cilia_envs.swarm.SwarmCore`, built with
-    ``shared_plate=True``); this env only maps the action, summarises the arena and runs the
-    task.
+    classifier and the drawing are swarm_v0's (:class:`~cilia_envs.envs.swarm_core.SwarmCore`,
+    built with ``shared_plate=True``); this env only maps the action, summarises the arena and
+    runs the task.
 
     ## Action Space
     ``Box(-1, 1, (1,) or (4,), float32)``; values outside [-1, 1] are clipped, NaN or a wrong
@@ -611,7 +614,7 @@ class CiliaSwarmEnv(CoreEnv):
     ``info``: ``gamma``, ``spin_fraction``, ``time`` (s), ``diverged``, ``driven``, and for the
     spin_fraction task ``commanded_fraction``, ``in_band`` (with ``decision_steps > 1`` also
     ``met_intervals``, the decision's intervals in the band). ``env.unwrapped.core.swarm`` is
-    the :class:`~cilia_envs.swarm.SwarmCore` (each walker's ``modes``, ``position``,
+    the :class:`~cilia_envs.envs.swarm_core.SwarmCore` (each walker's ``modes``, ``position``,
     ``velocity``).
 
     ## Vectorized environment
@@ -642,7 +645,7 @@ class CiliaSwarmEnv(CoreEnv):
     (``docs/saving.md``).
 
     ## Physics
-    swarm_v0's (:class:`~cilia_envs.swarm.SwarmParallelEnv`): Eqs. (rigid_2D) of the SI per
+    swarm_v0's (:class:`~cilia_envs.envs.swarm_env.SwarmParallelEnv`): Eqs. (rigid_2D) of the SI per
     walker with the ring's pinned WCA particles and WCA contacts between units of different
     walkers, symplectic Euler at ``dt = physics_dt / t0`` (5 ms = 0.018 ``t0``), every walker
     driven by the same ``a(Gamma)`` and noise ``D_e(Gamma)`` of the isotropic Gamma map. The

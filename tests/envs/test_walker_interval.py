@@ -24,7 +24,6 @@ from cilia_envs.analysis.modes import (
     classify_1d,
     classify_2d,
 )
-from cilia_envs.envs.compiled import CONSTANTS, make_constants
 from cilia_envs.envs.tasks import (
     COMMANDABLE_MODES,
     ModeSwitchTask,
@@ -32,6 +31,7 @@ from cilia_envs.envs.tasks import (
     MotionSwitchTask,
     ShuttleTask,
 )
+from cilia_envs.envs.walker_interval import CONSTANTS, make_constants
 from cilia_envs.physics.vibration import VibrationMap
 from tests.envs.record_replay import NumpyShuttle, WrappedMap
 
@@ -355,8 +355,8 @@ def test_constants_are_named_and_complete():
 
 def test_interval_functions_are_compiled_once_per_scene_and_task():
     """One set of compiled calls per (dim, task code), named after both; bad keys rejected."""
-    from cilia_envs.envs.compiled import interval_functions
     from cilia_envs.envs.tasks import MOTION_TASK, SHUTTLE_TASK
+    from cilia_envs.envs.walker_interval import interval_functions
 
     calls = interval_functions(1, SHUTTLE_TASK)
     assert calls is interval_functions(1, SHUTTLE_TASK)

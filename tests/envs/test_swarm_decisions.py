@@ -16,10 +16,10 @@ from pettingzoo.test import api_test, parallel_api_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.swarm import SwarmConfig, SwarmCore
+from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
 from tests.decision_cases import BAD_DECISION_ARGUMENTS
 from tests.envs.test_state import assert_same
-from tests.test_swarm import IGNORED_OPTION
+from tests.envs.test_swarm_env import IGNORED_OPTION
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}
 #: the 2D recipe's levels (0: parked, 1.1: just above the map's onset)

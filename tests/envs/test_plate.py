@@ -1,4 +1,4 @@
-"""CiliaSwarm-v0 (cilia_envs/swarm_plate.py): checkers, the summary, the task, vector = single."""
+"""CiliaSwarm-v0 (cilia_envs/envs/plate.py): checkers, the summary, the task, vector = single."""
 
 from __future__ import annotations
 
@@ -12,8 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import cilia_envs
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.rendering import HumanViewer, swarm_label
-from cilia_envs.swarm_plate import (
+from cilia_envs.envs.plate import (
     BAND_OBS,
     SUMMARY,
     TASK_OBS,
@@ -21,6 +20,7 @@ from cilia_envs.swarm_plate import (
     SwarmPlateConfig,
     plate_summary,
 )
+from cilia_envs.rendering import HumanViewer, swarm_label
 from tests.swarm_frames import drawn_by_hand, hud_only
 
 ID = "CiliaSwarm-v0"
@@ -395,7 +395,7 @@ def test_human_and_vector_frames_carry_the_same_hud(monkeypatch):
 
 
 def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
-    from cilia_envs import swarm
+    from cilia_envs.envs import swarm_core as swarm
 
     def refuse(*args, **kwargs):
         raise AssertionError("drew a frame without a render_mode")

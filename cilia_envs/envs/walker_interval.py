@@ -81,7 +81,7 @@ def make_constants(dtype: np.dtype = CONSTANTS, /, **values: float) -> np.ndarra
 
     Every field of ``dtype`` must be given, by name; a missing or unknown one is a
     ``TypeError`` naming it. The swarm's interval has its own record
-    (:data:`cilia_envs.swarm_interval.CONSTANTS`).
+    (:data:`cilia_envs.envs.swarm_interval.CONSTANTS`).
     """
     missing = sorted(set(dtype.names) - set(values))
     unknown = sorted(set(values) - set(dtype.names))
