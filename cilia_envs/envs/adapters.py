@@ -264,10 +264,9 @@ class CoreVectorEnv(_ConfigAttributes, VectorEnv):
             np.flatnonzero(self._done) if mode == AutoresetMode.NEXT_STEP else np.array([], int)
         )
         active = np.ones(self.num_envs, dtype=bool)
-        if pending.size:
+        if pending.size:  # reset now and held through this step: the core leaves them as reset
             self._reset_subset(pending)
             active[pending] = False
-            saved = self._core.snapshot()
         reward, terminated = self._core.step(acts, active)
         reward, terminated = reward.copy(), terminated.copy()  # the core reuses its outputs
         self._steps[active] += 1
@@ -275,8 +274,6 @@ class CoreVectorEnv(_ConfigAttributes, VectorEnv):
         if self.max_episode_steps is not None:
             truncated = active & (self._steps >= self.max_episode_steps)
         terminated = terminated & active
-        if pending.size:
-            self._core.restore(pending, saved)
         done = terminated | truncated
         obs = self._core.observe()
         infos = self._vector_infos()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,7 +24,7 @@ from cilia_envs.envs.decisions import (
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.tasks import PYTHON_TASK, ShuttleTask, Task, make_task
 from cilia_envs.physics import compile_ahead
-from cilia_envs.physics.cilium import CiliumParams, CiliumState, initial_state
+from cilia_envs.physics.cilium import CiliumParams, initial_state
 from cilia_envs.physics.cilium.kernels import advance as chain_kernel
 from cilia_envs.physics.cilium.kernels import chain_consts
 from cilia_envs.physics.cilium.stability import check_stability, crushing_gamma, step_limit
@@ -158,6 +158,29 @@ class CiliumCore(EnvCore):
         gamma, modes, wall_contact, diverged, time_s, steps (control steps).
     """
 
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the chains' state and the
+    #: task (by their own ``STATE_FIELDS``), the sub-envs' generators, the last interval's
+    #: outputs, the mode classifier's speed window, trail and observation. Not the constants,
+    #: the task tables, nor what each interval writes before it reads it (the amplitude, the
+    #: chains' copy at its start, the kernel's status, step counts and records, the reward).
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (
+        "state",
+        "task",
+        "rngs",
+        "position",
+        "displacement",
+        "velocity",
+        "gamma",
+        "modes",
+        "wall_contact",
+        "diverged",
+        "time_s",
+        "steps",
+        "window",
+        "trail",
+        "_obs",
+    )
+
     def __init__(self, config: CiliumConfig, n_envs: int, render: bool = True) -> None:
         if not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {n_envs!r}")
@@ -219,7 +242,9 @@ class CiliumCore(EnvCore):
         self._helper = compile_ahead.start([(CHAIN_KERNEL, self._chain_args())])
         if self._helper is not None:
             finish, observe = cilium_functions(self.task.code)
-            compile_ahead.compile_now(cilium_prepare, self._prepare_args(np.zeros((n, 1))))
+            compile_ahead.compile_now(
+                cilium_prepare, self._prepare_args(np.zeros((n, 1)), np.ones(n, dtype=bool))
+            )
             compile_ahead.compile_now(finish, self._finish_args(np.ones(n, dtype=bool)))
             compile_ahead.compile_now(observe, self._observe_args(self._all))
 
@@ -281,15 +306,6 @@ class CiliumCore(EnvCore):
             self._obs_bounds,
         )
 
-    def snapshot(self) -> CiliumState:
-        """A copy of the chains' state (:class:`~cilia_envs.physics.cilium.CiliumState`)."""
-        return self.state.copy()
-
-    def restore(self, indices: NDArray[np.intp], saved: CiliumState) -> None:
-        """Put cilia ``indices`` back to ``saved`` as just reset (see :meth:`EnvCore.restore`)."""
-        self.restore_chains(indices, saved)
-        self._clear(indices)
-
     # -- one control interval ------------------------------------------------------------------
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
@@ -322,7 +338,7 @@ class CiliumCore(EnvCore):
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad = cilium_prepare(*self._prepare_args(actions))
+        bad = cilium_prepare(*self._prepare_args(actions, active))
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.tolist()}")
         if self._helper is not None:  # the first call: the helper's kernel is cached
@@ -340,7 +356,7 @@ class CiliumCore(EnvCore):
         self._observe_rows(np.arange(self.n_envs))
         return np.where(active, reward, 0.0), terminated | self.diverged, None
 
-    def _prepare_args(self, actions: NDArray[np.float64]) -> tuple:
+    def _prepare_args(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> tuple:
         return (
             actions,
             self._consts,
@@ -353,6 +369,7 @@ class CiliumCore(EnvCore):
             self.gamma,
             self.amplitude,
             self._status,
+            active,
         )
 
     def _chain_args(self) -> tuple:
@@ -403,11 +420,6 @@ class CiliumCore(EnvCore):
             self._obs_bounds,
             self._all,
         )
-
-    def restore_chains(self, indices: NDArray[np.intp], saved: CiliumState) -> None:
-        """Put the chains of ``indices`` back to ``saved`` (a diverged interval is undone)."""
-        for name in ("X", "V", "t"):
-            getattr(self.state, name)[indices] = getattr(saved, name)[indices]
 
     # -- outputs -------------------------------------------------------------------------------
     def observe(self) -> NDArray[np.float32]:

@@ -37,6 +37,7 @@ from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
 from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_kernels, task_observation
 from cilia_envs.physics.specialise import named_copy
+from cilia_envs.physics.status import HELD
 
 # one call site each: inlined, no compiled entry points of their own
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
@@ -64,15 +65,17 @@ CONSTANTS = np.dtype(
 
 @njit(cache=True)
 def cilium_prepare(
-    actions, consts, X, V, t, saved_X, saved_V, saved_t, gamma, amplitude, status
+    actions, consts, X, V, t, saved_X, saved_V, saved_t, gamma, amplitude, status, active
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
     """Steps 1 of the module docstring; returns the flat index of a non-finite action, or -1.
 
     Nothing is changed when an action is not finite. Otherwise ``gamma`` and ``amplitude``
     (``(B,)``) are set from the clipped actions (``(B, 1)`` float64), the state ``X, V, t`` is
-    saved into ``saved_X, saved_V, saved_t`` (to undo a divergence) and ``status`` is cleared;
-    ``consts`` is one row of :data:`CONSTANTS`. The chain kernel runs next, then
-    :func:`cilium_functions`' ``finish``.
+    saved into ``saved_X, saved_V, saved_t`` (to undo a divergence) and ``status`` is cleared,
+    for the ``active`` rows (``(B,)`` bool); the others are held (``status`` is
+    :data:`~cilia_envs.physics.status.HELD`: the chain kernel skips them, the finish puts 0
+    back, nothing of theirs changes). ``consts`` is one row of :data:`CONSTANTS`. The chain
+    kernel runs next, then :func:`cilium_functions`' ``finish``.
     """
     n_sys = X.shape[0]
     for b in range(n_sys):
@@ -80,6 +83,9 @@ def cilium_prepare(
             return b * actions.shape[1]
     c = consts[0]
     for b in range(n_sys):
+        if not active[b]:
+            status[b] = HELD
+            continue
         a = min(max(actions[b, 0], -1.0), 1.0)
         gamma[b] = _gamma_of_action(a, c.gamma_max)
         amplitude[b] = gamma[b] * c.g / c.omega_squared
@@ -140,7 +146,8 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
         task_params, task_state: the task's :meth:`~cilia_envs.envs.tasks.Task.kernel_params`
             and state; ``task_params[0] == PYTHON_TASK`` leaves reward and due to the core;
             ``obs_params`` its :meth:`~cilia_envs.envs.tasks.Task.observation_params`.
-        active: ``(B,)`` bool, the sub-envs whose reward counts.
+        active: ``(B,)`` bool, the sub-envs that stepped; the others were held (status
+            ``HELD``, put back to 0 here; nothing else of theirs changes, reward 0, not due).
         reward: ``(B,)`` output rewards; due: ``(B,)`` bool, the task asks for ``on_due``.
         obs, bounds: ``(B, n_obs)`` float32 observations and their ``(2, n_obs)`` bounds.
         all_rows: ``np.arange(B)`` (the core's: made here it would compile NumPy's arange).
@@ -153,6 +160,11 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
     n_due = 0
     last = window.shape[1] - 1
     for b in range(n_sys):
+        if not active[b]:
+            status[b] = 0
+            reward[b] = 0.0
+            due[b] = False
+            continue
         diverged[b] = status[b] != 0
         if diverged[b]:
             for i in range(X.shape[1]):
@@ -195,7 +207,7 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
             )
             if charged:
                 r = r - _gamma_cost(gamma[b], c.gamma_max, c.gamma_cost)
-        reward[b] = r if active[b] else 0.0
+        reward[b] = r
         due[b] = d
         n_due += 1 if d else 0
     _observe_rows(

@@ -126,8 +126,9 @@ def hold_decision(
     """One decision: ``k`` intervals of the same action; the one loop of every core.
 
     A sub-env takes part (``live``) from the start if ``active`` and until it ends (terminates
-    or its engine diverges), which ends its decision; the others keep stepping with the batch
-    and their rewards do not count, as for inactive rows of a single interval.
+    or its engine diverges), which ends its decision; the others are held for the rest of it
+    (the core leaves them as they were, :meth:`EnvCore.step
+    <cilia_envs.envs.interface.EnvCore.step>`), so a sub-env that ends shows where it ended.
 
     Returns:
         ``(reward, terminated, met_intervals)``: the mean (``rule="mean"``) or the sum of each

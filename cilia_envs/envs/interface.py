@@ -107,7 +107,10 @@ class EnvCore:
 
         Args:
             actions: ``(B, n_actions)`` already validated and clipped to [-1, 1].
-            active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
+            active: ``(B,)`` the sub-envs that step; the others are held: nothing of theirs
+                changes (state, noise, outputs, observation, task), their reward is 0 and
+                they do not terminate. The vector env's next-step autoreset holds the sub-envs
+                it has just reset; a decision holds those that ended earlier in it.
         """
         raise NotImplementedError
 
@@ -129,16 +132,4 @@ class EnvCore:
 
     def draw(self, b: int) -> NDArray[np.uint8]:
         """RGB frame of sub-env ``b``."""
-        raise NotImplementedError
-
-    def snapshot(self) -> Any:
-        """A copy of the physics state, for :meth:`restore`."""
-        raise NotImplementedError
-
-    def restore(self, indices: NDArray[np.intp], saved: Any) -> None:
-        """Put sub-envs ``indices`` back to ``saved`` as just reset (undo one interval).
-
-        The vector env's next-step autoreset resets finished sub-envs, steps the whole batch
-        in one call, then undoes that interval for the sub-envs it has just reset.
-        """
         raise NotImplementedError

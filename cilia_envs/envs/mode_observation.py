@@ -31,6 +31,7 @@ walker starts at rest) and every other entry is 0.
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 from numba import njit
@@ -64,6 +65,10 @@ class ModeObserver:
         averages: ``(B, 4)`` ``<|V|>_1s, <|V|>_5s, <omega>_1s, <omega>_5s``.
     """
 
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the attributes above; not
+    #: the class table, the averages' weights or the constant row masks.
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = ("mode_class", "held_s", "last_action", "averages")
+
     def __init__(
         self,
         n_envs: int,
@@ -81,6 +86,7 @@ class ModeObserver:
         self._alpha = np.array([1.0 - math.exp(-control_dt / tau) for tau in AVERAGE_TAUS_S] * 2)
         self._bounds = (speed_bound, rate_bound)
         self._no_nudges = np.zeros((n_envs, 0))
+        self._every_row = np.ones(n_envs, dtype=bool)
         self.mode_class = np.zeros(n_envs, dtype=np.int64)
         self.held_s = np.zeros(n_envs)
         self.last_action = np.zeros((n_envs, n_actions))
@@ -121,8 +127,9 @@ class ModeObserver:
         gamma_max: float,
         actions: NDArray[np.floating],
         velocity: NDArray[np.float64],
+        active: NDArray[np.bool_] | None = None,
     ) -> None:
-        """Add one control interval of every row, in one compiled call.
+        """Add one control interval of every row (or of the ``active`` ones), in one compiled call.
 
         The class of ``modes`` and its clock, the action as applied (``Gamma / gamma_max``, then
         the clipped nudges), and the exponential averages of the module docstring.
@@ -134,6 +141,8 @@ class ModeObserver:
             actions: ``(B, n_actions)`` the actions as given (the nudges are clipped here).
             velocity: ``(B, 3)`` ``V_x, V_y, omega`` (2D) or ``(B, 1)`` ``V_x`` (1D): the speed
                 is ``hypot(V_x, V_y)`` or ``|V_x|``, the rotation ``omega`` or ``V_x``.
+            active: ``(B,)`` bool, the rows that stepped (a held row keeps its entries);
+                None: every row.
         """
         if self.class_table is None:
             raise ValueError("record needs the class_table of the task's classes")
@@ -153,6 +162,7 @@ class ModeObserver:
             self.averages,
             self._alpha,
             self.control_dt,
+            self._every_row if active is None else active,
         )
 
     def write(self, obs: NDArray[np.float32], start: int, bounds: NDArray[np.float32]) -> None:
@@ -179,7 +189,19 @@ class ModeObserver:
 
 @njit(cache=True)
 def _record_rows(
-    modes, table, gamma, gamma_max, nudges, velocity, held_s, mode_class, last, averages, alpha, dt
+    modes,
+    table,
+    gamma,
+    gamma_max,
+    nudges,
+    velocity,
+    held_s,
+    mode_class,
+    last,
+    averages,
+    alpha,
+    dt,
+    active,
 ):  # pragma: no cover (compiled; tests/envs/test_mode_observation.py checks it against update)
     """:meth:`ModeObserver.record`'s loop: the class, its clock, the action and the averages.
 
@@ -187,6 +209,8 @@ def _record_rows(
     """
     n_taus = alpha.shape[0] // 2
     for b in range(modes.shape[0]):
+        if not active[b]:
+            continue
         c = table[modes[b]]
         held_s[b] = held_s[b] + dt if c == mode_class[b] else dt
         mode_class[b] = c

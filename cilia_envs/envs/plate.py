@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -261,6 +261,32 @@ class PlateCore(EnvCore):
         spin_fraction, in_band: the last interval's fraction spinning and ``|f - c| <= band``.
     """
 
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the swarm core (by its own
+    #: ``STATE_FIELDS``), the arenas' generators, the last interval's outputs and summary, the
+    #: command and its clocks, the band clock, the spin averages and the last decision's
+    #: reward and met intervals. Not the constants, nor ``displacement``, ``modes`` and
+    #: ``wall_contact``, which this core never writes.
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (
+        "swarm",
+        "rngs",
+        "position",
+        "gamma",
+        "time_s",
+        "steps",
+        "diverged",
+        "summary",
+        "command",
+        "command_since",
+        "next_change",
+        "spin_fraction",
+        "in_band",
+        "reward",
+        "driven",
+        "band_held_s",
+        "spin_average",
+        "met_intervals",
+    )
+
     def __init__(self, config: SwarmPlateConfig, n_envs: int = 1, render: bool = False) -> None:
         self.config = cfg = config
         self.n_envs = B = int(n_envs)
@@ -354,24 +380,30 @@ class PlateCore(EnvCore):
     def _interval(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
-        """One control interval of every arena (:data:`~cilia_envs.envs.decisions.Interval`).
+        """One control interval of the ``active`` arenas (:data:`.decisions.Interval`).
 
-        The actions are checked and clipped; ``met`` is ``in_band``.
+        The actions are checked and clipped; ``met`` is ``in_band``. The other arenas are held
+        (:meth:`SwarmCore.step <cilia_envs.envs.swarm_core.SwarmCore.step>`): what is computed
+        here from the swarm's outputs is unchanged for them, the clocks and averages are kept.
         """
         cfg = self.config
         B, W = self.n_envs, self.n_walkers
-        self.swarm.step(np.repeat(actions[:, None, :], W, axis=1))
+        self.swarm.step(np.repeat(actions[:, None, :], W, axis=1), active)
         self.steps = self.swarm.steps.copy()
         self.time_s = self.steps * cfg.control_dt
         self.gamma = self.swarm.gamma[:, 0].copy()
         self.diverged = self.swarm.diverged.copy()
-        self._summarise(np.arange(B))
+        self._summarise(np.flatnonzero(active))
         was_in_band = self.in_band
-        self.in_band = np.abs(self.spin_fraction - self.command) <= cfg.band + 1e-12
+        in_band = np.abs(self.spin_fraction - self.command) <= cfg.band + 1e-12
+        self.in_band = np.where(active, in_band, was_in_band)
         dt = cfg.control_dt
-        self.band_held_s = np.where(self.in_band == was_in_band, self.band_held_s + dt, dt)
+        held = np.where(self.in_band == was_in_band, self.band_held_s + dt, dt)
+        self.band_held_s = np.where(active, held, self.band_held_s)
         sample = np.nan_to_num(self.spin_fraction)[:, None]
-        self.spin_average += self._alpha * (sample - self.spin_average)
+        self.spin_average += np.where(
+            active[:, None], self._alpha * (sample - self.spin_average), 0.0
+        )
         if cfg.task == "none":
             return np.zeros(B), self.diverged.copy(), None
         cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
@@ -464,32 +496,6 @@ class PlateCore(EnvCore):
         if self.config.task == "spin_fraction":
             commanded = f"spin fraction {self.command[b]:.2f}"
         return self.swarm.draw(b, commanded=commanded)
-
-    # -- next-step autoreset: undo one interval of the arenas just reset -----------------------
-    def _arrays(self) -> dict[str, tuple[Any, str, int]]:
-        """``key -> (owner, attribute, rows per arena)`` of every per-arena array."""
-        found: dict[str, tuple[Any, str, int]] = {}
-        for label, owner in (("plate", self), ("swarm", self.swarm)):
-            for name, value in vars(owner).items():
-                per_arena = isinstance(value, np.ndarray) and value.ndim > 0
-                if per_arena and not name.startswith("_") and value.shape[0] == self.n_envs:
-                    found[f"{label}.{name}"] = (owner, name, 1)
-        for name, value in vars(self.swarm.state).items():
-            if isinstance(value, np.ndarray):
-                found[f"state.{name}"] = (self.swarm.state, name, self.n_walkers)
-        return found
-
-    def snapshot(self) -> dict[str, NDArray[Any]]:
-        """Copies of every per-arena array of the plate, the swarm and the engine state."""
-        return {k: getattr(o, n).copy() for k, (o, n, _) in self._arrays().items()}
-
-    def restore(self, indices: NDArray[np.intp], saved: dict[str, NDArray[Any]]) -> None:
-        """Put arenas ``indices`` back to ``saved`` (rows ``b W .. b W + W - 1`` of the engine)."""
-        for key, (owner, name, rows) in self._arrays().items():
-            target = getattr(owner, name)
-            for b in np.asarray(indices, dtype=np.intp):
-                part = slice(b * rows, (b + 1) * rows)
-                target[part] = saved[key][part]
 
 
 class CiliaSwarmEnv(CoreEnv):

@@ -4,30 +4,47 @@ Every env of the package (the Gymnasium envs, CiliaSwarm-v0 included, their nati
 and ``swarm_v0``) has ``get_state()``, which returns an :class:`EnvState`, and
 ``set_state(state)``, which puts the env back to it. Restoring a state and stepping with the
 same actions reproduces the original continuation bit for bit: observations, rewards,
-terminations, infos and the noise, because the state holds everything a step reads:
+terminations, infos and the noise.
 
-* the core's arrays: the engine state (``y``, the per-system noise generator rows ``rng``,
-  ``status``, ``time``; for the cilium the chain's ``X``, ``V``, ``t``), the last interval's
-  outputs, modes and mode-classifier window, step counters, observation and rendered trail;
-* the task's state (the built-in tasks' ``(B, 2)`` array; a user task's attributes, copied);
-* every NumPy generator the env draws from at reset and in the task (the env's
-  ``np_random``, the vector env's per-sub-env generators), as bit-generator states, with
-  which sub-env shares which generator;
-* the env's own counters: the vector env's episode steps and autoreset flags, the swarm's
-  live agents.
+What a state holds is declared, not found. Each class whose attributes are saved lists them
+in a class attribute ``STATE_FIELDS`` (a tuple of attribute names): exactly the per-episode
+state a step reads and writes, never a constant, a config-derived table, a scratch buffer a
+step writes before it reads, a cache or a view of another listed array. The state holds
+
+* the env's own fields, :data:`ENV_FIELDS` per kind: its ``np_random`` (and seed), the vector
+  env's per-sub-env generators, episode step counts and autoreset flags, the swarm's live
+  agents;
+* the declared fields of ``env.core``, followed through every declared field whose value
+  declares fields of its own (a *part*): the engine state (``SolidState``: ``y``, ``rng``,
+  ``status``, ``time``; ``CiliumState``: ``X``, ``V``, ``t``), the task
+  (:attr:`~cilia_envs.envs.tasks.Task.STATE_FIELDS`: its ``state`` array, plus what a user's
+  subclass lists), the mode observer, the plate env's swarm core. A field's path from the env
+  is its key (``"core.state.y"``, ``"core.swarm.state.rng"``); a part that is None (a core
+  made without a mode observer) is saved as None.
+
+An array is copied; a NumPy generator (alone or in a list, one per sub-env) is saved once as
+its bit-generator state, with which fields share it; any other value (a user task's counter)
+is deep-copied. To have a new core, part or attribute saved, declare it in its class's
+``STATE_FIELDS``: an attribute left out is not saved (adding a cache to a core does not change
+the state's layout), and ``env.core`` without ``STATE_FIELDS`` is a ``TypeError``.
 
 What it does not hold: the configuration (a state is restored into an env made with the same
-arguments; :attr:`EnvState.config` lists them, and a mismatch is an error), a human-render
-window and the state of Gymnasium wrappers around the env (``TimeLimit``'s step count:
-call ``env.unwrapped.get_state()`` and restore into an env that was reset, see
-``docs/saving.md``).
+arguments; :attr:`EnvState.config` lists them, a task by its type and its parameters, and a
+mismatch is an error), a human-render window and the state of Gymnasium wrappers around the
+env (``TimeLimit``'s step count: call ``env.unwrapped.get_state()`` and restore into an env
+that was reset, see ``docs/saving.md``).
 
 The state is a frozen dataclass of NumPy arrays, plain Python values and bit-generator state
 dicts: it pickles, and ``get_state`` / ``set_state`` copy, so one state can seed any number of
 branches. ``set_state`` checks, before it writes anything, the :data:`STATE_VERSION`, the env
 id and kind (``"env"``, ``"vector"`` or ``"swarm"``), the number of sub-envs, the
-configuration and every array's shape and dtype, and raises ``ValueError`` saying what
-differs.
+configuration, the layout (the declared fields) and every array's shape and dtype, and raises
+``ValueError`` saying what differs; arrays are written in place (the compiled kernels are
+bound to them), other values are set.
+
+Version 2 (this layout) saves the declared fields only; version 1 saved every array and
+generator found on the core and its parts (constants, tables and scratch buffers included)
+and every attribute of the task. A version-1 state is rejected.
 """
 
 from __future__ import annotations
@@ -43,23 +60,13 @@ import numpy as np
 from cilia_envs.envs.tasks import Task
 
 #: Version of the :class:`EnvState` layout; a state of another version is rejected.
-STATE_VERSION = 1
-#: The env-level attributes a state holds, per kind (the core's are found by their type).
+STATE_VERSION = 2
+#: The env-level attributes a state holds, per kind (the core's are its ``STATE_FIELDS``).
 ENV_FIELDS = {
     "env": ("_np_random", "_np_random_seed"),
     "vector": ("_np_random", "_np_random_seed", "_rngs", "_steps", "_done"),
     "swarm": ("_np_random", "agents"),
 }
-#: The objects under a core whose arrays and generators a state holds (a part a core does not
-#: have is skipped: ``core.swarm`` is the plate env's swarm core).
-CORE_PARTS = (
-    "core",
-    "core.state",
-    "core.task",
-    "core.mode_observer",
-    "core.swarm",
-    "core.swarm.state",
-)
 
 
 @dataclass(frozen=True)
@@ -108,40 +115,70 @@ def env_id_of(env: Any) -> str:
 
 
 def config_fingerprint(config: Any) -> dict[str, str]:
-    """``repr`` of each field of a config dataclass, a task or an object without one by type.
+    """``repr`` of each field of a config dataclass; a task by its type and parameters.
 
     Two envs made with the same arguments have the same fingerprint, in any process. A task
-    counts by its type: the state holds the task's attributes (its parameters and state), and
-    a user's task may keep state in them, which its ``repr`` would show.
+    counts by its type and its parameters (:func:`task_fingerprint`); an object without a
+    ``repr`` of its own (``<... at 0x...>``) counts by its type.
     """
     out = {}
     for f in dataclasses.fields(config):
         value = getattr(config, f.name)
-        text = repr(value)
-        if isinstance(value, Task) or " at 0x" in text:  # compare what it is, not where
+        text = task_fingerprint(value) if isinstance(value, Task) else repr(value)
+        if " at 0x" in text:  # compare what it is, not where
             text = f"<{type(value).__qualname__}>"
         out[f.name] = text
     return out
 
 
-def _parts(env: Any, kind: str) -> dict[str, Any]:
-    """``path -> object`` of what a state of ``env`` holds.
+def task_fingerprint(task: Task) -> str:
+    """``Type(param=value, ...)``: a task's dataclass fields except its ``STATE_FIELDS``.
 
-    That is: the env-level fields of ``kind``, every array and generator of the core and of
-    its physics state, and every attribute of its task. The core's arrays are found, not
-    listed: an array a core gains later is saved with no change here, and restored in place
-    (the compiled kernels are bound to them).
+    The parameters are configuration, not state (a state does not hold them), so two envs
+    whose tasks differ in a parameter do not share states; the fields a task lists in
+    ``STATE_FIELDS`` change during an episode and are left out. A task that is not a
+    dataclass counts by its type.
+    """
+    name = type(task).__qualname__
+    if not dataclasses.is_dataclass(task):
+        return f"<{name}>"
+    state = set(type(task).STATE_FIELDS)
+    params = (f for f in dataclasses.fields(task) if f.name not in state)
+    return f"{name}(" + ", ".join(f"{f.name}={getattr(task, f.name)!r}" for f in params) + ")"
+
+
+def _parts(env: Any, kind: str) -> dict[str, Any]:
+    """``path -> value`` of what a state of ``env`` holds (the module docstring's list).
+
+    The env-level fields of ``kind``, then the declared fields of ``env.core``, followed into
+    every part (a field whose value declares ``STATE_FIELDS`` of its own).
     """
     found: dict[str, Any] = {f"env.{name}": getattr(env, name, None) for name in ENV_FIELDS[kind]}
-    for path in CORE_PARTS:
-        obj = _resolve(env, path)
-        if obj is None:  # the swarm's task is the core's target array
-            continue
-        for name, value in vars(obj).items():
-            keep = isinstance(value, (np.ndarray, np.random.Generator)) or _is_generator_list(value)
-            if keep or path == "core.task":  # a task's other attributes are its state too
-                found[f"{path}.{name}"] = value
+    core = env.core
+    if not hasattr(type(core), "STATE_FIELDS"):
+        raise TypeError(
+            f"{type(core).__qualname__} declares no STATE_FIELDS: list the attributes a "
+            "state of it holds (cilia_envs.envs.state)"
+        )
+    _declared(core, "core", found)
     return found
+
+
+def _declared(obj: Any, path: str, found: dict[str, Any]) -> None:
+    """Add ``obj``'s declared fields under ``path`` to ``found``, parts by their own fields."""
+    for name in type(obj).STATE_FIELDS:
+        key = f"{path}.{name}"
+        try:
+            value = getattr(obj, name)
+        except AttributeError:
+            raise AttributeError(
+                f"{type(obj).__qualname__} lists {name!r} in STATE_FIELDS but has no such "
+                f"attribute ({key})"
+            ) from None
+        if hasattr(type(value), "STATE_FIELDS"):
+            _declared(value, key, found)
+        else:
+            found[key] = value
 
 
 def _is_generator_list(value: Any) -> bool:

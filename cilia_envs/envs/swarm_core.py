@@ -21,7 +21,7 @@ import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -222,6 +222,31 @@ class SwarmCore:
     them), so code that keeps one across steps must copy it.
     """
 
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the engine state and the
+    #: mode observer (by their own ``STATE_FIELDS``), the last interval's outputs, the
+    #: decision count, the target, trail, the engine drive (:attr:`drive`, read after the
+    #: interval) and the last decision's met intervals. Not the constants and tables, nor the
+    #: buffers each interval writes before it reads them (noise, nudges, records, the pose at
+    #: its start, costs) or the observation :meth:`observe` recomputes.
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (
+        "state",
+        "mode_observer",
+        "position",
+        "velocity",
+        "gamma",
+        "modes",
+        "contact",
+        "diverged",
+        "steps",
+        "decisions",
+        "target",
+        "target_fraction",
+        "trail",
+        "reward",
+        "_drive",
+        "_met_intervals",
+    )
+
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
         self.config = cfg = config
         self.n_arenas = B = int(n_arenas)
@@ -299,6 +324,7 @@ class SwarmCore:
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
         self.reward = np.zeros((B, W))
         self._met_intervals = np.zeros((B, W), dtype=np.int64)
+        self._every_arena = np.ones(B, dtype=bool)
         self._set_up_compiled()
 
     def _set_up_compiled(self) -> None:
@@ -454,8 +480,10 @@ class SwarmCore:
         if self.mode_observer is not None:
             self.mode_observer.reset((indices[:, None] * W + np.arange(W)).reshape(-1))
 
-    def step(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Advance every arena by one decision; return the ``(B, W)`` rewards.
+    def step(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_] | None = None
+    ) -> NDArray[np.float64]:
+        """Advance every arena (or the ``active`` ones) by one decision; the ``(B, W)`` rewards.
 
         A decision is ``decision_steps`` control intervals with the same ``actions`` (one
         interval by default, and always for CiliaSwarm-v0's plate core). ``actions``:
@@ -465,7 +493,9 @@ class SwarmCore:
         ``shared_plate``), the map's drive and noise at Gamma, ``F = force_max (a_i1, a_i2)``,
         ``T = torque_max I a_i3``. One compiled call per interval for a serial batch with a
         :class:`~cilia_envs.physics.vibration.VibrationMap`; else the same three steps with
-        the map applied in Python (:mod:`cilia_envs.envs.swarm_interval`).
+        the map applied in Python (:mod:`cilia_envs.envs.swarm_interval`). An arena not
+        ``active`` (``(B,)`` bool; None: every arena) is held: nothing of it changes and its
+        rewards are 0 (CiliaSwarm-v0's next-step autoreset holds the arenas it has just reset).
 
         Returns:
             The interval's rewards (the core's :attr:`reward`), or with ``decision_steps =
@@ -480,12 +510,15 @@ class SwarmCore:
                 f"actions must have shape {(self.n_arenas, self.n_walkers, self.n_actions)}, "
                 f"got {actions.shape}"
             )
+        live = self._every_arena if active is None else np.asarray(active, dtype=bool)
         k = self.config.decision_steps
-        reward = self._interval(actions) if k == 1 else self._decision(actions, k)
-        self.decisions += 1
+        reward = self._interval(actions, live) if k == 1 else self._decision(actions, live, k)
+        self.decisions[live] += 1
         return reward
 
-    def _decision(self, actions: NDArray[np.float64], k: int) -> NDArray[np.float64]:
+    def _decision(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_], k: int
+    ) -> NDArray[np.float64]:
         """``k`` intervals with the same actions; the decision's ``(B, W)`` rewards.
 
         :func:`~cilia_envs.envs.decisions.hold_decision`; also counts, per walker, the
@@ -493,8 +526,8 @@ class SwarmCore:
         whose engine diverges ends its decision.
         """
         total, _, self._met_intervals = hold_decision(
-            lambda live: (self._interval(actions), self.diverged.copy(), self.in_target()),
-            np.ones(self.n_arenas, dtype=bool),
+            lambda live: (self._interval(actions, live), self.diverged.copy(), self.in_target()),
+            active,
             k,
             self.config.decision_reward,
         )
@@ -509,11 +542,13 @@ class SwarmCore:
         """
         return self._met_intervals.copy()
 
-    def _interval(self, actions: NDArray[np.float64]) -> NDArray[np.float64]:
-        """One control interval of every arena (checked ``(B, W, A)`` actions); the rewards."""
+    def _interval(
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
+    ) -> NDArray[np.float64]:
+        """One control interval of the ``active`` arenas (checked ``(B, W, A)`` actions)."""
         if self._fused is not None:
-            self._raise_if_not_finite(self._fused(actions), actions)
-            self._observe_mode(actions)
+            self._raise_if_not_finite(self._fused(active, actions), actions)
+            self._observe_mode(actions, active)
             return self.reward
         bad = prepare_swarm(
             actions,
@@ -527,14 +562,17 @@ class SwarmCore:
             self._noise,
             self._force,
             self._torque,
+            self.state.status,
+            active,
         )
         self._raise_if_not_finite(bad, actions)
         if not self._use_table:
             drive, noise = checked_map_controls(
                 self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
             )
-            self._drive[:, 0] = drive.reshape(-1)
-            self._noise[:] = noise.reshape(-1)
+            rows = np.repeat(active, self.n_walkers)  # a held arena keeps its drive
+            self._drive[rows, 0] = drive.reshape(-1)[rows]
+            self._noise[rows] = noise.reshape(-1)[rows]
         self._kernel()
         finish_swarm(
             self.state.y,
@@ -546,12 +584,13 @@ class SwarmCore:
             self._drive,
             self._costs,
             *self._outputs,
+            active,
         )
-        self._observe_mode(actions)
+        self._observe_mode(actions, active)
         return self.reward
 
-    def _observe_mode(self, actions: NDArray[np.float64]) -> None:
-        """Add the interval just run to the mode observer, if any (one row per walker)."""
+    def _observe_mode(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> None:
+        """Add the interval of the ``active`` arenas to the mode observer (a row per walker)."""
         observer = self.mode_observer
         if observer is None:
             return
@@ -562,6 +601,7 @@ class SwarmCore:
             self.config.gamma_max,
             actions.reshape(rows, -1),
             self.velocity.reshape(rows, 3),
+            np.repeat(active, self.n_walkers),
         )
 
     def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:

@@ -50,6 +50,7 @@ from cilia_envs.envs.tasks import credited_mode
 from cilia_envs.envs.walker_interval import clip_entry, nan_to_num_value
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
+from cilia_envs.physics.status import HELD
 from cilia_envs.physics.vibration import power_law
 
 _gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
@@ -173,7 +174,19 @@ def in_target_rows(modes, drive, target, out):  # pragma: no cover (compiled)
 
 @njit(cache=True)
 def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in groups)
-    actions, consts, map_params, y, before, gamma, costs, drive, noise, force, torque
+    actions,
+    consts,
+    map_params,
+    y,
+    before,
+    gamma,
+    costs,
+    drive,
+    noise,
+    force,
+    torque,
+    status,
+    active,
 ):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Controls of one interval (step 1 of the module docstring); returns -1 or a bad index.
 
@@ -187,6 +200,9 @@ def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in g
         gamma: ``(B, W)`` Gamma per walker; costs: ``(B, W, 2)`` Gamma and nudge costs.
         drive, noise, force, torque: the kernel's ``(B W, 1)``, ``(B W,)``, ``(B W, 2)``,
             ``(B W,)`` controls (drive and noise written only when ``use_table``).
+        status: ``(B W,)`` the engine's; active: ``(B,)`` bool, the arenas that step. The
+            walkers of another arena are held (``status`` :data:`~cilia_envs.physics.status.HELD`
+            where 0: the kernel skips the arena, :func:`finish_swarm` puts 0 back).
     """
     B, W, A = actions.shape
     for b in range(B):
@@ -196,6 +212,11 @@ def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in g
                     return (b * W + w) * A + j
     c = consts[0]
     for b in range(B):
+        if not active[b]:
+            for w in range(W):
+                if status[b * W + w] == 0:
+                    status[b * W + w] = HELD
+            continue
         for w in range(W):
             a0 = min(max(actions[b, w, 0], -1.0), 1.0)
             gamma[b, w] = _gamma_of_action(a0, c.gamma_max)
@@ -247,6 +268,7 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
     trail,
     reward,
     target_fraction,
+    active,
 ):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Outputs after the engine's interval (step 3 of the module docstring).
 
@@ -262,6 +284,8 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
         reward: ``(B, W)``; target_fraction: ``(B,)`` the arena's fraction of walkers
             credited in the commanded mode (:func:`credited_in_target`), the reward's shared
             term (written for every task).
+        active: ``(B,)`` bool, the arenas that stepped; a held one (see :func:`prepare_swarm`)
+            gets its status back and 0 rewards, and nothing else of it changes.
     """
     B, W = position.shape[0], position.shape[1]
     c = consts[0]
@@ -269,6 +293,12 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
     scores = np.zeros(3)
     length = trail.shape[2]
     for b in range(B):
+        if not active[b]:
+            for w in range(W):
+                if status[b * W + w] == HELD:
+                    status[b * W + w] = 0
+                reward[b, w] = 0.0
+            continue
         worst = 0
         for w in range(W):
             worst = max(worst, status[b * W + w])
@@ -410,16 +440,30 @@ def _swarm_interval(
     n_steps,
     record_every,
     records,
+    active,
     actions,
 ):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
     """:func:`prepare_swarm`, the serial 2D kernel and :func:`finish_swarm` in one call.
 
     The arguments: the core's arrays, the engine kernel's own (the fields of
     ``kernels.Advance2DArgs``, in order, as ``ActiveSolid.bound_args`` builds them), then the
-    actions. Returns :func:`prepare_swarm`'s bad index (nothing is advanced when >= 0) or -1.
+    arenas that step and the actions. Returns :func:`prepare_swarm`'s bad index (nothing is
+    advanced when >= 0) or -1.
     """
     bad = prepare_swarm(
-        actions, consts, map_params, y, before, gamma, costs, drive, noise, force, torque
+        actions,
+        consts,
+        map_params,
+        y,
+        before,
+        gamma,
+        costs,
+        drive,
+        noise,
+        force,
+        torque,
+        status,
+        active,
     )
     if bad >= 0:
         return bad
@@ -463,6 +507,7 @@ def _swarm_interval(
         trail,
         reward,
         target_fraction,
+        active,
     )
     return -1
 

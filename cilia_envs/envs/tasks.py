@@ -352,7 +352,18 @@ class Task:
 
     Attributes:
         state: ``(B, 2)`` per-sub-env state of a compiled task (set by :meth:`allocate`).
+
+    A saved env state (:mod:`~cilia_envs.envs.state`) holds the attributes named in
+    :attr:`STATE_FIELDS`, ``("state",)`` here and in every built-in task; the parameters (the
+    other dataclass fields) are configuration, compared when a state is restored. A subclass
+    that keeps per-episode state in other attributes (a counter, a list of draws) extends it,
+    ``STATE_FIELDS: ClassVar[tuple[str, ...]] = (*Task.STATE_FIELDS, "calls")``; an attribute
+    it does not list is not saved, and a restored env then continues from the attribute's
+    current value, not the saved one. Arrays are restored in place, other values deep-copied.
     """
+
+    #: The attributes a saved env state holds (see above).
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = ("state",)
 
     name: ClassVar[str] = "none"
     dims: ClassVar[tuple[int, ...]] = (1, 2)

@@ -189,6 +189,23 @@ class WalkerCore(EnvCore):
         wall_contact, diverged (bool copies).
     """
 
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the engine state, the task
+    #: and the mode observer (by their own ``STATE_FIELDS``), the sub-envs' generators, the
+    #: outputs matrix :attr:`out` (the pose, velocity, Gamma, clock and flag views read it),
+    #: modes, trail, observation and the last decision's met intervals. Not the constants, the
+    #: per-env and task tables, the controls and records buffers each interval writes first.
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (
+        "state",
+        "task",
+        "mode_observer",
+        "rngs",
+        "out",
+        "modes",
+        "trail",
+        "_obs",
+        "_met_intervals",
+    )
+
     dim: ClassVar[int] = 2
 
     def __init__(self, config: WalkerConfig, n_envs: int, render: bool = True) -> None:
@@ -354,7 +371,9 @@ class WalkerCore(EnvCore):
             (spec(attribute="observe"), self._observe_args(self._all)),
             (
                 spec(attribute="prepare"),
-                self._prepare_args(np.zeros((n, self.n_actions), np.float32)),
+                self._prepare_args(
+                    np.zeros((n, self.n_actions), np.float32), np.ones(n, dtype=bool)
+                ),
             ),
             (spec(attribute="finish"), self._finish_args(np.ones(n, dtype=bool))),
         ]
@@ -363,7 +382,7 @@ class WalkerCore(EnvCore):
         if self._helper is not None:
             compile_ahead.compile_now(self.solid.kernel, kernel_args)
 
-    def _prepare_args(self, actions: NDArray) -> tuple:
+    def _prepare_args(self, actions: NDArray, active: NDArray[np.bool_]) -> tuple:
         return (
             actions,
             self.state.y,
@@ -375,6 +394,8 @@ class WalkerCore(EnvCore):
             self._noise,
             self._force,
             self._torque,
+            self.state.status,
+            active,
         )
 
     def _finish_args(self, active: NDArray[np.bool_]) -> tuple:
@@ -610,7 +631,8 @@ class WalkerCore(EnvCore):
         Args:
             actions: ``(B, n_actions)`` float64; non-finite entries raise ``ValueError``,
                 values outside [-1, 1] are clipped.
-            active: ``(B,)`` sub-envs whose outcome counts (the task ignores the others).
+            active: ``(B,)`` the sub-envs that step; the others are held
+                (:meth:`EnvCore.step <cilia_envs.envs.interface.EnvCore.step>`).
 
         Returns:
             ``(reward, terminated)``, views overwritten by the next call (copy to keep them):
@@ -641,10 +663,10 @@ class WalkerCore(EnvCore):
         ``met`` (with ``count_met``) is the task's :meth:`~cilia_envs.envs.tasks.Task.met`,
         taken before a due command changes: the interval's own command.
         """
-        bad = self._calls.prepare(*self._prepare_args(actions))
+        bad = self._calls.prepare(*self._prepare_args(actions, active))
         _raise_if_not_finite(bad, actions)
         if not self._vibration_table:
-            self._python_controls()
+            self._python_controls(active)
         self._kernel()
         n_due = self._calls.finish(*self._finish_args(active))
         met = self.task.met(self.modes, self.drive > 0.0) if count_met else None
@@ -656,18 +678,18 @@ class WalkerCore(EnvCore):
         if self._python_task:
             reward, terminated = self.task.step(self, active)
             self._reward += np.where(active, reward, 0.0)
-            self._terminated |= terminated
+            self._terminated |= terminated & active
         if self.mode_observer is not None:
-            self._observe_mode(actions)
+            self._observe_mode(actions, active)
         return self._reward, self._terminated, met
 
-    def _observe_mode(self, actions: NDArray[np.float64]) -> None:
+    def _observe_mode(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> None:
         """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
         self.mode_observer.record(
-            self.modes, self.gamma, self.config.gamma_max, actions, self.velocity
+            self.modes, self.gamma, self.config.gamma_max, actions, self.velocity, active
         )
 
-    def _python_controls(self) -> None:
+    def _python_controls(self, active: NDArray[np.bool_]) -> None:
         """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
         gamma = self.gamma
         for gamma_map, idx in self._map_groups:
@@ -676,7 +698,7 @@ class WalkerCore(EnvCore):
             )
             self._drive[idx, 0] = drive
             self._noise[idx] = noise
-        self.drive[:] = self._drive[:, 0]
+        self.drive[active] = self._drive[active, 0]  # a held row keeps its outputs
 
     def observe(self) -> NDArray[np.float32]:
         """``(B, obs_dim)`` float32 observations (a copy)."""
@@ -733,17 +755,6 @@ class WalkerCore(EnvCore):
     def observation(self, b: int) -> NDArray[np.float32]:
         """Sub-env ``b``'s observation (a copy)."""
         return self._obs[b].copy()
-
-    def snapshot(self) -> Any:
-        """A copy of the engine state (:class:`~cilia_envs.physics.active_solid.SolidState`)."""
-        return self.state.copy()
-
-    def restore(self, indices: NDArray[np.intp], saved: Any) -> None:
-        """Put sub-envs ``indices`` back to ``saved`` as just reset (:meth:`EnvCore.restore`)."""
-        for name in ("y", "rng", "status", "time"):
-            getattr(self.state, name)[indices] = getattr(saved, name)[indices]
-        self._clear(indices)
-        self._write_observation(indices)
 
     def trail_of(self, b: int) -> NDArray[np.float64]:
         """Past centre positions of sub-env ``b`` (oldest first, without the unfilled)."""

@@ -49,6 +49,7 @@ from cilia_envs.envs.tasks import (
     task_observation,
 )
 from cilia_envs.physics.specialise import named_copy
+from cilia_envs.physics.status import HELD
 from cilia_envs.physics.vibration import power_law
 
 #: The core's constants for the compiled calls, by name: ``consts`` is a NumPy structured array
@@ -178,9 +179,13 @@ def _first_scalar(dim):
 
 
 def _prepare_interval(
-    actions, y, before, per_env, consts, out, drive, noise, force, torque
+    actions, y, before, per_env, consts, out, drive, noise, force, torque, status, active
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
+
+    Every action is checked; only ``active`` rows get controls. An inactive row is held: its
+    healthy ``status`` is set to :data:`~cilia_envs.physics.status.HELD`, so the engine
+    kernel skips it, and the finish puts it back; nothing of that row changes in the interval.
 
     Args:
         actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
@@ -193,6 +198,8 @@ def _prepare_interval(
         noise: ``(B,)`` engine noise, likewise.
         force: ``(B, dim)`` nudge force, written when there are nudges.
         torque: ``(B,)`` nudge torque (2D nudges).
+        status: ``(B,)`` the engine's status.
+        active: ``(B,)`` bool, the rows that step.
     """
     n_sys, k = actions.shape
     for b in range(n_sys):
@@ -205,6 +212,10 @@ def _prepare_interval(
     n_nudges = c.n_nudges
     gamma_max = c.gamma_max
     for b in range(n_sys):
+        if not active[b]:
+            if status[b] == 0:
+                status[b] = HELD
+            continue
         a0 = min(max(actions[b, 0], -1.0), 1.0)
         gamma = _gamma_of_action(a0, gamma_max)
         out[b, s0 + _GAMMA] = gamma
@@ -261,8 +272,10 @@ def _finish_interval(
 
     Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
     (marked in the ``due`` column); ``terminated`` (bool) is set where a system diverged (the
-    compiled tasks never end an episode). ``obs`` gets the pose entries and, for a compiled
-    task, the task's; entries past those (the cilia) are the core's. ``all_rows`` is
+    compiled tasks never end an episode). A row not ``active`` was held (see the prepare): its
+    status goes back from ``HELD`` to 0 and nothing else of it changes (reward 0, not due).
+    ``obs`` gets the pose entries and, for a compiled task, the task's; entries past those (the
+    cilia) are the core's. ``all_rows`` is
     ``np.arange(B)``, the core's (made here, it would compile NumPy's ``arange`` on a cold start).
     """
     n_sys = y.shape[0]
@@ -275,6 +288,13 @@ def _finish_interval(
     scores = np.empty(3 if dim == 2 else 1)  # scratch of the mode trigger, written before read
     n_due = 0
     for b in range(n_sys):
+        if not active[b]:
+            if status[b] == HELD:
+                status[b] = 0
+            out[b, s0 + _REWARD] = 0.0
+            out[b, s0 + _DUE] = 0.0
+            terminated[b] = False
+            continue
         diverged = status[b] != 0
         if not diverged:
             time[b] += span
@@ -326,7 +346,7 @@ def _finish_interval(
         )
         if charged:
             reward = reward - out[b, s0 + _COST_G] - out[b, s0 + _COST_N]
-        out[b, s0 + _REWARD] = reward if active[b] else 0.0
+        out[b, s0 + _REWARD] = reward
         terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0

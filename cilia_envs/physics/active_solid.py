@@ -105,6 +105,9 @@ class SolidState:
         dim: 1 or 2.
     """
 
+    #: The arrays a saved env state holds (``cilia_envs.envs.state``); ``dim`` is fixed.
+    STATE_FIELDS = ("y", "rng", "status", "time")
+
     y: np.ndarray
     rng: np.ndarray
     status: np.ndarray

@@ -23,7 +23,10 @@ polarizations are kept in [-1, 1] by reflection at the bounds after every stage.
 
 A system whose body state becomes non-finite, whose speed exceeds ``SPEED_LIMIT``, or that
 leaves its arena stops advancing and gets ``status[b] = k`` (the 1-based step of the call at
-which it was detected); the Python layer turns that into :class:`SimulationDiverged`.
+which it was detected); the Python layer turns that into :class:`SimulationDiverged`. The
+kernels advance only systems whose status is 0 (an arena only if every walker's is), so a
+caller holds a system for one call by giving it the status
+:data:`~cilia_envs.physics.status.HELD` and puts 0 back after it.
 
 The kernels write every array operation as an explicit loop: an array expression or a slice
 assignment (``v0[:] = veff``) makes numba compile its broadcast checks and their error

@@ -7,6 +7,7 @@ import re
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +29,7 @@ class SubclassedMap(VibrationMap):
 class CountingTask(Task):
     """A user's NumPy task with Python state of its own (a counter) and random draws."""
 
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (*Task.STATE_FIELDS, "calls", "draws")
     name = "counting"
     n_obs = 1
     calls: int = 0
@@ -307,3 +309,139 @@ def test_wrapped_env_with_its_step_count_truncates_where_the_original_does():
     record = [[_copy(e.step(action)) for _ in range(6)] for e in (env, other)]
     assert_same(record[0], record[1])
     assert record[1][-1][3]  # truncated at step 10 of the episode
+
+
+#: One env of every kind: each id of ``cilia_envs.ENV_IDS`` (single and native vector env, with
+#: and without a render_mode and the mode observer) and ``swarm_v0``.
+def _every_env():
+    for env_id in cilia_envs.ENV_IDS:
+        yield env_id, lambda i=env_id: gym.make(i).unwrapped
+        yield f"{env_id} rgb_array", lambda i=env_id: gym.make(i, render_mode="rgb_array").unwrapped
+        yield (
+            f"{env_id} vector",
+            lambda i=env_id: gym.make_vec(i, num_envs=2, vectorization_mode="vector_entry_point"),
+        )
+    yield (
+        "walker 2D observe_mode",
+        lambda: gym.make("CiliaWalker2D-v0", observe_mode=True).unwrapped,
+    )
+    yield (
+        "walker 1D NumPy task",
+        lambda: gym.make("CiliaWalker1D-v0", task=CountingTask()).unwrapped,
+    )
+    yield "swarm_v0", lambda: swarm_v0.parallel_env(n_walkers=2)
+    yield "swarm_v0 passive", lambda: swarm_v0.parallel_env(n_walkers=2, task="none")
+
+
+EVERY_ENV = dict(_every_env())
+
+
+def declared(obj, path, out):
+    """``path -> (owner, value)`` of ``obj``'s STATE_FIELDS, parts followed (as the state does)."""
+    for name in type(obj).STATE_FIELDS:
+        assert hasattr(obj, name), f"{type(obj).__qualname__} lists {name!r}, has no such field"
+        value = getattr(obj, name)
+        if hasattr(type(value), "STATE_FIELDS"):
+            declared(value, f"{path}.{name}", out)
+        else:
+            out[f"{path}.{name}"] = (obj, value)
+    return out
+
+
+def is_generator_list(value):
+    return isinstance(value, list) and all(isinstance(g, np.random.Generator) for g in value)
+
+
+@pytest.mark.parametrize("case", list(EVERY_ENV))
+def test_every_declared_field_is_state_of_a_saved_kind(case):
+    """Each listed field exists and is an array, a generator (list), a part or a task's value.
+
+    No listed array is a view of another listed one, the state's keys are exactly the
+    env-level fields and the declared ones, and the constants the scan of version 1 saved are
+    not among them.
+    """
+    env = EVERY_ENV[case]()
+    env.reset(seed=0)
+    fields = declared(env.core, "core", {})
+    arrays = []
+    for path, (owner, value) in fields.items():
+        if isinstance(owner, Task):  # a task's fields: its state array or plain values
+            assert not isinstance(value, (np.random.Generator, Task)), path
+            continue
+        if value is None:  # an optional part the env was made without (the mode observer)
+            assert path.endswith(".mode_observer"), path
+            continue
+        ok = isinstance(value, (np.ndarray, np.random.Generator)) or is_generator_list(value)
+        assert ok, f"{path} is a {type(value).__name__}"
+        if isinstance(value, np.ndarray):
+            arrays.append((path, value))
+    for i, (path, a) in enumerate(arrays):
+        for other, b in arrays[i + 1 :]:
+            assert not np.shares_memory(a, b), f"{path} and {other} are one array"
+    saved = env.get_state()
+    env_fields = {k for k in saved.arrays.keys() | saved.values.keys() if k.startswith("env.")}
+    assert saved.arrays.keys() | saved.values.keys() == env_fields | fields.keys()
+    core_arrays = saved.arrays.keys() - env_fields
+    assert {k for k, (_, v) in fields.items() if isinstance(v, np.ndarray)} == core_arrays
+    assert all(k.split(".")[-1] not in ("_consts", "_obs_bounds", "_all") for k in saved.arrays)
+    assert any(k.startswith(("core.state.", "core.swarm.state.")) for k in saved.arrays)
+
+
+@pytest.mark.parametrize("case", ["CiliaWalker2D-v0", "CiliaSingleCilium-v0", "swarm_v0"])
+def test_a_cache_on_a_core_does_not_change_the_state(case):
+    """An attribute nobody listed (a cache on the core, its engine state, its task) is not saved."""
+    env = EVERY_ENV[case]()
+    env.reset(seed=1)
+    before = env.get_state()
+    core = env.core
+    core._my_cache = np.zeros(3)
+    core._my_generator = np.random.default_rng(0)
+    object.__setattr__(core.state, "_my_cache", np.ones(2))  # the cilium's state is frozen
+    getattr(core, "task", core.state)._my_counter = 3
+    after = env.get_state()
+    assert after.arrays.keys() == before.arrays.keys()
+    assert after.values.keys() == before.values.keys()
+    assert len(after.generators) == len(before.generators)
+    env.set_state(before)  # the layouts match
+    np.testing.assert_array_equal(core._my_cache, np.zeros(3))
+
+
+@pytest.mark.parametrize("case", list(EVERY_ENV))
+def test_a_state_round_trips_through_pickle(case):
+    env = EVERY_ENV[case]()
+    env.reset(seed=2)
+    saved = env.get_state()
+    again = pickle.loads(pickle.dumps(saved))
+    assert isinstance(again, EnvState)
+    assert dataclasses.asdict(again).keys() == dataclasses.asdict(saved).keys()
+    for f in dataclasses.fields(EnvState):
+        assert_same(getattr(saved, f.name), getattr(again, f.name), f.name)
+    env.set_state(again)
+    assert_same(saved.arrays, env.get_state().arrays)
+
+
+EXTRA_CASES = [
+    ("CiliaWalker2D-v0", {"observe_mode": True, "render_mode": "rgb_array", "decision_steps": 3}),
+    ("CiliaWalker1D-v0", {"render_mode": "rgb_array", "nudges": True}),
+    ("CiliaSingleCilium-v0", {"render_mode": "rgb_array", "decision_steps": 2}),
+    ("CiliaSwarm-v0", {"render_mode": "rgb_array"}),
+    ("CiliaSwarm-v0", {"decision_steps": 2, "hold_min_s": 0.2, "hold_max_s": 0.3}),
+]
+
+
+@pytest.mark.parametrize(("env_id", "kwargs"), EXTRA_CASES)
+def test_more_envs_replay_from_a_state(env_id, kwargs):
+    """Trails, the mode observer, decisions of several intervals and the plate env replay."""
+    test_single_env_replays_from_a_state(env_id, kwargs)
+
+
+def test_a_state_of_other_task_parameters_is_rejected():
+    """The task's parameters are configuration (not in the state): a mismatch is named."""
+    source = gym.make("CiliaWalker1D-v0", task=ShuttleTask(reach=0.05)).unwrapped
+    source.reset(seed=0)
+    env = gym.make("CiliaWalker1D-v0", task=ShuttleTask(reach=0.5)).unwrapped
+    with pytest.raises(ValueError, match=r"task: ShuttleTask\(reach=0.05, .*\(state\) vs "):
+        env.set_state(source.get_state())
+    same = gym.make("CiliaWalker1D-v0", task=ShuttleTask(reach=0.05)).unwrapped
+    same.set_state(source.get_state())
+    assert "state" not in source.get_state().config["task"]  # the state array is not a parameter

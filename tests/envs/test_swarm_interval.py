@@ -247,13 +247,13 @@ def test_constants_are_named_and_complete():
 
 
 def test_the_fused_interval_takes_the_kernel_record_in_order():
-    """Its kernel parameters are the physics record's fields, in order, then the actions."""
+    """Kernel parameters: the physics record's fields in order, then the arena mask, actions."""
     import inspect
 
     names = list(inspect.signature(swarm_interval("symplectic", MIXED).py_func).parameters)
     first = names.index("y")
     assert names[first : first + len(Advance2DArgs._fields)] == list(Advance2DArgs._fields)
-    assert names[first + len(Advance2DArgs._fields) :] == ["actions"]
+    assert names[first + len(Advance2DArgs._fields) :] == ["active", "actions"]
 
 
 def test_the_observation_is_a_copy_of_the_cores_buffer():

@@ -27,6 +27,7 @@ import numba
 import numpy as np
 
 from cilia_envs.physics.cilium.params import CiliumParams
+from cilia_envs.physics.status import HELD
 
 #: Divergence codes written by :func:`advance` (0 = fine).
 DIVERGED_NONFINITE = 1
@@ -288,8 +289,11 @@ def advance(X, V, t, amp, c, dt, n_steps, stride, rec_top, rec_chain, status, st
         stride: record every ``stride`` steps (the state after steps stride, 2 stride, ...).
         rec_top: (B, n_steps // stride, 4) output: x, z, v_x, v_z of the top body.
         rec_chain: (B, n_steps // stride, N, 2) output positions, or shape (B, 0, N, 2) to skip.
-        status: (B,) output, 0 or a ``DIVERGED_*`` code; a diverged system stops there.
-        steps_done: (B,) output, steps taken (the step of detection for a diverged system).
+        status: (B,) output, 0 or a ``DIVERGED_*`` code; a diverged system stops there. On
+            entry, :data:`~cilia_envs.physics.status.HELD` holds a system: it is not
+            advanced, and its status, records and state are left as they are.
+        steps_done: (B,) output, steps taken (the step of detection for a diverged system;
+            0 for a held one).
     """
     B, n, _ = X.shape
     F = np.empty((n, 2))
@@ -297,6 +301,9 @@ def advance(X, V, t, amp, c, dt, n_steps, stride, rec_top, rec_chain, status, st
     keep_chain = rec_chain.shape[1] > 0
     m_top = c.m[0] + c.m[1] + c.load_mass
     for b in range(B):
+        if status[b] == HELD:
+            steps_done[b] = 0
+            continue
         t0 = t[b]
         status[b] = 0
         steps_done[b] = n_steps

@@ -48,6 +48,9 @@ class CiliumState:
     Node 0 is always consistent with node 1 (x_0 = x_1, z_0 = z_1 + L_seg, v_0 = v_1).
     """
 
+    #: The arrays a saved env state holds (``cilia_envs.envs.state``).
+    STATE_FIELDS = ("X", "V", "t")
+
     X: np.ndarray
     V: np.ndarray
     t: np.ndarray
@@ -167,6 +170,7 @@ def advance(
         status = np.zeros(B, dtype=np.int64)
     elif status.shape != (B,) or status.dtype != np.int64:
         fail("status", f"a ({B},) int64 array", got=f"{status.shape} {status.dtype}")
+    status[:] = 0  # an output here: every system steps (the kernel would hold a HELD one)
     done = np.zeros(B, dtype=np.int64)
     c = kernels.chain_consts(p)
     kernels.advance(
