@@ -30,7 +30,7 @@ Measures per episode, by meter:
   - ``commanded_fraction``: the fraction of control intervals spent doing what the task
     commands: for the mode-switching tasks (2D) the credited mode (the classifier's mode over
     an interval the plate drove, ``info["driven"]``: a coasting walker below the map's onset
-    does not count, :func:`~cilia_envs.envs.tasks.credited_mode`) does the commanded mode or
+    does not count, :func:`~cilia_envs.envs.task_rules.credited_mode`) does the commanded mode or
     motion of that interval (this is the task's reward without its costs); for the shuttle
     task (1D) the credited mode is a translation towards the commanded end;
   - ``switches``: successful switches: for the mode-switching task, command changes after which
@@ -62,7 +62,7 @@ Measures per episode, by meter:
   walkers of their summed rewards; ``commanded_fraction_translation`` and
   ``commanded_fraction_rotation``, the same fraction on the episodes that command that mode
   and NaN on the others (so their summaries are the per-mode scores). Episode ``i`` commands
-  :data:`~cilia_envs.envs.swarm_core.TARGET_MODES` ``[i % 2]`` (even: translation, odd:
+  :data:`~cilia_envs.envs.swarm_config.TARGET_MODES` ``[i % 2]`` (even: translation, odd:
   rotation), so both modes are scored equally often (:meth:`Meter.reset_options`).
 
 :func:`summarize` gives the mean, the standard deviation and the half-width of the 95% Student-t
@@ -84,12 +84,12 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.task_rules import credited_modes
 from cilia_envs.envs.tasks import (
     ModeSwitchTask,
     MotionSwitchTask,
     ShuttleTask,
     Task,
-    credited_modes,
     motion_matches,
 )
 from cilia_envs.validation import check_positive
@@ -182,7 +182,7 @@ class EvalProtocol:
 
 
 def credited(info: Mapping[str, Any]) -> NDArray[np.int64]:
-    """The modes the tasks credit (:func:`~cilia_envs.envs.tasks.credited_modes`).
+    """The modes the tasks credit (:func:`~cilia_envs.envs.task_rules.credited_modes`).
 
     The walker envs' ``info["driven"]`` says whether the plate drove the interval; the single
     cilium has no drive threshold (its mode is classified from its own motion) and no such key.
@@ -529,8 +529,9 @@ class SwarmModeMeter(Meter):
     """swarm_v0's ``"mode"`` task: :data:`SWARM_MEASURES` (episodes alternate the command).
 
     Reads ``info["in_target"]`` ``(B, W)`` (whether each walker is in its arena's commanded
-    mode, :meth:`~cilia_envs.envs.swarm_core.SwarmCore.in_target`), ``info["target"]`` ``(B,)`` (the
-    command's index in :data:`~cilia_envs.envs.swarm_core.TARGET_MODES`) and the ``(B, W)`` rewards.
+    mode, :meth:`~cilia_envs.envs.swarm_core.SwarmCore.in_target`), ``info["target"]`` ``(B,)``
+    (the command's index in :data:`~cilia_envs.envs.swarm_config.TARGET_MODES`) and the
+    ``(B, W)`` rewards.
     """
 
     measures = SWARM_MEASURES
@@ -547,7 +548,7 @@ class SwarmModeMeter(Meter):
     @classmethod
     def reset_options(cls, episode: int) -> dict[str, Any]:
         """Even episodes command translation, odd ones rotation."""
-        from cilia_envs.envs.swarm_core import TARGET_MODES
+        from cilia_envs.envs.swarm_config import TARGET_MODES
 
         return {"target_mode": TARGET_MODES[episode % len(TARGET_MODES)]}
 
@@ -562,7 +563,7 @@ class SwarmModeMeter(Meter):
 
     def results(self) -> dict[str, NDArray[np.float64]]:
         """Time-averaged fraction in the commanded mode, overall and per commanded mode."""
-        from cilia_envs.envs.swarm_core import TARGET_MODES
+        from cilia_envs.envs.swarm_config import TARGET_MODES
 
         fraction = np.array([np.mean(f) if f else np.nan for f in self.fractions])
         out = {"commanded_fraction": fraction}
@@ -573,7 +574,7 @@ class SwarmModeMeter(Meter):
 
     def new_trace(self, b: int, config: Any) -> SwarmTrace:
         """An empty trace naming the episode's commanded mode."""
-        from cilia_envs.envs.swarm_core import TARGET_MODES
+        from cilia_envs.envs.swarm_config import TARGET_MODES
 
         return SwarmTrace(target=TARGET_MODES[int(self.targets[b])])
 
@@ -605,12 +606,12 @@ TASK_METERS: dict[type[Task], type[Meter]] = {
 def config_meters() -> dict[type, dict[str, type[Meter]]]:
     """Meters of the envs whose task is a config string: config type -> task -> meter.
 
-    CiliaSwarm-v0 (:class:`~cilia_envs.envs.plate.SwarmPlateConfig`, ``"spin_fraction"``)
-    and swarm_v0 (:class:`~cilia_envs.envs.swarm_core.SwarmConfig`, ``"mode"``); their passive
+    CiliaSwarm-v0 (:class:`~cilia_envs.envs.plate_config.SwarmPlateConfig`, ``"spin_fraction"``)
+    and swarm_v0 (:class:`~cilia_envs.envs.swarm_config.SwarmConfig`, ``"mode"``); their passive
     ``"none"`` tasks have nothing to score.
     """
-    from cilia_envs.envs.plate import SwarmPlateConfig
-    from cilia_envs.envs.swarm_core import SwarmConfig
+    from cilia_envs.envs.plate_config import SwarmPlateConfig
+    from cilia_envs.envs.swarm_config import SwarmConfig
 
     return {SwarmPlateConfig: {"spin_fraction": BandMeter}, SwarmConfig: {"mode": SwarmModeMeter}}
 

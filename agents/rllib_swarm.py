@@ -102,7 +102,8 @@ def build_config(
     """The PPO ``AlgorithmConfig``: swarm_v0 with ``env_kwargs``, one module for every walker.
 
     Args:
-        env_kwargs: swarm_v0's arguments (:class:`~cilia_envs.envs.swarm_core.SwarmConfig` fields).
+        env_kwargs: swarm_v0's arguments
+            (:class:`~cilia_envs.envs.swarm_config.SwarmConfig` fields).
         seed: seed of RLlib's workers and of the envs' resets.
         num_env_runners: remote sampling workers (0: sample in the driver process).
         train_batch_size: env steps per training iteration (per learner).

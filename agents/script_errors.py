@@ -171,7 +171,7 @@ def env_arguments(env_id: str) -> frozenset[str] | None:
     from agents.protocol import PARALLEL_ENVS
 
     if env_id in PARALLEL_ENVS:
-        from cilia_envs.envs.swarm_core import SwarmConfig
+        from cilia_envs.envs.swarm_config import SwarmConfig
 
         return frozenset(f.name for f in fields(SwarmConfig))
     creator = gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)

@@ -12,7 +12,7 @@ or reinstalled; numba's default ``__pycache__/*.nbi``, ``*.nbc`` next to the sou
 
 All three get a subfolder named by a fingerprint of the package's sources (each ``.py`` file's
 path, size and modification time): numba keys a cache entry only on the kernel's own file, so a
-kernel that inlines a function of another module (the env step inlines ``envs/tasks.py``), or a
+kernel that inlines a function of another module (the env step inlines ``envs/task_rules.py``), or a
 ``named_copy`` that substitutes another module's globals, kept the old code after an edit of
 that module. Any edit now gets fresh entries, also in a folder the user chose (where a CI or
 cluster sets ``NUMBA_CACHE_DIR``, an edited reward once ran as the old one until the folder was

@@ -27,7 +27,7 @@ if __package__ in (None, ""):  # run as a script: make the repository root impor
 
 import numpy as np
 
-from cilia_envs.envs.walker_core import SI_ENGINE
+from cilia_envs.envs.walker_config import SI_ENGINE
 from cilia_envs.run_info import git_commit, machine, package_versions
 from experiments.bench_envs import interleaved, vector_runner
 

@@ -3,7 +3,7 @@
 For each Gamma of a grid, B walkers run at constant Gamma through the same vibration map and
 scene geometry as the envs (``CiliaWalker1D-v0``: bidirectional 5x5 on the 15 cm track;
 ``CiliaWalker2D-v0``: isotropic 5x5 in the 16 cm arena), with the SI's engine the map was
-calibrated with (:data:`cilia_envs.envs.walker_core.SI_ENGINE`, Euler–Maruyama at 5 ms),
+calibrated with (:data:`cilia_envs.envs.walker_config.SI_ENGINE`, Euler–Maruyama at 5 ms),
 sampled every control interval (0.1 s). Measured:
 
 * 1D: the trapped fraction (``|V_x| < 0.25 a(Gamma)`` within ``WALL_ZONE`` of a wall, the
@@ -35,7 +35,7 @@ import numpy as np
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, Mode, classify_2d, mode_fractions
 from cilia_envs.envs.walker1d import Walker1DConfig, Walker1DCore
 from cilia_envs.envs.walker2d import Walker2DConfig, Walker2DCore
-from cilia_envs.envs.walker_core import SI_ENGINE
+from cilia_envs.envs.walker_config import SI_ENGINE
 from cilia_envs.physics.active_solid import ActiveSolid, vortex_rotation_rate
 from cilia_envs.physics.vibration import GammaMap, VibrationMap
 

@@ -47,7 +47,7 @@ def stays_bounded(
 ) -> bool:
     """Whether 8 sub-envs at extreme and random Gamma run ``seconds`` without divergence."""
     n = 8
-    with mock.patch("cilia_envs.envs.cilium.check_stability"):
+    with mock.patch("cilia_envs.envs.cilium_config.check_stability"):
         env = gym.make_vec(
             "CiliaSingleCilium-v0",
             num_envs=n,

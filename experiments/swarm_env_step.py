@@ -33,7 +33,8 @@ from tqdm import tqdm
 from cilia_envs.accuracy.estimates import standard_error
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.analysis.switching import switching_events
-from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
+from cilia_envs.envs.swarm_config import SwarmConfig
+from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.run_info import write_record
 from cilia_envs.validation import check_positive
 

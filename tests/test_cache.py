@@ -106,7 +106,7 @@ STEP_REWARDS = (
 def test_an_edited_task_rule_is_compiled_afresh_in_a_users_numba_cache_dir(tmp_path):
     """An edit of a task rule is seen with the user's own cache folder.
 
-    The issue-25 hazard: the env step inlines tasks.py's rule into a named copy of a template
+    The issue-25 hazard: the env step inlines task_rules.py's rule into a named copy of a template
     of another file, and numba keys its cache on the template's file alone.
     """
     import shutil
@@ -125,8 +125,8 @@ def test_an_edited_task_rule_is_compiled_afresh_in_a_users_numba_cache_dir(tmp_p
 
     before = rewards()
     assert before != 0.0
-    tasks = root / "cilia_envs" / "envs" / "tasks.py"
+    rules = root / "cilia_envs" / "envs" / "task_rules.py"
     rule = "    reward = target * dx / x_max\n"
-    assert rule in tasks.read_text()
-    tasks.write_text(tasks.read_text().replace(rule, "    reward = 100.0 * target * dx / x_max\n"))
+    assert rule in rules.read_text()
+    rules.write_text(rules.read_text().replace(rule, "    reward = 100.0 * target * dx / x_max\n"))
     assert rewards() == pytest.approx(100.0 * before, rel=1e-9)

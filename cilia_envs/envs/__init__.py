@@ -5,7 +5,7 @@
 * ``CiliaSingleCilium-v0`` (:mod:`~cilia_envs.envs.cilium`): one vibrated cilium on a track.
 * ``CiliaSwarm-v0`` (:mod:`~cilia_envs.envs.plate`): many walkers on one plate, one Gamma.
 * ``swarm_v0`` (:mod:`~cilia_envs.envs.swarm_env`, PettingZoo; entry module
-  :mod:`cilia_envs.swarm_v0`): the same arena with one agent per walker, over
+  ``cilia_envs.swarm_v0``): the same arena with one agent per walker, over
   :mod:`~cilia_envs.envs.swarm_core`.
 
 All are registered by ``import cilia_envs`` with string entry points, their native vector

@@ -15,7 +15,7 @@ for a step: :func:`cilium_prepare` (step 1), the chain's kernel (step 2) and the
    rule of :func:`~cilia_envs.analysis.modes.next_mode_1d` (the statistics' Schmitt trigger, a
    resting cilium near a wall of a shaken plate is TRAPPED) turns it into a mode;
 5. the rendered trail, a compiled task's reward (its rule in
-   :data:`~cilia_envs.envs.tasks.TASK_KERNELS`;
+   :data:`~cilia_envs.envs.task_rules.TASK_KERNELS`;
    a task written in NumPy is applied by the core after the call) minus the Gamma cost;
 6. the float32 observation (``_observe_rows``, also what a reset shows).
 
@@ -35,7 +35,7 @@ from numba import njit
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import PYTHON_TASK, task_interval, task_kernels, task_observation
+from cilia_envs.envs.task_rules import PYTHON_TASK, task_interval, task_kernels, task_observation
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.status import HELD
 
@@ -257,7 +257,7 @@ def cilium_functions(task_code: int) -> tuple[Any, Any]:
     """``(finish, observe)``: the compiled ``_cilium_finish`` and ``_observe_rows`` of a task.
 
     Copies of the templates with the task's rules fixed
-    (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`,
+    (:data:`~cilia_envs.envs.task_rules.TASK_KERNELS`,
     :func:`~cilia_envs.physics.specialise.named_copy`), so numba compiles that task's rules
     only; compiled on first use, cached on disk.
     """

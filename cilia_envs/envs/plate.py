@@ -10,14 +10,14 @@ the commanded spinning fraction. The single env
 (:class:`CiliaSwarmEnv`) and the native vector env (:class:`CiliaSwarmVectorEnv`) are the
 walker envs' adapters (:mod:`~cilia_envs.envs.adapters`) over that core, so the SB3 adapter
 (:func:`~cilia_envs.envs.sb3.make_sb3_vec_env`) takes ``"CiliaSwarm-v0"`` as it takes the
-walker envs.
+walker envs. The configuration is :class:`~cilia_envs.envs.plate_config.SwarmPlateConfig`, the
+arena's summary :func:`~cilia_envs.envs.plate_summary.plate_summary`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -26,227 +26,13 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
-from cilia_envs.envs.decisions import (
-    check_decision,
-    check_gamma_levels,
-    hold_decision,
-)
+from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
-from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
-from cilia_envs.envs.tasks import credited_modes
-from cilia_envs.physics.designs import Design
-from cilia_envs.physics.vibration import GammaMap
-from cilia_envs.validation import check_positive
-
-#: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
-PLATE_TASKS = ("spin_fraction", "none")
-#: Rewards of the spin_fraction task: 1 per interval in the band (default), or ``-|f - c|``.
-PLATE_REWARDS = ("band", "distance")
-#: Per-walker motion scores are clipped at this before they are averaged (observation 4, 5).
-SCORE_CAP = 3.0
-#: Names of the summary entries of the observation, in order (the task's entries follow).
-SUMMARY = (
-    "spin_fraction",
-    "translate_fraction",
-    "static_fraction",
-    "chirality",
-    "mean_omega_score",
-    "mean_speed_score",
-    "polar_order",
-    "radius_mean",
-    "radius_std",
-    "contact_fraction",
-    "gamma",
-)
-#: Names of the "spin_fraction" task's observation entries.
-TASK_OBS = ("commanded_fraction", "time_since_command")
-#: Names of the entries ``observe_mode`` appends (the task's reward state, after TASK_OBS).
-BAND_OBS = ("driven_spin_fraction", "in_band", "band_clock", "spin_fraction_1s", "spin_fraction_5s")
-
-
-@dataclass(frozen=True)
-class SwarmPlateConfig:
-    """Arguments of CiliaSwarm-v0 (each env kwarg is one field; see :class:`CiliaSwarmEnv`).
-
-    The scene's fields (``n_walkers`` to ``vibration``) are
-    :class:`~cilia_envs.envs.swarm_core.SwarmConfig`'s
-    and are checked by it; the others set the task.
-
-    Attributes:
-        n_walkers: walkers W on the plate (>= 1; default 10, the paper's Fig 6 setting).
-        design: named design or :class:`~cilia_envs.physics.designs.Design` (``"square10"``).
-        arena_radius_cm: radius of the arena's wall (cm; paper 18, a 36 cm disk).
-        gamma_max: Gamma at action 1 (> 0).
-        nudges: add a global nudge (one body force (x, y) and torque, the same on every walker).
-        force_max: largest nudge force per component (``gamma V_ref``, > 0).
-        torque_max: largest nudge torque over the moment of inertia (rad per ``t0``, > 0).
-        control_dt: control interval (s, > 0).
-        physics_dt: engine step (s, > 0; swarm_v0's 5 ms); ``control_dt / physics_dt`` an integer.
-        scheme: the engine's scheme (swarm_v0's ``"symplectic"``).
-        init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
-        vibration: the Gamma map; None: the design's preset (swarm_v0's).
-        trail_length: past centre positions drawn per walker (>= 0; kept only when rendering).
-        task: ``"spin_fraction"`` (default) or ``"none"`` (passive).
-        command_levels: the commanded spinning fractions drawn from (each in [0, 1], at least
-            one; a change draws another level than the current one when there are several).
-        hold_min_s / hold_max_s: a command lasts a time drawn uniformly in this range (s,
-            ``control_dt <= hold_min_s <= hold_max_s``).
-        band: the fraction is "at the command" while ``|f - c| <= band`` (``info["in_band"]``,
-            the evaluation's time-at-level; in [0, 1)).
-        gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
-        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
-        reward: ``"band"`` (default since 0.3): 1 per interval in the band, the measure the
-            evaluation reports; ``"distance"``: ``-|f - c|`` (0.2's).
-        observe_mode: append the task's reward state (:data:`BAND_OBS`; the spin_fraction
-            task only). False gives the observation of 0.2.
-        gamma_levels / decision_steps / decision_reward: a ``Discrete`` Gamma action and
-            decisions of several intervals, as the walker envs'
-            (:mod:`~cilia_envs.envs.decisions`).
-    """
-
-    n_walkers: int = 10
-    design: str | Design = "square10"
-    arena_radius_cm: float = 18.0
-    gamma_max: float = 6.0
-    nudges: bool = False
-    force_max: float = 0.5
-    torque_max: float = 1.0
-    control_dt: float = 0.1
-    physics_dt: float = 0.005
-    scheme: str = "symplectic"
-    init: str = "random"
-    vibration: GammaMap | None = None
-    trail_length: int = 50
-    task: str = "spin_fraction"
-    command_levels: tuple[float, ...] = (0.1, 0.3, 0.5)
-    hold_min_s: float = 50.0
-    hold_max_s: float = 100.0
-    band: float = 0.1
-    gamma_cost: float = 0.01
-    nudge_cost: float = 0.05
-    reward: str = "band"
-    observe_mode: bool = True
-    gamma_levels: Sequence[float] | None = None
-    decision_steps: int = 1
-    decision_reward: str = "mean"
-
-    def __post_init__(self) -> None:
-        self.swarm_config()  # the scene's fields: SwarmConfig's checks and messages
-        if self.task not in PLATE_TASKS:
-            raise ValueError(f"task must be one of {PLATE_TASKS}, got {self.task!r}")
-        if self.reward not in PLATE_REWARDS:
-            raise ValueError(f"reward must be one of {PLATE_REWARDS}, got {self.reward!r}")
-        if not isinstance(self.observe_mode, bool):
-            raise ValueError(f"observe_mode must be a bool, got {self.observe_mode!r}")
-        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
-        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
-        check_decision(self.decision_steps, self.decision_reward)
-        levels = self.command_levels
-        if not isinstance(levels, (tuple, list)) or len(levels) == 0:
-            raise ValueError(
-                f"command_levels must be a non-empty tuple of fractions, got {levels!r}"
-            )
-        for level in levels:
-            real = isinstance(level, (int, float)) and not isinstance(level, bool)
-            if not real or not math.isfinite(level) or not 0.0 <= level <= 1.0:
-                raise ValueError(f"command_levels must lie in [0, 1], got {levels!r}")
-        object.__setattr__(self, "command_levels", tuple(float(x) for x in levels))
-        check_positive("hold_min_s", self.hold_min_s)
-        check_positive("hold_max_s", self.hold_max_s)
-        if self.hold_min_s < self.control_dt:
-            raise ValueError(
-                f"hold_min_s must be >= control_dt = {self.control_dt} s, got {self.hold_min_s!r}"
-            )
-        if self.hold_max_s < self.hold_min_s:
-            raise ValueError(
-                f"hold_max_s must be >= hold_min_s = {self.hold_min_s} s, got {self.hold_max_s!r}"
-            )
-        check_positive("band", self.band, allow_zero=True)
-        if self.band >= 1.0:
-            raise ValueError(f"band must be in [0, 1), got {self.band!r}")
-        check_positive("gamma_cost", self.gamma_cost, allow_zero=True)
-        check_positive("nudge_cost", self.nudge_cost, allow_zero=True)
-
-    def swarm_config(self, render: bool = True) -> SwarmConfig:
-        """The scene as swarm_v0's config: passive task, one plate, no neighbour observation."""
-        return SwarmConfig(
-            n_walkers=self.n_walkers,
-            design=self.design,
-            arena_radius_cm=self.arena_radius_cm,
-            gamma_max=self.gamma_max,
-            shared_plate=True,
-            nudges=self.nudges,
-            force_max=self.force_max,
-            torque_max=self.torque_max,
-            k_neighbors=0,
-            control_dt=self.control_dt,
-            physics_dt=self.physics_dt,
-            scheme=self.scheme,
-            task="none",
-            gamma_cost=0.0,
-            nudge_cost=0.0,
-            init=self.init,
-            trail_length=self.trail_length if render else 0,
-            vibration=self.vibration,
-        )
-
-    @property
-    def hold_steps(self) -> tuple[int, int]:
-        """``(least, most)`` control intervals a command lasts."""
-        least = max(1, round(self.hold_min_s / self.control_dt))
-        return least, max(least, round(self.hold_max_s / self.control_dt))
-
-
-def plate_summary(
-    modes: NDArray[np.int8],
-    speed_score: NDArray[np.float64],
-    omega_score: NDArray[np.float64],
-    velocity: NDArray[np.float64],
-    position: NDArray[np.float64],
-    radius: float,
-    contact: NDArray[np.bool_],
-) -> NDArray[np.float64]:
-    """``(B, 10)``: the permutation-invariant entries 0–9 of the observation (:data:`SUMMARY`).
-
-    Args:
-        modes: ``(B, W)`` :class:`~cilia_envs.analysis.modes.Mode` of each walker.
-        speed_score: ``(B, W)`` the classifier's translation score ``|V| / v_ref``
-            (:func:`~cilia_envs.analysis.modes.motion_scores`).
-        omega_score: ``(B, W)`` its spin score ``omega / (v_ref omega_v)``.
-        velocity: ``(B, W, 3)`` interval-mean ``V_x, V_y, omega`` (``V_ref``, rad per ``t0``).
-        position: ``(B, W, 2)`` centres (``l0``, arena centre at the origin).
-        radius: the ring's radius R (``l0``).
-        contact: ``(B, W)`` wall or walker force during the interval.
-
-    Returns:
-        Per arena: fractions spinning (either sense), translating, static; chirality
-        ``(n_ccw - n_cw) / W``; means of ``min(|omega score|, SCORE_CAP)`` and of
-        ``min(speed score, SCORE_CAP)``; the polar order ``|mean_i V_i / |V_i||`` (walkers at
-        rest count as zero vectors); the mean and the standard deviation of ``r_i / R``; the
-        fraction in contact.
-    """
-    cw = modes == Mode.ROTATION_CW
-    ccw = modes == Mode.ROTATION_CCW
-    speed = np.hypot(velocity[..., 0], velocity[..., 1])
-    safe = np.where(speed > 0.0, speed, 1.0)
-    heading = np.where((speed > 0.0)[..., None], velocity[..., :2] / safe[..., None], 0.0)
-    radial = np.hypot(position[..., 0], position[..., 1]) / radius
-    return np.stack(
-        [
-            (cw | ccw).mean(axis=1),
-            (modes == Mode.TRANSLATION).mean(axis=1),
-            (modes == Mode.STATIC).mean(axis=1),
-            ccw.mean(axis=1) - cw.mean(axis=1),
-            np.minimum(np.abs(omega_score), SCORE_CAP).mean(axis=1),
-            np.minimum(speed_score, SCORE_CAP).mean(axis=1),
-            np.hypot(*heading.mean(axis=1).T),
-            radial.mean(axis=1),
-            radial.std(axis=1),
-            contact.mean(axis=1),
-        ],
-        axis=1,
-    )
+from cilia_envs.envs.plate_config import SwarmPlateConfig
+from cilia_envs.envs.plate_summary import BAND_OBS, SCORE_CAP, SUMMARY, TASK_OBS, plate_summary
+from cilia_envs.envs.swarm_core import SwarmCore
+from cilia_envs.envs.task_rules import credited_modes
 
 
 class PlateCore(EnvCore):
@@ -490,7 +276,7 @@ class PlateCore(EnvCore):
 
         The HUD's command is the commanded spinning fraction (``spin fraction 0.30``) with
         the spin_fraction task, none with ``task="none"``
-        (:meth:`~cilia_envs.envs.swarm_core.SwarmCore.draw`).
+        (:meth:`~cilia_envs.envs.swarm_observation.SwarmObservation.draw`).
         """
         commanded = None
         if self.config.task == "spin_fraction":
@@ -573,7 +359,7 @@ class CiliaSwarmEnv(CoreEnv):
     0.181 against 0.183 mean ``|f - c|``, although it leads in the band 0.547 against 0.465).
     ``f`` is the fraction of walkers spinning at the end of the interval *while driven*
     (``info["spin_fraction"]``, observation 13; below the map's onset, Gamma <= 1, the walkers
-    only coast and none counts, :func:`~cilia_envs.envs.tasks.credited_mode`; observation 0 is
+    only coast and none counts, :func:`~cilia_envs.envs.task_rules.credited_mode`; observation 0 is
     the classifier's label, which a pause keeps), ``c`` the command in force during it (the
     command drawn at the end of an interval is observed before the next).
     ``task="none"``: 0 (passive runs, for statistics).

@@ -4,7 +4,9 @@
 :class:`~cilia_envs.physics.active_solid.ActiveSolid` (walker ``w`` of arena ``b`` in row
 ``b W + w``) and runs each control interval as one compiled call
 (:mod:`cilia_envs.envs.swarm_interval`: controls, engine, outputs, modes, rewards) on its
-arrays. :class:`SwarmConfig` is its frozen, validated configuration. The PettingZoo env over
+arrays. Its frozen, validated configuration is :class:`~cilia_envs.envs.swarm_config.SwarmConfig`;
+what is observed and drawn of it, its base class
+:class:`~cilia_envs.envs.swarm_observation.SwarmObservation`. The PettingZoo env over
 one arena is :class:`cilia_envs.envs.swarm_env.SwarmParallelEnv` (``swarm_v0``); the
 one-plate Gymnasium env is :mod:`cilia_envs.envs.plate` (``CiliaSwarm-v0``).
 
@@ -19,8 +21,6 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -29,182 +29,32 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.arguments import scene_argument
-from cilia_envs.envs.decisions import (
-    actions_of_levels,
-    check_decision,
-    check_gamma_levels,
-    hold_decision,
-)
+from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
+from cilia_envs.envs.swarm_config import MODE_CLASSES, TARGET_MODES, SwarmConfig, mode_class_of
 from cilia_envs.envs.swarm_interval import (
     CONSTANTS,
     finish_swarm,
     in_target_rows,
-    observe_swarm,
     prepare_swarm,
     swarm_interval,
 )
-from cilia_envs.envs.tasks import motion_of
+from cilia_envs.envs.swarm_observation import SwarmObservation
 from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.active_solid import (
-    INITIAL_CONDITIONS,
     PARALLEL_MIN_SYSTEMS,
     ActiveSolid,
     ActiveSolidParams,
-    unit_forces,
     vortex_rotation_rate,
 )
 from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
-from cilia_envs.physics.designs import Design, get_design
-from cilia_envs.physics.schemes import scheme_code
-from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
-from cilia_envs.rendering import BODY_MARGIN, draw_swarm, swarm_label
-
-#: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
-TASKS = ("none", "mode")
-#: Commanded modes of the "mode" task, in the order of the observation's one-hot.
-TARGET_MODES = ("translation", "rotation")
-#: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
-#: commands (static, erratic), then :data:`TARGET_MODES` (rotation in either sense).
-MODE_CLASSES = ("other", *TARGET_MODES)
-#: The keys of ``reset(options=...)`` that swarm_v0 reads.
-RESET_OPTIONS = ("target_mode",)
+from cilia_envs.physics.designs import get_design
+from cilia_envs.physics.vibration import VibrationMap, default_map
+from cilia_envs.rendering import BODY_MARGIN
 
 
-def mode_class_of(modes: NDArray[np.integer]) -> NDArray[np.int64]:
-    """Index in :data:`MODE_CLASSES` of each classified :class:`Mode`, elementwise.
-
-    1 translation, 2 rotation (either sense), 0 any other mode
-    (:func:`~cilia_envs.envs.tasks.motion_of` + 1).
-    """
-    return motion_of(modes) + 1
-
-
-@dataclass(frozen=True)
-class SwarmConfig:
-    """Arguments of swarm_v0 (each env kwarg is one field; see :class:`SwarmParallelEnv`).
-
-    Attributes:
-        n_walkers: walkers W in the arena (>= 1).
-        design: named design or :class:`~cilia_envs.physics.designs.Design` (paper:
-            ``"square10"``).
-        arena_radius_cm: radius of the arena's wall (cm; paper 18, a 36 cm disk).
-        gamma_max: Gamma at action 1 (> 0).
-        shared_plate: one plate for all: every walker gets the mean of the agents' Gamma.
-        nudges: add body force (x, y) and torque components to each agent's action.
-        force_max: largest nudge force per component (``gamma V_ref``, > 0).
-        torque_max: largest nudge torque over the moment of inertia (rad per ``t0``, > 0).
-        k_neighbors: nearest walkers in each observation (>= 0; at most W - 1 are used).
-        control_dt: control interval (s, > 0).
-        physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
-            Default 5 ms (``dt = 0.018 t0``), the single-walker envs' step; checked at
-            construction against the walker-collision bound of ``scheme``.
-        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`); default
-            ``"symplectic"`` (symplectic Euler: the pose moves with the updated velocity),
-            whose contact bound is ``2 sqrt(M / k)`` instead of Euler's ``1 / k``. Euler at
-            5 ms diverges when walkers meet corner to corner at Gamma >= 4; ``"euler"`` with
-            ``physics_dt=0.001`` is the env before version 0.2.
-        task: ``"mode"`` (cooperative) or ``"none"`` (passive).
-        gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
-        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
-        init: initial cilia, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
-        max_cycles: truncation after this many env steps (>= 1): decisions, each
-            ``decision_steps`` control intervals.
-        trail_length: past centre positions drawn per walker (>= 0).
-        vibration: the Gamma map (a :class:`~cilia_envs.physics.vibration.GammaMap`); None:
-            the design's preset (``VibrationMap.isotropic(spacing_cm=0.3)`` for square10).
-        observe_mode: add, per agent, what the "mode" task's reward reads (the walker's
-            classified mode class and its clock, its last action, 1 s and 5 s averages of
-            its speed and rotation: :mod:`~cilia_envs.envs.mode_observation`; then the
-            arena's fraction credited in the commanded mode), a block after the neighbours
-            and before the task's one-hot (which stays last); ``task="mode"`` only. False
-            gives the observation of 0.2 (the policies trained then).
-        gamma_levels: None (the Box action) or the Gamma values of a per-agent
-            ``Discrete(k)`` action (:mod:`~cilia_envs.envs.decisions`; each in
-            ``[0, gamma_max]``, distinct, at least two, not with nudges).
-        decision_steps: control intervals one env step holds every agent's action for (>= 1).
-        decision_reward: a decision's reward, the ``"mean"`` (default) or ``"sum"`` of its
-            intervals' rewards.
-    """
-
-    n_walkers: int = 4
-    design: str | Design = "square10"
-    arena_radius_cm: float = 18.0
-    gamma_max: float = 6.0
-    shared_plate: bool = False
-    nudges: bool = False
-    force_max: float = 0.5
-    torque_max: float = 1.0
-    k_neighbors: int = 3
-    control_dt: float = 0.1
-    physics_dt: float = 0.005
-    scheme: str = "symplectic"
-    task: str = "mode"
-    gamma_cost: float = 0.01
-    nudge_cost: float = 0.05
-    init: str = "random"
-    max_cycles: int = 1000
-    trail_length: int = 50
-    vibration: GammaMap | None = None
-    observe_mode: bool = True
-    gamma_levels: Sequence[float] | None = None
-    decision_steps: int = 1
-    decision_reward: str = "mean"
-
-    def __post_init__(self) -> None:
-        get_design(self.design)
-        for name in ("n_walkers", "k_neighbors", "max_cycles", "trail_length"):
-            value = getattr(self, name)
-            least = 1 if name in ("n_walkers", "max_cycles") else 0
-            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < least:
-                raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
-        for name in (
-            "arena_radius_cm",
-            "gamma_max",
-            "force_max",
-            "torque_max",
-            "control_dt",
-            "physics_dt",
-            "gamma_cost",
-            "nudge_cost",
-        ):
-            value = getattr(self, name)
-            zero_ok = name.endswith("_cost")
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not ok or not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok):
-                raise ValueError(
-                    f"{name} must be a finite number {'>=' if zero_ok else '>'} 0, got {value!r}"
-                )
-        for name in ("shared_plate", "nudges", "observe_mode"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
-        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
-        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
-        check_decision(self.decision_steps, self.decision_reward)
-        if self.task not in TASKS:
-            raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
-        scheme_code(self.scheme)
-        if self.init not in INITIAL_CONDITIONS:
-            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
-        ratio = self.control_dt / self.physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise ValueError(f"control_dt / physics_dt must be a positive integer, got {ratio}")
-        if self.vibration is not None:
-            check_gamma_map(self.vibration)
-
-    @property
-    def n_substeps(self) -> int:
-        """Engine steps per control interval."""
-        return round(self.control_dt / self.physics_dt)
-
-    @property
-    def neighbors(self) -> int:
-        """Neighbours actually observed: ``min(k_neighbors, n_walkers - 1)``."""
-        return min(self.k_neighbors, self.n_walkers - 1)
-
-
-class SwarmCore:
+class SwarmCore(SwarmObservation):
     """B arenas of W walkers advanced together; arrays in, arrays out.
 
     Attributes (``(B, W, ...)`` arrays unless noted, updated by :meth:`step`):
@@ -423,31 +273,6 @@ class SwarmCore:
         """``(B, W)`` drive amplitude ``a`` of the last interval (a view of the engine's)."""
         return self._drive.reshape(self.n_arenas, self.n_walkers)
 
-    # -- sizes and bounds ----------------------------------------------------------------------
-    def _own_bounds(self) -> tuple[list[float], list[float]]:
-        v, w = self.speed_bound, self.rate_bound
-        return [-1.0] * 4 + [-v, -v, -w], [1.0] * 4 + [v, v, w]
-
-    def obs_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-        """``(low, high)`` of one agent's observation (velocities clipped at the bounds)."""
-        k, v = self.config.neighbors, self.speed_bound
-        low, high = self._own_bounds()
-        low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k
-        high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k
-        if self.mode_observer is not None:
-            m_low, m_high = self.mode_observer.bounds()
-            low, high = [*low, *m_low.tolist(), 0.0], [*high, *m_high.tolist(), 1.0]
-        low = low + [0.0] * self.n_task_obs
-        high = high + [1.0] * self.n_task_obs
-        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
-
-    def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
-        """``(low, high)`` of :meth:`global_state`'s rows."""
-        low, high = self._own_bounds()
-        low = low * self.n_walkers + [0.0] * self.n_task_obs
-        high = high * self.n_walkers + [1.0] * self.n_task_obs
-        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
-
     # -- episodes ------------------------------------------------------------------------------
     def reset_arenas(
         self, indices: NDArray[np.intp], rngs: list[np.random.Generator], target: str | None
@@ -623,92 +448,9 @@ class SwarmCore:
         """``(B, W)`` walkers credited in their arena's commanded mode (rotation: either sense).
 
         The reward's rule: the classified mode counts only over an interval its plate drove
-        (``drive > 0``, :func:`~cilia_envs.envs.tasks.credited_mode`); its mean over an arena
+        (``drive > 0``, :func:`~cilia_envs.envs.task_rules.credited_mode`); its mean over an arena
         is :attr:`target_fraction`.
         """
         out = np.empty(self.modes.shape, dtype=bool)
         in_target_rows(self.modes, self.drive, self.target, out)
         return out
-
-    # -- observations --------------------------------------------------------------------------
-    def task_obs(self) -> NDArray[np.float64]:
-        """``(B, n_task_obs)`` one-hot commanded mode (empty for the passive task)."""
-        return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
-
-    def observe(self) -> NDArray[np.float32]:
-        """``(B, W, 8 + 4 k + mode + task)`` float32: own, wall, k nearest, mode block, task.
-
-        Computed from the current outputs (:func:`~cilia_envs.envs.swarm_interval.observe_swarm`)
-        and, with ``observe_mode``, the mode observer (:meth:`mode_block`); the array
-        returned is a new one.
-        """
-        observe_swarm(
-            self.state.y,
-            self.position,
-            self.velocity,
-            self.target,
-            self._consts,
-            self._obs_table,
-            self._obs,
-        )
-        if self.n_mode_obs:
-            start, stop = self._mode_start, self._mode_start + self.n_mode_obs
-            low, high = self._obs_bounds[0][start:stop], self._obs_bounds[1][start:stop]
-            self._obs[..., start:stop] = np.clip(np.nan_to_num(self.mode_block()), low, high)
-        return self._obs.copy()
-
-    def mode_block(self) -> NDArray[np.float64]:
-        """``(B, W, n_mode_obs)`` the mode block, unclipped (empty without ``observe_mode``).
-
-        Per walker the :class:`~cilia_envs.envs.mode_observation.ModeObserver` entries (class
-        one-hot over :data:`MODE_CLASSES`, class clock, last applied action, the 1 s / 5 s
-        averages of ``|V|`` and ``omega``), then its arena's :attr:`target_fraction`.
-        """
-        B, W = self.n_arenas, self.n_walkers
-        if self.mode_observer is None:
-            return np.zeros((B, W, 0))
-        own = self.mode_observer.observation().reshape(B, W, -1)
-        shared = np.broadcast_to(self.target_fraction[:, None, None], (B, W, 1))
-        return np.concatenate([own, shared], axis=2)
-
-    def global_state(self) -> NDArray[np.float32]:
-        """``(B, 7 W + task)`` float32: every walker's own entries, then the task's.
-
-        The first seven entries and the task entries of the walkers' observations (the same
-        values, clipped to the same bounds).
-        """
-        obs = self.observe()
-        own = obs[..., :7].reshape(self.n_arenas, -1)
-        task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
-        return np.concatenate([own, task], axis=1)
-
-    def draw(self, b: int, size: int = 500, commanded: str | None = None) -> NDArray[np.uint8]:
-        """RGB frame of arena ``b``: every walker, its cilia arrows, its trail and the HUD.
-
-        The HUD (:func:`~cilia_envs.rendering.swarm_label`) reads the last interval: the
-        walkers' Gamma (one value on a shared plate, else the range), the time
-        (``steps * control_dt``), the count of walkers in each mode and the command:
-        ``commanded`` where given (the plate env's), else the "mode" task's target mode
-        (no command line for ``task="none"``).
-        """
-        W = self.n_walkers
-        rows = slice(b * W, (b + 1) * W)
-        forces = unit_forces(self.design, self.state)[rows]
-        if commanded is None and self.config.task == "mode":
-            commanded = TARGET_MODES[int(self.target[b])]
-        label = swarm_label(
-            self.gamma[b],
-            float(self.steps[b]) * self.config.control_dt,
-            [Mode(m).name for m in self.modes[b]],
-            commanded,
-        )
-        return draw_swarm(
-            self.position[b],
-            np.nan_to_num(self.state.phi[rows]),
-            self.design.positions,
-            forces,
-            self.boundary.radius,
-            trails=trails.ordered(self.trail[b], int(self.steps[b])),
-            size=size,
-            label=label,
-        )

@@ -24,12 +24,8 @@ from cilia_envs.envs.arguments import checked_action, make_config
 from cilia_envs.envs.decisions import (
     checked_levels,
 )
-from cilia_envs.envs.swarm_core import (
-    RESET_OPTIONS,
-    TARGET_MODES,
-    SwarmConfig,
-    SwarmCore,
-)
+from cilia_envs.envs.swarm_config import RESET_OPTIONS, TARGET_MODES, SwarmConfig
+from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.rendering import HumanRendering
 
 
@@ -116,7 +112,7 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
     velocities) is credited only over an interval its plate drove (``info["driven"]``: the
     map's drive ``a(Gamma_i) > 0``, i.e. Gamma above the onset, 1 for the presets): below it
     the walker coasts to rest on its inertia while the classifier keeps the old label, and
-    nothing is credited (:func:`~cilia_envs.envs.tasks.credited_mode`, the walker envs'
+    nothing is credited (:func:`~cilia_envs.envs.task_rules.credited_mode`, the walker envs'
     rule). With ``decision_steps=k`` a step's reward is the mean (``decision_reward="sum"``:
     the sum) of its intervals' rewards. ``task="none"``: 0 (passive, for statistics).
 

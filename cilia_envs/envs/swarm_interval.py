@@ -22,7 +22,7 @@ one call (:func:`swarm_interval`) when the engine runs its serial kernel and the
    :func:`~cilia_envs.analysis.modes.next_mode_2d`), the arena's fraction of walkers credited
    in the commanded mode and the cooperative reward (that fraction minus the walker's own
    costs). A walker's mode is credited only over an interval its plate drove (``a(Gamma) >
-   0``: :func:`~cilia_envs.envs.tasks.credited_mode`, the walker envs' rule, not a copy);
+   0``: :func:`~cilia_envs.envs.task_rules.credited_mode`, the walker envs' rule, not a copy);
    below the map's onset the walker coasts and the classifier keeps its old label.
 
 :func:`observe_swarm` writes the float32 observations from these outputs (the core calls it
@@ -46,7 +46,7 @@ from numba import njit
 
 from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import credited_mode
+from cilia_envs.envs.task_rules import credited_mode
 from cilia_envs.envs.walker_interval import clip_entry, nan_to_num_value
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy

@@ -20,14 +20,10 @@ The costs on Gamma and nudges (``gamma_cost``, ``nudge_cost``) are charged by th
 task whose :attr:`Task.charged` is true.
 
 ## Compiled tasks
-The built-in tasks keep their per-sub-env state in one ``(B, 2)`` float array
-(:attr:`Task.state`) and have a :attr:`Task.code`: the walker envs' compiled step
-(:mod:`~cilia_envs.envs.walker_interval`) runs their reward rule inside the same compiled call
-as the observation, through :func:`task_interval`, which their Python :meth:`Task.step` (used by the
-single-cilium env) calls too: one implementation per rule. Random draws (the mode-switching
-task's next command) stay in Python (:meth:`Task.on_due`), called only for the sub-envs whose
-command is due. A user's subclass keeps ``code = -1`` and implements :meth:`Task.step` (and
-:meth:`Task.observe`, :meth:`Task.info`) in NumPy; the envs call it after the compiled step.
+The built-in tasks have a :attr:`Task.code`: their reward, observation and info rules are
+compiled functions, :mod:`~cilia_envs.envs.task_rules`. A user's subclass keeps ``code = -1``
+and implements :meth:`Task.step` (and :meth:`Task.observe`, :meth:`Task.info`) in NumPy; the
+envs call it after the compiled step.
 """
 
 from __future__ import annotations
@@ -36,18 +32,24 @@ import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import Any, ClassVar, NamedTuple, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.task_rules import (
+    _FIRST_COMMANDABLE,
+    COMMANDABLE_MODES,
+    MODES_TASK,
+    MOTION_TASK,
+    NO_TASK,
+    PYTHON_TASK,
+    SHUTTLE_TASK,
+    task_interval_batch,
+    task_observation_batch,
+)
 from cilia_envs.validation import check_positive, check_real
-
-#: :attr:`Task.code` of a task stepped in Python (a user's subclass).
-PYTHON_TASK = -1
-NO_TASK, SHUTTLE_TASK, MODES_TASK, MOTION_TASK = 0, 1, 2, 3
 
 
 class Motion(IntEnum):
@@ -75,35 +77,7 @@ def motion_matches(mode: NDArray[Any] | int, motion: NDArray[Any] | int) -> NDAr
     return motion_of(mode) == np.asarray(motion)
 
 
-_TRANSLATION, _CW, _CCW = int(Mode.TRANSLATION), int(Mode.ROTATION_CW), int(Mode.ROTATION_CCW)
-_STATIC = int(Mode.STATIC)
-
-
-@njit(cache=True, inline="always")
-def credited_mode(mode, drive):  # pragma: no cover (compiled; tests/envs/test_tasks.py)
-    """The mode a mode task credits for an interval: ``mode`` if the plate drove it, else STATIC.
-
-    Below the vibration map's onset (``drive = a(Gamma) = 0``, Gamma <= 1 for the presets)
-    nothing drives the walker: it coasts to rest on its inertia for seconds (``M_e = 4 t0`` =
-    2 s) and the classifier, a Schmitt trigger, keeps the label of the motion it had. A parked
-    walker neither translates nor spins, so the built-in mode tasks reward, and the evaluation
-    counts (:func:`credited_modes`), a mode only over intervals with ``drive > 0``.
-    """
-    return mode if drive > 0.0 else _STATIC
-
-
-def credited_modes(modes: NDArray[Any], driven: NDArray[Any]) -> NDArray[np.int64]:
-    """:func:`credited_mode` elementwise, from ``info["mode"]`` and ``info["driven"]``."""
-    return np.where(np.asarray(driven, dtype=bool), np.asarray(modes), _STATIC).astype(np.int64)
-
-
-#: Modes a :class:`ModeSwitchTask` can command, in its one-hot order.
-COMMANDABLE_MODES = (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
 _COMMANDABLE = np.array(COMMANDABLE_MODES, dtype=np.int64)
-_FIRST_COMMANDABLE = int(COMMANDABLE_MODES[0])
-# COMMANDABLE_MODES are consecutive Mode values: index k is Mode k + first (no array lookup in
-# compiled code, where a global array's indexing costs more than the whole rest of a step)
-assert tuple(Mode(_FIRST_COMMANDABLE + k) for k in range(3)) == COMMANDABLE_MODES
 
 
 class TaskCore(Protocol):
@@ -138,202 +112,6 @@ class TaskCore(Protocol):
         """Control interval (s)."""
 
 
-@njit(cache=True, inline="always")
-def shuttle_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
-    """:func:`task_interval` of the shuttle task (``params[0] == SHUTTLE_TASK``)."""
-    x_max, control_dt = params[5], params[6]
-    target = state[b, 0]
-    reward = target * dx / x_max
-    if not active:
-        return 0.0, False
-    there = target * x >= params[2] * x_max
-    state[b, 1] = state[b, 1] + control_dt if there else 0.0
-    # An interval spent there counts in full, so a dwell of k intervals needs k of them.
-    if there and state[b, 1] >= params[4] - 1e-9 * control_dt:
-        reward += params[3]
-        state[b, 0] = -target
-        state[b, 1] = 0.0
-    return reward, False
-
-
-@njit(cache=True, inline="always")
-def modes_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
-    """:func:`task_interval` of the handed mode-switching task (``MODES_TASK``)."""
-    if not active:
-        return 0.0, False
-    commanded = _FIRST_COMMANDABLE + int(state[b, 0])
-    return (1.0 if mode == commanded else 0.0), time_s >= state[b, 1]
-
-
-@njit(cache=True, inline="always")
-def motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
-    """:func:`task_interval` of the motion-switching task (``MOTION_TASK``)."""
-    if not active:
-        return 0.0, False
-    hit = mode in (_CW, _CCW) if int(state[b, 0]) == 1 else mode == _TRANSLATION
-    state[b, 2] = 0.0 if hit else state[b, 2] + params[2]
-    return (1.0 if hit else 0.0), time_s >= state[b, 1]
-
-
-@njit(cache=True, inline="always")
-def no_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
-    """:func:`task_interval` of no task and of a task stepped in Python: 0, never due."""
-    return 0.0, False
-
-
-@njit(cache=True, inline="always")
-def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover (compiled)
-    """Reward of sub-env ``b`` for the interval just simulated; updates ``state[b]`` in place.
-
-    ``params`` is :meth:`Task.kernel_params`: ``[code, charged, ...]``. Returns
-    ``(reward, due)``; ``due`` asks Python for :meth:`Task.on_due` (a random draw). One
-    function per rule (:data:`TASK_KERNELS` names them by code, for code compiled for one task):
-
-    * shuttle (``params = [1, charged, reach, bonus, dwell_s, x_max, control_dt]``, state
-      ``[s, dwelt_s]``): ``s dx / x_max``, plus the bonus and ``s -> -s`` once
-      ``s x >= reach x_max`` has held for ``dwell_s``;
-    * modes_handed (``params = [2, charged]``, state ``[command, next_change_s]``): 1 in the
-      commanded mode; due once ``time_s >= next_change_s``;
-    * modes (``params = [3, charged, control_dt, missing_cap_s]``, state ``[motion,
-      next_change_s, missing_s]``): 1 while translating (``motion = 0``) or rotating in either
-      sense (``motion = 1``), as commanded, and ``missing_s`` back to 0, else ``missing_s``
-      grows by ``control_dt``; due likewise.
-    """
-    code = int(params[0])
-    if code == SHUTTLE_TASK:
-        return shuttle_interval(params, state, b, x, dx, mode, time_s, active)
-    if code == MODES_TASK:
-        return modes_interval(params, state, b, x, dx, mode, time_s, active)
-    if code == MOTION_TASK:
-        return motion_interval(params, state, b, x, dx, mode, time_s, active)
-    return no_interval(params, state, b, x, dx, mode, time_s, active)
-
-
-@njit(cache=True, inline="always")
-def shuttle_observation(params, state, b, k):  # pragma: no cover (compiled)
-    """:func:`task_observation` of the shuttle task: ``s``."""
-    return state[b, 0]
-
-
-@njit(cache=True, inline="always")
-def modes_observation(params, state, b, k):  # pragma: no cover (compiled)
-    """:func:`task_observation` of the handed mode-switching task: the one-hot command."""
-    return 1.0 if k == int(state[b, 0]) else 0.0
-
-
-@njit(cache=True, inline="always")
-def motion_observation(params, state, b, k):  # pragma: no cover (compiled)
-    """:func:`task_observation` of the motion task: the one-hot command, then the capped miss."""
-    if k == 2:
-        return min(state[b, 2], params[3]) / params[3]
-    return 1.0 if k == int(state[b, 0]) else 0.0
-
-
-@njit(cache=True, inline="always")
-def no_observation(params, state, b, k):  # pragma: no cover (compiled)
-    """:func:`task_observation` of no task (it has no entries): 0."""
-    return 0.0
-
-
-@njit(cache=True, inline="always")
-def task_observation(params, state, b, k):  # pragma: no cover (compiled)
-    """Entry ``k`` of sub-env ``b``'s task inputs.
-
-    Shuttle: ``s``; modes_handed: the one-hot command; modes: the one-hot command, then
-    ``min(missing_s, missing_cap_s) / missing_cap_s``.
-    """
-    code = int(params[0])
-    if code == SHUTTLE_TASK:
-        return shuttle_observation(params, state, b, k)
-    if code == MOTION_TASK:
-        return motion_observation(params, state, b, k)
-    if code == MODES_TASK:
-        return modes_observation(params, state, b, k)
-    return no_observation(params, state, b, k)
-
-
-@njit(cache=True, inline="always")
-def command_info(params, state, b):  # pragma: no cover (compiled)
-    """:func:`task_info_value` of the shuttle and motion tasks: ``state[b, 0]`` (s, Motion)."""
-    return state[b, 0]
-
-
-@njit(cache=True, inline="always")
-def modes_info(params, state, b):  # pragma: no cover (compiled)
-    """:func:`task_info_value` of the handed mode-switching task: the commanded Mode."""
-    return float(_FIRST_COMMANDABLE + int(state[b, 0]))
-
-
-@njit(cache=True, inline="always")
-def no_info(params, state, b):  # pragma: no cover (compiled)
-    """:func:`task_info_value` of no task: 0."""
-    return 0.0
-
-
-@njit(cache=True, inline="always")
-def task_info_value(params, state, b):  # pragma: no cover (compiled)
-    """Sub-env ``b``'s :attr:`Task.info_key` entry.
-
-    Shuttle: ``s``; modes_handed: the commanded :class:`Mode`; modes: the commanded
-    :class:`Motion`.
-    """
-    code = int(params[0])
-    if code in (SHUTTLE_TASK, MOTION_TASK):
-        return command_info(params, state, b)
-    if code == MODES_TASK:
-        return modes_info(params, state, b)
-    return no_info(params, state, b)
-
-
-class TaskKernels(NamedTuple):
-    """The compiled rules of one task code, for code compiled for that task only.
-
-    ``name`` is the task's ``task=`` spelling; the others are what :func:`task_interval`,
-    :func:`task_observation` and :func:`task_info_value` call for the code (same arguments and
-    results).
-    """
-
-    name: str
-    interval: Any
-    observation: Any
-    info: Any
-
-
-#: :class:`TaskKernels` by :attr:`Task.code` (``PYTHON_TASK`` and ``NO_TASK``: the zero rules).
-TASK_KERNELS = {
-    PYTHON_TASK: TaskKernels("python", no_interval, no_observation, no_info),
-    NO_TASK: TaskKernels("none", no_interval, no_observation, no_info),
-    SHUTTLE_TASK: TaskKernels("shuttle", shuttle_interval, shuttle_observation, command_info),
-    MODES_TASK: TaskKernels("modes_handed", modes_interval, modes_observation, modes_info),
-    MOTION_TASK: TaskKernels("modes", motion_interval, motion_observation, command_info),
-}
-
-
-def task_kernels(task_code: int) -> TaskKernels:
-    """The compiled rules of ``task_code`` (:data:`TASK_KERNELS`); ``ValueError`` if unknown."""
-    try:
-        return TASK_KERNELS[task_code]
-    except (KeyError, TypeError):
-        raise ValueError(
-            f"task_code must be one of {sorted(TASK_KERNELS)}, got {task_code!r}"
-        ) from None
-
-
-@njit(cache=True)
-def _task_batch(params, state, x, dx, modes, time_s, active, reward, due):  # pragma: no cover
-    for b in range(state.shape[0]):
-        reward[b], due[b] = task_interval(
-            params, state, b, x[b], dx[b], modes[b], time_s[b], active[b]
-        )
-
-
-@njit(cache=True)
-def _observation_batch(params, state, out):  # pragma: no cover (compiled)
-    for b in range(state.shape[0]):
-        for k in range(out.shape[1]):
-            out[b, k] = task_observation(params, state, b, k)
-
-
 @dataclass
 class Task:
     """Base class. Subclasses set the class attributes and implement the hooks.
@@ -343,9 +121,11 @@ class Task:
         dims: the scene dimensions (1: track, 2: arena) it applies to.
         n_obs: number of observation entries it appends.
         charged: whether the env subtracts the Gamma and nudge costs.
-        code: the compiled rule of :func:`task_interval`, or ``PYTHON_TASK`` for a task whose
-            :meth:`step`, :meth:`observe` and :meth:`info` are NumPy code (a user's task).
-        info_key: the ``info`` entry of a compiled task (an int, :func:`task_info_value`).
+        code: the compiled rule of :func:`.task_rules.task_interval`, or ``PYTHON_TASK`` for a
+            task whose :meth:`step`, :meth:`observe` and :meth:`info` are NumPy code (a user's
+            task).
+        info_key: the ``info`` entry of a compiled task (an int,
+            :func:`.task_rules.task_info_value`).
         mode_classes: names of the classes of the classified mode the reward distinguishes
             (empty for a task whose reward reads no mode); the env observes the class
             (:mod:`~cilia_envs.envs.mode_observation`) and :meth:`mode_class` computes it.
@@ -386,7 +166,7 @@ class Task:
         self.state = np.zeros((n_envs, 2))
 
     def kernel_params(self, core: TaskCore) -> NDArray[np.float64]:
-        """``[code, charged, ...]`` for :func:`task_interval` (tasks with parameters extend)."""
+        """``[code, charged, ...]`` of :func:`.task_rules.task_interval` (tasks extend it)."""
         return np.array([float(self.code), float(self.charged)])
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -397,7 +177,7 @@ class Task:
         """Start a new episode of sub-env ``b`` (override when there is state)."""
 
     def on_due(self, b: int, rng: np.random.Generator) -> None:
-        """Random part of sub-env ``b``'s update, when :func:`task_interval` says it is due."""
+        """Random part of sub-env ``b``'s update, when :func:`.task_rules.task_interval` is due."""
 
     def step(
         self, core: TaskCore, active: NDArray[np.bool_]
@@ -405,7 +185,7 @@ class Task:
         """Rewards and terminations ``(B,)`` of the interval just simulated (compiled rule)."""
         n = active.shape[0]
         reward, due = np.zeros(n), np.zeros(n, dtype=bool)
-        _task_batch(
+        task_interval_batch(
             self.kernel_params(core),
             self.state,
             np.ascontiguousarray(core.position[:, 0]),
@@ -421,13 +201,13 @@ class Task:
         return reward, np.zeros(n, dtype=bool)
 
     def observation_params(self) -> NDArray[np.float64]:
-        """The entries of :meth:`kernel_params` that :func:`task_observation` reads."""
+        """The entries of :meth:`kernel_params` that :func:`.task_rules.task_observation` reads."""
         return np.array([float(self.code)])
 
     def observe(self, n_envs: int) -> NDArray[np.float64]:
         """The appended observation entries, ``(B, n_obs)``."""
         out = np.zeros((n_envs, self.n_obs))
-        _observation_batch(self.observation_params(), self.state, out)
+        task_observation_batch(self.observation_params(), self.state, out)
         return out
 
     def info(self) -> dict[str, NDArray[Any]]:
@@ -445,8 +225,9 @@ class Task:
     def met(self, modes: NDArray[Any], driven: NDArray[np.bool_]) -> NDArray[np.bool_] | None:
         """``(B,)`` whether each walker did what is commanded (None: the task does not say).
 
-        The mode tasks' rule without its costs, on the credited mode (:func:`credited_mode`):
-        called before a due command changes, it is what the interval was rewarded for.
+        The mode tasks' rule without its costs, on the credited mode
+        (:func:`.task_rules.credited_mode`): called before a due command changes, it is what the
+        interval was rewarded for.
         """
         return None
 
@@ -498,7 +279,10 @@ class ShuttleTask(Task):
         return self.state[:, 0]
 
     def kernel_params(self, core: TaskCore) -> NDArray[np.float64]:
-        """``[code, charged, reach, bonus, dwell_s, x_max, control_dt]`` (:func:`task_interval`)."""
+        """``[code, charged, reach, bonus, dwell_s, x_max, control_dt]`` (the rule's ``params``).
+
+        See :func:`.task_rules.task_interval`.
+        """
         return np.array(
             [
                 float(self.code),

@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.arguments import scene_argument
-from cilia_envs.envs.walker_core import WalkerConfig, WalkerCore
+from cilia_envs.envs.walker_config import WalkerConfig
+from cilia_envs.envs.walker_core import WalkerCore
 from cilia_envs.physics.boundaries import Track
 from cilia_envs.physics.designs import Design
 from cilia_envs.rendering import BODY_MARGIN, draw_track, walker_label

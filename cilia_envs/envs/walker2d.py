@@ -12,7 +12,8 @@ from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.tasks import Motion
-from cilia_envs.envs.walker_core import WalkerConfig, WalkerCore
+from cilia_envs.envs.walker_config import WalkerConfig
+from cilia_envs.envs.walker_core import WalkerCore
 from cilia_envs.physics.boundaries import DiskArena
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.rendering import BODY_MARGIN, draw_arena, walker_label
@@ -166,8 +167,8 @@ class CiliaWalker2DEnv(CoreEnv):
     command flips after 150–300 s. *Driven* (``info["driven"]``): the map's drive
     ``a(Gamma) > 0``, Gamma above the onset 1; below it the walker only coasts to rest on its
     inertia while the classifier keeps the old label, and nothing is credited
-    (:func:`~cilia_envs.envs.tasks.credited_mode`). With ``decision_steps=k`` a step's reward is
-    the mean (``decision_reward="sum"``: the sum) of its intervals'.
+    (:func:`~cilia_envs.envs.task_rules.credited_mode`). With ``decision_steps=k`` a step's
+    reward is the mean (``decision_reward="sum"``: the sum) of its intervals'.
     ``task="modes_handed"``: 1 while ``info["mode"]`` equals ``info["commanded_mode"]``
     (translation, cw or ccw), which changes to another mode after 20–40 s; Gamma cannot choose
     a handedness, so this task needs ``nudges=True`` (or ``observe_cilia=True`` to time

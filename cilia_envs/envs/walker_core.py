@@ -13,21 +13,17 @@ Gymnasium adapters (:mod:`~cilia_envs.envs.adapters`) drive it through
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
+from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import walker_interval
-from cilia_envs.envs.arguments import check_whole_multiple
+from cilia_envs.envs.arguments import group_maps, resolve_maps
 from cilia_envs.envs.decisions import (
-    check_decision,
-    check_gamma_levels,
     hold_decision,
 )
 from cilia_envs.envs.interface import EnvCore
@@ -37,131 +33,25 @@ from cilia_envs.envs.stability import (
     checked_map_controls,
     default_physics_dt,
 )
-from cilia_envs.envs.tasks import PYTHON_TASK, Task, make_task
+from cilia_envs.envs.task_rules import PYTHON_TASK
+from cilia_envs.envs.tasks import make_task
 from cilia_envs.envs.trails import trail_in_order
+from cilia_envs.envs.walker_binding import BoundInterval
+from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_interval import (
-    MAP_PARAMS,
-    N_PER_ENV,
-    ROTATION_RATE,
     SCALARS,
     Columns,
     interval_functions,
-    make_constants,
 )
 from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.active_solid import (
-    INITIAL_CONDITIONS,
     ActiveSolid,
     ActiveSolidParams,
     unit_forces,
 )
 from cilia_envs.physics.boundaries import DiskArena, Track
-from cilia_envs.physics.designs import Design, get_design
-from cilia_envs.physics.schemes import scheme_code
-from cilia_envs.physics.vibration import GammaMap, VibrationMap, check_gamma_map, default_map
-from cilia_envs.validation import check_positive
-
-#: The SI's scheme and step as walker-env kwargs (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms): the
-#: paper's simulations.
-SI_ENGINE = {"scheme": "euler", "physics_dt": 0.005}
-
-
-@dataclass(frozen=True)
-class WalkerConfig:
-    """Arguments shared by the walker envs (each env kwarg is one field; see the env docs).
-
-    Attributes:
-        design: named design or :class:`~cilia_envs.physics.designs.Design`.
-        gamma_max: largest Gamma an action can apply (> 0, dimensionless).
-        nudges: add body force (and, in 2D, torque) components to the action.
-        force_max: largest nudge force per component, model units (a force of 1 alone drives
-            the body at ``V_ref``; > 0).
-        torque_max: largest nudge torque over the moment of inertia, ``T_ext / I`` (rad per
-            ``t0``, > 0; 2D only).
-        control_dt: control interval (s, > 0).
-        physics_dt: engine step (s, > 0); ``control_dt / physics_dt`` must be an integer.
-            None (default): ``control_dt / k`` for the fewest whole ``k`` that gives at most
-            :data:`~cilia_envs.envs.stability.ENV_PHYSICS_DT` (10 ms, ``dt = 0.02 t0``) and
-            lies within the arena contacts' step limit at ``gamma_max``
-            (:func:`~cilia_envs.envs.stability.default_physics_dt`): 10 ms, except in 2D with
-            nudges (``0.1 / 13`` s at the default ``force_max`` and ``gamma_max``). The core
-            resolves it; its ``config`` holds the step it runs.
-        scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`): ``"heun"``
-            (the default: weak order 2, two drift evaluations per step), ``"euler"``
-            (Euler–Maruyama, the SI's, at ``physics_dt=0.005``: :data:`SI_ENGINE`) or
-            ``"symplectic"``. In the arena Euler–Maruyama at 5 ms (``dt = 0.01 t0``) counts
-            too many mode switches, Heun at 10 ms the converged rate within its error
-            (``docs/accuracy.md``, "Arena, switching rates converged", has the figures).
-        observe_cilia: append every unit's active force to the observation.
-        observe_mode: append what a mode task's reward reads (the classified mode's class,
-            how long it has held, the last action, 1 s and 5 s averages of the speed and
-            rotation; :mod:`~cilia_envs.envs.mode_observation`); only tasks whose reward
-            reads a mode (:attr:`~cilia_envs.envs.tasks.Task.mode_classes`) have it. False
-            gives the observation of 0.2 (the policies trained then).
-        gamma_levels: None (the Box action) or the Gamma values of a ``Discrete(k)`` action
-            (:mod:`~cilia_envs.envs.decisions`; each in ``[0, gamma_max]``, not with nudges).
-        decision_steps: control intervals one ``step`` holds its action for (>= 1).
-        decision_reward: a decision's reward, the ``"mean"`` (default) or ``"sum"`` of its
-            intervals' rewards.
-        task: ``"default"``, a task name or a :class:`~cilia_envs.envs.tasks.Task`.
-        gamma_cost: reward cost per interval of ``Gamma / gamma_max`` (>= 0).
-        nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
-        init: initial cilia state, ``"random"`` (paper), ``"aligned"`` or ``"vortex"``.
-        vibration: the Gamma map (:class:`~cilia_envs.physics.vibration.GammaMap`); None uses
-            the scene's preset. A vector env also takes one map per sub-env.
-        trail_length: number of past centre positions drawn by ``render`` (>= 0).
-    """
-
-    design: str | Design = "square5"
-    gamma_max: float = 6.0
-    nudges: bool = False
-    force_max: float = 0.5
-    torque_max: float = 1.0
-    control_dt: float = 0.1
-    physics_dt: float | None = None
-    scheme: str = "heun"
-    observe_cilia: bool = False
-    task: str | Task = "default"
-    gamma_cost: float = 0.01
-    nudge_cost: float = 0.05
-    init: str = "random"
-    vibration: GammaMap | Sequence[GammaMap] | None = None
-    trail_length: int = 100
-    observe_mode: bool = True
-    gamma_levels: Sequence[float] | None = None
-    decision_steps: int = 1
-    decision_reward: str = "mean"
-
-    def __post_init__(self) -> None:
-        get_design(self.design)
-        for name in ("gamma_max", "force_max", "torque_max", "control_dt"):
-            check_positive(name, getattr(self, name))
-        if self.physics_dt is not None:
-            check_positive("physics_dt", self.physics_dt)
-            check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
-        for name in ("gamma_cost", "nudge_cost"):
-            check_positive(name, getattr(self, name), allow_zero=True)
-        for name in ("nudges", "observe_cilia", "observe_mode"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
-        levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
-        object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
-        check_decision(self.decision_steps, self.decision_reward)
-        if self.init not in INITIAL_CONDITIONS:
-            raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
-        if not isinstance(self.trail_length, int) or self.trail_length < 0:
-            raise ValueError(f"trail_length must be an integer >= 0, got {self.trail_length!r}")
-        scheme_code(self.scheme)
-
-    @property
-    def n_substeps(self) -> int:
-        """Engine steps per control interval, ``control_dt / physics_dt`` (a resolved step)."""
-        if self.physics_dt is None:
-            raise ValueError(
-                "physics_dt is None: the core picks the step; use the core's config "
-                "(env.unwrapped.config) for the step it runs"
-            )
-        return round(self.control_dt / self.physics_dt)
+from cilia_envs.physics.designs import get_design
+from cilia_envs.physics.vibration import VibrationMap, default_map
 
 
 class WalkerCore(EnvCore):
@@ -214,14 +104,14 @@ class WalkerCore(EnvCore):
         self.config = config  # the scene methods read it; the step is resolved below
         self.n_envs = n = int(n_envs)
         self.task = make_task(config.task, self.dim, self.default_task).spawn(n)
-        # a cold start's helper starts up while the scene is built (_start_helper hands it the jobs)
+        # a cold start's helper starts while the scene is built (BoundInterval.start_helper: jobs)
         self._early_helper = compile_ahead.spawn_if_cold(
             interval_functions(self.dim, self.task.code).finish, (walker_interval.__name__,)
         )
         self.design = get_design(config.design)
-        self.maps = self._resolve_maps(config.vibration, self.preset_map())
+        self.maps = resolve_maps(config.vibration, self.preset_map(), n)
         self.time_unit_s = self.maps[0].time_unit_s
-        self._map_groups = self._group_maps()
+        self._map_groups = group_maps(self.maps)
         max_drive = max(float(np.max(m.controls(config.gamma_max)[0])) for m in self.maps)
         max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
         self._max_drive, self._max_force = max_drive, max_force
@@ -291,44 +181,13 @@ class WalkerCore(EnvCore):
         ]
 
     def _set_up_compiled(self) -> None:
-        """The tables and arrays of the compiled calls, and the bound engine kernel."""
+        """The compiled interval bound to this core's arrays, and the core's own tables."""
         cfg, n = self.config, self.n_envs
-        self._vibration_table = all(type(m) is VibrationMap for m in self.maps)
-        self._per_env = np.zeros((n, N_PER_ENV))
-        if self._vibration_table:
-            self._per_env[:, MAP_PARAMS] = [m.kernel_params() for m in self.maps]
-        self._per_env[:, ROTATION_RATE] = self.rotation_rates
-        self._consts = make_constants(
-            gamma_max=cfg.gamma_max,
-            force_max=cfg.force_max,
-            torque_scale=cfg.torque_max * self.design.inertia,
-            gamma_cost=cfg.gamma_cost,
-            nudge_cost=cfg.nudge_cost,
-            n_nudges=self.n_nudges,
-            use_table=self._vibration_table,
-            span=cfg.n_substeps * self.dt,
-            n_task_obs=self.task.n_obs,
-            control_dt=cfg.control_dt,
-            score_floor=MODE_SCALE_FLOOR,
-            enter=MODE_ENTER,
-            leave=MODE_LEAVE,
-            position_scale=self.position_scale,
-            near_wall=self.near_wall_distance,
-            dim=self.dim,
-        )
-        self._task_params = self.task.kernel_params(self)
         self._python_task = self.task.code == PYTHON_TASK
-        self._drive = np.zeros((n, 1))
-        self._noise = np.zeros(n)
-        self._force = np.zeros((n, self.dim))
-        self._torque = np.zeros(n)
-        self._records = np.zeros((n, 1, 3 if self.dim == 1 else 7))
-        self._before = np.zeros((n, 3 if self.dim == 2 else 1))
         self._obs_bounds = np.stack(self._bounds)
         self._n_pose = self.pose_bounds()[0].size
         self._all = np.arange(n)
         self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
-        self._terminated = np.zeros(n, dtype=bool)
         self._met_intervals = np.zeros(n, dtype=np.int64)
         self._python_observation = (
             self._python_task or cfg.observe_cilia or self.mode_observer is not None
@@ -336,105 +195,16 @@ class WalkerCore(EnvCore):
         self._bind()
 
     def _bind(self) -> None:
-        """The engine kernel bound to this core's arrays, the scene's compiled calls, the views."""
-        self._calls = interval_functions(self.dim, self.task.code)
-        args = self.solid.bound_args(
-            self.state,
-            self.config.n_substeps,
-            drive=self._drive,
-            noise=self._noise,
-            force=self._force,
-            torque=self._torque,
-            records=self._records,
-        )
-        self._kernel = functools.partial(self.solid.kernel, *args)
+        """The interval's calls bound to this core's arrays (:mod:`.walker_binding`), the views."""
+        self._bound = BoundInterval(self)
         self._reward = self.out[:, self.columns.scalar("reward")]
-        self._start_helper(args)
-
-    def _start_helper(self, kernel_args: tuple) -> None:
-        """On a cold start, share the compilation with a helper process (``compile_ahead``).
-
-        The helper compiles the interval's three calls, this process the kernel (here, at
-        construction): in the arena the kernel is the larger share, so this split is the
-        faster one (``docs/benchmarks.md``, "The kernel compiles in a helper process"). The
-        calls are compiled for the types :meth:`step` passes (the actions as the action
-        space's float32).
-        """
-        n = self.n_envs
-        spec = functools.partial(
-            compile_ahead.KernelSpec,
-            walker_interval.__name__,
-            "interval_functions",
-            (self.dim, self.task.code),
-        )
-        calls = [
-            (spec(attribute="observe"), self._observe_args(self._all)),
-            (
-                spec(attribute="prepare"),
-                self._prepare_args(
-                    np.zeros((n, self.n_actions), np.float32), np.ones(n, dtype=bool)
-                ),
-            ),
-            (spec(attribute="finish"), self._finish_args(np.ones(n, dtype=bool))),
-        ]
-        self._helper = compile_ahead.start(calls, self._early_helper)
+        self._helper = self._bound.start_helper(self._early_helper)
         self._early_helper = None
-        if self._helper is not None:
-            compile_ahead.compile_now(self.solid.kernel, kernel_args)
-
-    def _prepare_args(self, actions: NDArray, active: NDArray[np.bool_]) -> tuple:
-        return (
-            actions,
-            self.state.y,
-            self._before,
-            self._per_env,
-            self._consts,
-            self.out,
-            self._drive,
-            self._noise,
-            self._force,
-            self._torque,
-            self.state.status,
-            active,
-        )
-
-    def _finish_args(self, active: NDArray[np.bool_]) -> tuple:
-        return (
-            self.state.y,
-            self.state.status,
-            self.state.time,
-            self._records,
-            self._before,
-            self.out,
-            self.modes,
-            self._per_env,
-            self._consts,
-            self._obs,
-            self._obs_bounds,
-            self.trail,
-            self._task_params,
-            self.task.state,
-            active,
-            self._terminated,
-            self._all,
-        )
-
-    def _observe_args(self, indices: NDArray[np.intp]) -> tuple:
-        return (
-            indices,
-            self.state.y,
-            self.out,
-            self._consts,
-            self._obs,
-            self._obs_bounds,
-            self._task_params,
-            self.task.state,
-        )
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_kernel", "_reward", "_calls", "_helper"):
+        for name in ("_bound", "_reward", "_helper"):
             del state[name]
         return state
 
@@ -522,33 +292,6 @@ class WalkerCore(EnvCore):
         """The vibration map used when ``vibration`` is not given: the design's preset."""
         return default_map(self.design)
 
-    def _resolve_maps(self, spec: Any, default_map: GammaMap) -> list[GammaMap]:
-        if spec is None:
-            maps = [default_map] * self.n_envs
-        elif isinstance(spec, GammaMap):
-            maps = [check_gamma_map(spec)] * self.n_envs
-        elif isinstance(spec, Sequence) and len(spec) == self.n_envs:
-            maps = [check_gamma_map(m) for m in spec]
-        else:
-            raise ValueError(
-                f"vibration must be a GammaMap or a sequence of {self.n_envs} of them, got "
-                f"{type(spec).__name__}"
-                + (f" of length {len(spec)}" if isinstance(spec, Sequence) else "")
-            )
-        units = {(float(m.time_unit_s), float(m.length_unit_cm)) for m in maps}
-        if len(units) != 1:
-            raise ValueError(
-                "all sub-envs' vibration maps must share time_unit_s and length_unit_cm (they "
-                f"set the engine step and the scene size), got {sorted(units)}"
-            )
-        return maps
-
-    def _group_maps(self) -> list[tuple[GammaMap, NDArray[np.intp]]]:
-        groups: dict[int, tuple[GammaMap, list[int]]] = {}
-        for b, m in enumerate(self.maps):
-            groups.setdefault(id(m), (m, []))[1].append(b)
-        return [(m, np.asarray(idx)) for m, idx in groups.values()]
-
     def _vortex_rate(self, tau_n: float) -> float:
         from cilia_envs.physics.active_solid import vortex_rotation_rate
 
@@ -601,7 +344,7 @@ class WalkerCore(EnvCore):
     def _write_observation(self, indices: NDArray[np.intp]) -> None:
         """The observation of ``indices`` from the current outputs (after a reset or restore)."""
         self._await_helper()
-        self._calls.observe(*self._observe_args(indices))
+        self._bound.observe(indices)
         self._write_python_observation(indices)
 
     def _write_python_observation(self, indices: NDArray[np.intp]) -> None:
@@ -663,25 +406,25 @@ class WalkerCore(EnvCore):
         ``met`` (with ``count_met``) is the task's :meth:`~cilia_envs.envs.tasks.Task.met`,
         taken before a due command changes: the interval's own command.
         """
-        bad = self._calls.prepare(*self._prepare_args(actions, active))
-        _raise_if_not_finite(bad, actions)
-        if not self._vibration_table:
+        interval = self._bound
+        _raise_if_not_finite(interval.prepare(actions, active), actions)
+        if not interval.vibration_table:
             self._python_controls(active)
-        self._kernel()
-        n_due = self._calls.finish(*self._finish_args(active))
+        interval.run_engine()
+        n_due = interval.finish(active)
         met = self.task.met(self.modes, self.drive > 0.0) if count_met else None
         if n_due:
             due = np.flatnonzero(self._column("due"))
             for b in due:
                 self.task.on_due(int(b), self.rngs[b])
-            self._calls.observe(*self._observe_args(due))
+            interval.observe(due)
         if self._python_task:
             reward, terminated = self.task.step(self, active)
             self._reward += np.where(active, reward, 0.0)
-            self._terminated |= terminated & active
+            interval.terminated |= terminated & active
         if self.mode_observer is not None:
             self._observe_mode(actions, active)
-        return self._reward, self._terminated, met
+        return self._reward, interval.terminated, met
 
     def _observe_mode(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> None:
         """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
@@ -696,9 +439,9 @@ class WalkerCore(EnvCore):
             drive, noise = checked_map_controls(
                 gamma_map, gamma[idx], self.solid, self._max_drive, self._max_force
             )
-            self._drive[idx, 0] = drive
-            self._noise[idx] = noise
-        self.drive[active] = self._drive[active, 0]  # a held row keeps its outputs
+            self._bound.drive[idx, 0] = drive
+            self._bound.noise[idx] = noise
+        self.drive[active] = self._bound.drive[active, 0]  # a held row keeps its outputs
 
     def observe(self) -> NDArray[np.float32]:
         """``(B, obs_dim)`` float32 observations (a copy)."""

@@ -12,8 +12,8 @@ One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is thre
 3. ``_finish_interval``: pose, displacement and velocity over the interval, divergence, wall
    contact, the locomotion mode (the statistics' Schmitt trigger,
    :func:`~cilia_envs.analysis.modes.next_mode_2d` / ``next_mode_1d``), the trail, the task's
-   reward (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) on the credited mode (the mode while
-   driven, :func:`~cilia_envs.envs.tasks.credited_mode`) and the float32 observation
+   reward (:data:`~cilia_envs.envs.task_rules.TASK_KERNELS`) on the credited mode (the mode while
+   driven, :func:`~cilia_envs.envs.task_rules.credited_mode`) and the float32 observation
    (``_observe_rows``), clipped.
 
 The first and the last are templates (with ``_observe_rows``): :func:`interval_functions`
@@ -37,10 +37,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.tasks import (
+from cilia_envs.envs.task_rules import (
     PYTHON_TASK,
     credited_mode,
     task_info_value,
@@ -179,7 +180,7 @@ def _first_scalar(dim):
 
 
 def _prepare_interval(
-    actions, y, before, per_env, consts, out, drive, noise, force, torque, status, active
+    y, before, per_env, consts, out, drive, noise, force, torque, status, actions, active
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
 
@@ -189,6 +190,7 @@ def _prepare_interval(
 
     Args:
         actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
+        active: ``(B,)`` bool, the rows that step.
         y: ``(B, S)`` engine state.
         before: ``(B, 1)`` (1D) or ``(B, 3)`` (2D): receives ``y``'s pose columns.
         per_env: ``(B, N_PER_ENV)`` per-sub-env table (map parameters, vortex rate).
@@ -199,7 +201,6 @@ def _prepare_interval(
         force: ``(B, dim)`` nudge force, written when there are nudges.
         torque: ``(B,)`` nudge torque (2D nudges).
         status: ``(B,)`` the engine's status.
-        active: ``(B,)`` bool, the rows that step.
     """
     n_sys, k = actions.shape
     for b in range(n_sys):
@@ -264,9 +265,9 @@ def _finish_interval(
     trail,
     task_params,
     task_state,
-    active,
     terminated,
     all_rows,
+    active,
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Outputs, mode, trail, task reward and observation after the engine's interval.
 
@@ -350,11 +351,11 @@ def _finish_interval(
         terminated[b] = diverged
         out[b, s0 + _DUE] = 1.0 if due else 0.0
         n_due += 1 if due else 0
-    _observe_rows(all_rows, y, out, consts, obs, bounds, task_params, task_state)
+    _observe_rows(y, out, consts, obs, bounds, task_params, task_state, all_rows)
     return n_due
 
 
-def _observe_rows(rows, y, out, consts, obs, bounds, task_params, task_state):  # pragma: no cover
+def _observe_rows(y, out, consts, obs, bounds, task_params, task_state, rows):  # pragma: no cover
     """Pose entries and, for a compiled task, the task's inputs of the observation of ``rows``.
 
     2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
@@ -396,6 +397,59 @@ def clip_entry(value, bounds, j):
     return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))
 
 
+class PrepareArgs(NamedTuple):
+    """The prepare's arrays, by name: its parameters in order, before ``(actions, active)``.
+
+    A core binds one to its own arrays (:class:`~cilia_envs.envs.walker_binding.BoundInterval`)
+    and calls ``prepare(*bundle, actions, active)``; ``tests/envs/test_walker_interval.py``
+    pins the fields to the template's parameters, so none is passed out of place.
+    """
+
+    y: NDArray[np.float64]
+    before: NDArray[np.float64]
+    per_env: NDArray[np.float64]
+    consts: np.ndarray
+    out: NDArray[np.float64]
+    drive: NDArray[np.float64]
+    noise: NDArray[np.float64]
+    force: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    status: NDArray[np.int64]
+
+
+class FinishArgs(NamedTuple):
+    """The finish's arrays, by name, before ``active`` (see :class:`PrepareArgs`)."""
+
+    y: NDArray[np.float64]
+    status: NDArray[np.int64]
+    time: NDArray[np.float64]
+    records: NDArray[np.float64]
+    before: NDArray[np.float64]
+    out: NDArray[np.float64]
+    modes: NDArray[np.int8]
+    per_env: NDArray[np.float64]
+    consts: np.ndarray
+    obs: NDArray[np.float32]
+    bounds: NDArray[np.float32]
+    trail: NDArray[np.float64]
+    task_params: NDArray[np.float64]
+    task_state: NDArray[np.float64]
+    terminated: NDArray[np.bool_]
+    all_rows: NDArray[np.intp]
+
+
+class ObserveArgs(NamedTuple):
+    """The observation's arrays, by name, before ``rows`` (see :class:`PrepareArgs`)."""
+
+    y: NDArray[np.float64]
+    out: NDArray[np.float64]
+    consts: np.ndarray
+    obs: NDArray[np.float32]
+    bounds: NDArray[np.float32]
+    task_params: NDArray[np.float64]
+    task_state: NDArray[np.float64]
+
+
 class IntervalFunctions(NamedTuple):
     """The compiled calls of one scene's interval (:func:`interval_functions`).
 
@@ -415,7 +469,7 @@ def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
     """The interval's compiled calls for ``dim``-D scenes with the task ``task_code``.
 
     Each is a copy of this module's template (:func:`~cilia_envs.physics.specialise.named_copy`)
-    with :data:`DIM` and the task's rules (:data:`~cilia_envs.envs.tasks.TASK_KERNELS`) fixed,
+    with :data:`DIM` and the task's rules (:data:`~cilia_envs.envs.task_rules.TASK_KERNELS`) fixed,
     so numba compiles only the code of that scene (``docs/benchmarks.md``, cold start).
     Compiled on first use and cached on disk like every kernel; one set per process and key.
 

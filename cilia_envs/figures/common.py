@@ -3,7 +3,7 @@
 ## Simulations
 :func:`run_walkers` runs the envs' walkers (``CiliaWalker1D-v0``'s 15 cm track,
 ``CiliaWalker2D-v0``'s 16 cm arena, the design's vibration preset) with the SI's engine,
-:data:`~cilia_envs.envs.walker_core.SI_ENGINE` (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms:
+:data:`~cilia_envs.envs.walker_config.SI_ENGINE` (Euler–Maruyama at ``dt = 0.01 t0``, 5 ms:
 the paper's simulations and the envs' engine until they moved to Heun at 10 ms, so the
 committed figures still reproduce) *passively*: each system at one constant Gamma, set
 through the vibration map (:mod:`cilia_envs.physics.vibration`) as a per-system drive and
@@ -147,7 +147,7 @@ def run_walkers(
     """
     from cilia_envs.envs.walker1d import Walker1DConfig, Walker1DCore
     from cilia_envs.envs.walker2d import Walker2DConfig, Walker2DCore
-    from cilia_envs.envs.walker_core import SI_ENGINE
+    from cilia_envs.envs.walker_config import SI_ENGINE
 
     if scene not in WALKER_SCENES:
         raise ValueError(f"scene must be one of {WALKER_SCENES}, got {scene!r}")

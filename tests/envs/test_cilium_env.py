@@ -17,7 +17,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.cilium import CiliumConfig
+from cilia_envs.envs.cilium_config import CiliumConfig
 from cilia_envs.envs.tasks import ShuttleTask
 from cilia_envs.physics.cilium import CiliumParams, advance, initial_state
 from cilia_envs.rendering import draw_cilium
@@ -225,7 +225,7 @@ def test_config_fields_read_as_attributes():
 
 def test_default_step_is_the_largest_within_the_bound_and_divides_the_interval():
     """physics_dt=None: control_dt / k for the fewest k within 5e-5 s and the step limit."""
-    from cilia_envs.envs.cilium import ENV_PHYSICS_DT
+    from cilia_envs.envs.cilium_config import ENV_PHYSICS_DT
     from cilia_envs.physics.cilium.stability import step_limit
 
     for params, gamma_max in ((P, 6.0), (P, 20.0), (CiliumParams.load_as_mass(), 4.0)):

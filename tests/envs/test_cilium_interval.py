@@ -144,7 +144,7 @@ def test_a_non_finite_action_is_named_and_advances_nothing():
 def test_the_outputs_are_compiled_once_per_task_and_named_after_it():
     """One (finish, observe) pair per task code; an unknown code is refused."""
     from cilia_envs.envs.cilium_interval import cilium_functions
-    from cilia_envs.envs.tasks import NO_TASK, SHUTTLE_TASK
+    from cilia_envs.envs.task_rules import NO_TASK, SHUTTLE_TASK
 
     finish, observe = cilium_functions(SHUTTLE_TASK)
     assert cilium_functions(SHUTTLE_TASK) == (finish, observe)

@@ -12,14 +12,9 @@ from gymnasium.utils.env_checker import check_env
 import cilia_envs
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.plate import (
-    BAND_OBS,
-    SUMMARY,
-    TASK_OBS,
-    CiliaSwarmEnv,
-    SwarmPlateConfig,
-    plate_summary,
-)
+from cilia_envs.envs.plate import CiliaSwarmEnv
+from cilia_envs.envs.plate_config import SwarmPlateConfig
+from cilia_envs.envs.plate_summary import BAND_OBS, SUMMARY, TASK_OBS, plate_summary
 from cilia_envs.rendering import HumanViewer, swarm_label
 from tests.swarm_frames import drawn_by_hand, hud_only
 
@@ -395,7 +390,7 @@ def test_human_and_vector_frames_carry_the_same_hud(monkeypatch):
 
 
 def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
-    from cilia_envs.envs import swarm_core as swarm
+    from cilia_envs.envs import swarm_observation as swarm
 
     def refuse(*args, **kwargs):
         raise AssertionError("drew a frame without a render_mode")

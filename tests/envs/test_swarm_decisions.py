@@ -16,7 +16,8 @@ from pettingzoo.test import api_test, parallel_api_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
+from cilia_envs.envs.swarm_config import SwarmConfig
+from cilia_envs.envs.swarm_core import SwarmCore
 from tests.decision_cases import BAD_DECISION_ARGUMENTS
 from tests.envs.test_state import assert_same
 from tests.envs.test_swarm_env import IGNORED_OPTION

@@ -9,7 +9,8 @@ from pettingzoo.test import api_test, parallel_api_test, render_test
 
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, Mode, classify_2d
-from cilia_envs.envs.swarm_core import SwarmConfig, SwarmCore
+from cilia_envs.envs.swarm_config import SwarmConfig
+from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.rendering import HumanViewer, draw_swarm, swarm_label
 from tests.swarm_frames import drawn_by_hand, hud_only
@@ -299,7 +300,7 @@ def test_a_human_window_shows_the_same_frames(monkeypatch):
 
 
 def test_nothing_is_drawn_without_a_render_mode(monkeypatch):
-    from cilia_envs.envs import swarm_core as swarm
+    from cilia_envs.envs import swarm_observation as swarm
 
     def refuse(*args, **kwargs):
         raise AssertionError("drew a frame without a render_mode")

@@ -1,6 +1,6 @@
 """swarm_v0's "mode" task: credit only driven motion, observe what the reward reads (issue 26).
 
-The credit rule is :func:`cilia_envs.envs.tasks.credited_mode`'s (a walker's mode counts only
+The credit rule is :func:`cilia_envs.envs.task_rules.credited_mode`'s (a walker's mode counts only
 over an interval its plate drove); the mode block (``observe_mode=True``) holds, per agent, the
 walker's classified mode class and its clock, its last applied action, the 1 s / 5 s averages
 of its speed and rotation, and the arena's credited fraction the reward pays.
@@ -16,7 +16,8 @@ import pytest
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
-from cilia_envs.envs.swarm_core import MODE_CLASSES, SwarmConfig, SwarmCore, mode_class_of
+from cilia_envs.envs.swarm_config import MODE_CLASSES, SwarmConfig, mode_class_of
+from cilia_envs.envs.swarm_core import SwarmCore
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6; -1: Gamma = 0

@@ -139,12 +139,3 @@ def test_missing_clock_counts_up_while_the_command_is_missed_and_restarts_when_m
     assert seen_met or seen_capped
     with pytest.raises(ValueError, match="missing_cap_s"):
         MotionSwitchTask(missing_cap_s=0.0)
-
-
-def test_every_task_code_has_its_compiled_rules_under_its_name():
-    """TASK_KERNELS names each built-in task by its ``task=`` spelling, and covers every code."""
-    from cilia_envs.envs.tasks import PYTHON_TASK, TASK_KERNELS, TASKS
-
-    for name, cls in TASKS.items():
-        assert TASK_KERNELS[cls.code].name == name
-    assert set(TASK_KERNELS) == {cls.code for cls in TASKS.values()} | {PYTHON_TASK}

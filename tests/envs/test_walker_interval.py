@@ -24,8 +24,8 @@ from cilia_envs.analysis.modes import (
     classify_1d,
     classify_2d,
 )
+from cilia_envs.envs.task_rules import COMMANDABLE_MODES
 from cilia_envs.envs.tasks import (
-    COMMANDABLE_MODES,
     ModeSwitchTask,
     Motion,
     MotionSwitchTask,
@@ -226,7 +226,7 @@ def test_numpy_task_and_map_give_the_compiled_trajectory():
         **kwargs,
         vibration=WrappedMap(VibrationMap.bidirectional()),
     )
-    assert not slow.unwrapped.core._vibration_table
+    assert not slow.unwrapped.core._bound.vibration_table
     assert slow.unwrapped.core._python_task
     o1, _ = fast.reset(seed=3)
     o2, _ = slow.reset(seed=3)
@@ -340,7 +340,7 @@ def test_a_numpy_map_beyond_the_checked_drive_is_held_to_the_stability_bound():
 def test_constants_are_named_and_complete():
     """The compiled calls' constants: every field by name, a missing or unknown one rejected."""
     env = gym.make("CiliaWalker2D-v0", nudges=True).unwrapped
-    consts = env.core._consts[0]
+    consts = env.core._bound.consts[0]
     assert consts["dim"] == 2
     assert consts["n_nudges"] == 3
     assert bool(consts["use_table"])
@@ -355,7 +355,7 @@ def test_constants_are_named_and_complete():
 
 def test_interval_functions_are_compiled_once_per_scene_and_task():
     """One set of compiled calls per (dim, task code), named after both; bad keys rejected."""
-    from cilia_envs.envs.tasks import MOTION_TASK, SHUTTLE_TASK
+    from cilia_envs.envs.task_rules import MOTION_TASK, SHUTTLE_TASK
     from cilia_envs.envs.walker_interval import interval_functions
 
     calls = interval_functions(1, SHUTTLE_TASK)
@@ -363,7 +363,7 @@ def test_interval_functions_are_compiled_once_per_scene_and_task():
     assert calls.finish.py_func.__name__ == "finish_interval_1d_shuttle"
     assert interval_functions(2, MOTION_TASK).observe.py_func.__name__ == "observe_rows_2d_modes"
     env = gym.make("CiliaWalker2D-v0").unwrapped
-    assert env.core._calls is interval_functions(2, MOTION_TASK)
+    assert env.core._bound.calls is interval_functions(2, MOTION_TASK)
     with pytest.raises(ValueError, match="dim must be 1 or 2"):
         interval_functions(3, SHUTTLE_TASK)
     with pytest.raises(ValueError, match="task_code must be one of"):
@@ -381,3 +381,21 @@ def test_the_scheme_option_steps_the_engine_with_that_scheme(scheme):
     assert differs == (scheme != "heun")  # another scheme, another path
     with pytest.raises(ValueError, match="scheme must be one of"):
         gym.make("CiliaWalker2D-v0", scheme="rk4")
+
+
+@pytest.mark.parametrize(
+    ("template", "bundle", "trailing"),
+    [
+        ("_prepare_interval", "PrepareArgs", ["actions", "active"]),
+        ("_finish_interval", "FinishArgs", ["active"]),
+        ("_observe_rows", "ObserveArgs", ["rows"]),
+    ],
+)
+def test_each_argument_bundle_is_its_templates_parameters_in_order(template, bundle, trailing):
+    """A core calls ``f(*bundle, *call_args)``: the bundle's fields come first, by name."""
+    import inspect
+
+    from cilia_envs.envs import walker_interval
+
+    names = list(inspect.signature(getattr(walker_interval, template)).parameters)
+    assert names == [*getattr(walker_interval, bundle)._fields, *trailing]

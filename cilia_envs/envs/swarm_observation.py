@@ -1,0 +1,138 @@
+"""What is seen of the swarm's core: the agents' observations, their bounds, the frame drawn.
+
+:class:`SwarmObservation` is the base class of :class:`~cilia_envs.envs.swarm_core.SwarmCore`
+that holds the core's read-only side: the bounds of an agent's observation and of the global
+state, the observation (:func:`~cilia_envs.envs.swarm_interval.observe_swarm` and the mode
+block), the global state and the RGB frame of an arena. It reads the core's arrays and
+constants (``config``, ``position``, ``velocity``, ``target``, ``mode_observer``...) and
+changes nothing but the core's observation buffer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs import trails
+from cilia_envs.envs.swarm_config import TARGET_MODES
+from cilia_envs.envs.swarm_interval import observe_swarm
+from cilia_envs.physics.active_solid import unit_forces
+from cilia_envs.rendering import draw_swarm, swarm_label
+
+
+class SwarmObservation:
+    """The observations, bounds and frames of a :class:`~cilia_envs.envs.swarm_core.SwarmCore`.
+
+    A base class of the core only (it reads the attributes the core sets in its constructor,
+    :class:`~cilia_envs.envs.swarm_core.SwarmCore`'s).
+    """
+
+    # -- sizes and bounds ----------------------------------------------------------------------
+    def _own_bounds(self) -> tuple[list[float], list[float]]:
+        v, w = self.speed_bound, self.rate_bound
+        return [-1.0] * 4 + [-v, -v, -w], [1.0] * 4 + [v, v, w]
+
+    def obs_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of one agent's observation (velocities clipped at the bounds)."""
+        k, v = self.config.neighbors, self.speed_bound
+        low, high = self._own_bounds()
+        low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k
+        high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k
+        if self.mode_observer is not None:
+            m_low, m_high = self.mode_observer.bounds()
+            low, high = [*low, *m_low.tolist(), 0.0], [*high, *m_high.tolist(), 1.0]
+        low = low + [0.0] * self.n_task_obs
+        high = high + [1.0] * self.n_task_obs
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+    def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+        """``(low, high)`` of :meth:`global_state`'s rows."""
+        low, high = self._own_bounds()
+        low = low * self.n_walkers + [0.0] * self.n_task_obs
+        high = high * self.n_walkers + [1.0] * self.n_task_obs
+        return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
+
+    # -- observations --------------------------------------------------------------------------
+    def task_obs(self) -> NDArray[np.float64]:
+        """``(B, n_task_obs)`` one-hot commanded mode (empty for the passive task)."""
+        return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
+
+    def observe(self) -> NDArray[np.float32]:
+        """``(B, W, 8 + 4 k + mode + task)`` float32: own, wall, k nearest, mode block, task.
+
+        Computed from the current outputs (:func:`~cilia_envs.envs.swarm_interval.observe_swarm`)
+        and, with ``observe_mode``, the mode observer (:meth:`mode_block`); the array
+        returned is a new one.
+        """
+        observe_swarm(
+            self.state.y,
+            self.position,
+            self.velocity,
+            self.target,
+            self._consts,
+            self._obs_table,
+            self._obs,
+        )
+        if self.n_mode_obs:
+            start, stop = self._mode_start, self._mode_start + self.n_mode_obs
+            low, high = self._obs_bounds[0][start:stop], self._obs_bounds[1][start:stop]
+            self._obs[..., start:stop] = np.clip(np.nan_to_num(self.mode_block()), low, high)
+        return self._obs.copy()
+
+    def mode_block(self) -> NDArray[np.float64]:
+        """``(B, W, n_mode_obs)`` the mode block, unclipped (empty without ``observe_mode``).
+
+        Per walker the :class:`~cilia_envs.envs.mode_observation.ModeObserver` entries (class
+        one-hot over :data:`MODE_CLASSES`, class clock, last applied action, the 1 s / 5 s
+        averages of ``|V|`` and ``omega``), then its arena's
+        :attr:`~cilia_envs.envs.swarm_core.SwarmCore.target_fraction`.
+        """
+        B, W = self.n_arenas, self.n_walkers
+        if self.mode_observer is None:
+            return np.zeros((B, W, 0))
+        own = self.mode_observer.observation().reshape(B, W, -1)
+        shared = np.broadcast_to(self.target_fraction[:, None, None], (B, W, 1))
+        return np.concatenate([own, shared], axis=2)
+
+    def global_state(self) -> NDArray[np.float32]:
+        """``(B, 7 W + task)`` float32: every walker's own entries, then the task's.
+
+        The first seven entries and the task entries of the walkers' observations (the same
+        values, clipped to the same bounds).
+        """
+        obs = self.observe()
+        own = obs[..., :7].reshape(self.n_arenas, -1)
+        task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
+        return np.concatenate([own, task], axis=1)
+
+    def draw(self, b: int, size: int = 500, commanded: str | None = None) -> NDArray[np.uint8]:
+        """RGB frame of arena ``b``: every walker, its cilia arrows, its trail and the HUD.
+
+        The HUD (:func:`~cilia_envs.rendering.swarm_label`) reads the last interval: the
+        walkers' Gamma (one value on a shared plate, else the range), the time
+        (``steps * control_dt``), the count of walkers in each mode and the command:
+        ``commanded`` where given (the plate env's), else the "mode" task's target mode
+        (no command line for ``task="none"``).
+        """
+        W = self.n_walkers
+        rows = slice(b * W, (b + 1) * W)
+        forces = unit_forces(self.design, self.state)[rows]
+        if commanded is None and self.config.task == "mode":
+            commanded = TARGET_MODES[int(self.target[b])]
+        label = swarm_label(
+            self.gamma[b],
+            float(self.steps[b]) * self.config.control_dt,
+            [Mode(m).name for m in self.modes[b]],
+            commanded,
+        )
+        return draw_swarm(
+            self.position[b],
+            np.nan_to_num(self.state.phi[rows]),
+            self.design.positions,
+            forces,
+            self.boundary.radius,
+            trails=trails.ordered(self.trail[b], int(self.steps[b])),
+            size=size,
+            label=label,
+        )

@@ -1,0 +1,55 @@
+"""The tasks' compiled rules (``envs/task_rules.py``): one per task code, the credit rule."""
+
+import numpy as np
+import pytest
+
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.task_rules import (
+    COMMANDABLE_MODES,
+    PYTHON_TASK,
+    SHUTTLE_TASK,
+    TASK_KERNELS,
+    credited_modes,
+    task_interval_batch,
+    task_kernels,
+    task_observation_batch,
+)
+from cilia_envs.envs.tasks import TASKS
+
+
+def test_every_task_code_has_its_compiled_rules_under_its_name():
+    """TASK_KERNELS names each built-in task by its ``task=`` spelling, and covers every code."""
+    for name, cls in TASKS.items():
+        assert TASK_KERNELS[cls.code].name == name
+    assert set(TASK_KERNELS) == {cls.code for cls in TASKS.values()} | {PYTHON_TASK}
+
+
+def test_an_unknown_task_code_is_refused():
+    assert task_kernels(SHUTTLE_TASK) is TASK_KERNELS[SHUTTLE_TASK]
+    for code in (42, None):
+        with pytest.raises(ValueError, match="task_code must be one of"):
+            task_kernels(code)
+
+
+def test_only_a_driven_mode_is_credited():
+    modes = np.array([Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW])
+    got = credited_modes(modes, [True, False, True])
+    assert got.tolist() == [Mode.TRANSLATION, Mode.STATIC, Mode.ROTATION_CCW]
+    assert COMMANDABLE_MODES == (Mode.TRANSLATION, Mode.ROTATION_CW, Mode.ROTATION_CCW)
+
+
+def test_the_shuttle_rule_rewards_progress_and_flips_the_command_on_arrival():
+    """Shuttle params ``[code, charged, reach, bonus, dwell_s, x_max, control_dt]``."""
+    params = np.array([SHUTTLE_TASK, 1.0, 0.9, 1.0, 0.0, 10.0, 0.1])
+    state = np.array([[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]])
+    x, dx = np.array([9.5, 0.0, 5.0]), np.array([0.5, -1.0, 1.0])
+    active = np.array([True, True, False])
+    reward, due = np.zeros(3), np.zeros(3, dtype=bool)
+    mode = np.zeros(3, dtype=np.int64)
+    task_interval_batch(params, state, x, dx, mode, np.zeros(3), active, reward, due)
+    np.testing.assert_allclose(reward, [0.05 + 1.0, 0.1, 0.0])  # arrived; progress; held
+    assert state[:, 0].tolist() == [-1.0, -1.0, 1.0]
+    assert not due.any()
+    out = np.zeros((3, 1))
+    task_observation_batch(params, state, out)
+    assert out[:, 0].tolist() == [-1.0, -1.0, 1.0]

@@ -1,0 +1,43 @@
+"""A walker core's interval is bound to its own arrays, by name, and rebound after pickling."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+
+import cilia_envs  # noqa: F401 (registers the envs)
+
+
+def test_a_core_binds_its_own_arrays_into_the_bundles():
+    """The bundles hold the core's arrays, not copies (the calls write them in place)."""
+    core = gym.make("CiliaWalker2D-v0").unwrapped.core
+    bound = core._bound
+    assert bound.finish_args.out is core.out
+    assert bound.finish_args.task_state is core.task.state
+    assert bound.prepare_args.status is core.state.status
+    assert bound.observe_args.obs is core._obs
+    pickled = pickle.loads(pickle.dumps(core))  # rebound to the copy's own arrays
+    assert pickled._bound.finish_args.out is pickled.out
+
+
+def test_the_bound_calls_run_one_interval_on_the_cores_arrays():
+    env = gym.make("CiliaWalker2D-v0")
+    env.reset(seed=1)
+    core = env.unwrapped.core
+    bound, every = core._bound, np.ones(1, dtype=bool)
+    before = core.state.time.copy()
+    assert bound.prepare(np.array([[0.5]]), every) == -1
+    assert core.gamma[0] == 4.5  # Gamma = gamma_max (a + 1) / 2, written into the core's out
+    bound.run_engine()
+    assert core.state.time[0] == before[0]  # the finish advances the clock, not the kernel
+    bound.finish(every)
+    assert core.state.time[0] > before[0]
+
+
+def test_prepare_names_a_non_finite_action_and_writes_nothing():
+    core = gym.make("CiliaWalker2D-v0").unwrapped.core
+    out = core.out.copy()
+    assert core._bound.prepare(np.array([[np.nan]]), np.ones(1, dtype=bool)) == 0
+    np.testing.assert_array_equal(core.out, out)
