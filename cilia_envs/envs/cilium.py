@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any, ClassVar
@@ -13,7 +14,15 @@ from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.cilium_config import CiliumConfig
-from cilia_envs.envs.cilium_interval import CONSTANTS, cilium_functions, cilium_prepare
+from cilia_envs.envs.cilium_interval import (
+    CONSTANTS,
+    ChainArgs,
+    FinishArgs,
+    ObserveArgs,
+    PrepareArgs,
+    cilium_functions,
+    cilium_prepare,
+)
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
@@ -140,16 +149,113 @@ class CiliumCore(EnvCore):
         self._all = np.arange(n)
         self._task_params = self.task.kernel_params(self)
         self._task_obs_params = self.task.observation_params()
-        self._n_substeps, self._wall_stride = cfg.n_substeps, cfg.wall_stride
+        self._bind()
         # cold start: a helper process compiles the chain kernel while this one compiles the rest
-        self._helper = compile_ahead.start([(CHAIN_KERNEL, self._chain_args())])
+        self._helper = compile_ahead.start([(CHAIN_KERNEL, tuple(self._chain_args))])
         if self._helper is not None:
             finish, observe = cilium_functions(self.task.code)
+            every = np.ones(n, dtype=bool)
             compile_ahead.compile_now(
-                cilium_prepare, self._prepare_args(np.zeros((n, 1)), np.ones(n, dtype=bool))
+                cilium_prepare, (*self._prepare_args, np.zeros((n, 1)), every)
             )
-            compile_ahead.compile_now(finish, self._finish_args(np.ones(n, dtype=bool)))
-            compile_ahead.compile_now(observe, self._observe_args(self._all))
+            compile_ahead.compile_now(finish, (*self._finish_args, every))
+            compile_ahead.compile_now(observe, (*self._observe_args, self._all))
+
+    def _bind(self) -> None:
+        """The interval's calls over named bundles of this core's arrays (:mod:`.cilium_interval`).
+
+        ``_prepare(actions, active)``, ``_run_chain()``, ``_finish(active)`` and
+        ``_observe(rows)``: each a partial of a compiled call over its bundle, rebuilt after
+        unpickling (a pickled bundle would hold copies of the arrays).
+        """
+        state, saved, cfg = self.state, self._saved, self.config
+        self._prepare_args = PrepareArgs(
+            consts=self._consts,
+            X=state.X,
+            V=state.V,
+            t=state.t,
+            saved_X=saved.X,
+            saved_V=saved.V,
+            saved_t=saved.t,
+            gamma=self.gamma,
+            amplitude=self.amplitude,
+            status=self._status,
+        )
+        self._chain_args = ChainArgs(
+            X=state.X,
+            V=state.V,
+            t=state.t,
+            amp=self.amplitude,
+            c=self._chain,
+            dt=cfg.physics_dt,
+            n_steps=cfg.n_substeps,
+            stride=cfg.wall_stride,
+            rec_top=self._records,
+            rec_chain=self._no_chain,
+            status=self._status,
+            steps_done=self._steps_done,
+        )
+        self._finish_args = FinishArgs(
+            consts=self._consts,
+            X=state.X,
+            V=state.V,
+            t=state.t,
+            records=self._records,
+            status=self._status,
+            saved_X=saved.X,
+            saved_V=saved.V,
+            saved_t=saved.t,
+            position=self.position,
+            displacement=self.displacement,
+            velocity=self.velocity,
+            gamma=self.gamma,
+            steps=self.steps,
+            time_s=self.time_s,
+            modes=self.modes,
+            wall_contact=self.wall_contact,
+            diverged=self.diverged,
+            window=self.window,
+            trail=self.trail,
+            task_params=self._task_params,
+            task_state=self.task.state,
+            obs_params=self._task_obs_params,
+            reward=self._reward,
+            due=self._due,
+            obs=self._obs,
+            bounds=self._obs_bounds,
+            all_rows=self._all,
+        )
+        self._observe_args = ObserveArgs(
+            consts=self._consts,
+            X=state.X,
+            V=state.V,
+            t=state.t,
+            position=self.position,
+            velocity=self.velocity,
+            obs_params=self._task_obs_params,
+            task_state=self.task.state,
+            obs=self._obs,
+            bounds=self._obs_bounds,
+        )
+        finish, observe = cilium_functions(self.task.code)
+        self._prepare = functools.partial(cilium_prepare, *self._prepare_args)
+        self._run_chain = functools.partial(chain_kernel, *self._chain_args)
+        self._finish = functools.partial(finish, *self._finish_args)
+        self._observe = functools.partial(observe, *self._observe_args)
+
+    _BOUND = ("_prepare_args", "_chain_args", "_finish_args", "_observe_args")
+    _CALLS = ("_prepare", "_run_chain", "_finish", "_observe")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the bound calls and bundles (:meth:`_bind` rebuilds them)."""
+        state = self.__dict__.copy()
+        for name in (*self._BOUND, *self._CALLS, "_helper"):
+            state.pop(name, None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind()
 
     @property
     def position_limit(self) -> float:
@@ -188,28 +294,12 @@ class CiliumCore(EnvCore):
 
     def _observe_rows(self, rows: NDArray[np.intp]) -> None:
         """Write the observation of ``rows`` (the compiled one; a NumPy task's entries here)."""
-        cilium_functions(self.task.code)[1](*self._observe_args(rows))
+        self._observe(np.asarray(rows, dtype=np.int64))
         if self.task.code == PYTHON_TASK and self.task.n_obs:
             low, high = self._bounds[0][7:], self._bounds[1][7:]
             task_obs = self.task.observe(self.n_envs)[rows]
             self._obs[rows, 7:] = np.clip(task_obs, low, high).astype(np.float32)
 
-    def _observe_args(self, rows: NDArray[np.intp]) -> tuple:
-        return (
-            np.asarray(rows, dtype=np.int64),
-            self._consts,
-            self.state.X,
-            self.state.V,
-            self.state.t,
-            self.position,
-            self.velocity,
-            self._task_obs_params,
-            self.task.state,
-            self._obs,
-            self._obs_bounds,
-        )
-
-    # -- one control interval ------------------------------------------------------------------
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
@@ -241,13 +331,13 @@ class CiliumCore(EnvCore):
         """
         cfg, task = self.config, self.task
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        bad = cilium_prepare(*self._prepare_args(actions, active))
+        bad = self._prepare(actions, active)
         if bad >= 0:
             raise ValueError(f"action must be finite, got {actions.tolist()}")
         if self._helper is not None:  # the first call: the helper's kernel is cached
             self._await_helper()
-        chain_kernel(*self._chain_args())
-        n_due = cilium_functions(task.code)[0](*self._finish_args(active))
+        self._run_chain()
+        n_due = self._finish(active)
         if task.code != PYTHON_TASK:
             if n_due:
                 for b in np.flatnonzero(self._due):
@@ -258,71 +348,6 @@ class CiliumCore(EnvCore):
             reward = reward - gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
         self._observe_rows(np.arange(self.n_envs))
         return np.where(active, reward, 0.0), terminated | self.diverged, None
-
-    def _prepare_args(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> tuple:
-        return (
-            actions,
-            self._consts,
-            self.state.X,
-            self.state.V,
-            self.state.t,
-            self._saved.X,
-            self._saved.V,
-            self._saved.t,
-            self.gamma,
-            self.amplitude,
-            self._status,
-            active,
-        )
-
-    def _chain_args(self) -> tuple:
-        return (
-            self.state.X,
-            self.state.V,
-            self.state.t,
-            self.amplitude,
-            self._chain,
-            self.config.physics_dt,
-            self._n_substeps,
-            self._wall_stride,
-            self._records,
-            self._no_chain,
-            self._status,
-            self._steps_done,
-        )
-
-    def _finish_args(self, active: NDArray[np.bool_]) -> tuple:
-        return (
-            self._consts,
-            self.state.X,
-            self.state.V,
-            self.state.t,
-            self._records,
-            self._status,
-            self._saved.X,
-            self._saved.V,
-            self._saved.t,
-            self.position,
-            self.displacement,
-            self.velocity,
-            self.gamma,
-            self.steps,
-            self.time_s,
-            self.modes,
-            self.wall_contact,
-            self.diverged,
-            self.window,
-            self.trail,
-            self._task_params,
-            self.task.state,
-            self._task_obs_params,
-            active,
-            self._reward,
-            self._due,
-            self._obs,
-            self._obs_bounds,
-            self._all,
-        )
 
     # -- outputs -------------------------------------------------------------------------------
     def observe(self) -> NDArray[np.float32]:

@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
@@ -65,7 +66,7 @@ CONSTANTS = np.dtype(
 
 @njit(cache=True)
 def cilium_prepare(
-    actions, consts, X, V, t, saved_X, saved_V, saved_t, gamma, amplitude, status, active
+    consts, X, V, t, saved_X, saved_V, saved_t, gamma, amplitude, status, actions, active
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
     """Steps 1 of the module docstring; returns the flat index of a non-finite action, or -1.
 
@@ -122,12 +123,12 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
     task_params,
     task_state,
     obs_params,
-    active,
     reward,
     due,
     obs,
     bounds,
     all_rows,
+    active,
 ):  # pragma: no cover (compiled; the env's tests check it against a NumPy step)
     """Steps 3-6 of the module docstring, after the chain kernel; returns ``n_due``.
 
@@ -211,13 +212,13 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
         due[b] = d
         n_due += 1 if d else 0
     _observe_rows(
-        all_rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
+        consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds, all_rows
     )
     return n_due
 
 
 def _observe_rows(
-    rows, consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds
+    consts, X, V, t, position, velocity, obs_params, task_state, obs, bounds, rows
 ):  # pragma: no cover (compiled)
     """The observation of ``rows`` (see the env's Observation Space), clipped, as float32.
 
@@ -250,6 +251,90 @@ def _observe_rows(
 def _clip(value, bounds, j):
     """``value`` clipped to ``bounds[:, j]`` as float32 (NumPy's ``clip`` then ``astype``)."""
     return np.float32(min(max(value, bounds[0, j]), bounds[1, j]))
+
+
+class PrepareArgs(NamedTuple):
+    """:func:`cilium_prepare`'s arrays by name: its parameters before ``(actions, active)``.
+
+    The core binds one to its arrays (``CiliumCore._bind``); a test pins the fields to the
+    parameters, which keep the chain's names (``X``, ``V``: positions, velocities).
+    """
+
+    consts: np.ndarray
+    X: NDArray[np.float64]
+    V: NDArray[np.float64]
+    t: NDArray[np.float64]
+    saved_X: NDArray[np.float64]  # noqa: N815 (the template's parameter)
+    saved_V: NDArray[np.float64]  # noqa: N815 (the template's parameter)
+    saved_t: NDArray[np.float64]
+    gamma: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    status: NDArray[np.int64]
+
+
+class ChainArgs(NamedTuple):
+    """The chain kernel's arguments (:func:`cilia_envs.physics.cilium.kernels.advance`), by name."""
+
+    X: NDArray[np.float64]
+    V: NDArray[np.float64]
+    t: NDArray[np.float64]
+    amp: NDArray[np.float64]
+    c: Any
+    dt: float
+    n_steps: int
+    stride: int
+    rec_top: NDArray[np.float64]
+    rec_chain: NDArray[np.float64]
+    status: NDArray[np.int64]
+    steps_done: NDArray[np.int64]
+
+
+class FinishArgs(NamedTuple):
+    """The finish's arrays (``_cilium_finish``), by name, before the call's ``active``."""
+
+    consts: np.ndarray
+    X: NDArray[np.float64]
+    V: NDArray[np.float64]
+    t: NDArray[np.float64]
+    records: NDArray[np.float64]
+    status: NDArray[np.int64]
+    saved_X: NDArray[np.float64]  # noqa: N815 (the template's parameter)
+    saved_V: NDArray[np.float64]  # noqa: N815 (the template's parameter)
+    saved_t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    displacement: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    gamma: NDArray[np.float64]
+    steps: NDArray[np.int64]
+    time_s: NDArray[np.float64]
+    modes: NDArray[np.int8]
+    wall_contact: NDArray[np.bool_]
+    diverged: NDArray[np.bool_]
+    window: NDArray[np.float64]
+    trail: NDArray[np.float64]
+    task_params: NDArray[np.float64]
+    task_state: NDArray[np.float64]
+    obs_params: NDArray[np.float64]
+    reward: NDArray[np.float64]
+    due: NDArray[np.bool_]
+    obs: NDArray[np.float32]
+    bounds: NDArray[np.float32]
+    all_rows: NDArray[np.intp]
+
+
+class ObserveArgs(NamedTuple):
+    """The observation's arrays (``_observe_rows``), by name, before the call's ``rows``."""
+
+    consts: np.ndarray
+    X: NDArray[np.float64]
+    V: NDArray[np.float64]
+    t: NDArray[np.float64]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    obs_params: NDArray[np.float64]
+    task_state: NDArray[np.float64]
+    obs: NDArray[np.float32]
+    bounds: NDArray[np.float32]
 
 
 @functools.cache

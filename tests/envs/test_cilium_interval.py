@@ -153,3 +153,43 @@ def test_the_outputs_are_compiled_once_per_task_and_named_after_it():
     assert cilium_functions(NO_TASK)[0].py_func.__name__ == "cilium_finish_none"
     with pytest.raises(ValueError, match="task_code must be one of"):
         cilium_functions(42)
+
+
+@pytest.mark.parametrize(
+    ("template", "bundle", "trailing"),
+    [
+        ("cilium_prepare", "PrepareArgs", ["actions", "active"]),
+        ("_cilium_finish", "FinishArgs", ["active"]),
+        ("_observe_rows", "ObserveArgs", ["rows"]),
+    ],
+)
+def test_each_argument_bundle_is_its_templates_parameters_in_order(template, bundle, trailing):
+    """The core calls ``f(*bundle, *call_args)``: the bundle's fields come first, by name."""
+    import inspect
+
+    from cilia_envs.envs import cilium_interval
+
+    function = getattr(cilium_interval, template)
+    names = list(inspect.signature(getattr(function, "py_func", function)).parameters)
+    assert names == [*getattr(cilium_interval, bundle)._fields, *trailing]
+
+
+def test_the_chain_bundle_is_the_kernels_parameters_in_order():
+    import inspect
+
+    from cilia_envs.envs.cilium_interval import ChainArgs
+    from cilia_envs.physics.cilium import kernels
+
+    assert ChainArgs._fields == tuple(inspect.signature(kernels.advance.py_func).parameters)
+
+
+def test_a_pickled_core_is_bound_to_its_own_arrays():
+    import pickle
+
+    import gymnasium as gym
+
+    core = gym.make("CiliaSingleCilium-v0").unwrapped.core
+    copy = pickle.loads(pickle.dumps(core))
+    assert copy._finish_args.position is copy.position
+    assert copy._chain_args.X is copy.state.X
+    assert copy._finish_args.task_state is copy.task.state
