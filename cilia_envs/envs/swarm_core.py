@@ -35,6 +35,10 @@ from cilia_envs.envs.stability import check_contact_stability, checked_map_contr
 from cilia_envs.envs.swarm_config import MODE_CLASSES, TARGET_MODES, SwarmConfig, mode_class_of
 from cilia_envs.envs.swarm_interval import (
     CONSTANTS,
+    FinishInputs,
+    FusedInputs,
+    Outputs,
+    PrepareArgs,
     finish_swarm,
     in_target_rows,
     prepare_swarm,
@@ -231,37 +235,71 @@ class SwarmCore(SwarmObservation):
             records=self._records,
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
-        #: the per-walker outputs, in the order finish_swarm and swarm_interval take them
-        self._outputs = (
-            self.position,
-            self.velocity,
-            self.modes,
-            self.contact,
-            self.diverged,
-            self.steps,
-            self.target,
-            self.trail,
-            self.reward,
-            self.target_fraction,
+        outputs = Outputs(
+            position=self.position,
+            velocity=self.velocity,
+            modes=self.modes,
+            contact=self.contact,
+            diverged=self.diverged,
+            steps=self.steps,
+            target=self.target,
+            trail=self.trail,
+            reward=self.reward,
+            target_fraction=self.target_fraction,
+        )
+        #: ``prepare(actions, active)`` and ``finish(active)``: the three-call path's ends
+        self._prepare = functools.partial(
+            prepare_swarm,
+            *PrepareArgs(
+                consts=self._consts,
+                map_params=self._map_params,
+                y=self.state.y,
+                before=self._before,
+                gamma=self.gamma,
+                costs=self._costs,
+                drive=self._drive,
+                noise=self._noise,
+                force=self._force,
+                torque=self._torque,
+                status=self.state.status,
+            ),
+        )
+        self._finish = functools.partial(
+            finish_swarm,
+            *FinishInputs(
+                y=self.state.y,
+                status=self.state.status,
+                time=self.state.time,
+                records=self._records,
+                before=self._before,
+                consts=self._consts,
+                drive=self._drive,
+                costs=self._costs,
+            ),
+            *outputs,
         )
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
+            fused_inputs = FusedInputs(
+                consts=self._consts,
+                map_params=self._map_params,
+                before=self._before,
+                gamma=self.gamma,
+                costs=self._costs,
+                time=self.state.time,
+            )
             self._fused = functools.partial(
                 swarm_interval(self.solid.params.scheme, self.solid.unit_mix),
-                self._consts,
-                self._map_params,
-                self._before,
-                self.gamma,
-                self._costs,
-                self.state.time,
-                *self._outputs,
+                *fused_inputs,
+                *outputs,
                 *args,
             )
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound calls and the outputs' tuple (rebuilt by :meth:`_bind`)."""
         state = self.__dict__.copy()
-        del state["_kernel"], state["_fused"], state["_outputs"]
+        for name in ("_kernel", "_fused", "_prepare", "_finish"):
+            del state[name]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -372,25 +410,10 @@ class SwarmCore(SwarmObservation):
     ) -> NDArray[np.float64]:
         """One control interval of the ``active`` arenas (checked ``(B, W, A)`` actions)."""
         if self._fused is not None:
-            self._raise_if_not_finite(self._fused(active, actions), actions)
+            self._raise_if_not_finite(self._fused(actions, active), actions)
             self._observe_mode(actions, active)
             return self.reward
-        bad = prepare_swarm(
-            actions,
-            self._consts,
-            self._map_params,
-            self.state.y,
-            self._before,
-            self.gamma,
-            self._costs,
-            self._drive,
-            self._noise,
-            self._force,
-            self._torque,
-            self.state.status,
-            active,
-        )
-        self._raise_if_not_finite(bad, actions)
+        self._raise_if_not_finite(self._prepare(actions, active), actions)
         if not self._use_table:
             drive, noise = checked_map_controls(
                 self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
@@ -399,18 +422,7 @@ class SwarmCore(SwarmObservation):
             self._drive[rows, 0] = drive.reshape(-1)[rows]
             self._noise[rows] = noise.reshape(-1)[rows]
         self._kernel()
-        finish_swarm(
-            self.state.y,
-            self.state.status,
-            self.state.time,
-            self._records,
-            self._before,
-            self._consts,
-            self._drive,
-            self._costs,
-            *self._outputs,
-            active,
-        )
+        self._finish(active)
         self._observe_mode(actions, active)
         return self.reward
 

@@ -39,10 +39,11 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
 from cilia_envs.envs import controls
@@ -174,7 +175,6 @@ def in_target_rows(modes, drive, target, out):  # pragma: no cover (compiled)
 
 @njit(cache=True)
 def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in groups)
-    actions,
     consts,
     map_params,
     y,
@@ -186,6 +186,7 @@ def prepare_swarm(  # noqa: D417 (numba kernel: the arguments are described in g
     force,
     torque,
     status,
+    actions,
     active,
 ):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
     """Controls of one interval (step 1 of the module docstring); returns -1 or a bad index.
@@ -440,8 +441,8 @@ def _swarm_interval(
     n_steps,
     record_every,
     records,
-    active,
     actions,
+    active,
 ):  # pragma: no cover (compiled; equal to the three-call path, see the tests)
     """:func:`prepare_swarm`, the serial 2D kernel and :func:`finish_swarm` in one call.
 
@@ -451,7 +452,6 @@ def _swarm_interval(
     advanced when >= 0) or -1.
     """
     bad = prepare_swarm(
-        actions,
         consts,
         map_params,
         y,
@@ -463,6 +463,7 @@ def _swarm_interval(
         force,
         torque,
         status,
+        actions,
         active,
     )
     if bad >= 0:
@@ -510,6 +511,69 @@ def _swarm_interval(
         active,
     )
     return -1
+
+
+class PrepareArgs(NamedTuple):
+    """:func:`prepare_swarm`'s arrays by name: its parameters before ``(actions, active)``.
+
+    The core binds these bundles to its arrays once (``SwarmCore._bind``) and calls
+    ``f(*bundles, *call_args)``; a test pins each bundle to its function's parameters.
+    """
+
+    consts: np.ndarray
+    map_params: NDArray[np.float64]
+    y: NDArray[np.float64]
+    before: NDArray[np.float64]
+    gamma: NDArray[np.float64]
+    costs: NDArray[np.float64]
+    drive: NDArray[np.float64]
+    noise: NDArray[np.float64]
+    force: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    status: NDArray[np.int64]
+
+
+class Outputs(NamedTuple):
+    """The per-walker and per-arena outputs :func:`finish_swarm` writes, in its order."""
+
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    modes: NDArray[np.int8]
+    contact: NDArray[np.bool_]
+    diverged: NDArray[np.bool_]
+    steps: NDArray[np.int64]
+    target: NDArray[np.int64]
+    trail: NDArray[np.float64]
+    reward: NDArray[np.float64]
+    target_fraction: NDArray[np.float64]
+
+
+class FinishInputs(NamedTuple):
+    """What :func:`finish_swarm` reads before its :class:`Outputs` (then ``active``)."""
+
+    y: NDArray[np.float64]
+    status: NDArray[np.int64]
+    time: NDArray[np.float64]
+    records: NDArray[np.float64]
+    before: NDArray[np.float64]
+    consts: np.ndarray
+    drive: NDArray[np.float64]
+    costs: NDArray[np.float64]
+
+
+class FusedInputs(NamedTuple):
+    """What :func:`swarm_interval`'s copy takes first, by name.
+
+    Then :class:`Outputs`, the engine kernel's record (``kernels.Advance2DArgs``) and the
+    call's ``(actions, active)``.
+    """
+
+    consts: np.ndarray
+    map_params: NDArray[np.float64]
+    before: NDArray[np.float64]
+    gamma: NDArray[np.float64]
+    costs: NDArray[np.float64]
+    time: NDArray[np.float64]
 
 
 #: The serial engine kernel :func:`_swarm_interval` runs (each compiled copy sets its scheme's).

@@ -247,14 +247,32 @@ def test_constants_are_named_and_complete():
         make_constants(CONSTANTS, **fields, speed=1.0)
 
 
-def test_the_fused_interval_takes_the_kernel_record_in_order():
-    """Kernel parameters: the physics record's fields in order, then the arena mask, actions."""
+def test_the_fused_interval_takes_its_bundles_in_order():
+    """Its parameters: the named inputs, the outputs, the kernel record, then the call's own."""
     import inspect
 
+    from cilia_envs.envs.swarm_interval import FusedInputs, Outputs
+
     names = list(inspect.signature(swarm_interval("symplectic", MIXED).py_func).parameters)
-    first = names.index("y")
-    assert names[first : first + len(Advance2DArgs._fields)] == list(Advance2DArgs._fields)
-    assert names[first + len(Advance2DArgs._fields) :] == ["active", "actions"]
+    bundles = [*FusedInputs._fields, *Outputs._fields, *Advance2DArgs._fields]
+    assert names == [*bundles, "actions", "active"]
+
+
+@pytest.mark.parametrize(
+    ("function", "bundles", "trailing"),
+    [
+        ("prepare_swarm", ("PrepareArgs",), ["actions", "active"]),
+        ("finish_swarm", ("FinishInputs", "Outputs"), ["active"]),
+    ],
+)
+def test_each_call_takes_its_named_bundles_then_its_own_arguments(function, bundles, trailing):
+    import inspect
+
+    from cilia_envs.envs import swarm_interval as module
+
+    names = list(inspect.signature(getattr(module, function).py_func).parameters)
+    fields = [name for bundle in bundles for name in getattr(module, bundle)._fields]
+    assert names == [*fields, *trailing]
 
 
 def test_the_observation_is_a_copy_of_the_cores_buffer():
