@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, next_mode_1d
 from cilia_envs.envs import controls
+from cilia_envs.envs.entries import clip_entry
 from cilia_envs.envs.task_rules import PYTHON_TASK, task_interval, task_kernels, task_observation
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.status import HELD
@@ -240,17 +241,11 @@ def _observe_rows(
             math.sin(phase),
         )
         for j in range(7):
-            obs[b, j] = _clip(pose[j], bounds, j)
+            obs[b, j] = clip_entry(pose[j], bounds, j)
         if compiled_task:
             for k in range(obs.shape[1] - 7):
                 value = task_observation(obs_params, task_state, b, k)
-                obs[b, 7 + k] = _clip(value, bounds, 7 + k)
-
-
-@njit(cache=True, inline="always")
-def _clip(value, bounds, j):
-    """``value`` clipped to ``bounds[:, j]`` as float32 (NumPy's ``clip`` then ``astype``)."""
-    return np.float32(min(max(value, bounds[0, j]), bounds[1, j]))
+                obs[b, 7 + k] = clip_entry(value, bounds, 7 + k)
 
 
 class PrepareArgs(NamedTuple):

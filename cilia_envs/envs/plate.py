@@ -23,7 +23,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, Mode, motion_scores_rows
+from cilia_envs.analysis.modes import MODE_SCALE_FLOOR, motion_scores_rows
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.controls import gamma_cost, nudge_cost
 from cilia_envs.envs.decisions import hold_decision
@@ -33,6 +33,7 @@ from cilia_envs.envs.plate_config import SwarmPlateConfig
 from cilia_envs.envs.plate_summary import BAND_OBS, SCORE_CAP, SUMMARY, TASK_OBS, plate_summary
 from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.envs.task_rules import credited_modes
+from cilia_envs.envs.tasks import Motion, motion_of
 
 
 class PlateCore(EnvCore):
@@ -231,7 +232,7 @@ class PlateCore(EnvCore):
         self.summary[indices] = summary[indices]
         driven = swarm.drive[indices] > 0.0
         credited = credited_modes(swarm.modes[indices], driven)
-        spinning = (credited == Mode.ROTATION_CW) | (credited == Mode.ROTATION_CCW)
+        spinning = motion_of(credited) == Motion.SPIN
         self.spin_fraction[indices] = spinning.mean(axis=1)
         self.driven[indices] = driven.any(axis=1)
         self.position[indices] = swarm.position[indices].mean(axis=1)

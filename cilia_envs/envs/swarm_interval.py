@@ -45,10 +45,10 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import Mode, motion_scores, next_mode_2d
+from cilia_envs.analysis.modes import motion_scores, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.task_rules import credited_mode
-from cilia_envs.envs.walker_interval import clip_entry, nan_to_num_value
+from cilia_envs.envs.entries import clip_entry, nan_to_num_value
+from cilia_envs.envs.task_rules import credited_mode, motion_of_mode
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.status import HELD
@@ -150,9 +150,7 @@ def numpy_sum(values, start, n):  # pragma: no cover (compiled; tested against N
 @njit(cache=True, inline="always")
 def in_target_mode(mode, target):  # pragma: no cover (compiled)
     """Whether ``mode`` is the commanded one: target 0 translation, 1 rotation (either sense)."""
-    if target == 0:
-        return mode == Mode.TRANSLATION
-    return mode == Mode.ROTATION_CW or mode == Mode.ROTATION_CCW
+    return motion_of_mode(mode) == target
 
 
 @njit(cache=True, inline="always")

@@ -51,6 +51,27 @@ def credited_mode(mode, drive):  # pragma: no cover (compiled; tests/envs/test_t
     return mode if drive > 0.0 else _STATIC
 
 
+@njit(cache=True, inline="always")
+def motion_of_mode(mode):  # pragma: no cover (compiled; tests/envs/test_tasks.py)
+    """The motion a classified ``mode`` does: 0 translating, 1 spinning, -1 neither.
+
+    Spinning is either rotation sense (ROTATION_CW or ROTATION_CCW): the one rule of every
+    task that commands "translate" or "spin" (the walker's motion task, swarm_v0's mode task,
+    CiliaSwarm-v0's spinning fraction, the agents' meters), compiled and, as
+    :data:`MOTION_OF_MODE`, for NumPy.
+    """
+    if mode == _TRANSLATION:
+        return 0
+    if mode in (_CW, _CCW):
+        return 1
+    return -1
+
+
+#: :func:`motion_of_mode` of each :class:`~cilia_envs.analysis.modes.Mode` value, a lookup
+#: table (``MOTION_OF_MODE[modes]``) from the same rule's Python function.
+MOTION_OF_MODE = np.array([motion_of_mode.py_func(int(m)) for m in Mode], dtype=np.int64)
+
+
 def credited_modes(modes: NDArray[Any], driven: NDArray[Any]) -> NDArray[np.int64]:
     """:func:`credited_mode` elementwise, from ``info["mode"]`` and ``info["driven"]``."""
     return np.where(np.asarray(driven, dtype=bool), np.asarray(modes), _STATIC).astype(np.int64)
@@ -96,7 +117,7 @@ def motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: n
     """:func:`task_interval` of the motion-switching task (``MOTION_TASK``)."""
     if not active:
         return 0.0, False
-    hit = mode in (_CW, _CCW) if int(state[b, 0]) == 1 else mode == _TRANSLATION
+    hit = motion_of_mode(mode) == int(state[b, 0])
     state[b, 2] = 0.0 if hit else state[b, 2] + params[2]
     return (1.0 if hit else 0.0), time_s >= state[b, 1]
 

@@ -42,6 +42,7 @@ from cilia_envs.envs.task_rules import (
     _FIRST_COMMANDABLE,
     COMMANDABLE_MODES,
     MODES_TASK,
+    MOTION_OF_MODE,
     MOTION_TASK,
     NO_TASK,
     PYTHON_TASK,
@@ -64,9 +65,7 @@ def motion_of(mode: NDArray[Any] | int) -> NDArray[np.int64]:
 
     ``Mode.TRANSLATION`` is TRANSLATE (0), either rotation sense SPIN (1), the rest -1.
     """
-    mode = np.asarray(mode)
-    spinning = (mode == Mode.ROTATION_CW) | (mode == Mode.ROTATION_CCW)
-    return np.where(mode == Mode.TRANSLATION, 0, np.where(spinning, 1, -1))
+    return MOTION_OF_MODE[np.asarray(mode)]
 
 
 def motion_matches(mode: NDArray[Any] | int, motion: NDArray[Any] | int) -> NDArray[np.bool_]:

@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
 from cilia_envs.envs import controls
+from cilia_envs.envs.entries import clip_entry, nan_to_num_value
 from cilia_envs.envs.task_rules import (
     PYTHON_TASK,
     credited_mode,
@@ -240,16 +241,6 @@ def _prepare_interval(
     return -1
 
 
-@njit(cache=True, inline="always")
-def nan_to_num_value(v):
-    """NumPy's ``nan_to_num`` of one float: NaN -> 0, +-inf -> +-the largest float."""
-    if math.isnan(v):
-        return 0.0
-    if math.isinf(v):
-        return 1.7976931348623157e308 if v > 0 else -1.7976931348623157e308
-    return v
-
-
 def _finish_interval(
     y,
     status,
@@ -388,13 +379,6 @@ def _observe_rows(y, out, consts, obs, bounds, task_params, task_state, rows):  
             else:
                 value = out[b, j]
             obs[b, j] = clip_entry(value, bounds, j)
-
-
-@njit(cache=True, inline="always")
-def clip_entry(value, bounds, j):
-    """``value`` with NaN as 0, clipped to ``bounds[:, j]``, as float32."""
-    v = 0.0 if math.isnan(value) else value
-    return np.float32(min(max(v, np.float64(bounds[0, j])), np.float64(bounds[1, j])))
 
 
 class PrepareArgs(NamedTuple):

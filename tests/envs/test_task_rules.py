@@ -53,3 +53,14 @@ def test_the_shuttle_rule_rewards_progress_and_flips_the_command_on_arrival():
     out = np.zeros((3, 1))
     task_observation_batch(params, state, out)
     assert out[:, 0].tolist() == [-1.0, -1.0, 1.0]
+
+
+def test_the_compiled_motion_rule_and_its_numpy_table_agree_on_every_mode():
+    """One rule for "translate or spin": compiled, and the table NumPy callers index."""
+    from cilia_envs.analysis.modes import Mode
+    from cilia_envs.envs.task_rules import MOTION_OF_MODE, motion_of_mode
+
+    expected = {Mode.TRANSLATION: 0, Mode.ROTATION_CW: 1, Mode.ROTATION_CCW: 1}
+    for mode in Mode:
+        assert motion_of_mode(int(mode)) == expected.get(mode, -1)  # the compiled copy
+        assert MOTION_OF_MODE[int(mode)] == expected.get(mode, -1)
