@@ -48,8 +48,9 @@ class BoundInterval:
             :attr:`noise`).
         consts, per_env, task_params: the tables of the calls (:data:`.walker_interval.CONSTANTS`,
             ``(B, N_PER_ENV)``, the task's :meth:`~cilia_envs.envs.tasks.Task.kernel_params`).
-        drive, noise, force, torque, records, before: the engine's control buffers, its
-            end-of-interval record and the pose at the start (written before they are read).
+        kernel_drive, kernel_noise, kernel_force, kernel_torque, records, before: the engine's
+            control buffers, its end-of-interval record and the pose at the start (written
+            before they are read).
         terminated: ``(B,)`` bool, the finish's terminations (a diverged system).
         run_engine, prepare, finish, observe: the calls of one interval, in that order
             (the partials below say what each takes and returns); one Python call each.
@@ -82,10 +83,10 @@ class BoundInterval:
             dim=dim,
         )
         self.task_params = core.task.kernel_params(core)
-        self.drive = np.zeros((n, 1))
-        self.noise = np.zeros(n)
-        self.force = np.zeros((n, dim))
-        self.torque = np.zeros(n)
+        self.kernel_drive = np.zeros((n, 1))
+        self.kernel_noise = np.zeros(n)
+        self.kernel_force = np.zeros((n, dim))
+        self.kernel_torque = np.zeros(n)
         self.records = np.zeros((n, 1, 3 if dim == 1 else 7))
         self.before = np.zeros((n, 3 if dim == 2 else 1))
         self.terminated = np.zeros(n, dtype=bool)
@@ -93,10 +94,10 @@ class BoundInterval:
         self._kernel_args = core.solid.bound_args(
             state,
             cfg.n_substeps,
-            drive=self.drive,
-            noise=self.noise,
-            force=self.force,
-            torque=self.torque,
+            drive=self.kernel_drive,
+            noise=self.kernel_noise,
+            force=self.kernel_force,
+            torque=self.kernel_torque,
             records=self.records,
         )
         #: Runs the engine's ``n_substeps`` steps on the core's state (no arguments).
@@ -106,11 +107,11 @@ class BoundInterval:
             before=self.before,
             per_env=self.per_env,
             consts=self.consts,
-            out=core.out,
-            drive=self.drive,
-            noise=self.noise,
-            force=self.force,
-            torque=self.torque,
+            out=core.outputs,
+            kernel_drive=self.kernel_drive,
+            kernel_noise=self.kernel_noise,
+            kernel_force=self.kernel_force,
+            kernel_torque=self.kernel_torque,
             status=state.status,
         )
         self.finish_args = FinishArgs(
@@ -119,7 +120,6 @@ class BoundInterval:
             time=state.time,
             records=self.records,
             before=self.before,
-            out=core.out,
             modes=core.modes,
             per_env=self.per_env,
             consts=self.consts,
@@ -130,15 +130,16 @@ class BoundInterval:
             task_state=core.task.state,
             terminated=self.terminated,
             all_rows=core._all,
+            out=core.outputs,
         )
         self.observe_args = ObserveArgs(
             y=state.y,
-            out=core.out,
             consts=self.consts,
             obs=core._obs,
             bounds=core._obs_bounds,
             task_params=self.task_params,
             task_state=core.task.state,
+            out=core.outputs,
         )
         #: ``prepare(actions, active)``: the controls of the ``active`` rows; -1, or the flat
         #: index of a non-finite action entry (nothing is then written).

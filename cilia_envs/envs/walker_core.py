@@ -39,9 +39,8 @@ from cilia_envs.envs.trails import trail_in_order
 from cilia_envs.envs.walker_binding import BoundInterval
 from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_interval import (
-    SCALARS,
-    Columns,
     interval_functions,
+    outputs,
 )
 from cilia_envs.physics import compile_ahead
 from cilia_envs.physics.active_solid import (
@@ -71,17 +70,20 @@ class WalkerCore(EnvCore):
         render: keep the trail :meth:`draw` shows (the envs pass ``render_mode is not None``;
             without it no trail is written).
 
-    Attributes (``(B, ...)`` views of the :attr:`out` array, updated by :meth:`step`):
-        position, displacement: centre position and its change over the last interval (l0).
-        velocity: ``(B, dim + (dim == 2))`` mean velocity over the last interval: ``V_x``
-            (1D) or ``V_x, V_y, omega`` (2D), in ``V_ref`` and rad per ``t0``.
-        gamma, drive, time_s, steps (control steps, as floats); modes (int8);
-        wall_contact, diverged (bool copies).
+    Attributes (updated in place by :meth:`step`):
+        outputs: ``(B,)`` records of the last interval
+            (:func:`~cilia_envs.envs.walker_interval.outputs_dtype`), each field also a
+            ``(B, ...)`` view on the core: ``position``, ``displacement`` (l0), ``velocity``
+            (``V_x`` in 1D; ``V_x, V_y, omega`` in 2D, in ``V_ref`` and rad per ``t0``),
+            ``gamma``, ``drive``, ``time_s``, ``steps`` (int64), ``wall_contact``,
+            ``diverged`` (bool), ``gamma_cost``, ``nudge_cost``, ``reward``, ``due``,
+            ``task_info``.
+        modes: ``(B,)`` int8 locomotion modes.
     """
 
     #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the engine state, the task
     #: and the mode observer (by their own ``STATE_FIELDS``), the sub-envs' generators, the
-    #: outputs matrix :attr:`out` (the pose, velocity, Gamma, clock and flag views read it),
+    #: last interval's output records (the named views ``position``, ``gamma``... read them), the
     #: modes, trail, observation and the last decision's met intervals. Not the constants, the
     #: per-env and task tables, the controls and records buffers each interval writes first.
     STATE_FIELDS: ClassVar[tuple[str, ...]] = (
@@ -89,7 +91,7 @@ class WalkerCore(EnvCore):
         "task",
         "mode_observer",
         "rngs",
-        "out",
+        "outputs",
         "modes",
         "trail",
         "_obs",
@@ -150,8 +152,8 @@ class WalkerCore(EnvCore):
             else None
         )
         self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
-        self.columns = cols = Columns(self.dim)
-        self.out = np.zeros((n, cols.size))
+        self.outputs = outputs(n, self.dim)
+        self._view_outputs()
         self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
         self.rotation_rates = np.array([self._vortex_rate(m.tau_n) for m in self.maps])
         length = config.trail_length if render else 0
@@ -187,7 +189,6 @@ class WalkerCore(EnvCore):
         self._obs_bounds = np.stack(self._bounds)
         self._n_pose = self.pose_bounds()[0].size
         self._all = np.arange(n)
-        self._scalar_index = {name: self.columns.scalar(name) for name in SCALARS}
         self._met_intervals = np.zeros(n, dtype=np.int64)
         self._python_observation = (
             self._python_task or cfg.observe_cilia or self.mode_observer is not None
@@ -197,69 +198,25 @@ class WalkerCore(EnvCore):
     def _bind(self) -> None:
         """The interval's calls bound to this core's arrays (:mod:`.walker_binding`), the views."""
         self._bound = BoundInterval(self)
-        self._reward = self.out[:, self.columns.scalar("reward")]
         self._helper = self._bound.start_helper(self._early_helper)
         self._early_helper = None
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without the bound kernel and the views (they would unpickle as copies)."""
         state = self.__dict__.copy()
-        for name in ("_bound", "_reward", "_helper"):
+        for name in ("_bound", "_helper", *self.outputs.dtype.names):
             del state[name]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
+        self._view_outputs()
         self._bind()
 
-    # -- views of the outputs ------------------------------------------------------------------
-    def _column(self, name: str) -> NDArray[np.float64]:
-        return self.out[:, self._scalar_index[name]]
-
-    @property
-    def position(self) -> NDArray[np.float64]:
-        """``(B, dim)`` centre position after the last interval (l0); a view of :attr:`out`."""
-        return self.out[:, self.columns.position]
-
-    @property
-    def displacement(self) -> NDArray[np.float64]:
-        """``(B, dim)`` change of :attr:`position` over the last interval (l0); a view."""
-        return self.out[:, self.columns.displacement]
-
-    @property
-    def velocity(self) -> NDArray[np.float64]:
-        """``(B, 1)`` ``V_x`` (1D) or ``(B, 3)`` ``V_x, V_y, omega`` (2D), interval means."""
-        return self.out[:, self.columns.velocity]
-
-    @property
-    def gamma(self) -> NDArray[np.float64]:
-        """``(B,)`` Gamma applied over the last interval; a view."""
-        return self._column("gamma")
-
-    @property
-    def drive(self) -> NDArray[np.float64]:
-        """``(B,)`` engine drive ``a(Gamma)`` of the last interval (``V_ref``); a view."""
-        return self._column("drive")
-
-    @property
-    def time_s(self) -> NDArray[np.float64]:
-        """``(B,)`` episode time (s); a view."""
-        return self._column("time_s")
-
-    @property
-    def steps(self) -> NDArray[np.float64]:
-        """``(B,)`` control steps since the reset (floats); a view."""
-        return self._column("steps")
-
-    @property
-    def wall_contact(self) -> NDArray[np.bool_]:
-        """``(B,)`` whether a wall force acted at the end of the last interval (a copy)."""
-        return self._column("wall_contact") > 0.5
-
-    @property
-    def diverged(self) -> NDArray[np.bool_]:
-        """``(B,)`` whether the engine flagged a numerical divergence (a copy)."""
-        return self._column("diverged") > 0.5
+    def _view_outputs(self) -> None:
+        """``core.position``, ``core.gamma``...: one view per field of :attr:`outputs`."""
+        for name in self.outputs.dtype.names:
+            setattr(self, name, self.outputs[name])
 
     # -- scene hooks ---------------------------------------------------------------------------
     default_task: ClassVar[str] = "none"
@@ -332,8 +289,8 @@ class WalkerCore(EnvCore):
 
     def _clear(self, indices: NDArray[np.intp]) -> None:
         """Outputs of ``indices`` as at the start of an episode (at the state's position)."""
-        self.out[indices] = 0.0
-        self.out[indices, self.columns.position] = self.state.position[indices]
+        self.outputs[indices] = 0
+        self.position[indices] = self.state.position[indices]
         self.modes[indices] = Mode.STATIC
         self.trail[indices] = np.nan
         if self.trail.shape[1]:
@@ -414,17 +371,17 @@ class WalkerCore(EnvCore):
         n_due = interval.finish(active)
         met = self.task.met(self.modes, self.drive > 0.0) if count_met else None
         if n_due:
-            due = np.flatnonzero(self._column("due"))
+            due = np.flatnonzero(self.due)
             for b in due:
                 self.task.on_due(int(b), self.rngs[b])
             interval.observe(due)
         if self._python_task:
             reward, terminated = self.task.step(self, active)
-            self._reward += np.where(active, reward, 0.0)
+            self.reward += np.where(active, reward, 0.0)
             interval.terminated |= terminated & active
         if self.mode_observer is not None:
             self._observe_mode(actions, active)
-        return self._reward, interval.terminated, met
+        return self.reward, interval.terminated, met
 
     def _observe_mode(self, actions: NDArray[np.float64], active: NDArray[np.bool_]) -> None:
         """Add the interval just run to the mode observer (:mod:`.mode_observation`)."""
@@ -439,9 +396,9 @@ class WalkerCore(EnvCore):
             drive, noise = checked_map_controls(
                 gamma_map, gamma[idx], self.solid, self._max_drive, self._max_force
             )
-            self._bound.drive[idx, 0] = drive
-            self._bound.noise[idx] = noise
-        self.drive[active] = self._bound.drive[active, 0]  # a held row keeps its outputs
+            self._bound.kernel_drive[idx, 0] = drive
+            self._bound.kernel_noise[idx] = noise
+        self.drive[active] = self._bound.kernel_drive[active, 0]  # a held row keeps its outputs
 
     def observe(self) -> NDArray[np.float32]:
         """``(B, obs_dim)`` float32 observations (a copy)."""
@@ -463,8 +420,8 @@ class WalkerCore(EnvCore):
             "gamma": self.gamma.copy(),
             "mode": self.modes.astype(np.int64),
             "time": self.time_s.copy(),
-            "wall_contact": self.wall_contact,
-            "diverged": self.diverged,
+            "wall_contact": self.wall_contact.copy(),
+            "diverged": self.diverged.copy(),
             "driven": self.drive > 0.0,
             **self._decision_info(),
             **self.task.info(),
@@ -478,21 +435,19 @@ class WalkerCore(EnvCore):
 
     def info(self, b: int) -> dict[str, Any]:
         """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""
-        row = self.out[b].tolist()
-        at = self._scalar_index
         info = {
-            "gamma": row[at["gamma"]],
-            "mode": int(row[at["mode"]]),
-            "time": row[at["time_s"]],
-            "wall_contact": row[at["wall_contact"]] > 0.5,
-            "diverged": row[at["diverged"]] > 0.5,
-            "driven": row[at["drive"]] > 0.0,
+            "gamma": float(self.gamma[b]),
+            "mode": int(self.modes[b]),
+            "time": float(self.time_s[b]),
+            "wall_contact": bool(self.wall_contact[b]),
+            "diverged": bool(self.diverged[b]),
+            "driven": bool(self.drive[b] > 0.0),
             **{k: v[b].item() for k, v in self._decision_info().items()},
         }
         if self._python_task:
             info.update(self.task.info_of(b))
         elif self.task.info_key is not None:
-            info[self.task.info_key] = int(row[at["task_info"]])
+            info[self.task.info_key] = int(self.task_info[b])
         return info
 
     def observation(self, b: int) -> NDArray[np.float32]:

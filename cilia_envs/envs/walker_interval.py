@@ -22,8 +22,9 @@ task's rules fixed (:func:`~cilia_envs.physics.specialise.named_copy`), so a sce
 the code it runs. The three stay separate calls for every batch size: fusing them saves less
 per step than its compilation costs a cold start (``docs/benchmarks.md``).
 
-Everything a sub-env's interval produces lives in one ``(B, n)`` float array ``out`` whose
-columns :class:`Columns` names; the core exposes them as views (``core.position``...). A map
+What a sub-env's interval produces is one record per sub-env (:func:`outputs_dtype`:
+``position``, ``gamma``, ``reward``...; the compiled code writes ``out[b].gamma``), which the
+core shows as named views (``core.gamma``). A map
 that is not a :class:`VibrationMap` or a task written in NumPy is applied by the core in Python
 around these calls (slower, same results).
 """
@@ -32,7 +33,6 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -103,64 +103,38 @@ MAP_PARAMS, ROTATION_RATE = slice(0, 6), 6
 N_PER_ENV = 7
 
 
-@dataclass(frozen=True)
-class Columns:
-    """Column indices of the ``out`` array of a scene of dimension ``dim``.
-
-    ``position`` (dim), ``displacement`` (dim) and ``velocity`` (1 in 1D: ``V_x``; 3 in 2D:
-    ``V_x, V_y, omega``) are the first columns; then one column per scalar.
-    """
-
-    dim: int
-
-    @property
-    def n_velocity(self) -> int:
-        """Velocity columns: 1 (``V_x``) in 1D, 3 (``V_x, V_y, omega``) in 2D."""
-        return 1 if self.dim == 1 else 3
-
-    @property
-    def position(self) -> slice:
-        """Columns of the position, ``dim`` of them."""
-        return slice(0, self.dim)
-
-    @property
-    def displacement(self) -> slice:
-        """Columns of the displacement over the interval, ``dim`` of them."""
-        return slice(self.dim, 2 * self.dim)
-
-    @property
-    def velocity(self) -> slice:
-        """Columns of the mean velocity over the interval (:attr:`n_velocity` of them)."""
-        return slice(2 * self.dim, 2 * self.dim + self.n_velocity)
-
-    def scalar(self, name: str) -> int:
-        """Index of a scalar column (see :data:`SCALARS`)."""
-        return 2 * self.dim + self.n_velocity + SCALARS.index(name)
-
-    @property
-    def size(self) -> int:
-        """Number of columns of ``out``."""
-        return 2 * self.dim + self.n_velocity + len(SCALARS)
-
-
-#: The scalar columns after the pose, in order (their offset is the same in compiled code).
-SCALARS = (
-    "gamma",
-    "drive",
-    "time_s",
-    "steps",
-    "wall_contact",
-    "diverged",
-    "gamma_cost",
-    "nudge_cost",
-    "reward",
-    "due",
-    "mode",
-    "task_info",
+#: The scalar fields of a sub-env's :func:`outputs` record, after its vectors.
+OUTPUT_SCALARS = (
+    ("gamma", np.float64),  # Gamma of the interval
+    ("drive", np.float64),  # engine drive a(Gamma) (V_ref)
+    ("time_s", np.float64),  # episode time (s)
+    ("steps", np.int64),  # control steps since the reset
+    ("wall_contact", np.bool_),  # a wall force acted at the end of the interval
+    ("diverged", np.bool_),  # the engine flagged a numerical divergence
+    ("gamma_cost", np.float64),  # the interval's Gamma cost
+    ("nudge_cost", np.float64),  # the interval's nudge cost
+    ("reward", np.float64),  # the interval's reward
+    ("due", np.bool_),  # the task asks for a random draw (Task.on_due)
+    ("task_info", np.float64),  # what the task shows in info
 )
-# offsets of the scalars after the pose, derived from SCALARS (compile-time constants in numba)
-_GAMMA, _DRIVE, _TIME, _STEPS, _WALL, _DIVERGED = (SCALARS.index(n) for n in SCALARS[:6])
-_COST_G, _COST_N, _REWARD, _DUE, _MODE, _TASK_INFO = (SCALARS.index(n) for n in SCALARS[6:])
+
+
+def outputs_dtype(dim: int) -> np.dtype:
+    """The record of what one interval leaves per sub-env of a ``dim``-D scene, by name.
+
+    ``position`` and its ``displacement`` over the interval (``dim`` each, l0), the mean
+    ``velocity`` (``V_x`` in 1D; ``V_x, V_y, omega`` in 2D, per ``t0``), then
+    :data:`OUTPUT_SCALARS`. The compiled calls read and write ``out[b].gamma``,
+    ``out[b].position[j]``...; the core shows each field as a ``(B, ...)`` view.
+    """
+    vectors = [("position", np.float64, (dim,)), ("displacement", np.float64, (dim,))]
+    vectors.append(("velocity", np.float64, (1 if dim == 1 else 3,)))
+    return np.dtype([*vectors, *OUTPUT_SCALARS])
+
+
+def outputs(n_envs: int, dim: int) -> np.ndarray:
+    """Zeroed ``(n_envs,)`` records of :func:`outputs_dtype`."""
+    return np.zeros(n_envs, dtype=outputs_dtype(dim))
 
 
 #: The scene dimension the templates below are compiled for: each compiled copy
@@ -175,13 +149,19 @@ _gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
 _nudge_cost = njit(cache=True, inline="always")(controls.nudge_cost)
 
 
-@njit(cache=True, inline="always")
-def _first_scalar(dim):
-    return 2 * dim + (1 if dim == 1 else 3)
-
-
-def _prepare_interval(
-    y, before, per_env, consts, out, drive, noise, force, torque, status, actions, active
+def _prepare_interval(  # noqa: D417 (numba template: the arguments are described in groups)
+    y,
+    before,
+    per_env,
+    consts,
+    out,
+    kernel_drive,
+    kernel_noise,
+    kernel_force,
+    kernel_torque,
+    status,
+    actions,
+    active,
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
 
@@ -190,18 +170,18 @@ def _prepare_interval(
     kernel skips it, and the finish puts it back; nothing of that row changes in the interval.
 
     Args:
-        actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
-        active: ``(B,)`` bool, the rows that step.
         y: ``(B, S)`` engine state.
         before: ``(B, 1)`` (1D) or ``(B, 3)`` (2D): receives ``y``'s pose columns.
         per_env: ``(B, N_PER_ENV)`` per-sub-env table (map parameters, vortex rate).
         consts: the core's constants (:data:`CONSTANTS`, one row).
-        out: ``(B, n)`` outputs; ``gamma``, ``drive`` and the two cost columns are written.
-        drive: ``(B, 1)`` engine drive, written when ``consts[0].use_table`` (else by the core).
-        noise: ``(B,)`` engine noise, likewise.
-        force: ``(B, dim)`` nudge force, written when there are nudges.
-        torque: ``(B,)`` nudge torque (2D nudges).
+        out: ``(B,)`` :func:`outputs_dtype` records; ``gamma``, ``drive`` (only when
+            ``consts[0].use_table``; else the core writes it) and the two costs are written.
+        kernel_drive, kernel_noise: the engine's ``(B, 1)`` drive and ``(B,)`` noise, written
+            when ``consts[0].use_table``.
+        kernel_force, kernel_torque: ``(B, dim)`` nudge force and ``(B,)`` torque.
         status: ``(B,)`` the engine's status.
+        actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
+        active: ``(B,)`` bool, the rows that step.
     """
     n_sys, k = actions.shape
     for b in range(n_sys):
@@ -210,7 +190,6 @@ def _prepare_interval(
                 return b * k + j
     c = consts[0]
     dim = DIM
-    s0 = _first_scalar(dim)
     n_nudges = c.n_nudges
     gamma_max = c.gamma_max
     for b in range(n_sys):
@@ -219,23 +198,23 @@ def _prepare_interval(
                 status[b] = HELD
             continue
         a0 = min(max(actions[b, 0], -1.0), 1.0)
-        gamma = _gamma_of_action(a0, gamma_max)
-        out[b, s0 + _GAMMA] = gamma
+        g = _gamma_of_action(a0, gamma_max)
+        out[b].gamma = g
         if c.use_table:
-            a, d = power_law(gamma, per_env[b, 0:6])
-            drive[b, 0] = a
-            noise[b] = a * d
-            out[b, s0 + _DRIVE] = a
-        out[b, s0 + _COST_G] = _gamma_cost(gamma, gamma_max, c.gamma_cost)
+            a, d = power_law(g, per_env[b, 0:6])
+            kernel_drive[b, 0] = a
+            kernel_noise[b] = a * d
+            out[b].drive = a
+        out[b].gamma_cost = _gamma_cost(g, gamma_max, c.gamma_cost)
         squares = 0.0
         for j in range(n_nudges):
             aj = min(max(actions[b, 1 + j], -1.0), 1.0)
             squares += aj * aj
             if j < dim:
-                force[b, j] = c.force_max * aj
+                kernel_force[b, j] = c.force_max * aj
             else:
-                torque[b] = c.torque_scale * aj
-        out[b, s0 + _COST_N] = _nudge_cost(squares, n_nudges, c.nudge_cost) if n_nudges else 0.0
+                kernel_torque[b] = c.torque_scale * aj
+        out[b].nudge_cost = _nudge_cost(squares, n_nudges, c.nudge_cost) if n_nudges else 0.0
         for j in range(before.shape[1]):
             before[b, j] = y[b, j]
     return -1
@@ -247,7 +226,6 @@ def _finish_interval(
     time,
     records,
     before,
-    out,
     modes,
     per_env,
     consts,
@@ -258,23 +236,23 @@ def _finish_interval(
     task_state,
     terminated,
     all_rows,
+    out,
     active,
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Outputs, mode, trail, task reward and observation after the engine's interval.
 
     Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
-    (marked in the ``due`` column); ``terminated`` (bool) is set where a system diverged (the
-    compiled tasks never end an episode). A row not ``active`` was held (see the prepare): its
-    status goes back from ``HELD`` to 0 and nothing else of it changes (reward 0, not due).
-    ``obs`` gets the pose entries and, for a compiled task, the task's; entries past those (the
-    cilia) are the core's. ``all_rows`` is
-    ``np.arange(B)``, the core's (made here, it would compile NumPy's ``arange`` on a cold start).
+    (marked in ``due``); ``terminated`` (bool) is set where a system diverged (the compiled
+    tasks never end an episode). A row not ``active`` was held (see the prepare): its status
+    goes back from ``HELD`` to 0 and nothing else of it changes (reward 0, not due). ``obs``
+    gets the pose entries and, for a compiled task, the task's; entries past those (the cilia)
+    are the core's. ``all_rows`` is ``np.arange(B)``, the core's (made here, it would compile
+    NumPy's ``arange`` on a cold start). ``out``: the :func:`outputs_dtype` records.
     """
     n_sys = y.shape[0]
     c = consts[0]
     dim = DIM
     nv = 1 if dim == 1 else 3
-    s0 = _first_scalar(dim)
     span = c.span
     charged = task_params[1] > 0.0
     scores = np.empty(3 if dim == 2 else 1)  # scratch of the mode trigger, written before read
@@ -283,76 +261,76 @@ def _finish_interval(
         if not active[b]:
             if status[b] == HELD:
                 status[b] = 0
-            out[b, s0 + _REWARD] = 0.0
-            out[b, s0 + _DUE] = 0.0
+            out[b].reward = 0.0
+            out[b].due = False
             terminated[b] = False
             continue
-        diverged = status[b] != 0
-        if not diverged:
+        frozen = status[b] != 0
+        if not frozen:
             time[b] += span
         for j in range(nv):
-            change = 0.0 if diverged else y[b, j] - before[b, j]
+            change = 0.0 if frozen else y[b, j] - before[b, j]
             if j < dim:
-                if not diverged:
-                    out[b, j] = y[b, j]
-                out[b, dim + j] = change
-            out[b, 2 * dim + j] = change / span
-        out[b, s0 + _DIVERGED] = 1.0 if diverged else 0.0
+                if not frozen:
+                    out[b].position[j] = y[b, j]
+                out[b].displacement[j] = change
+            out[b].velocity[j] = change / span
+        out[b].diverged = frozen
         contact = records[b, 0, records.shape[2] - 1] > 0.5
-        out[b, s0 + _WALL] = 1.0 if contact and not diverged else 0.0
-        out[b, s0 + _STEPS] += 1.0
-        out[b, s0 + _TIME] = out[b, s0 + _STEPS] * c.control_dt
-        drive = out[b, s0 + _DRIVE]
-        vx = out[b, 2 * dim]
+        out[b].wall_contact = contact and not frozen
+        out[b].steps += 1
+        out[b].time_s = out[b].steps * c.control_dt
+        a = out[b].drive
         if dim == 2:
             speed_score, omega_score = motion_scores(
-                vx,
-                out[b, 2 * dim + 1],
-                out[b, 2 * dim + 2],
-                drive,
+                out[b].velocity[0],
+                out[b].velocity[1],
+                out[b].velocity[2],
+                a,
                 per_env[b, ROTATION_RATE],
                 c.score_floor,
             )
             modes[b] = next_mode_2d(modes[b], speed_score, omega_score, c.enter, c.leave, scores)
         else:
-            speed_score = vx / max(drive, c.score_floor)
-            near_wall = abs(out[b, 0]) >= c.near_wall
+            speed_score = out[b].velocity[0] / max(a, c.score_floor)
+            near_wall = abs(out[b].position[0]) >= c.near_wall
             modes[b] = next_mode_1d(
-                modes[b], speed_score, near_wall, drive > 0.0, c.enter, c.leave, scores
+                modes[b], speed_score, near_wall, a > 0.0, c.enter, c.leave, scores
             )
-        out[b, s0 + _MODE] = modes[b]
         length = trail.shape[1]
         if length > 0:
-            slot = int(out[b, s0 + _STEPS]) % length
+            slot = out[b].steps % length
             for j in range(dim):
-                trail[b, slot, j] = out[b, j]
-        reward, due = task_interval(
+                trail[b, slot, j] = out[b].position[j]
+        r, is_due = task_interval(
             task_params,
             task_state,
             b,
-            out[b, 0],
-            out[b, dim],
-            credited_mode(modes[b], drive),
-            out[b, s0 + _TIME],
+            out[b].position[0],
+            out[b].displacement[0],
+            credited_mode(modes[b], a),
+            out[b].time_s,
             active[b],
         )
         if charged:
-            reward = reward - out[b, s0 + _COST_G] - out[b, s0 + _COST_N]
-        out[b, s0 + _REWARD] = reward
-        terminated[b] = diverged
-        out[b, s0 + _DUE] = 1.0 if due else 0.0
-        n_due += 1 if due else 0
-    _observe_rows(y, out, consts, obs, bounds, task_params, task_state, all_rows)
+            r = r - out[b].gamma_cost - out[b].nudge_cost
+        out[b].reward = r
+        terminated[b] = frozen
+        out[b].due = is_due
+        n_due += 1 if is_due else 0
+    _observe_rows(y, consts, obs, bounds, task_params, task_state, out, all_rows)
     return n_due
 
 
-def _observe_rows(y, out, consts, obs, bounds, task_params, task_state, rows):  # pragma: no cover
+def _observe_rows(
+    y, consts, obs, bounds, task_params, task_state, out, rows
+):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Pose entries and, for a compiled task, the task's inputs of the observation of ``rows``.
 
     2D: ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y, omega``; 1D: ``x / (L / 2)``,
-    ``V_x``; every entry with NaN as 0 and clipped to ``bounds``. Also the ``task_info``
-    column of ``out`` (what the task shows in ``info``). One call for all rows: a helper called
-    per sub-env with these eight arrays cost six times the work itself (reference counting).
+    ``V_x``; every entry through :func:`~cilia_envs.envs.entries.clip_entry`. Also
+    ``task_info`` (what the task shows in ``info``). One call for all rows: a helper called
+    per sub-env with these arrays cost six times the work itself (reference counting).
     """
     c = consts[0]
     dim = DIM
@@ -360,24 +338,23 @@ def _observe_rows(y, out, consts, obs, bounds, task_params, task_state, rows):  
     n_pose = 7 if dim == 2 else 2
     compiled_task = int(task_params[0]) != PYTHON_TASK
     n_entries = n_pose + (c.n_task_obs if compiled_task else 0)
-    info_column = _first_scalar(dim) + _TASK_INFO
     for b in rows:
-        out[b, info_column] = task_info_value(task_params, task_state, b)
+        out[b].task_info = task_info_value(task_params, task_state, b)
         phi = nan_to_num_value(y[b, 2]) if dim == 2 else 0.0
         # one loop, one clip_entry: each inlined call site is typed anew (compile time)
         for j in range(n_entries):
             if j >= n_pose:
                 value = task_observation(task_params, task_state, b, j - n_pose)
             elif dim == 1:
-                value = out[b, 0] / scale if j == 0 else out[b, 2]
+                value = out[b].position[0] / scale if j == 0 else out[b].velocity[0]
             elif j < 2:
-                value = out[b, j] / scale
+                value = out[b].position[j] / scale
             elif j == 2:
                 value = math.cos(phi)
             elif j == 3:
                 value = math.sin(phi)
             else:
-                value = out[b, j]
+                value = out[b].velocity[j - 4]
             obs[b, j] = clip_entry(value, bounds, j)
 
 
@@ -393,11 +370,11 @@ class PrepareArgs(NamedTuple):
     before: NDArray[np.float64]
     per_env: NDArray[np.float64]
     consts: np.ndarray
-    out: NDArray[np.float64]
-    drive: NDArray[np.float64]
-    noise: NDArray[np.float64]
-    force: NDArray[np.float64]
-    torque: NDArray[np.float64]
+    out: np.ndarray
+    kernel_drive: NDArray[np.float64]
+    kernel_noise: NDArray[np.float64]
+    kernel_force: NDArray[np.float64]
+    kernel_torque: NDArray[np.float64]
     status: NDArray[np.int64]
 
 
@@ -409,7 +386,6 @@ class FinishArgs(NamedTuple):
     time: NDArray[np.float64]
     records: NDArray[np.float64]
     before: NDArray[np.float64]
-    out: NDArray[np.float64]
     modes: NDArray[np.int8]
     per_env: NDArray[np.float64]
     consts: np.ndarray
@@ -420,18 +396,19 @@ class FinishArgs(NamedTuple):
     task_state: NDArray[np.float64]
     terminated: NDArray[np.bool_]
     all_rows: NDArray[np.intp]
+    out: np.ndarray
 
 
 class ObserveArgs(NamedTuple):
     """The observation's arrays, by name, before ``rows`` (see :class:`PrepareArgs`)."""
 
     y: NDArray[np.float64]
-    out: NDArray[np.float64]
     consts: np.ndarray
     obs: NDArray[np.float32]
     bounds: NDArray[np.float32]
     task_params: NDArray[np.float64]
     task_state: NDArray[np.float64]
+    out: np.ndarray
 
 
 class IntervalFunctions(NamedTuple):

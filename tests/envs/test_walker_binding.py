@@ -14,12 +14,15 @@ def test_a_core_binds_its_own_arrays_into_the_bundles():
     """The bundles hold the core's arrays, not copies (the calls write them in place)."""
     core = gym.make("CiliaWalker2D-v0").unwrapped.core
     bound = core._bound
-    assert bound.finish_args.out is core.out
+    assert bound.finish_args.out is core.outputs
     assert bound.finish_args.task_state is core.task.state
     assert bound.prepare_args.status is core.state.status
     assert bound.observe_args.obs is core._obs
     pickled = pickle.loads(pickle.dumps(core))  # rebound to the copy's own arrays
-    assert pickled._bound.finish_args.out is pickled.out
+    assert pickled._bound.observe_args.out is pickled.outputs
+    assert np.shares_memory(pickled.position, pickled.outputs)  # the views are views again
+    pickled.outputs["gamma"][0] = 2.5
+    assert pickled.gamma[0] == 2.5
 
 
 def test_the_bound_calls_run_one_interval_on_the_cores_arrays():
@@ -38,6 +41,6 @@ def test_the_bound_calls_run_one_interval_on_the_cores_arrays():
 
 def test_prepare_names_a_non_finite_action_and_writes_nothing():
     core = gym.make("CiliaWalker2D-v0").unwrapped.core
-    out = core.out.copy()
+    gamma = core.gamma.copy()
     assert core._bound.prepare(np.array([[np.nan]]), np.ones(1, dtype=bool)) == 0
-    np.testing.assert_array_equal(core.out, out)
+    np.testing.assert_array_equal(core.gamma, gamma)

@@ -384,18 +384,19 @@ def test_the_scheme_option_steps_the_engine_with_that_scheme(scheme):
 
 
 @pytest.mark.parametrize(
-    ("template", "bundle", "trailing"),
+    ("template", "bundles", "trailing"),
     [
-        ("_prepare_interval", "PrepareArgs", ["actions", "active"]),
-        ("_finish_interval", "FinishArgs", ["active"]),
-        ("_observe_rows", "ObserveArgs", ["rows"]),
+        ("_prepare_interval", ("PrepareArgs",), ["actions", "active"]),
+        ("_finish_interval", ("FinishArgs",), ["active"]),
+        ("_observe_rows", ("ObserveArgs",), ["rows"]),
     ],
 )
-def test_each_argument_bundle_is_its_templates_parameters_in_order(template, bundle, trailing):
-    """A core calls ``f(*bundle, *call_args)``: the bundle's fields come first, by name."""
+def test_each_argument_bundle_is_its_templates_parameters_in_order(template, bundles, trailing):
+    """A core calls ``f(*bundles, *call_args)``: the bundles' fields come first, by name."""
     import inspect
 
     from cilia_envs.envs import walker_interval
 
     names = list(inspect.signature(getattr(walker_interval, template)).parameters)
-    assert names == [*getattr(walker_interval, bundle)._fields, *trailing]
+    fields = [name for bundle in bundles for name in getattr(walker_interval, bundle)._fields]
+    assert names == [*fields, *trailing]
