@@ -146,7 +146,7 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
         window: ``(B, W + 1)`` last positions, oldest first (the mode's window).
         trail: ``(B, L, 1)`` rendered trail (:mod:`cilia_envs.envs.trails`), L may be 0.
         task_params, task_state: the task's :meth:`~cilia_envs.envs.tasks.Task.kernel_params`
-            and state; ``task_params[0] == PYTHON_TASK`` leaves reward and due to the core;
+            and state; ``task_params[0].code == PYTHON_TASK`` leaves reward and due to the core;
             ``obs_params`` its :meth:`~cilia_envs.envs.tasks.Task.observation_params`.
         active: ``(B,)`` bool, the sub-envs that stepped; the others were held (status
             ``HELD``, put back to 0 here; nothing else of theirs changes, reward 0, not due).
@@ -156,8 +156,8 @@ def _cilium_finish(  # noqa: D417 (numba kernel: the arguments are described in 
     """
     n_sys = X.shape[0]
     c = consts[0]
-    compiled_task = int(task_params[0]) != PYTHON_TASK
-    charged = task_params[1] > 0.0
+    compiled_task = task_params[0].code != PYTHON_TASK
+    charged = task_params[0].charged
     scores = np.empty(1)  # scratch of the mode trigger, written before read
     n_due = 0
     last = window.shape[1] - 1
@@ -228,7 +228,7 @@ def _observe_rows(
     task's entries (a NumPy task's are the core's).
     """
     c = consts[0]
-    compiled_task = int(obs_params[0]) != PYTHON_TASK
+    compiled_task = obs_params[0].code != PYTHON_TASK
     for b in rows:
         phase = c.two_pi_f * t[b]
         pose = (
@@ -307,9 +307,9 @@ class FinishArgs(NamedTuple):
     diverged: NDArray[np.bool_]
     window: NDArray[np.float64]
     trail: NDArray[np.float64]
-    task_params: NDArray[np.float64]
+    task_params: np.ndarray
     task_state: NDArray[np.float64]
-    obs_params: NDArray[np.float64]
+    obs_params: np.ndarray
     reward: NDArray[np.float64]
     due: NDArray[np.bool_]
     obs: NDArray[np.float32]
@@ -326,7 +326,7 @@ class ObserveArgs(NamedTuple):
     t: NDArray[np.float64]
     position: NDArray[np.float64]
     velocity: NDArray[np.float64]
-    obs_params: NDArray[np.float64]
+    obs_params: np.ndarray
     task_state: NDArray[np.float64]
     obs: NDArray[np.float32]
     bounds: NDArray[np.float32]

@@ -85,19 +85,50 @@ _FIRST_COMMANDABLE = int(COMMANDABLE_MODES[0])
 assert tuple(Mode(_FIRST_COMMANDABLE + k) for k in range(3)) == COMMANDABLE_MODES
 
 
+#: The parameters a task's compiled rules read, by name: one record (``params[0].reach``); a
+#: task sets the fields its rules read (:func:`task_params`), the others stay 0.
+TASK_PARAMS = np.dtype(
+    [
+        ("code", np.int64),  # the rule (Task.code)
+        ("charged", np.bool_),  # the env subtracts the Gamma and nudge costs
+        ("reach", np.float64),  # shuttle: |position| / x_max that counts as at the end
+        ("arrival_bonus", np.float64),  # shuttle: reward of a completed dwell
+        ("dwell_s", np.float64),  # shuttle: time to stay at the end (s)
+        ("x_max", np.float64),  # shuttle: the half track (scene units)
+        ("control_dt", np.float64),  # shuttle, modes: control interval (s)
+        ("missing_cap_s", np.float64),  # modes: cap of the observed missing clock (s)
+    ]
+)
+
+
+def task_params(**values: float) -> np.ndarray:
+    """One :data:`TASK_PARAMS` record with the given fields (``code`` at least; others 0).
+
+    An unknown field is a ``TypeError`` naming the known ones.
+    """
+    unknown = sorted(set(values) - set(TASK_PARAMS.names))
+    if unknown or "code" not in values:
+        raise TypeError(f"task_params takes code and {TASK_PARAMS.names[1:]}, got {sorted(values)}")
+    params = np.zeros(1, dtype=TASK_PARAMS)
+    for name, value in values.items():
+        params[name] = value
+    return params
+
+
 @njit(cache=True, inline="always")
 def shuttle_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
-    """:func:`task_interval` of the shuttle task (``params[0] == SHUTTLE_TASK``)."""
-    x_max, control_dt = params[5], params[6]
+    """:func:`task_interval` of the shuttle task (``code == SHUTTLE_TASK``)."""
+    p = params[0]
+    x_max, control_dt = p.x_max, p.control_dt
     target = state[b, 0]
     reward = target * dx / x_max
     if not active:
         return 0.0, False
-    there = target * x >= params[2] * x_max
+    there = target * x >= p.reach * x_max
     state[b, 1] = state[b, 1] + control_dt if there else 0.0
     # An interval spent there counts in full, so a dwell of k intervals needs k of them.
-    if there and state[b, 1] >= params[4] - 1e-9 * control_dt:
-        reward += params[3]
+    if there and state[b, 1] >= p.dwell_s - 1e-9 * control_dt:
+        reward += p.arrival_bonus
         state[b, 0] = -target
         state[b, 1] = 0.0
     return reward, False
@@ -118,7 +149,7 @@ def motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: n
     if not active:
         return 0.0, False
     hit = motion_of_mode(mode) == int(state[b, 0])
-    state[b, 2] = 0.0 if hit else state[b, 2] + params[2]
+    state[b, 2] = 0.0 if hit else state[b, 2] + params[0].control_dt
     return (1.0 if hit else 0.0), time_s >= state[b, 1]
 
 
@@ -132,22 +163,23 @@ def no_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no co
 def task_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover (compiled)
     """Reward of sub-env ``b`` for the interval just simulated; updates ``state[b]`` in place.
 
-    ``params`` is :meth:`~cilia_envs.envs.tasks.Task.kernel_params`: ``[code, charged, ...]``.
+    ``params`` is :meth:`~cilia_envs.envs.tasks.Task.kernel_params`, a :data:`TASK_PARAMS`
+    record.
     Returns ``(reward, due)``; ``due`` asks Python for
     :meth:`~cilia_envs.envs.tasks.Task.on_due` (a random draw). One function per rule
     (:data:`TASK_KERNELS` names them by code, for code compiled for one task):
 
-    * shuttle (``params = [1, charged, reach, bonus, dwell_s, x_max, control_dt]``, state
-      ``[s, dwelt_s]``): ``s dx / x_max``, plus the bonus and ``s -> -s`` once
-      ``s x >= reach x_max`` has held for ``dwell_s``;
-    * modes_handed (``params = [2, charged]``, state ``[command, next_change_s]``): 1 in the
-      commanded mode; due once ``time_s >= next_change_s``;
-    * modes (``params = [3, charged, control_dt, missing_cap_s]``, state ``[motion,
-      next_change_s, missing_s]``): 1 while translating (``motion = 0``) or rotating in either
+    * shuttle (``reach, arrival_bonus, dwell_s, x_max, control_dt``; state ``[s, dwelt_s]``):
+      ``s dx / x_max``, plus the bonus and ``s -> -s`` once ``s x >= reach x_max`` has held
+      for ``dwell_s``;
+    * modes_handed (no fields; state ``[command, next_change_s]``): 1 in the commanded mode;
+      due once ``time_s >= next_change_s``;
+    * modes (``control_dt, missing_cap_s``; state ``[motion, next_change_s, missing_s]``): 1
+      while translating (``motion = 0``) or rotating in either
       sense (``motion = 1``), as commanded, and ``missing_s`` back to 0, else ``missing_s``
       grows by ``control_dt``; due likewise.
     """
-    code = int(params[0])
+    code = params[0].code
     if code == SHUTTLE_TASK:
         return shuttle_interval(params, state, b, x, dx, mode, time_s, active)
     if code == MODES_TASK:
@@ -173,7 +205,8 @@ def modes_observation(params, state, b, k):  # pragma: no cover (compiled)
 def motion_observation(params, state, b, k):  # pragma: no cover (compiled)
     """:func:`task_observation` of the motion task: the one-hot command, then the capped miss."""
     if k == 2:
-        return min(state[b, 2], params[3]) / params[3]
+        cap = params[0].missing_cap_s
+        return min(state[b, 2], cap) / cap
     return 1.0 if k == int(state[b, 0]) else 0.0
 
 
@@ -190,7 +223,7 @@ def task_observation(params, state, b, k):  # pragma: no cover (compiled)
     Shuttle: ``s``; modes_handed: the one-hot command; modes: the one-hot command, then
     ``min(missing_s, missing_cap_s) / missing_cap_s``.
     """
-    code = int(params[0])
+    code = params[0].code
     if code == SHUTTLE_TASK:
         return shuttle_observation(params, state, b, k)
     if code == MOTION_TASK:
@@ -225,7 +258,7 @@ def task_info_value(params, state, b):  # pragma: no cover (compiled)
     Shuttle: ``s``; modes_handed: the commanded :class:`Mode`; modes: the commanded
     :class:`~cilia_envs.envs.tasks.Motion`.
     """
-    code = int(params[0])
+    code = params[0].code
     if code in (SHUTTLE_TASK, MOTION_TASK):
         return command_info(params, state, b)
     if code == MODES_TASK:

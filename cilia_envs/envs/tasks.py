@@ -49,6 +49,7 @@ from cilia_envs.envs.task_rules import (
     SHUTTLE_TASK,
     task_interval_batch,
     task_observation_batch,
+    task_params,
 )
 from cilia_envs.validation import check_positive, check_real
 
@@ -164,9 +165,9 @@ class Task:
         """Create the per-sub-env state (override to add more)."""
         self.state = np.zeros((n_envs, 2))
 
-    def kernel_params(self, core: TaskCore) -> NDArray[np.float64]:
-        """``[code, charged, ...]`` of :func:`.task_rules.task_interval` (tasks extend it)."""
-        return np.array([float(self.code), float(self.charged)])
+    def kernel_params(self, core: TaskCore) -> np.ndarray:
+        """The :data:`.task_rules.TASK_PARAMS` record its rules read (tasks add fields)."""
+        return task_params(code=self.code, charged=self.charged)
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(low, high)`` of the appended observation entries, shape ``(n_obs,)`` each."""
@@ -199,9 +200,9 @@ class Task:
             self.on_due(int(b), core.rngs[b])
         return reward, np.zeros(n, dtype=bool)
 
-    def observation_params(self) -> NDArray[np.float64]:
-        """The entries of :meth:`kernel_params` that :func:`.task_rules.task_observation` reads."""
-        return np.array([float(self.code)])
+    def observation_params(self) -> np.ndarray:
+        """The fields of :meth:`kernel_params` :func:`.task_rules.task_observation` reads."""
+        return task_params(code=self.code)
 
     def observe(self, n_envs: int) -> NDArray[np.float64]:
         """The appended observation entries, ``(B, n_obs)``."""
@@ -277,21 +278,16 @@ class ShuttleTask(Task):
         """``(B,)`` commanded end ``s`` (+1 right, -1 left); a view of :attr:`state`."""
         return self.state[:, 0]
 
-    def kernel_params(self, core: TaskCore) -> NDArray[np.float64]:
-        """``[code, charged, reach, bonus, dwell_s, x_max, control_dt]`` (the rule's ``params``).
-
-        See :func:`.task_rules.task_interval`.
-        """
-        return np.array(
-            [
-                float(self.code),
-                float(self.charged),
-                self.reach,
-                self.arrival_bonus,
-                self.dwell_s,
-                core.position_limit,
-                core.control_dt,
-            ]
+    def kernel_params(self, core: TaskCore) -> np.ndarray:
+        """Its rule's record: the reach, bonus and dwell, the half track and the interval."""
+        return task_params(
+            code=self.code,
+            charged=self.charged,
+            reach=self.reach,
+            arrival_bonus=self.arrival_bonus,
+            dwell_s=self.dwell_s,
+            x_max=core.position_limit,
+            control_dt=core.control_dt,
         )
 
     def obs_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -438,15 +434,18 @@ class MotionSwitchTask(CommandTask):
         """Command, time of the next change, missing clock ``t_m``."""
         self.state = np.zeros((n_envs, 3))
 
-    def kernel_params(self, core: TaskCore) -> NDArray[np.float64]:
-        """``[code, charged, control_dt, missing_cap_s]``."""
-        return np.array(
-            [float(self.code), float(self.charged), core.control_dt, self.missing_cap_s]
+    def kernel_params(self, core: TaskCore) -> np.ndarray:
+        """Its rule's record: the interval (the missing clock's step) and the clock's cap."""
+        return task_params(
+            code=self.code,
+            charged=self.charged,
+            control_dt=core.control_dt,
+            missing_cap_s=self.missing_cap_s,
         )
 
-    def observation_params(self) -> NDArray[np.float64]:
-        """``[code, charged, 0, missing_cap_s]`` (the clock's cap; no ``control_dt`` needed)."""
-        return np.array([float(self.code), float(self.charged), 0.0, self.missing_cap_s])
+    def observation_params(self) -> np.ndarray:
+        """The clock's cap (the observation needs no ``control_dt``)."""
+        return task_params(code=self.code, missing_cap_s=self.missing_cap_s)
 
     def reset(self, b: int, rng: np.random.Generator, core: TaskCore) -> None:
         """Draw the first command; the missing clock starts at 0."""

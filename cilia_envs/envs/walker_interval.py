@@ -254,7 +254,7 @@ def _finish_interval(
     dim = DIM
     nv = 1 if dim == 1 else 3
     span = c.span
-    charged = task_params[1] > 0.0
+    charged = task_params[0].charged
     scores = np.empty(3 if dim == 2 else 1)  # scratch of the mode trigger, written before read
     n_due = 0
     for b in range(n_sys):
@@ -336,7 +336,7 @@ def _observe_rows(
     dim = DIM
     scale = c.position_scale
     n_pose = 7 if dim == 2 else 2
-    compiled_task = int(task_params[0]) != PYTHON_TASK
+    compiled_task = task_params[0].code != PYTHON_TASK
     n_entries = n_pose + (c.n_task_obs if compiled_task else 0)
     for b in rows:
         out[b].task_info = task_info_value(task_params, task_state, b)
@@ -392,7 +392,7 @@ class FinishArgs(NamedTuple):
     obs: NDArray[np.float32]
     bounds: NDArray[np.float32]
     trail: NDArray[np.float64]
-    task_params: NDArray[np.float64]
+    task_params: np.ndarray
     task_state: NDArray[np.float64]
     terminated: NDArray[np.bool_]
     all_rows: NDArray[np.intp]
@@ -406,7 +406,7 @@ class ObserveArgs(NamedTuple):
     consts: np.ndarray
     obs: NDArray[np.float32]
     bounds: NDArray[np.float32]
-    task_params: NDArray[np.float64]
+    task_params: np.ndarray
     task_state: NDArray[np.float64]
     out: np.ndarray
 

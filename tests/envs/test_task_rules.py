@@ -13,6 +13,7 @@ from cilia_envs.envs.task_rules import (
     task_interval_batch,
     task_kernels,
     task_observation_batch,
+    task_params,
 )
 from cilia_envs.envs.tasks import TASKS
 
@@ -39,8 +40,10 @@ def test_only_a_driven_mode_is_credited():
 
 
 def test_the_shuttle_rule_rewards_progress_and_flips_the_command_on_arrival():
-    """Shuttle params ``[code, charged, reach, bonus, dwell_s, x_max, control_dt]``."""
-    params = np.array([SHUTTLE_TASK, 1.0, 0.9, 1.0, 0.0, 10.0, 0.1])
+    """The shuttle rule reads its record's reach, bonus, dwell, half track and interval."""
+    params = task_params(
+        code=SHUTTLE_TASK, charged=True, reach=0.9, arrival_bonus=1.0, x_max=10.0, control_dt=0.1
+    )
     state = np.array([[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]])
     x, dx = np.array([9.5, 0.0, 5.0]), np.array([0.5, -1.0, 1.0])
     active = np.array([True, True, False])
@@ -64,3 +67,9 @@ def test_the_compiled_motion_rule_and_its_numpy_table_agree_on_every_mode():
     for mode in Mode:
         assert motion_of_mode(int(mode)) == expected.get(mode, -1)  # the compiled copy
         assert MOTION_OF_MODE[int(mode)] == expected.get(mode, -1)
+
+
+def test_task_params_names_a_field_it_does_not_know():
+    with pytest.raises(TypeError, match="task_params takes code and"):
+        task_params(code=SHUTTLE_TASK, rech=0.9)
+    assert task_params(code=SHUTTLE_TASK, dwell_s=2.0)[0]["dwell_s"] == 2.0
