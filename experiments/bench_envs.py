@@ -42,6 +42,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
+import functools
 import json
 import os
 import subprocess
@@ -271,16 +272,17 @@ def cilium_no_physics_runner(env_id: str, num_envs: int) -> Runner:
     The chain kernel's cost depends on the chain's state (the friction solve in a stick or a
     slip phase), so the env step minus a separately run kernel is the difference of two
     numbers that drift apart by tens of us; with the chain call's step count set to 0 (the
-    core's private ``_n_substeps``, benchmark only) everything else the env does per step
-    runs as usual, the kernel's dispatch included.
+    core's private bound chain call rebound with ``n_steps=0``, benchmark only) everything
+    else the env does per step runs as usual, the kernel's dispatch included.
     """
     if num_envs != 1:
         raise ValueError("the no-physics runner times gym.make (num_envs 1)")
-
-    def no_chain_steps(core: Any) -> None:
-        core._n_substeps = 0
-
     return single_runner(env_id, no_chain_steps)
+
+
+def no_chain_steps(core: Any) -> None:
+    """Rebind a cilium core's chain call to zero steps (benchmark only: a private binding)."""
+    core._run_chain = functools.partial(chain_kernel, *core._chain_args._replace(n_steps=0))
 
 
 #: The raw-engine runner of each id (the walkers share the active-solid engine).

@@ -53,7 +53,7 @@ def test_the_no_physics_runner_steps_the_env_without_moving_the_chain():
     env = gym.make("CiliaSingleCilium-v0")
     env.reset(seed=0)
     core = env.unwrapped.core
-    core._n_substeps = 0
+    bench_envs.no_chain_steps(core)
     before = core.state.X.copy()
     env.step(np.zeros(env.action_space.shape, np.float32))
     np.testing.assert_array_equal(core.state.X, before)
