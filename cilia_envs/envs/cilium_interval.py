@@ -1,6 +1,6 @@
 """The single-cilium env's control interval, compiled: action -> Gamma -> chain -> outputs.
 
-Three compiled calls do for B cilia what :class:`~cilia_envs.envs.cilium.CiliumCore` documents
+Three compiled calls do for B cilia what :class:`~cilia_envs.envs.cilium_core.CiliumCore` documents
 for a step: :func:`cilium_prepare` (step 1), the chain's kernel (step 2) and the outputs
 (steps 3-6, ``_cilium_finish``, compiled per task by :func:`cilium_functions`):
 

@@ -25,14 +25,16 @@ one call (:func:`swarm_interval`) when the engine runs its serial kernel and the
    0``: :func:`~cilia_envs.envs.task_rules.credited_mode`, the walker envs' rule, not a copy);
    below the map's onset the walker coasts and the classifier keeps its old label.
 
-:func:`observe_swarm` writes the float32 observations from these outputs (the core calls it
-when an env asks, after a step or a reset), except the mode block of ``observe_mode``, which
-the core writes from its :class:`~cilia_envs.envs.mode_observation.ModeObserver`.
+:func:`~cilia_envs.envs.swarm_observation.observe_swarm` writes the float32 observations from
+these outputs (the core calls it when an env asks, after a step or a reset), except the mode
+block of ``observe_mode``, which the core writes from its
+:class:`~cilia_envs.envs.mode_observation.ModeObserver`.
 
 The arithmetic is NumPy's, operation for operation (the shared plate's mean is NumPy's pairwise
-sum, :func:`numpy_mean`; the k nearest walkers are a stable sort's), so the outputs are the same
-bits as the NumPy post-processing this replaced (the recorded scenarios of ``tests/envs`` replay
-bit for bit, and ``tests/envs/test_swarm_interval.py`` compares it with a NumPy step).
+sum, :func:`~cilia_envs.envs.pairwise_sum.numpy_sum`; the k nearest walkers are a stable
+sort's), so the outputs are the same bits as the NumPy post-processing this replaced (the
+recorded scenarios of ``tests/envs`` replay bit for bit, and
+``tests/envs/test_swarm_interval.py`` compares it with a NumPy step).
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import motion_scores, next_mode_2d
 from cilia_envs.envs import controls
-from cilia_envs.envs.entries import clip_entry, nan_to_num_value
+from cilia_envs.envs.pairwise_sum import numpy_sum
 from cilia_envs.envs.task_rules import credited_mode, motion_of_mode
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
@@ -82,69 +84,6 @@ CONSTANTS = np.dtype(
         ("neighbors", np.int64),  # nearest walkers each observation lists
     ]
 )
-
-
-@njit(cache=True, inline="always")
-def _block_sum(values, start, n):  # pragma: no cover (compiled)
-    """NumPy's pairwise sum of a block of at most 128 terms (see :func:`numpy_sum`)."""
-    if n < 8:
-        total = 0.0
-        for i in range(n):
-            total += values[start + i]
-        return total
-    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
-    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
-    whole = n - n % 8
-    for i in range(start + 8, start + whole, 8):
-        r0 += values[i]
-        r1 += values[i + 1]
-        r2 += values[i + 2]
-        r3 += values[i + 3]
-        r4 += values[i + 4]
-        r5 += values[i + 5]
-        r6 += values[i + 6]
-        r7 += values[i + 7]
-    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    for i in range(start + whole, start + n):
-        total += values[i]
-    return total
-
-
-@njit(cache=True)
-def numpy_sum(values, start, n):  # pragma: no cover (compiled; tested against NumPy)
-    """``np.sum(values[start:start + n])`` with NumPy's pairwise summation, bit for bit.
-
-    Below 8 terms a running sum; up to 128, eight interleaved partial sums added as
-    ``((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))``, then the tail; above, the two halves
-    (the first a multiple of 8 long) summed so and added. The halving runs on an explicit stack
-    (a recursive function is not safe in numba's cache).
-    """
-    if n <= 128:
-        return _block_sum(values, start, n)
-    # tasks: (start, n) to sum, or n = -1 for "add the two sums on top of the value stack"
-    task_start = np.empty(128, dtype=np.int64)
-    task_n = np.empty(128, dtype=np.int64)
-    sums = np.empty(64)
-    tasks, done = 1, 0
-    task_start[0], task_n[0] = start, n
-    while tasks:
-        tasks -= 1
-        s, m = task_start[tasks], task_n[tasks]
-        if m < 0:
-            right = sums[done - 1]
-            done -= 1
-            sums[done - 1] = sums[done - 1] + right
-        elif m <= 128:
-            sums[done] = _block_sum(values, s, m)
-            done += 1
-        else:
-            half = m // 2
-            half -= half % 8
-            task_start[tasks], task_n[tasks] = 0, -1
-            task_start[tasks + 1], task_n[tasks + 1] = s + half, m - half
-            task_start[tasks + 2], task_n[tasks + 2] = s, half
-            tasks += 3
-    return sums[0]
 
 
 @njit(cache=True, inline="always")
@@ -339,68 +278,6 @@ def finish_swarm(  # noqa: D417 (numba kernel: the arguments are described in gr
                 reward[b, w] = shared - costs[b, w, 0] - costs[b, w, 1]
             else:
                 reward[b, w] = 0.0
-
-
-@njit(cache=True)
-def observe_swarm(
-    y, position, velocity, target, consts, bounds, obs
-):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
-    """Every walker's float32 observation ``obs[b, w]`` (the env docstring's table).
-
-    Positions are finite (a diverged walker keeps its last one), so the distances are too.
-
-    ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega``; the wall distance ``1 - |X| / R``; for
-    each of the ``neighbors`` nearest other walkers (by centre distance, ties to the lower
-    index), its position and planar velocity relative to this walker's, positions ``/ R``;
-    ``n_mode_obs`` entries left to the core (the mode block of ``observe_mode``); the
-    commanded mode one-hot (``n_task_obs`` entries, the last). NaN reads as 0; every entry
-    written is clipped to ``bounds`` ``(2, n_obs)``.
-    """
-    B, W = position.shape[0], position.shape[1]
-    c = consts[0]
-    R = c.radius
-    k = c.neighbors
-    best_d = np.empty(max(k, 1))
-    best_j = np.empty(max(k, 1), dtype=np.int64)
-    for b in range(B):
-        for i in range(W):
-            o = obs[b, i]
-            phi = nan_to_num_value(y[b * W + i, 2])
-            px, py = position[b, i, 0], position[b, i, 1]
-            o[0] = clip_entry(px / R, bounds, 0)
-            o[1] = clip_entry(py / R, bounds, 1)
-            o[2] = clip_entry(math.cos(phi), bounds, 2)
-            o[3] = clip_entry(math.sin(phi), bounds, 3)
-            for j in range(3):
-                o[4 + j] = clip_entry(velocity[b, i, j], bounds, 4 + j)
-            o[7] = clip_entry(1.0 - math.hypot(px, py) / R, bounds, 7)
-            filled = 0
-            for j in range(W):
-                if j == i:
-                    continue
-                d = math.hypot(position[b, j, 0] - px, position[b, j, 1] - py)
-                slot = filled
-                while slot > 0 and d < best_d[slot - 1]:  # stable: ties keep index order
-                    slot -= 1
-                if slot >= k:
-                    continue
-                last = min(filled, k - 1)
-                for m in range(last, slot, -1):
-                    best_d[m] = best_d[m - 1]
-                    best_j[m] = best_j[m - 1]
-                best_d[slot] = d
-                best_j[slot] = j
-                filled = min(filled + 1, k)
-            for m in range(k):
-                j = best_j[m]
-                e = 8 + 4 * m
-                o[e] = clip_entry((position[b, j, 0] - px) / R, bounds, e)
-                o[e + 1] = clip_entry((position[b, j, 1] - py) / R, bounds, e + 1)
-                o[e + 2] = clip_entry(velocity[b, j, 0] - velocity[b, i, 0], bounds, e + 2)
-                o[e + 3] = clip_entry(velocity[b, j, 1] - velocity[b, i, 1], bounds, e + 3)
-            e = 8 + 4 * k + c.n_mode_obs
-            for m in range(c.n_task_obs):
-                o[e + m] = clip_entry(1.0 if m == target[b] else 0.0, bounds, e + m)
 
 
 def _swarm_interval(

@@ -2,7 +2,7 @@
 
 :class:`SwarmObservation` is the base class of :class:`~cilia_envs.envs.swarm_core.SwarmCore`
 that holds the core's read-only side: the bounds of an agent's observation and of the global
-state, the observation (:func:`~cilia_envs.envs.swarm_interval.observe_swarm` and the mode
+state, the observation (:func:`observe_swarm` and the mode
 block), the global state and the RGB frame of an arena. It reads the core's arrays and
 constants (``config``, ``position``, ``velocity``, ``target``, ``mode_observer``...) and
 changes nothing but the core's observation buffer.
@@ -10,15 +10,80 @@ changes nothing but the core's observation buffer.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
+from cilia_envs.envs.entries import clip_entry, nan_to_num_value
 from cilia_envs.envs.swarm_config import TARGET_MODES
-from cilia_envs.envs.swarm_interval import observe_swarm
 from cilia_envs.physics.active_solid import unit_forces
 from cilia_envs.rendering import draw_swarm, swarm_label
+
+
+@njit(cache=True)
+def observe_swarm(
+    y, position, velocity, target, consts, bounds, obs
+):  # pragma: no cover (compiled; tests/envs/test_swarm_interval.py checks it against NumPy)
+    """Every walker's float32 observation ``obs[b, w]`` (the env docstring's table).
+
+    Positions are finite (a diverged walker keeps its last one), so the distances are too.
+
+    ``X/R, Y/R, cos phi, sin phi, V_x, V_y, omega``; the wall distance ``1 - |X| / R``; for
+    each of the ``neighbors`` nearest other walkers (by centre distance, ties to the lower
+    index), its position and planar velocity relative to this walker's, positions ``/ R``;
+    ``n_mode_obs`` entries left to the core (the mode block of ``observe_mode``); the
+    commanded mode one-hot (``n_task_obs`` entries, the last). NaN reads as 0; every entry
+    written is clipped to ``bounds`` ``(2, n_obs)``.
+    """
+    B, W = position.shape[0], position.shape[1]
+    c = consts[0]
+    R = c.radius
+    k = c.neighbors
+    best_d = np.empty(max(k, 1))
+    best_j = np.empty(max(k, 1), dtype=np.int64)
+    for b in range(B):
+        for i in range(W):
+            o = obs[b, i]
+            phi = nan_to_num_value(y[b * W + i, 2])
+            px, py = position[b, i, 0], position[b, i, 1]
+            o[0] = clip_entry(px / R, bounds, 0)
+            o[1] = clip_entry(py / R, bounds, 1)
+            o[2] = clip_entry(math.cos(phi), bounds, 2)
+            o[3] = clip_entry(math.sin(phi), bounds, 3)
+            for j in range(3):
+                o[4 + j] = clip_entry(velocity[b, i, j], bounds, 4 + j)
+            o[7] = clip_entry(1.0 - math.hypot(px, py) / R, bounds, 7)
+            filled = 0
+            for j in range(W):
+                if j == i:
+                    continue
+                d = math.hypot(position[b, j, 0] - px, position[b, j, 1] - py)
+                slot = filled
+                while slot > 0 and d < best_d[slot - 1]:  # stable: ties keep index order
+                    slot -= 1
+                if slot >= k:
+                    continue
+                last = min(filled, k - 1)
+                for m in range(last, slot, -1):
+                    best_d[m] = best_d[m - 1]
+                    best_j[m] = best_j[m - 1]
+                best_d[slot] = d
+                best_j[slot] = j
+                filled = min(filled + 1, k)
+            for m in range(k):
+                j = best_j[m]
+                e = 8 + 4 * m
+                o[e] = clip_entry((position[b, j, 0] - px) / R, bounds, e)
+                o[e + 1] = clip_entry((position[b, j, 1] - py) / R, bounds, e + 1)
+                o[e + 2] = clip_entry(velocity[b, j, 0] - velocity[b, i, 0], bounds, e + 2)
+                o[e + 3] = clip_entry(velocity[b, j, 1] - velocity[b, i, 1], bounds, e + 3)
+            e = 8 + 4 * k + c.n_mode_obs
+            for m in range(c.n_task_obs):
+                o[e + m] = clip_entry(1.0 if m == target[b] else 0.0, bounds, e + m)
 
 
 class SwarmObservation:
@@ -61,7 +126,7 @@ class SwarmObservation:
     def observe(self) -> NDArray[np.float32]:
         """``(B, W, 8 + 4 k + mode + task)`` float32: own, wall, k nearest, mode block, task.
 
-        Computed from the current outputs (:func:`~cilia_envs.envs.swarm_interval.observe_swarm`)
+        Computed from the current outputs (:func:`observe_swarm`)
         and, with ``observe_mode``, the mode observer (:meth:`mode_block`); the array
         returned is a new one.
         """

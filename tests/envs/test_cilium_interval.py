@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, Mode
-from cilia_envs.envs import cilium as ce
+from cilia_envs.envs import cilium_core as ce
 from cilia_envs.envs.tasks import Task
 from cilia_envs.physics.cilium import CiliumParams, advance
 

@@ -24,7 +24,8 @@ from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.swarm_config import TARGET_MODES, SwarmConfig
 from cilia_envs.envs.swarm_core import SwarmCore
-from cilia_envs.envs.swarm_interval import CONSTANTS, numpy_sum, observe_swarm, swarm_interval
+from cilia_envs.envs.swarm_interval import CONSTANTS, swarm_interval
+from cilia_envs.envs.swarm_observation import observe_swarm
 from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap
@@ -217,14 +218,6 @@ def test_a_non_finite_action_names_the_walker_and_advances_nothing():
     np.testing.assert_array_equal(core.steps, 0)
     with pytest.raises(ValueError, match=r"shape \(2, 3, 4\)"):
         core.step(np.zeros((2, 3, 1)))
-
-
-@pytest.mark.parametrize("n", [*range(1, 140), 255, 256, 257, 1000, 4097])
-def test_the_pairwise_sum_is_numpys(n):
-    values = np.random.default_rng(n).uniform(0.0, 6.0, n)
-    assert numpy_sum(values, 0, n) == np.sum(values)
-    rows = values.reshape(1, n)
-    assert numpy_sum(values, 0, n) / n == rows.mean(axis=1, keepdims=True)[0, 0]
 
 
 def test_nearest_walkers_at_equal_distances_are_taken_in_index_order():
