@@ -24,9 +24,8 @@ from cilia_envs.physics.vibration import GammaMap
 
 #: The walker envs' largest default engine step (s): Heun at 10 ms (``dt = 0.02 t0``) counts the
 #: arena's switching rates -4.0 ± 7.4 % (D = 0.3) and -2.7 ± 3.4 % (D = 0.4) off the converged
-#: ones (``docs/accuracy.md``, "Arena, switching rates converged") at 1.15-1.18x the cost of
-#: Euler-Maruyama at 5 ms per simulated time there, 0.80-1.00x per env step
-#: (``docs/benchmarks.md``).
+#: ones (``docs/accuracy.md``, "Arena, switching rates converged"; its cost against the SI's
+#: Euler-Maruyama at 5 ms: ``docs/benchmarks.md``).
 ENV_PHYSICS_DT = 0.01
 
 
