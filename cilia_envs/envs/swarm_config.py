@@ -22,8 +22,8 @@ from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, check_gamma_map
 
-#: Tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
-TASKS = ("none", "mode")
+#: swarm_v0's tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
+SWARM_TASKS = ("none", "mode")
 #: Commanded modes of the "mode" task, in the order of the observation's one-hot.
 TARGET_MODES = ("translation", "rotation")
 #: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
@@ -143,8 +143,8 @@ class SwarmConfig:
         levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
         object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
         check_decision(self.decision_steps, self.decision_reward)
-        if self.task not in TASKS:
-            raise ValueError(f"task must be one of {TASKS}, got {self.task!r}")
+        if self.task not in SWARM_TASKS:
+            raise ValueError(f"task must be one of {SWARM_TASKS}, got {self.task!r}")
         scheme_code(self.scheme)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
