@@ -13,8 +13,9 @@ from __future__ import annotations
 
 from cilia_envs.errors import DependencyNotInstalled
 
-#: Algorithms the agents train and load, by the zoo's names.
-ALGOS = ("ppo", "sac")
+#: Algorithms the agents train and load, by the zoo's names (``dqn`` needs a Discrete action:
+#: the 2D walker's ``gamma_levels``; its replay buffer is checkpointed as SAC's).
+ALGOS = ("ppo", "sac", "dqn")
 
 
 def algorithm_class(algo: str) -> type:

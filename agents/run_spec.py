@@ -52,7 +52,7 @@ class RunSpec:
     """One training run's settings: the YAML entry split into run and algorithm parts.
 
     Attributes:
-        algo: ``"ppo"`` or ``"sac"``.
+        algo: ``"ppo"``, ``"sac"`` or ``"dqn"`` (a Discrete action only).
         env_id: registered env id.
         n_envs: sub-envs of the native vector env.
         n_timesteps: training budget (env steps, summed over sub-envs).

@@ -1,4 +1,4 @@
-"""Train PPO or SAC on a walker env's native vector env (through the SB3 ``VecEnv`` adapter).
+"""Train PPO, SAC or DQN on a walker env's native vector env (through the SB3 ``VecEnv`` adapter).
 
 Usage (from the repository root)::
 

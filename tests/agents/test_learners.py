@@ -45,7 +45,11 @@ def test_algorithms_are_found_by_the_zoos_names():
     pytest.importorskip("stable_baselines3")
     import stable_baselines3
 
-    assert [algorithm_class(a) for a in ALGOS] == [stable_baselines3.PPO, stable_baselines3.SAC]
+    assert [algorithm_class(a) for a in ALGOS] == [
+        stable_baselines3.PPO,
+        stable_baselines3.SAC,
+        stable_baselines3.DQN,
+    ]
     with pytest.raises(ValueError, match="algo must be one of"):
         algorithm_class("dqn2")
 

@@ -166,6 +166,28 @@ def test_sac_checkpoints_its_replay_buffer_and_resumes_with_it(tmp_path, monkeyp
     assert (folder / "status.txt").read_text() == "done after 200 steps (resumed from 128 steps)\n"
 
 
+def test_dqn_checkpoints_its_replay_buffer_and_resumes_with_it(tmp_path, monkeypatch):
+    entry = {
+        **SAC_ENTRY,
+        "target_update_interval": 50,
+        "env_kwargs": {"gamma_levels": [0.0, 3.0, 6.0], "max_episode_steps": 20},
+    }
+    conf = tmp_path / "dqn.yml"
+    conf.write_text(yaml.safe_dump({"CiliaWalker2D-v0": entry}))
+    argv = ["--algo", "dqn", "--env", "CiliaWalker2D-v0", "--conf-file", str(conf)]
+    with monkeypatch.context() as patch:
+        _fail_updates_from(patch, sb3.DQN, 150, RuntimeError("crash"))
+        with pytest.raises(RuntimeError):
+            train.main([*argv, "-f", str(tmp_path / "runs"), "--quiet", "--save-freq", "64"])
+    folder = _only_run(tmp_path, "dqn")
+    checkpoint = train.latest_checkpoint(folder)
+    assert checkpoint.name == "128"  # a rollout is train_freq 4 x 2 sub-envs = 8 steps
+    assert load_from_pkl(checkpoint / "replay_buffer.pkl").size() == 64
+    train.main(["--resume", str(folder), "--quiet"])
+    assert (folder / "status.txt").read_text() == "done after 200 steps (resumed from 128 steps)\n"
+    assert isinstance(sb3.DQN.load(folder / "model.zip", device="cpu"), sb3.DQN)
+
+
 class _FakeModel:
     """What :func:`train.write_checkpoint` asks of a model; ``save`` may fail half-way."""
 

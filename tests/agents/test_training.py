@@ -17,8 +17,8 @@ from agents.run_spec import (
 from cilia_envs.errors import DependencyNotInstalled
 
 FILES = sorted(HYPERPARAMS_DIR.glob("*.yml"))
-#: (file, algorithm, env id) of every entry: ``ppo.yml``, ``sac.yml`` and variants such as
-#: ``ppo_warm.yml`` (the algorithm is the name before the first underscore).
+#: (file, algorithm, env id) of every entry: ``ppo.yml``, ``sac.yml``, ``dqn.yml`` and variants
+#: such as ``ppo_warm.yml`` (the algorithm is the name before the first underscore).
 ENTRIES = [(f, f.stem.split("_")[0], env_id) for f in FILES for env_id in read_file(f)]
 SHORT = ["--env-kwargs", "max_episode_steps:20"]
 #: Tiny settings that make a run take seconds (same keys as the real entries).
@@ -31,15 +31,30 @@ TINY = {
         "batch_size": 32,
         "buffer_size": 1000,
     },
+    "dqn": {
+        "n_envs": 2,
+        "n_timesteps": 200,
+        "learning_starts": 50,
+        "batch_size": 32,
+        "buffer_size": 1000,
+        "target_update_interval": 50,
+    },
 }
+#: Env arguments an algorithm needs (given to the training and the scoring alike): DQN a
+#: Discrete action.
+NEEDS = {"dqn": ["gamma_levels:[0.0, 3.0, 6.0]"]}
 
 
 def test_every_file_has_ppo_and_sac_entries_for_the_walkers():
-    assert {"ppo", "sac"} <= {f.stem for f in FILES}
-    assert {a for _, a, _ in ENTRIES} == {"ppo", "sac"}
+    assert {"ppo", "sac", "dqn"} <= {f.stem for f in FILES}
+    assert {a for _, a, _ in ENTRIES} == {"ppo", "sac", "dqn"}
     for algo in ("ppo", "sac"):
         walkers = {e for f, a, e in ENTRIES if f.stem == algo}
         assert {"CiliaWalker1D-v0", "CiliaWalker2D-v0"} <= walkers
+    # DQN needs a Discrete action: the 2D walker's six Gamma levels
+    assert {e for f, a, e in ENTRIES if f.stem == "dqn"} == {"CiliaWalker2D-v0"}
+    dqn, ppo = (read_file(HYPERPARAMS_DIR / f"{a}.yml")["CiliaWalker2D-v0"] for a in ("dqn", "ppo"))
+    assert dqn["env_kwargs"] == ppo["env_kwargs"]  # the same interface as the PPO recipe
 
 
 @pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
@@ -125,7 +140,7 @@ def timing_steps(folder):
     return json.loads((folder / "timing.json").read_text())["timesteps"]
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "dqn"])
 def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("tensorboard")
@@ -144,6 +159,7 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
         "--seed",
         "3",
         *SHORT,
+        *NEEDS.get(algo, []),
     ]
     folder = train.main(argv)
     for name in (
@@ -161,7 +177,8 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
     assert list(folder.glob("events.out.tfevents.*"))
     args = yaml.safe_load((folder / "args.yml").read_text())
     assert args["seed"] == 3
-    assert args["env_kwargs"] == {"max_episode_steps": 20}
+    needs = parse_env_kwargs(NEEDS.get(algo, []))
+    assert args["env_kwargs"] == {"max_episode_steps": 20, **needs}
     assert "--conf-file" in (folder / "command.txt").read_text()
     assert yaml.safe_load((folder / "versions.yml").read_text())["stable-baselines3"]
     cited = json.loads((folder / "provenance.json").read_text())
@@ -177,6 +194,7 @@ def test_smoke_train_then_evaluate(algo, tmp_path, monkeypatch, capsys):
             "--env",
             "CiliaWalker2D-v0",
             *SHORT,
+            *NEEDS.get(algo, []),
             "--runs",
             str(folder),
             "--episodes",
