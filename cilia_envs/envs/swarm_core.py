@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.arguments import scene_argument
+from cilia_envs.envs.commands import CommandSchedule
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
@@ -145,6 +146,9 @@ class SwarmCore(SwarmObservation):
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
         self.n_task_obs = len(TARGET_MODES) if cfg.task == "mode" else 0
+        #: the commanded mode: drawn at reset (whatever the task, so that the draws that follow
+        #: are the same), held for the episode
+        self._schedule = CommandSchedule(len(TARGET_MODES), hold_s=None)
         self.n_levels = len(cfg.gamma_levels or ())
         self._levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
         self.mode_observer = (
@@ -328,7 +332,7 @@ class SwarmCore(SwarmObservation):
             self.state.rng[rows] = fresh.rng
             self.state.status[rows] = 0
             self.state.time[rows] = 0.0
-            drawn = int(rng.integers(len(TARGET_MODES)))
+            drawn, _ = self._schedule.first(rng)
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)
         self.position[indices] = pose[indices, :, :2]

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.commands import CommandSchedule
 from cilia_envs.envs.task_rules import (
     _FIRST_COMMANDABLE,
     COMMANDABLE_MODES,
@@ -51,7 +52,7 @@ from cilia_envs.envs.task_rules import (
     task_observation_batch,
     task_params,
 )
-from cilia_envs.validation import check_positive, check_real
+from cilia_envs.validation import check_positive
 
 
 class Motion(IntEnum):
@@ -312,7 +313,8 @@ class CommandTask(Task):
     """Base of the mode-commanding tasks: a command drawn at reset, changed at random times.
 
     The command is drawn uniformly at reset among :attr:`n_commands` and then changed to another
-    one after a hold time drawn uniformly in ``[hold_min_s, hold_max_s]`` seconds. Reward per
+    one after a hold time drawn uniformly in ``[hold_min_s, hold_max_s]`` seconds (the draws of
+    :class:`~cilia_envs.envs.commands.CommandSchedule`, every commanding task's). Reward per
     interval: 1 while the walker does what is commanded, else 0. Observation: the command,
     one-hot. State columns: the command's index (:attr:`command`) and the time of its next
     change.
@@ -330,9 +332,12 @@ class CommandTask(Task):
     hold_max_s: float = 40.0
 
     def __post_init__(self) -> None:
-        check_real(
-            "hold_max_s", self.hold_max_s, at_least=check_positive("hold_min_s", self.hold_min_s)
-        )
+        _ = self.schedule  # building the schedule checks the hold range
+
+    @property
+    def schedule(self) -> CommandSchedule:
+        """The :class:`~cilia_envs.envs.commands.CommandSchedule` of its commands and holds."""
+        return CommandSchedule(self.n_commands, (self.hold_min_s, self.hold_max_s))
 
     @property
     def command(self) -> NDArray[np.int64]:
@@ -343,20 +348,13 @@ class CommandTask(Task):
         """Every entry (one-hot command, clock) lies in ``[0, 1]``."""
         return np.zeros(self.n_obs), np.ones(self.n_obs)
 
-    def _hold(self, rng: np.random.Generator) -> float:
-        return float(rng.uniform(self.hold_min_s, self.hold_max_s))
-
     def reset(self, b: int, rng: np.random.Generator, core: TaskCore) -> None:
         """Draw sub-env ``b``'s first command and the time of its first change."""
-        self.state[b, 0] = int(rng.integers(self.n_commands))
-        self.state[b, 1] = self._hold(rng)
+        self.state[b, :2] = self.schedule.first(rng)
 
     def on_due(self, b: int, rng: np.random.Generator) -> None:
-        """Change the command to one of the others and draw the next hold time."""
-        others = self.n_commands - 1
-        shift = 1 + (int(rng.integers(others)) if others > 1 else 0)
-        self.state[b, 0] = (int(self.state[b, 0]) + shift) % self.n_commands
-        self.state[b, 1] += self._hold(rng)
+        """Change the command to one of the others and schedule the next change."""
+        self.state[b, :2] = self.schedule.following(int(self.state[b, 0]), self.state[b, 1], rng)
 
 
 @dataclass
