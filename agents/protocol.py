@@ -84,6 +84,7 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.plate_task import SpinFractionTask
 from cilia_envs.envs.task_rules import credited_modes
 from cilia_envs.envs.tasks import (
     ModeSwitchTask,
@@ -362,10 +363,13 @@ class WalkerMeter(Meter):
     def record(
         self, trace: Trace, b: int, obs: NDArray, info: Mapping[str, Any], actions: NDArray
     ) -> None:
-        """Time, Gamma, mode, the command after the step, the actions and ``obs[b, 0]``."""
+        """Time, Gamma, mode, the command after the step, the actions and ``obs[b, 0]``.
+
+        The mode is -1 for an env whose ``info`` has none (the plate's passive task).
+        """
         trace.time.append(float(info["time"][b]))
         trace.gamma.append(float(info["gamma"][b]))
-        trace.mode.append(int(info["mode"][b]))
+        trace.mode.append(int(info["mode"][b]) if "mode" in info else -1)
         trace.command.append(int(info[self.command_key][b]) if self.command_key else -1)
         trace.actions.append([float(a) for a in np.atleast_1d(actions[b])])
         trace.position.append(float(obs[b, 0]))
@@ -592,28 +596,27 @@ class SwarmModeMeter(Meter):
         trace.commanded_fraction = float(np.mean(self.fractions[b]))
 
 
-#: Meter of each task type of the walker and cilium envs; a task is metered by the first type
-#: of its MRO listed here (a user's :class:`~cilia_envs.envs.tasks.Task` gets return and
-#: vibration measures). A new task type adds an entry.
+#: Meter of each task type of the walker, cilium and plate envs; a task is metered by the
+#: first type of its MRO listed here (a user's :class:`~cilia_envs.envs.tasks.Task` gets
+#: return and vibration measures). A new task type adds an entry.
 TASK_METERS: dict[type[Task], type[Meter]] = {
     Task: NoTaskMeter,
     ShuttleTask: ShuttleMeter,
     ModeSwitchTask: ModesMeter,
     MotionSwitchTask: MotionMeter,
+    SpinFractionTask: BandMeter,
 }
 
 
 def config_meters() -> dict[type, dict[str, type[Meter]]]:
     """Meters of the envs whose task is a config string: config type -> task -> meter.
 
-    CiliaSwarm-v0 (:class:`~cilia_envs.envs.plate_config.SwarmPlateConfig`, ``"spin_fraction"``)
-    and swarm_v0 (:class:`~cilia_envs.envs.swarm_config.SwarmConfig`, ``"mode"``); their passive
-    ``"none"`` tasks have nothing to score.
+    swarm_v0 (:class:`~cilia_envs.envs.swarm_config.SwarmConfig`, ``"mode"``); its passive
+    ``"none"`` task has nothing to score.
     """
-    from cilia_envs.envs.plate_config import SwarmPlateConfig
     from cilia_envs.envs.swarm_config import SwarmConfig
 
-    return {SwarmPlateConfig: {"spin_fraction": BandMeter}, SwarmConfig: {"mode": SwarmModeMeter}}
+    return {SwarmConfig: {"mode": SwarmModeMeter}}
 
 
 def meter_for(core: Any) -> type[Meter]:
@@ -622,7 +625,7 @@ def meter_for(core: Any) -> type[Meter]:
     Args:
         core: the env's core: a walker or cilium core with a
             :class:`~cilia_envs.envs.tasks.Task` in ``core.task``, or a core with a ``config``
-            whose ``task`` is a string (the plate env's, swarm_v0's).
+            whose ``task`` is a string (swarm_v0's).
 
     Raises:
         ValueError: the env's task has no meter.

@@ -6,7 +6,8 @@ walker stands on the same plate and one Gamma drives them all. :class:`PlateCore
 :class:`~cilia_envs.envs.swarm_core.SwarmCore` of B arenas (the physics, the mode classifier
 and the drawing are the swarm's, not copied): it broadcasts the one action to every walker of
 an arena, summarises the arena into a fixed-size, permutation-invariant observation and runs
-the commanded spinning fraction. The single env
+its task (:class:`~cilia_envs.envs.plate_task.SpinFractionTask`, the commanded spinning
+fraction, or none) as the walker cores run theirs. The single env
 (:class:`CiliaSwarmEnv`) and the native vector env (:class:`CiliaSwarmVectorEnv`) are the
 walker envs' adapters (:mod:`~cilia_envs.envs.adapters`) over that core, so the SB3 adapter
 (:func:`~cilia_envs.envs.sb3.make_sb3_vec_env`) takes ``"CiliaSwarm-v0"`` as it takes the
@@ -30,7 +31,8 @@ from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
 from cilia_envs.envs.plate_config import SwarmPlateConfig
-from cilia_envs.envs.plate_summary import BAND_OBS, SCORE_CAP, SUMMARY, TASK_OBS, plate_summary
+from cilia_envs.envs.plate_summary import BAND_OBS, SCORE_CAP, SUMMARY, plate_summary
+from cilia_envs.envs.plate_task import SpinFractionTask
 from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.envs.task_rules import credited_modes
 from cilia_envs.envs.tasks import Motion, motion_of
@@ -43,18 +45,20 @@ class PlateCore(EnvCore):
         swarm: the :class:`~cilia_envs.envs.swarm_core.SwarmCore` that owns the physics and the
             modes.
         summary: ``(B, 10)`` the last interval's :func:`plate_summary`.
-        command: commanded spinning fraction; command_since: interval of its last change;
-        next_change: interval at which it changes next.
-        spin_fraction, in_band: the last interval's fraction spinning and ``|f - c| <= band``.
+        task: the config's :meth:`~.plate_config.SwarmPlateConfig.make_task`, spawned for B
+            arenas (the command, its clocks and the band flag are its state).
+        spin_fraction: the last interval's credited spinning fraction (the task's ``f``).
+        band_held_s, spin_average: the observed band clock and 1 s / 5 s averages of ``f``.
     """
 
-    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the swarm core (by its own
-    #: ``STATE_FIELDS``), the arenas' generators, the last interval's outputs and summary, the
-    #: command and its clocks, the band clock, the spin averages and the last decision's
-    #: reward and met intervals. Not the constants, nor ``displacement``, ``modes`` and
-    #: ``wall_contact``, which this core never writes.
+    #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the swarm core and the task
+    #: (by their own ``STATE_FIELDS``), the arenas' generators, the last interval's outputs and
+    #: summary, the band clock, the spin averages and the last decision's reward and met
+    #: intervals. Not the constants, nor ``displacement``, ``modes`` and ``wall_contact``,
+    #: which this core never writes.
     STATE_FIELDS: ClassVar[tuple[str, ...]] = (
         "swarm",
+        "task",
         "rngs",
         "position",
         "gamma",
@@ -62,11 +66,7 @@ class PlateCore(EnvCore):
         "steps",
         "diverged",
         "summary",
-        "command",
-        "command_since",
-        "next_change",
         "spin_fraction",
-        "in_band",
         "reward",
         "driven",
         "band_held_s",
@@ -83,23 +83,19 @@ class PlateCore(EnvCore):
         self.n_walkers = cfg.n_walkers
         self.n_actions = 4 if cfg.nudges else 1
         self.gamma_levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
-        commanded = cfg.task == "spin_fraction"
+        self.task = cfg.make_task().spawn(B)
+        commanded = isinstance(self.task, SpinFractionTask)
         self.observes_band = commanded and cfg.observe_mode
-        self.n_task_obs = (len(TASK_OBS) + len(BAND_OBS) * self.observes_band) * commanded
+        self.n_task_obs = self.task.n_obs + len(BAND_OBS) * self.observes_band
         self._allocate_outputs(B, 2)
         self.summary = np.zeros((B, len(SUMMARY) - 1))
-        self.command = np.zeros(B)
-        self.command_since = np.zeros(B, dtype=np.int64)
-        self.next_change = np.zeros(B, dtype=np.int64)
         self.spin_fraction = np.zeros(B)
-        self.in_band = np.zeros(B, dtype=bool)
         self.reward = np.zeros(B)
         self.driven = np.zeros(B, dtype=bool)
         self.band_held_s = np.zeros(B)
         self.spin_average = np.zeros((B, len(AVERAGE_TAUS_S)))
         self.met_intervals = np.zeros(B, dtype=np.int64)
         self._alpha = np.array([1.0 - math.exp(-cfg.control_dt / tau) for tau in AVERAGE_TAUS_S])
-        self._levels = np.array(cfg.command_levels)
         self._bounds = self._make_bounds()
 
     # -- EnvCore interface ---------------------------------------------------------------------
@@ -118,38 +114,31 @@ class PlateCore(EnvCore):
         return self._bounds
 
     def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
-        """New episodes in ``indices``: placement and noise (the swarm's), then the command."""
+        """New episodes in ``indices``: placement and noise (the swarm's), then the task."""
         indices = np.asarray(indices, dtype=np.intp)
         self.swarm.reset_arenas(indices, list(rngs), None)
         for b, rng in zip(indices, rngs, strict=True):
             self.rngs[b] = rng
-            self.command[b] = self._levels[int(rng.integers(len(self._levels)))]
-            self.next_change[b] = self._hold(rng)
-        self.command_since[indices] = 0
+            self.task.reset(int(b), rng, self)
         self.steps[indices] = 0
         self.time_s[indices] = 0.0
         self.gamma[indices] = 0.0
         self.diverged[indices] = False
-        self.in_band[indices] = False
         self.reward[indices] = 0.0
         self.band_held_s[indices] = 0.0
         self.spin_average[indices] = 0.0
         self.met_intervals[indices] = 0
         self._summarise(indices)
 
-    def _hold(self, rng: np.random.Generator) -> int:
-        least, most = self.config.hold_steps
-        return int(rng.integers(least, most + 1))
-
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """One decision (``decision_steps`` intervals) of every arena; rewards and terminations.
 
-        Each interval is rewarded against the command in force during it; the command changes
-        after the interval whose end reaches ``next_change`` (only in ``active`` arenas, which
-        alone draw from their generators). A decision's reward is the mean (or the sum) of its
-        intervals'; an arena whose engine diverges ends its decision.
+        Each interval is rewarded by the task (the command in force during it; a due command
+        changes after it, only in ``active`` arenas, which alone draw from their generators),
+        less the Gamma and nudge costs if the task is ``charged``. A decision's reward is the
+        mean (or the sum) of its intervals'; an arena whose engine diverges ends its decision.
         """
         actions = np.asarray(actions, dtype=np.float64)
         if not np.all(np.isfinite(actions)):
@@ -169,46 +158,42 @@ class PlateCore(EnvCore):
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_]]:
         """One control interval of the ``active`` arenas (:data:`.decisions.Interval`).
 
-        The actions are checked and clipped; ``met`` is ``in_band``. The other arenas are held
+        The actions are checked and clipped; ``met`` is the task's ``in_band`` (None without a
+        command). The other arenas are held
         (:meth:`SwarmCore.step <cilia_envs.envs.swarm_core.SwarmCore.step>`): what is computed
         here from the swarm's outputs is unchanged for them, the clocks and averages are kept.
         """
         cfg = self.config
-        B, W = self.n_envs, self.n_walkers
+        W = self.n_walkers
         self.swarm.step(np.repeat(actions[:, None, :], W, axis=1), active)
         self.steps = self.swarm.steps.copy()
         self.time_s = self.steps * cfg.control_dt
         self.gamma = self.swarm.gamma[:, 0].copy()
         self.diverged = self.swarm.diverged.copy()
         self._summarise(np.flatnonzero(active))
-        was_in_band = self.in_band
-        in_band = np.abs(self.spin_fraction - self.command) <= cfg.band + 1e-12
-        self.in_band = np.where(active, in_band, was_in_band)
-        dt = cfg.control_dt
-        held = np.where(self.in_band == was_in_band, self.band_held_s + dt, dt)
-        self.band_held_s = np.where(active, held, self.band_held_s)
         sample = np.nan_to_num(self.spin_fraction)[:, None]
         self.spin_average += np.where(
             active[:, None], self._alpha * (sample - self.spin_average), 0.0
         )
-        if cfg.task == "none":
-            return np.zeros(B), self.diverged.copy(), None
-        cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
-        if cfg.nudges:
-            cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
-        if cfg.reward == "band":
-            gain = self.in_band.astype(np.float64)
-        else:
-            gain = -np.abs(self.spin_fraction - self.command)
-        reward = np.where(active, gain - cost, 0.0)
-        for b in np.flatnonzero(active & (self.steps >= self.next_change)):
-            rng = self.rngs[b]
-            others = self._levels[self._levels != self.command[b]]
-            pool = others if others.size else self._levels
-            self.command[b] = pool[int(rng.integers(pool.size))]
-            self.command_since[b] = self.steps[b]
-            self.next_change[b] = self.steps[b] + self._hold(rng)
-        return reward, self.diverged.copy(), self.in_band.copy()
+        was_in_band = self._in_band()
+        gain, _ = self.task.step(self, active)
+        in_band = self._in_band()
+        dt = cfg.control_dt
+        held = np.where(in_band == was_in_band, self.band_held_s + dt, dt)
+        self.band_held_s = np.where(active, held, self.band_held_s)
+        reward = gain
+        if self.task.charged:
+            cost = gamma_cost(self.gamma, cfg.gamma_max, cfg.gamma_cost)
+            if cfg.nudges:
+                cost = cost + nudge_cost(np.sum(actions[:, 1:] ** 2, axis=1), 3, cfg.nudge_cost)
+            reward = np.where(active, gain - cost, 0.0)
+        met = in_band if isinstance(self.task, SpinFractionTask) else None
+        return reward, self.diverged.copy(), met
+
+    def _in_band(self) -> NDArray[np.bool_]:
+        """``(B,)`` the task's band flag (False without a command)."""
+        task = self.task
+        return task.in_band if isinstance(task, SpinFractionTask) else np.zeros(self.n_envs, bool)
 
     def _summarise(self, indices: NDArray[np.intp]) -> None:
         """Recompute the summary of arenas ``indices`` from the swarm's current outputs."""
@@ -240,15 +225,16 @@ class PlateCore(EnvCore):
     def observe(self) -> NDArray[np.float32]:
         """``(B, 11 + task)`` float32: :data:`SUMMARY`, then the task's :data:`TASK_OBS`."""
         cfg = self.config
-        parts = [self.summary, (self.gamma / cfg.gamma_max)[:, None]]
-        if self.n_task_obs:
-            since = (self.steps - self.command_since) * cfg.control_dt / cfg.hold_max_s
-            parts += [self.command[:, None], np.minimum(since, 1.0)[:, None]]
+        parts = [
+            self.summary,
+            (self.gamma / cfg.gamma_max)[:, None],
+            self.task.observe(self.n_envs),
+        ]
         if self.observes_band:
             clock = np.minimum(self.band_held_s, CLOCK_CAP_S) / CLOCK_CAP_S
             parts += [
                 self.spin_fraction[:, None],
-                self.in_band[:, None].astype(np.float64),
+                self._in_band()[:, None].astype(np.float64),
                 clock[:, None],
                 self.spin_average,
             ]
@@ -265,11 +251,9 @@ class PlateCore(EnvCore):
             "diverged": self.diverged.copy(),
             "driven": self.driven.copy(),
         }
-        if self.config.task == "spin_fraction":
-            out["commanded_fraction"] = self.command.copy()
-            out["in_band"] = self.in_band.copy()
-            if self.config.decision_steps > 1:
-                out["met_intervals"] = self.met_intervals.copy()
+        out.update(self.task.info())
+        if isinstance(self.task, SpinFractionTask) and self.config.decision_steps > 1:
+            out["met_intervals"] = self.met_intervals.copy()
         return out
 
     def draw(self, b: int) -> NDArray[np.uint8]:
@@ -280,8 +264,8 @@ class PlateCore(EnvCore):
         (:meth:`~cilia_envs.envs.swarm_observation.SwarmObservation.draw`).
         """
         commanded = None
-        if self.config.task == "spin_fraction":
-            commanded = f"spin fraction {self.command[b]:.2f}"
+        if isinstance(self.task, SpinFractionTask):
+            commanded = f"spin fraction {self.task.command[b]:.2f}"
         return self.swarm.draw(b, commanded=commanded)
 
 
@@ -453,6 +437,12 @@ class CiliaSwarmEnv(CoreEnv):
       Gamma map is the envs' calibrated power law.
 
     ## Version History
+    - v0 (0.3, later): the command is the one scheduler's of every commanding task
+      (:class:`~cilia_envs.envs.commands.CommandSchedule`): a hold is drawn in seconds and the
+      next change falls a hold after the last one was due (was: a whole number of intervals,
+      counted from the interval that made the change), and a change to another level is the
+      cyclic shift (was: the others in order); the same distributions, other episodes for a
+      seed.
     - v0 (0.3): the spinning fraction counts driven walkers only; ``reward="band"`` by default
       (was ``-|f - c|``, now ``reward="distance"``); entries 13-17 (``observe_mode``);
       ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.

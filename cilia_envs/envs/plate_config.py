@@ -8,20 +8,19 @@ and the envs are :mod:`~cilia_envs.envs.plate`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from cilia_envs.envs.decisions import check_decision, check_gamma_levels
+from cilia_envs.envs.plate_task import SpinFractionTask, check_command_levels
 from cilia_envs.envs.swarm_config import SwarmConfig
+from cilia_envs.envs.tasks import NoTask, Task
 from cilia_envs.physics.designs import Design
 from cilia_envs.physics.vibration import GammaMap
 from cilia_envs.validation import check_positive
 
 #: Tasks: "spin_fraction" (the commanded spinning fraction) and "none" (passive, zero reward).
 PLATE_TASKS = ("spin_fraction", "none")
-#: Rewards of the spin_fraction task: 1 per interval in the band (default), or ``-|f - c|``.
-PLATE_REWARDS = ("band", "distance")
 
 
 @dataclass(frozen=True)
@@ -95,23 +94,12 @@ class SwarmPlateConfig:
         self.swarm_config()  # the scene's fields: SwarmConfig's checks and messages
         if self.task not in PLATE_TASKS:
             raise ValueError(f"task must be one of {PLATE_TASKS}, got {self.task!r}")
-        if self.reward not in PLATE_REWARDS:
-            raise ValueError(f"reward must be one of {PLATE_REWARDS}, got {self.reward!r}")
         if not isinstance(self.observe_mode, bool):
             raise ValueError(f"observe_mode must be a bool, got {self.observe_mode!r}")
         levels = check_gamma_levels(self.gamma_levels, self.gamma_max, self.nudges)
         object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
         check_decision(self.decision_steps, self.decision_reward)
-        levels = self.command_levels
-        if not isinstance(levels, (tuple, list)) or len(levels) == 0:
-            raise ValueError(
-                f"command_levels must be a non-empty tuple of fractions, got {levels!r}"
-            )
-        for level in levels:
-            real = isinstance(level, (int, float)) and not isinstance(level, bool)
-            if not real or not math.isfinite(level) or not 0.0 <= level <= 1.0:
-                raise ValueError(f"command_levels must lie in [0, 1], got {levels!r}")
-        object.__setattr__(self, "command_levels", tuple(float(x) for x in levels))
+        object.__setattr__(self, "command_levels", check_command_levels(self.command_levels))
         check_positive("hold_min_s", self.hold_min_s)
         check_positive("hold_max_s", self.hold_max_s)
         if self.hold_min_s < self.control_dt:
@@ -122,9 +110,7 @@ class SwarmPlateConfig:
             raise ValueError(
                 f"hold_max_s must be >= hold_min_s = {self.hold_min_s} s, got {self.hold_max_s!r}"
             )
-        check_positive("band", self.band, allow_zero=True)
-        if self.band >= 1.0:
-            raise ValueError(f"band must be in [0, 1), got {self.band!r}")
+        self.spin_fraction_task()  # band and reward: the task's checks and messages
         check_positive("gamma_cost", self.gamma_cost, allow_zero=True)
         check_positive("nudge_cost", self.nudge_cost, allow_zero=True)
 
@@ -151,8 +137,16 @@ class SwarmPlateConfig:
             vibration=self.vibration,
         )
 
-    @property
-    def hold_steps(self) -> tuple[int, int]:
-        """``(least, most)`` control intervals a command lasts."""
-        least = max(1, round(self.hold_min_s / self.control_dt))
-        return least, max(least, round(self.hold_max_s / self.control_dt))
+    def spin_fraction_task(self) -> SpinFractionTask:
+        """The spin_fraction task of these fields (levels, holds, band, reward)."""
+        return SpinFractionTask(
+            command_levels=self.command_levels,
+            hold_min_s=self.hold_min_s,
+            hold_max_s=self.hold_max_s,
+            band=self.band,
+            reward=self.reward,
+        )
+
+    def make_task(self) -> Task:
+        """The task ``task`` names: :meth:`spin_fraction_task`, or a :class:`.tasks.NoTask`."""
+        return self.spin_fraction_task() if self.task == "spin_fraction" else NoTask()

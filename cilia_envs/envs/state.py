@@ -60,7 +60,7 @@ import numpy as np
 from cilia_envs.envs.tasks import Task
 
 #: Version of the :class:`EnvState` layout; a state of another version is rejected.
-STATE_VERSION = 2
+STATE_VERSION = 3
 #: The env-level attributes a state holds, per kind (the core's are its ``STATE_FIELDS``).
 ENV_FIELDS = {
     "env": ("_np_random", "_np_random_seed"),

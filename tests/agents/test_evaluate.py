@@ -73,8 +73,10 @@ def test_every_env_family_gets_its_meter():
         assert episodes.meter is meter, env_id
         episodes.close()
     assert ParallelEpisodes("swarm_v0", 1, SWARM).meter is SwarmModeMeter
-    with pytest.raises(ValueError, match="no meter for task 'none'"):
-        VectorEpisodes("CiliaSwarm-v0", 1, {**PLATE, "task": "none"})
+    # the plate's passive task is the walkers' NoTask: return and vibration are scored
+    passive = VectorEpisodes("CiliaSwarm-v0", 1, {**PLATE, "task": "none"})
+    assert passive.meter is NoTaskMeter
+    passive.close()
     with pytest.raises(ValueError, match="no meter for task 'none'"):
         ParallelEpisodes("swarm_v0", 1, {**SWARM, "task": "none"})
 

@@ -66,7 +66,7 @@ def test_summary_against_a_direct_computation_from_the_swarm(reward_rule):
     checked, undriven, held, was_in_band = 0, 0, 0.0, False
     for t in range(40):
         gamma = 1.0 + 4.0 * (t % 10) / 10  # Gamma 1 (the onset) drives nothing
-        command_before = core.command[0]
+        command_before = core.task.command[0]
         obs, reward, *_, info = env.step(gamma_action(gamma))
         modes = swarm.modes[0]
         raw_spin = np.isin(modes, (Mode.ROTATION_CW, Mode.ROTATION_CCW)).mean()
@@ -206,7 +206,7 @@ def test_nudge_cost_enters_the_reward():
     env = gym.make(ID, n_walkers=3, nudges=True, gamma_cost=0.0, nudge_cost=0.3, reward="distance")
     env.reset(seed=0)
     core = env.unwrapped.core
-    command = core.command[0]
+    command = core.task.command[0]
     _, reward, *_ = env.step(np.array([-1.0, 1.0, -1.0, 0.0], np.float32))
     assert reward == pytest.approx(-abs(core.spin_fraction[0] - command) - 0.3 * 2 / 3)
 
