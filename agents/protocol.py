@@ -16,10 +16,10 @@ One loop (:func:`run_episodes`) serves every env; what differs is behind two sma
   :data:`PARALLEL_ENVS` (``swarm_v0``: B arenas stepped in lockstep, arrays ``(B, W, ...)``
   over the W walkers);
 * a **meter** (:class:`Meter`) accumulates the measures of the B episodes one control interval
-  at a time. The env's task chooses it (:func:`meter_for`): a walker or cilium task by its type
-  (:data:`TASK_METERS`, looked up along the type's MRO, so a subclass of a task is metered as
-  its base), the plate env's and swarm_v0's tasks, which are config strings, by the config's
-  type and that string (:func:`config_meters`).
+  at a time. The env's task chooses it (:func:`meter_for`) by its type (:data:`TASK_METERS`,
+  looked up along the type's MRO, so a subclass of a task is metered as its base): every core
+  has a ``task``, the walker, cilium and plate envs' a :class:`~cilia_envs.envs.tasks.Task`,
+  swarm_v0's a :mod:`~cilia_envs.envs.swarm_task` type.
 
 Measures per episode, by meter:
 
@@ -62,7 +62,7 @@ Measures per episode, by meter:
   walkers of their summed rewards; ``commanded_fraction_translation`` and
   ``commanded_fraction_rotation``, the same fraction on the episodes that command that mode
   and NaN on the others (so their summaries are the per-mode scores). Episode ``i`` commands
-  :data:`~cilia_envs.envs.swarm_config.TARGET_MODES` ``[i % 2]`` (even: translation, odd:
+  :data:`~cilia_envs.envs.swarm_task.TARGET_MODES` ``[i % 2]`` (even: translation, odd:
   rotation), so both modes are scored equally often (:meth:`Meter.reset_options`).
 
 :func:`summarize` gives the mean, the standard deviation and the half-width of the 95% Student-t
@@ -85,6 +85,7 @@ from scipy import stats
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.plate_task import SpinFractionTask
+from cilia_envs.envs.swarm_task import TARGET_MODES, SwarmModeTask
 from cilia_envs.envs.task_rules import credited_modes
 from cilia_envs.envs.tasks import (
     ModeSwitchTask,
@@ -534,7 +535,7 @@ class SwarmModeMeter(Meter):
 
     Reads ``info["in_target"]`` ``(B, W)`` (whether each walker is in its arena's commanded
     mode, :meth:`~cilia_envs.envs.swarm_core.SwarmCore.in_target`), ``info["target"]`` ``(B,)``
-    (the command's index in :data:`~cilia_envs.envs.swarm_config.TARGET_MODES`) and the
+    (the command's index in :data:`~cilia_envs.envs.swarm_task.TARGET_MODES`) and the
     ``(B, W)`` rewards.
     """
 
@@ -552,8 +553,6 @@ class SwarmModeMeter(Meter):
     @classmethod
     def reset_options(cls, episode: int) -> dict[str, Any]:
         """Even episodes command translation, odd ones rotation."""
-        from cilia_envs.envs.swarm_config import TARGET_MODES
-
         return {"target_mode": TARGET_MODES[episode % len(TARGET_MODES)]}
 
     def update(
@@ -567,8 +566,6 @@ class SwarmModeMeter(Meter):
 
     def results(self) -> dict[str, NDArray[np.float64]]:
         """Time-averaged fraction in the commanded mode, overall and per commanded mode."""
-        from cilia_envs.envs.swarm_config import TARGET_MODES
-
         fraction = np.array([np.mean(f) if f else np.nan for f in self.fractions])
         out = {"commanded_fraction": fraction}
         for k, mode in enumerate(TARGET_MODES):
@@ -578,8 +575,6 @@ class SwarmModeMeter(Meter):
 
     def new_trace(self, b: int, config: Any) -> SwarmTrace:
         """An empty trace naming the episode's commanded mode."""
-        from cilia_envs.envs.swarm_config import TARGET_MODES
-
         return SwarmTrace(target=TARGET_MODES[int(self.targets[b])])
 
     def record(
@@ -596,51 +591,38 @@ class SwarmModeMeter(Meter):
         trace.commanded_fraction = float(np.mean(self.fractions[b]))
 
 
-#: Meter of each task type of the walker, cilium and plate envs; a task is metered by the
-#: first type of its MRO listed here (a user's :class:`~cilia_envs.envs.tasks.Task` gets
-#: return and vibration measures). A new task type adds an entry.
-TASK_METERS: dict[type[Task], type[Meter]] = {
+#: Meter of each task type (the walker, cilium and plate envs' :class:`~cilia_envs.envs.tasks.Task`
+#: types, swarm_v0's :mod:`~cilia_envs.envs.swarm_task` types); a task is metered by the first
+#: type of its MRO listed here (a user's :class:`~cilia_envs.envs.tasks.Task` gets return and
+#: vibration measures). A new task type adds an entry.
+TASK_METERS: dict[type, type[Meter]] = {
     Task: NoTaskMeter,
     ShuttleTask: ShuttleMeter,
     ModeSwitchTask: ModesMeter,
     MotionSwitchTask: MotionMeter,
     SpinFractionTask: BandMeter,
+    SwarmModeTask: SwarmModeMeter,
 }
-
-
-def config_meters() -> dict[type, dict[str, type[Meter]]]:
-    """Meters of the envs whose task is a config string: config type -> task -> meter.
-
-    swarm_v0 (:class:`~cilia_envs.envs.swarm_config.SwarmConfig`, ``"mode"``); its passive
-    ``"none"`` task has nothing to score.
-    """
-    from cilia_envs.envs.swarm_config import SwarmConfig
-
-    return {SwarmConfig: {"mode": SwarmModeMeter}}
 
 
 def meter_for(core: Any) -> type[Meter]:
     """The meter of an env core's task (see the module docstring).
 
     Args:
-        core: the env's core: a walker or cilium core with a
-            :class:`~cilia_envs.envs.tasks.Task` in ``core.task``, or a core with a ``config``
-            whose ``task`` is a string (swarm_v0's).
+        core: the env's core; its ``task`` (every core has one) picks the meter by type.
 
     Raises:
-        ValueError: the env's task has no meter.
+        ValueError: the env's task has no meter (swarm_v0's passive task).
     """
-    task = getattr(core, "task", None)
-    if isinstance(task, Task):
-        return next(TASK_METERS[t] for t in type(task).__mro__ if t in TASK_METERS)
-    config = core.config
-    by_task = config_meters().get(type(config), {})
-    if config.task not in by_task:
+    task = core.task
+    meter = next((TASK_METERS[t] for t in type(task).__mro__ if t in TASK_METERS), None)
+    if meter is None:
+        scored = sorted(t.__name__ for t in TASK_METERS)
         raise ValueError(
-            f"no meter for task {config.task!r} of {type(config).__name__}; "
-            f"the evaluation scores {sorted(by_task) or 'no task of it'}"
+            f"no meter for task {task.name!r} ({type(task).__name__}); the evaluation scores "
+            f"the task types {scored} and their subclasses"
         )
-    return by_task[config.task]
+    return meter
 
 
 # -- episode batches --------------------------------------------------------------------------

@@ -1,9 +1,8 @@
-"""swarm_v0's configuration: :class:`SwarmConfig`, frozen and validated, and its tasks' names.
+"""swarm_v0's configuration: :class:`SwarmConfig`, frozen and validated.
 
 Each env kwarg of ``swarm_v0`` is a field of :class:`SwarmConfig`, checked at construction;
 CiliaSwarm-v0's :class:`~cilia_envs.envs.plate_config.SwarmPlateConfig` builds one for its
-scene. The names of the "mode" task (:data:`TARGET_MODES`, :data:`MODE_CLASSES`) are what the
-core (:class:`~cilia_envs.envs.swarm_core.SwarmCore`), the env and the agents index by.
+scene. The tasks ``task`` names are :mod:`~cilia_envs.envs.swarm_task`'s.
 """
 
 from __future__ import annotations
@@ -13,33 +12,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
 from cilia_envs.envs.decisions import check_decision, check_gamma_levels
-from cilia_envs.envs.tasks import motion_of
+from cilia_envs.envs.swarm_task import SWARM_TASKS
 from cilia_envs.physics.active_solid import INITIAL_CONDITIONS
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, check_gamma_map
 
-#: swarm_v0's tasks: "none" (passive, zero reward) and "mode" (cooperative, see the env docstring).
-SWARM_TASKS = ("none", "mode")
-#: Commanded modes of the "mode" task, in the order of the observation's one-hot.
-TARGET_MODES = ("translation", "rotation")
-#: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
-#: commands (static, erratic), then :data:`TARGET_MODES` (rotation in either sense).
-MODE_CLASSES = ("other", *TARGET_MODES)
 #: The keys of ``reset(options=...)`` that swarm_v0 reads.
 RESET_OPTIONS = ("target_mode",)
-
-
-def mode_class_of(modes: NDArray[np.integer]) -> NDArray[np.int64]:
-    """Index in :data:`MODE_CLASSES` of each classified :class:`~cilia_envs.analysis.modes.Mode`.
-
-    Elementwise: 1 translation, 2 rotation (either sense), 0 any other mode
-    (:func:`~cilia_envs.envs.tasks.motion_of` + 1).
-    """
-    return motion_of(modes) + 1
 
 
 @dataclass(frozen=True)
@@ -144,7 +126,7 @@ class SwarmConfig:
         object.__setattr__(self, "gamma_levels", levels)  # a tuple, however given
         check_decision(self.decision_steps, self.decision_reward)
         if self.task not in SWARM_TASKS:
-            raise ValueError(f"task must be one of {SWARM_TASKS}, got {self.task!r}")
+            raise ValueError(f"task must be one of {tuple(SWARM_TASKS)}, got {self.task!r}")
         scheme_code(self.scheme)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")

@@ -29,11 +29,10 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.arguments import scene_argument
-from cilia_envs.envs.commands import CommandSchedule
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.mode_observation import ModeObserver
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
-from cilia_envs.envs.swarm_config import MODE_CLASSES, TARGET_MODES, SwarmConfig, mode_class_of
+from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_interval import (
     CONSTANTS,
     FinishInputs,
@@ -46,6 +45,7 @@ from cilia_envs.envs.swarm_interval import (
     swarm_interval,
 )
 from cilia_envs.envs.swarm_observation import SwarmObservation
+from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES, mode_class_of
 from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.active_solid import (
     PARALLEL_MIN_SYSTEMS,
@@ -145,23 +145,22 @@ class SwarmCore(SwarmObservation):
         self.rate_bound = 2.0 * (self._max_drive * self.design.max_rotation_rate + torque)
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
-        self.n_task_obs = len(TARGET_MODES) if cfg.task == "mode" else 0
-        #: the commanded mode: drawn at reset (whatever the task, so that the draws that follow
-        #: are the same), held for the episode
-        self._schedule = CommandSchedule(len(TARGET_MODES), hold_s=None)
+        #: the task's description (:mod:`~cilia_envs.envs.swarm_task`)
+        self.task = SWARM_TASKS[cfg.task]()
+        self.n_task_obs = self.task.n_obs
         self.n_levels = len(cfg.gamma_levels or ())
         self._levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
         self.mode_observer = (
             ModeObserver(
                 B * W,
-                len(MODE_CLASSES),
+                len(self.task.mode_classes),
                 self.n_actions,
                 cfg.control_dt,
                 self.speed_bound,
                 self.rate_bound,
                 class_table=mode_class_of(np.arange(len(Mode))),
             )
-            if cfg.observe_mode and cfg.task == "mode"
+            if cfg.observe_mode and self.task.mode_classes
             else None
         )
         #: entries of the mode block: the observer's, then the arena's credited fraction
@@ -211,7 +210,7 @@ class SwarmCore(SwarmObservation):
             enter=MODE_ENTER,
             leave=MODE_LEAVE,
             radius=self.boundary.radius,
-            rewarded=cfg.task == "mode",
+            rewarded=self.task.rewarded,
             n_mode_obs=self.n_mode_obs,
             n_task_obs=self.n_task_obs,
             neighbors=cfg.neighbors,
@@ -332,7 +331,7 @@ class SwarmCore(SwarmObservation):
             self.state.rng[rows] = fresh.rng
             self.state.status[rows] = 0
             self.state.time[rows] = 0.0
-            drawn, _ = self._schedule.first(rng)
+            drawn, _ = self.task.schedule.first(rng)
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)
         self.position[indices] = pose[indices, :, :2]

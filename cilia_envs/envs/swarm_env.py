@@ -24,8 +24,9 @@ from cilia_envs.envs.arguments import checked_action, make_config
 from cilia_envs.envs.decisions import (
     checked_levels,
 )
-from cilia_envs.envs.swarm_config import RESET_OPTIONS, TARGET_MODES, SwarmConfig
+from cilia_envs.envs.swarm_config import RESET_OPTIONS, SwarmConfig
 from cilia_envs.envs.swarm_core import SwarmCore
+from cilia_envs.envs.swarm_task import TARGET_MODES, SwarmModeTask
 from cilia_envs.rendering import HumanRendering
 
 
@@ -362,7 +363,7 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
             }
             for i, a in enumerate(self.possible_agents)
         }
-        if self.config.decision_steps > 1 and self.config.task == "mode":
+        if self.config.decision_steps > 1 and isinstance(self._core.task, SwarmModeTask):
             met = core.met_intervals[0].tolist()
             for i, a in enumerate(self.possible_agents):
                 infos[a]["met_intervals"] = met[i]

@@ -4,7 +4,7 @@
 that holds the core's read-only side: the bounds of an agent's observation and of the global
 state, the observation (:func:`observe_swarm` and the mode
 block), the global state and the RGB frame of an arena. It reads the core's arrays and
-constants (``config``, ``position``, ``velocity``, ``target``, ``mode_observer``...) and
+constants (``config``, ``task``, ``position``, ``velocity``, ``target``, ``mode_observer``...) and
 changes nothing but the core's observation buffer.
 """
 
@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import trails
 from cilia_envs.envs.entries import clip_entry, nan_to_num_value
-from cilia_envs.envs.swarm_config import TARGET_MODES
+from cilia_envs.envs.swarm_task import TARGET_MODES, SwarmModeTask
 from cilia_envs.physics.active_solid import unit_forces
 from cilia_envs.rendering import draw_swarm, swarm_label
 
@@ -183,7 +183,7 @@ class SwarmObservation:
         W = self.n_walkers
         rows = slice(b * W, (b + 1) * W)
         forces = unit_forces(self.design, self.state)[rows]
-        if commanded is None and self.config.task == "mode":
+        if commanded is None and isinstance(self.task, SwarmModeTask):
             commanded = TARGET_MODES[int(self.target[b])]
         label = swarm_label(
             self.gamma[b],

@@ -22,10 +22,11 @@ from cilia_envs.analysis.modes import (
 from cilia_envs.envs import trails
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 from cilia_envs.envs.mode_observation import ModeObserver
-from cilia_envs.envs.swarm_config import TARGET_MODES, SwarmConfig
+from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.envs.swarm_interval import CONSTANTS, swarm_interval
 from cilia_envs.envs.swarm_observation import observe_swarm
+from cilia_envs.envs.swarm_task import TARGET_MODES
 from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.kernels import MIXED, Advance2DArgs
 from cilia_envs.physics.vibration import VibrationMap

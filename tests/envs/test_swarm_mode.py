@@ -16,8 +16,9 @@ import pytest
 from cilia_envs import swarm_v0
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
-from cilia_envs.envs.swarm_config import MODE_CLASSES, SwarmConfig, mode_class_of
+from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_core import SwarmCore
+from cilia_envs.envs.swarm_task import MODE_CLASSES, mode_class_of
 
 SMALL = {"n_walkers": 3, "arena_radius_cm": 8.0}
 #: action of Gamma = 1.5 (the paper's Fig 6) with the default gamma_max = 6; -1: Gamma = 0
