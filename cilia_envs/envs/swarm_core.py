@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
+from cilia_envs.envs.arena import disk_arena, velocity_bounds
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.mode_observation import ModeObserver
@@ -53,10 +54,9 @@ from cilia_envs.physics.active_solid import (
     ActiveSolidParams,
     vortex_rotation_rate,
 )
-from cilia_envs.physics.boundaries import DiskArena, WalkerContact, si_pinned_count
+from cilia_envs.physics.boundaries import WalkerContact
 from cilia_envs.physics.designs import get_design
 from cilia_envs.physics.vibration import VibrationMap, default_map
-from cilia_envs.rendering import BODY_MARGIN
 
 
 class SwarmCore(SwarmObservation):
@@ -110,10 +110,7 @@ class SwarmCore(SwarmObservation):
         self.vibration = cfg.vibration if cfg.vibration is not None else default_map(self.design)
         vib = self.vibration
         self.dt = cfg.physics_dt / vib.time_unit_s
-        sigma = DiskArena().sigma
-        #: ring radius: the body's edge, BODY_MARGIN beyond its units, meets the wall
-        ring = cfg.arena_radius_cm / vib.length_unit_cm + sigma - BODY_MARGIN
-        self.boundary = DiskArena(ring, n_pinned=si_pinned_count(ring))
+        self.boundary = disk_arena(cfg.arena_radius_cm, vib.length_unit_cm, self.design)
         params = ActiveSolidParams(
             inertia=vib.inertia, tau_n=vib.tau_n, noise=0.0, dt=self.dt, scheme=cfg.scheme
         )
@@ -141,8 +138,9 @@ class SwarmCore(SwarmObservation):
         )
         torque = cfg.torque_max if cfg.nudges else 0.0
         #: observed velocities are clipped at twice the largest the controls can sustain
-        self.speed_bound = 2.0 * (self._max_drive + nudge)
-        self.rate_bound = 2.0 * (self._max_drive * self.design.max_rotation_rate + torque)
+        self.speed_bound, self.rate_bound = velocity_bounds(
+            self._max_drive, nudge, torque, self.design
+        )
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
         #: the task's description (:mod:`~cilia_envs.envs.swarm_task`)

@@ -10,13 +10,13 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.arguments import scene_argument
+from cilia_envs.envs.arena import disk_arena
 from cilia_envs.envs.tasks import Motion
 from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_core import WalkerCore
 from cilia_envs.physics.boundaries import DiskArena
 from cilia_envs.physics.vibration import VibrationMap
-from cilia_envs.rendering import BODY_MARGIN, draw_arena, walker_label
+from cilia_envs.rendering import draw_arena, walker_label
 from cilia_envs.validation import check_positive
 
 
@@ -36,11 +36,12 @@ class Walker2DConfig(WalkerConfig):
 
 
 class Walker2DCore(WalkerCore):
-    """The arena scene: the SI's ring of 200 pinned WCA particles.
+    """The arena scene: the SI's ring of pinned WCA particles, swarm_v0's arena.
 
     A unit stops about ``sigma`` (0.9 l0) from the pinned particles while the body reaches
     half a spacing beyond its units, so the ring sits at ``R_cm / l0 + sigma - BODY_MARGIN``
-    for the body to meet the wall at ``R_cm``.
+    for the body to meet the wall at ``R_cm`` (:func:`~cilia_envs.envs.arena.disk_arena`:
+    200 particles up to a ring of 30 l0, the SI's spacing beyond).
     """
 
     dim: ClassVar[int] = 2
@@ -58,13 +59,8 @@ class Walker2DCore(WalkerCore):
         return preset
 
     def make_boundary(self) -> DiskArena:
-        """The pinned ring of radius ``R_cm / l0 + sigma - BODY_MARGIN`` (the class docstring)."""
-        sigma = DiskArena().sigma
-        radius = self.config.arena_radius_cm / self.maps[0].length_unit_cm + sigma - BODY_MARGIN
-        with scene_argument("arena_radius_cm", self.config.arena_radius_cm, self.design):
-            arena = DiskArena(radius)
-            arena.check_fits(self.design.radius)
-        return arena
+        """The pinned ring of :func:`~cilia_envs.envs.arena.disk_arena` (the class docstring)."""
+        return disk_arena(self.config.arena_radius_cm, self.maps[0].length_unit_cm, self.design)
 
     @property
     def position_limit(self) -> float:
@@ -243,7 +239,9 @@ class CiliaWalker2DEnv(CoreEnv):
         I (M w' + w)      = a(Gamma) sum_i r_i^perp . n_i + sum_i r_i^perp . F_i^wall + T_ext
         theta_i'          = (1/tau_n) n_i^perp . (V + w r_i^perp) + sqrt(2 D_e(Gamma) / tau_n) xi_i
 
-    with the arena's 200 pinned WCA particles, stochastic Heun at ``dt = physics_dt / t0``
+    with the arena's pinned WCA particles (200, the SI's, up to a ring of 30 ``l0``, i.e.
+    ``arena_radius_cm`` about 16 cm for the 5x5 walkers; beyond, as many as keep the SI's
+    spacing, swarm_v0's rule), stochastic Heun at ``dt = physics_dt / t0``
     (0.02 by default, 0.0154 with nudges: the impact limit). Its switching rates are within
     their errors of the converged ones; the SI's Euler–Maruyama at 0.01
     (``scheme="euler", physics_dt=0.005``) counts too many switches (``docs/accuracy.md``).
@@ -263,6 +261,9 @@ class CiliaWalker2DEnv(CoreEnv):
     - The nudge force and torque stand for the paper's hand "nudges" and "imposed twist".
 
     ## Version History
+    - v0 (0.3, later): an arena larger than a ring of 30 ``l0`` keeps the SI's spacing of
+      pinned particles (swarm_v0's arena; it had 200 at any size, with gaps a unit could slip
+      through); the default arena is unchanged.
     - v0 (0.3): the mode tasks credit only driven intervals (a parked walker earned reward);
       the observation appends the mode block (``observe_mode=False``: 0.2's);
       ``gamma_levels``, ``decision_steps``, ``decision_reward``, ``info["driven"]``.

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs import walker_interval
+from cilia_envs.envs.arena import velocity_bounds
 from cilia_envs.envs.arguments import group_maps, resolve_maps
 from cilia_envs.envs.decisions import (
     hold_decision,
@@ -119,8 +120,9 @@ class WalkerCore(EnvCore):
         self._max_drive, self._max_force = max_drive, max_force
         torque = config.torque_max if config.nudges else 0.0
         #: Observed velocities are clipped at twice the largest the controls can sustain.
-        self.speed_bound = 2.0 * (max_drive + max_force)
-        self.rate_bound = 2.0 * (max_drive * self.design.max_rotation_rate + torque)
+        self.speed_bound, self.rate_bound = velocity_bounds(
+            max_drive, max_force, torque, self.design
+        )
         self.boundary = self.make_boundary()
 
         def speed_at(gamma: float) -> list[float]:
