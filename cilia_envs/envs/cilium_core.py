@@ -32,6 +32,7 @@ from cilia_envs.envs.cilium_interval import (
 from cilia_envs.envs.controls import gamma_cost
 from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
+from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.task_rules import PYTHON_TASK
 from cilia_envs.envs.tasks import ShuttleTask, make_task
 from cilia_envs.physics import compile_ahead
@@ -60,7 +61,7 @@ CHAIN_KERNEL = compile_ahead.KernelSpec(chain_kernel.__module__, "advance")
 DWELL_S = 2.0
 
 
-class CiliumCore(EnvCore):
+class CiliumCore(Rebinding, EnvCore):
     """B cilia advanced together by one compiled kernel call per control interval.
 
     Positions are the top body's ``x`` in metres (the track's centre at 0); the tasks read
@@ -249,19 +250,18 @@ class CiliumCore(EnvCore):
         self._finish = functools.partial(finish, *self._finish_args)
         self._observe = functools.partial(observe, *self._observe_args)
 
-    _BOUND = ("_prepare_args", "_chain_args", "_finish_args", "_observe_args")
-    _CALLS = ("_prepare", "_run_chain", "_finish", "_observe")
-
-    def __getstate__(self) -> dict[str, Any]:
-        """Pickle without the bound calls and bundles (:meth:`_bind` rebuilds them)."""
-        state = self.__dict__.copy()
-        for name in (*self._BOUND, *self._CALLS, "_helper"):
-            state.pop(name, None)
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._bind()
+    #: What :meth:`_bind` makes: the argument bundles, the calls over them, the helper.
+    UNBOUND: ClassVar[tuple[str, ...]] = (
+        "_prepare_args",
+        "_chain_args",
+        "_finish_args",
+        "_observe_args",
+        "_prepare",
+        "_run_chain",
+        "_finish",
+        "_observe",
+        "_helper",
+    )
 
     @property
     def position_limit(self) -> float:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +32,7 @@ from cilia_envs.envs.arena import disk_arena, velocity_bounds
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.mode_observation import ModeObserver
+from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_interval import (
@@ -59,7 +60,7 @@ from cilia_envs.physics.designs import get_design
 from cilia_envs.physics.vibration import VibrationMap, default_map
 
 
-class SwarmCore(SwarmObservation):
+class SwarmCore(Rebinding, SwarmObservation):
     """B arenas of W walkers advanced together; arrays in, arrays out.
 
     Attributes (``(B, W, ...)`` arrays unless noted, updated by :meth:`step`):
@@ -101,6 +102,8 @@ class SwarmCore(SwarmObservation):
         "_drive",
         "_met_intervals",
     )
+    #: What :meth:`_bind` makes: the bound engine kernel and the interval's calls.
+    UNBOUND: ClassVar[tuple[str, ...]] = ("_kernel", "_fused", "_prepare", "_finish")
 
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
         self.config = cfg = config
@@ -296,17 +299,6 @@ class SwarmCore(SwarmObservation):
                 *args,
             )
 
-    def __getstate__(self) -> dict[str, Any]:
-        """Pickle without the bound calls and the outputs' tuple (rebuilt by :meth:`_bind`)."""
-        state = self.__dict__.copy()
-        for name in ("_kernel", "_fused", "_prepare", "_finish"):
-            del state[name]
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._bind()
-
     @property
     def drive(self) -> NDArray[np.float64]:
         """``(B, W)`` drive amplitude ``a`` of the last interval (a view of the engine's)."""
@@ -323,12 +315,8 @@ class SwarmCore(SwarmObservation):
         W = self.n_walkers
         indices = np.asarray(indices, dtype=np.intp)
         for b, rng in zip(indices, rngs, strict=True):
-            fresh = self._template.initial_state(int(rng.integers(2**63 - 1)), self.config.init)
-            rows = slice(b * W, (b + 1) * W)
-            self.state.y[rows] = fresh.y
-            self.state.rng[rows] = fresh.rng
-            self.state.status[rows] = 0
-            self.state.time[rows] = 0.0
+            seed = int(rng.integers(2**63 - 1))
+            self._template.restart(self.state, slice(b * W, (b + 1) * W), seed, self.config.init)
             drawn, _ = self.task.schedule.first(rng)
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)

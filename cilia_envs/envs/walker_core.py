@@ -29,6 +29,7 @@ from cilia_envs.envs.decisions import (
 )
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import ModeObserver
+from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import (
     check_contact_stability,
     checked_map_controls,
@@ -54,7 +55,7 @@ from cilia_envs.physics.designs import get_design
 from cilia_envs.physics.vibration import VibrationMap, default_map
 
 
-class WalkerCore(EnvCore):
+class WalkerCore(Rebinding, EnvCore):
     """B walkers of one scene advanced together; arrays in, arrays out.
 
     Subclasses set ``dim`` and implement :meth:`make_boundary`, :meth:`pose_bounds`,
@@ -155,7 +156,7 @@ class WalkerCore(EnvCore):
         )
         self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n
         self.outputs = outputs(n, self.dim)
-        self._view_outputs()
+        self._view_outputs()  # the scene's set-up reads them; _bind makes them again
         self.modes = np.full(n, Mode.STATIC, dtype=np.int8)
         self.rotation_rates = np.array([self._vortex_rate(m.tau_n) for m in self.maps])
         length = config.trail_length if render else 0
@@ -199,21 +200,14 @@ class WalkerCore(EnvCore):
 
     def _bind(self) -> None:
         """The interval's calls bound to this core's arrays (:mod:`.walker_binding`), the views."""
+        self._view_outputs()
         self._bound = BoundInterval(self)
         self._helper = self._bound.start_helper(self._early_helper)
         self._early_helper = None
 
-    def __getstate__(self) -> dict[str, Any]:
-        """Pickle without the bound kernel and the views (they would unpickle as copies)."""
-        state = self.__dict__.copy()
-        for name in ("_bound", "_helper", *self.outputs.dtype.names):
-            del state[name]
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__dict__.update(state)
-        self._view_outputs()
-        self._bind()
+    def unbound_names(self) -> tuple[str, ...]:
+        """The bound interval, its helper and the views of :attr:`outputs`."""
+        return ("_bound", "_helper", *self.outputs.dtype.names)
 
     def _view_outputs(self) -> None:
         """``core.position``, ``core.gamma``...: one view per field of :attr:`outputs`."""
@@ -280,11 +274,8 @@ class WalkerCore(EnvCore):
         """Start new episodes for the sub-envs ``indices``, drawing from ``rngs`` (one each)."""
         for b, rng in zip(indices, rngs, strict=True):
             self.rngs[b] = rng
-            fresh = self._template.initial_state(int(rng.integers(2**63 - 1)), self.config.init)
-            self.state.y[b] = fresh.y[0]
-            self.state.rng[b] = fresh.rng[0]
-            self.state.status[b] = 0
-            self.state.time[b] = 0.0
+            seed = int(rng.integers(2**63 - 1))
+            self._template.restart(self.state, slice(b, b + 1), seed, self.config.init)
             self.task.reset(int(b), rng, self)
         self._clear(np.asarray(indices, dtype=np.intp))
         self._write_observation(np.asarray(indices, dtype=np.intp))

@@ -483,6 +483,19 @@ class ActiveSolid:
         self.check_stability(max_speed)
         return drive_arr, noise_arr, force_arr, torque_arr
 
+    def restart(self, state: SolidState, rows: slice, seed: int, init: str = "random") -> None:
+        """Write :meth:`initial_state` ``(seed, init)`` of this solid into ``rows`` of ``state``.
+
+        The rows (as many as this solid has: one walker, or one arena's W walkers of a larger
+        batch) start at rest, healthy (status 0) at time 0, with the noise generators of
+        ``seed``: a sub-env's restart does not depend on the batch it sits in.
+        """
+        fresh = self.initial_state(seed, init)
+        state.y[rows] = fresh.y
+        state.rng[rows] = fresh.rng
+        state.status[rows] = 0
+        state.time[rows] = 0.0
+
     def check_stability(self, max_speed: float) -> None:
         """``ValueError`` unless ``dt`` is stable for every system at speeds up to ``max_speed``.
 

@@ -450,3 +450,28 @@ def test_a_pure_design_kernel_equals_the_mixed_kernel_bit_for_bit(scheme, dim, d
         runs.append((state.y.copy(), records.copy()))
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
+
+
+@pytest.mark.parametrize("walkers", [1, 3])
+def test_restart_writes_a_fresh_solid_into_its_rows_only(walkers):
+    """One arena's rows of a batch restart as the arena alone would start; the rest is kept."""
+    design = designs.get_design("square5")
+    params = ActiveSolidParams(noise=0.1)
+    arena = DiskArena(20.0)
+    batch = ActiveSolid(design, params, arena, n_systems=3, walkers=walkers)
+    one = ActiveSolid(design, params, arena, walkers=walkers)
+    state = batch.initial_state(7)
+    state.y[:] += 1.0
+    state.status[:] = 5
+    state.time[:] = 2.5
+    before = state.y.copy()
+    rows = slice(walkers, 2 * walkers)  # the middle arena
+    one.restart(state, rows, seed=11, init="aligned")
+    fresh = one.initial_state(11, "aligned")
+    np.testing.assert_array_equal(state.y[rows], fresh.y)
+    np.testing.assert_array_equal(state.rng[rows], fresh.rng)
+    assert state.status[rows].tolist() == [0] * walkers
+    assert state.time[rows].tolist() == [0.0] * walkers
+    others = np.r_[0:walkers, 2 * walkers : 3 * walkers]
+    np.testing.assert_array_equal(state.y[others], before[others])
+    assert set(state.status[others].tolist()) == {5}
