@@ -31,16 +31,59 @@ walker starts at rest) and every other entry is 0.
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from cilia_envs.analysis.modes import Mode
+
 #: Cap of the class clock (s): longer holds read 1.
 CLOCK_CAP_S = 30.0
 #: Time constants of the speed and rotation averages (s).
 AVERAGE_TAUS_S = (1.0, 5.0)
+
+
+class ModeTask(Protocol):
+    """What :func:`observer_for` reads of a task.
+
+    A walker :class:`~cilia_envs.envs.tasks.Task` or a swarm task of
+    :mod:`~cilia_envs.envs.swarm_task`.
+    """
+
+    mode_classes: tuple[str, ...]
+
+    def mode_class(self, modes: NDArray[Any]) -> NDArray[np.int64]:
+        """The index in :attr:`mode_classes` of each classified mode."""
+
+
+def observer_for(
+    task: ModeTask,
+    rows: int,
+    n_actions: int,
+    control_dt: float,
+    speed_bound: float,
+    rate_bound: float,
+) -> ModeObserver | None:
+    """The observer of ``task``'s mode classes over ``rows`` rows (None: it reads no mode).
+
+    Its class table is the task's :meth:`~ModeTask.mode_class` of every
+    :class:`~cilia_envs.analysis.modes.Mode`; the bounds are the pose entries' (the core's
+    :func:`~cilia_envs.envs.arena.velocity_bounds`).
+    """
+    if not task.mode_classes:
+        return None
+    table = task.mode_class(np.arange(len(Mode)))
+    return ModeObserver(
+        rows,
+        len(task.mode_classes),
+        n_actions,
+        control_dt,
+        speed_bound,
+        rate_bound,
+        class_table=table,
+    )
 
 
 class ModeObserver:

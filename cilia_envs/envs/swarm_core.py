@@ -31,7 +31,7 @@ from cilia_envs.envs import trails
 from cilia_envs.envs.arena import disk_arena, velocity_bounds
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
-from cilia_envs.envs.mode_observation import ModeObserver
+from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.envs.swarm_config import SwarmConfig
@@ -47,7 +47,7 @@ from cilia_envs.envs.swarm_interval import (
     swarm_interval,
 )
 from cilia_envs.envs.swarm_observation import SwarmObservation
-from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES, mode_class_of
+from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES
 from cilia_envs.envs.walker_interval import make_constants
 from cilia_envs.physics.active_solid import (
     PARALLEL_MIN_SYSTEMS,
@@ -152,16 +152,10 @@ class SwarmCore(Rebinding, SwarmObservation):
         self.n_levels = len(cfg.gamma_levels or ())
         self._levels = np.array(cfg.gamma_levels or (), dtype=np.float64)
         self.mode_observer = (
-            ModeObserver(
-                B * W,
-                len(self.task.mode_classes),
-                self.n_actions,
-                cfg.control_dt,
-                self.speed_bound,
-                self.rate_bound,
-                class_table=mode_class_of(np.arange(len(Mode))),
+            observer_for(
+                self.task, B * W, self.n_actions, cfg.control_dt, self.speed_bound, self.rate_bound
             )
-            if cfg.observe_mode and self.task.mode_classes
+            if cfg.observe_mode
             else None
         )
         #: entries of the mode block: the observer's, then the arena's credited fraction

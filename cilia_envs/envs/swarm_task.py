@@ -62,6 +62,10 @@ class SwarmNoTask:
     mode_classes: ClassVar[tuple[str, ...]] = ()
     schedule: ClassVar[CommandSchedule] = CommandSchedule(len(TARGET_MODES), hold_s=None)
 
+    def mode_class(self, modes: NDArray[np.integer]) -> NDArray[np.int64]:
+        """Index in :attr:`mode_classes` of each classified mode (no classes: 0)."""
+        return np.zeros(np.shape(modes), dtype=np.int64)
+
 
 @dataclass(frozen=True)
 class SwarmModeTask(SwarmNoTask):
@@ -76,6 +80,10 @@ class SwarmModeTask(SwarmNoTask):
     rewarded: ClassVar[bool] = True
     n_obs: ClassVar[int] = len(TARGET_MODES)
     mode_classes: ClassVar[tuple[str, ...]] = MODE_CLASSES
+
+    def mode_class(self, modes: NDArray[np.integer]) -> NDArray[np.int64]:
+        """:func:`mode_class_of`: 1 translation, 2 rotation (either sense), 0 any other."""
+        return mode_class_of(modes)
 
 
 #: swarm_v0's tasks by their ``task=`` names.

@@ -28,7 +28,7 @@ from cilia_envs.envs.decisions import (
     hold_decision,
 )
 from cilia_envs.envs.interface import EnvCore
-from cilia_envs.envs.mode_observation import ModeObserver
+from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import (
     check_contact_stability,
@@ -141,17 +141,12 @@ class WalkerCore(Rebinding, EnvCore):
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
         self.n_actions = 1 + self.n_nudges
         self.gamma_levels = np.array(config.gamma_levels or (), dtype=np.float64)
+        rate_bound = self.rate_bound if self.dim == 2 else self.speed_bound
         self.mode_observer = (
-            ModeObserver(
-                n,
-                len(self.task.mode_classes),
-                self.n_actions,
-                config.control_dt,
-                self.speed_bound,
-                self.rate_bound if self.dim == 2 else self.speed_bound,
-                class_table=self.task.mode_class(np.arange(len(Mode))),
+            observer_for(
+                self.task, n, self.n_actions, config.control_dt, self.speed_bound, rate_bound
             )
-            if config.observe_mode and self.task.mode_classes
+            if config.observe_mode
             else None
         )
         self.rngs: list[np.random.Generator] = [np.random.default_rng(0)] * n

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S, ModeObserver
+from cilia_envs.analysis.modes import Mode
+from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S, ModeObserver, observer_for
 
 
 def reference_update(obs: ModeObserver, mode_class, action, speed, rotation) -> None:
@@ -103,3 +104,19 @@ def test_the_compiled_record_and_write_equal_the_numpy_rules(dim):
         ModeObserver(1, 3, 1, 0.1, 1.0, 1.0).record(
             np.zeros(1, np.int8), np.zeros(1), 6.0, np.zeros((1, 1)), np.zeros((1, 3))
         )
+
+
+def test_observer_for_a_task_reads_its_classes_or_is_none():
+    from cilia_envs.envs.swarm_task import SwarmModeTask, SwarmNoTask
+    from cilia_envs.envs.tasks import MotionSwitchTask, NoTask
+
+    assert observer_for(NoTask(), 2, 1, 0.1, 4.0, 2.0) is None
+    assert observer_for(SwarmNoTask(), 2, 1, 0.1, 4.0, 2.0) is None
+    walker = observer_for(MotionSwitchTask(), 2, 1, 0.1, 4.0, 2.0)
+    swarm = observer_for(SwarmModeTask(), 6, 4, 0.1, 4.0, 2.0)
+    # the walker's motion task and the swarm's mode task class the modes alike
+    np.testing.assert_array_equal(walker.class_table, swarm.class_table)
+    assert walker.class_table[Mode.TRANSLATION] == 1
+    assert walker.class_table[Mode.ROTATION_CW] == walker.class_table[Mode.ROTATION_CCW] == 2
+    assert (walker.n_classes, swarm.n_classes) == (3, 3)
+    assert swarm.last_action.shape == (6, 4)
