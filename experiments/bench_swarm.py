@@ -152,8 +152,9 @@ def env_rates(repeats: int, calls: int, against: Path | None = None) -> list[dic
         runners: dict = {}
         workers = []
         if against is not None:
-            if env_id != "swarm_v0" and not (against / "cilia_envs" / "swarm_plate.py").exists():
-                continue  # the earlier commit has no such env
+            plate_modules = ("cilia_envs/swarm_plate.py", "cilia_envs/envs/plate.py")
+            if env_id != "swarm_v0" and not any((against / m).exists() for m in plate_modules):
+                continue  # the earlier commit has no such env (it had it under either name)
             worker = CheckoutRunner(against, env_id, {"n_walkers": n})
             workers.append(worker)
             runners[f"checkout {against.name} (its defaults)"] = worker

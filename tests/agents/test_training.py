@@ -51,10 +51,13 @@ def test_every_file_has_ppo_and_sac_entries_for_the_walkers():
     for algo in ("ppo", "sac"):
         walkers = {e for f, a, e in ENTRIES if f.stem == algo}
         assert {"CiliaWalker1D-v0", "CiliaWalker2D-v0"} <= walkers
-    # DQN needs a Discrete action: the 2D walker's six Gamma levels
-    assert {e for f, a, e in ENTRIES if f.stem == "dqn"} == {"CiliaWalker2D-v0"}
-    dqn, ppo = (read_file(HYPERPARAMS_DIR / f"{a}.yml")["CiliaWalker2D-v0"] for a in ("dqn", "ppo"))
-    assert dqn["env_kwargs"] == ppo["env_kwargs"]  # the same interface as the PPO recipe
+    # DQN needs a Discrete action (Gamma levels); each entry has its PPO recipe's interface
+    dqn_envs = {e for f, a, e in ENTRIES if f.stem == "dqn"}
+    assert "CiliaWalker2D-v0" in dqn_envs
+    for env_id in dqn_envs:
+        dqn, ppo = (read_file(HYPERPARAMS_DIR / f"{a}.yml")[env_id] for a in ("dqn", "ppo"))
+        assert dqn["env_kwargs"]["gamma_levels"], env_id
+        assert dqn["env_kwargs"] == ppo["env_kwargs"], env_id
 
 
 @pytest.mark.parametrize(("path", "algo", "env_id"), ENTRIES)
