@@ -366,14 +366,7 @@ class CiliumCore(Rebinding, EnvCore):
 
     def infos(self) -> dict[str, NDArray[Any]]:
         """Per-sub-env info arrays (the keys of the single env's ``info``)."""
-        return {
-            "gamma": self.gamma.copy(),
-            "mode": self.modes.astype(np.int64),
-            "time": self.time_s.copy(),
-            "wall_contact": self.wall_contact.copy(),
-            "diverged": self.diverged.copy(),
-            **self.task.info(),
-        }
+        return {**self.interval_infos(), **self.task.info()}
 
     def info(self, b: int) -> dict[str, Any]:
         """Info of sub-env ``b`` with plain Python scalars (the keys of :meth:`infos`)."""

@@ -122,6 +122,20 @@ class EnvCore:
         """Per-sub-env info arrays (the keys of the single env's ``info``)."""
         raise NotImplementedError
 
+    def interval_infos(self) -> dict[str, NDArray[Any]]:
+        """The info arrays of the last interval every walker and cilium core reports (copies).
+
+        ``gamma``, ``mode`` (int64 :class:`~cilia_envs.analysis.modes.Mode`), ``time`` (s),
+        ``wall_contact`` and ``diverged``; a core's :meth:`infos` adds its own and its task's.
+        """
+        return {
+            "gamma": self.gamma.copy(),
+            "mode": self.modes.astype(np.int64),
+            "time": self.time_s.copy(),
+            "wall_contact": self.wall_contact.copy(),
+            "diverged": self.diverged.copy(),
+        }
+
     def info(self, b: int) -> dict[str, Any]:
         """Info of sub-env ``b`` with plain Python scalars."""
         return {k: v[b].item() for k, v in self.infos().items()}

@@ -405,11 +405,7 @@ class WalkerCore(Rebinding, EnvCore):
     def infos(self) -> dict[str, NDArray[Any]]:
         """Per-sub-env info arrays (the keys of the single env's ``info``)."""
         return {
-            "gamma": self.gamma.copy(),
-            "mode": self.modes.astype(np.int64),
-            "time": self.time_s.copy(),
-            "wall_contact": self.wall_contact.copy(),
-            "diverged": self.diverged.copy(),
+            **self.interval_infos(),
             "driven": self.drive > 0.0,
             **self._decision_info(),
             **self.task.info(),
