@@ -1,0 +1,11 @@
+cilia_envs: 0.3.0
+python: 3.11.7
+numpy: 2.4.6
+numba: 0.68.1
+gymnasium: 1.2.2
+torch: 2.13.0+cpu
+stable-baselines3: 2.9.2
+rl-zoo3: 2.9.2
+tensorboard: 2.22.0
+machine: Linux-7.3.0-fc-v793-x86_64-with-glibc2.36
+git_commit: 2f6a0ed2dc442cb6ea3266664563e7515fea218b
