@@ -71,7 +71,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -691,6 +691,21 @@ def build_walker(params: ModelParams) -> WalkerModel:
     return WalkerModel(P, credited, valid, tuple(actions), names, tuple(keys), decision, start)
 
 
+class WalkerChain(Protocol):
+    """What :func:`build_mdp`, :func:`episode_value` and :func:`episode_optimum` read of a walker.
+
+    :class:`WalkerModel` (built from control.md's tables) and
+    :class:`agents.fitted_model.FittedWalker` (counted on the env) both are one.
+    """
+
+    transitions: NDArray[np.float64]  #: ``(A, W, W)`` per-step transition probabilities
+    credited: NDArray[np.float64]  #: ``(A, W, 2)`` credit per step for each command
+    valid: NDArray[np.bool_]  #: ``(A, W)`` the allowed actions
+    actions: tuple[str, ...]
+    states: tuple[str, ...]
+    start: NDArray[np.float64]  #: ``(W,)`` the walker's distribution after a reset
+
+
 @dataclass(frozen=True)
 class MDP:
     """A finite MDP: ``transitions[a, s, s']``, ``rewards[a, s]``, ``valid[a, s]``."""
@@ -713,7 +728,7 @@ class MDP:
             _fail("valid", "True for at least one action in every state", "a state without")
 
 
-def build_mdp(params: ModelParams, walker: WalkerModel | None = None) -> MDP:
+def build_mdp(params: ModelParams, walker: WalkerChain | None = None) -> MDP:
     """The long-run MDP, ``s = c W + w``, the command flipping with probability ``q``.
 
     ``P[a, (c, w), (c', w')] = C[c, c'] P_w[a, w, w']`` with ``C = [[1-q, q], [q, 1-q]]``,
@@ -869,7 +884,7 @@ def _age_hazard(params: ModelParams) -> NDArray[np.float64]:
     return np.where(a + 1 >= n_min, 1.0 / np.maximum(n_max - a, 1), 0.0)
 
 
-def episode_value(params: ModelParams, walker: WalkerModel, policy: NDArray[np.integer]) -> float:
+def episode_value(params: ModelParams, walker: WalkerChain, policy: NDArray[np.integer]) -> float:
     """Expected fraction of a task episode in the commanded motion under a fixed policy.
 
     The episode starts from :attr:`WalkerModel.start` with a uniform command of age 0 and lasts
@@ -879,7 +894,7 @@ def episode_value(params: ModelParams, walker: WalkerModel, policy: NDArray[np.i
     (command, age, walker state).
     """
     hazard = _age_hazard(params)
-    n_w = len(walker.keys)
+    n_w = walker.transitions.shape[1]
     policy = np.asarray(policy)
     w = np.arange(n_w)
     Pp = [walker.transitions[policy[c * n_w : (c + 1) * n_w], w] for c in (0, 1)]
@@ -898,7 +913,7 @@ def episode_value(params: ModelParams, walker: WalkerModel, policy: NDArray[np.i
     return total / steps
 
 
-def episode_optimum(params: ModelParams, walker: WalkerModel) -> float:
+def episode_optimum(params: ModelParams, walker: WalkerChain) -> float:
     """The best expected episode fraction, by backward induction over the episode.
 
     The episodes of :func:`episode_value`, but the policy may use the time and the command's
@@ -907,7 +922,7 @@ def episode_optimum(params: ModelParams, walker: WalkerModel) -> float:
     w') + h_a V_{t+1}(1 - c, 0, w'))]``.
     """
     hazard = _age_hazard(params)
-    n_age, n_w = len(hazard), len(walker.keys)
+    n_age, n_w = len(hazard), walker.transitions.shape[1]
     PT = walker.transitions.transpose(0, 2, 1)
     mask = np.where(walker.valid, 0.0, -np.inf)[:, None, None, :]
     reward = walker.credited.transpose(0, 2, 1)[:, :, None, :]
