@@ -348,14 +348,9 @@ class TablePolicy:
         cls, abstraction: Abstraction, table: NDArray[np.integer], **kwargs: Any
     ) -> Callable[[Any], TablePolicy]:
         """A policy factory (``venv -> policy``) for :func:`agents.protocol.run_episodes`."""
-        return lambda venv: cls(
-            abstraction,
-            table,
-            float(venv.unwrapped.gamma_max),
-            float(venv.unwrapped.control_dt),
-            venv.single_action_space.shape[0],
-            **kwargs,
-        )
+        from agents.protocol import gamma_controls
+
+        return lambda venv: cls(abstraction, table, *gamma_controls(venv), **kwargs)
 
     def reset(self, seeds: Sequence[int]) -> None:
         """New episodes: no decision yet; random levels seeded by ``seed`` and the first seed."""

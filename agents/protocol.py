@@ -183,6 +183,15 @@ class EvalProtocol:
         return out
 
 
+def gamma_controls(venv: Any) -> tuple[float, float, int]:
+    """``(gamma_max, control_dt, action size)`` of a walker env: what a Gamma policy is built on."""
+    return (
+        float(venv.unwrapped.gamma_max),
+        float(venv.unwrapped.control_dt),
+        venv.single_action_space.shape[0],
+    )
+
+
 def credited(info: Mapping[str, Any]) -> NDArray[np.int64]:
     """The modes the tasks credit (:func:`~cilia_envs.envs.task_rules.credited_modes`).
 

@@ -979,13 +979,9 @@ class ModelPolicy:
     @classmethod
     def factory(cls, params: ModelParams, policy: NDArray[np.integer]) -> Callable[[Any], Any]:
         """A policy factory (``venv -> policy``) for :func:`agents.protocol.evaluate`."""
-        return lambda venv: cls(
-            params,
-            policy,
-            float(venv.unwrapped.gamma_max),
-            float(venv.unwrapped.control_dt),
-            venv.single_action_space.shape[0],
-        )
+        from agents.protocol import gamma_controls  # the env layer, only to drive the env
+
+        return lambda venv: cls(params, policy, *gamma_controls(venv))
 
     def reset(self, seeds: Sequence[int]) -> None:
         """Empty queues, no lock, no vortex."""

@@ -20,6 +20,7 @@ from agents.protocol import (
     ShuttleMeter,
     beats,
     evaluate,
+    gamma_controls,
     run_episodes,
     summarize,
 )
@@ -346,3 +347,16 @@ def test_the_paired_difference_is_scipys_paired_t_interval():
     assert got["ci95"] == pytest.approx((high - low) / 2)
     with pytest.raises(ValueError, match="same episodes"):
         paired_difference(a, {**b, "protocol": {"seed": 2}})
+
+
+def test_gamma_controls_reads_the_walker_envs_settings():
+    import gymnasium as gym
+
+    venv = gym.make_vec(
+        "CiliaWalker2D-v0", num_envs=2, vectorization_mode="vector_entry_point", control_dt=0.2
+    )
+    nudged = gym.make_vec(
+        "CiliaWalker2D-v0", num_envs=2, vectorization_mode="vector_entry_point", nudges=True
+    )
+    assert gamma_controls(venv) == (venv.unwrapped.config.gamma_max, 0.2, 1)
+    assert gamma_controls(nudged)[2] == 4  # Gamma, the force (x, y) and the torque
