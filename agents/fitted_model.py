@@ -4,7 +4,8 @@
 ``docs/envs/control.md``'s constant-Gamma tables, and its optimum is not reachable on the env
 (its policies go where those tables are wrong). This module builds the model from
 ``CiliaWalker2D-v0``'s own transitions instead, counted under the policies the model proposes,
-and iterates until the model and the env agree (``docs/protocol_fitted.md``):
+and iterates, checking the model against the env at every round (``docs/protocol_model.md``, "A
+model counted on the env", has the results: the two did not come to agree):
 
 1. run a behaviour policy on the env: a table over the observable state below, one Gamma level
    held for each 1 s decision, a random level instead with probability ``epsilon``
@@ -267,7 +268,9 @@ def fit_walker(counts: Counts, min_visits: int = 20) -> FittedWalker:
     )
 
 
-def rule_table(abstraction: Abstraction, hold_translate: float = 3.0, hold_spin: float = 1.1):
+def rule_table(
+    abstraction: Abstraction, hold_translate: float = 3.0, hold_spin: float = 1.1
+) -> NDArray[np.int64]:
     """:class:`agents.baselines.ShakeWhileWrong` as a table: ``(2 Z,)`` level indices.
 
     The top level while the motion is the other one, the command's hold otherwise (the
@@ -410,8 +413,11 @@ def best_table(
     task's commands (150-300 s).
 
     Raises:
-        ValueError: no convergence to ``tol`` within ``max_iter`` iterations.
+        ValueError: ``discount`` outside (0, 1), or no convergence to ``tol`` within
+            ``max_iter`` iterations.
     """
+    if not 0 < discount < 1:
+        _fail("discount", "a number in (0, 1)", discount)
     P, r = mdp.transitions, mdp.rewards
     mask = np.where(mdp.valid, 0.0, -np.inf)
     v = np.zeros(P.shape[1])

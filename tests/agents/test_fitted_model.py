@@ -127,7 +127,7 @@ def test_rare_pairs_are_not_allowed_and_states_never_left_restart_the_episode():
 
 def test_best_table_is_the_analytic_optimum_of_a_two_state_chain():
     # state 0: wait (stay) or go (to 1 w.p. 0.2); state 1: a (reward 1, leaves w.p. 0.1) or
-    # b (reward 1.5, leaves w.p. 0.5): discounted, V1(a) = 1 / (1 - d(0.9) - ...) etc.
+    # b (reward 1.5, leaves w.p. 0.5)
     P = np.zeros((2, 2, 2))
     P[0, 0], P[1, 0] = [1.0, 0.0], [0.8, 0.2]
     P[0, 1], P[1, 1] = [0.1, 0.9], [0.5, 0.5]
@@ -137,6 +137,8 @@ def test_best_table_is_the_analytic_optimum_of_a_two_state_chain():
     assert table.tolist() == [1, 0]
     table = best_table(MDP(P, rewards, np.ones((2, 2), bool)), discount=0.1)
     assert table.tolist() == [1, 1]  # myopic: the larger immediate reward
+    with pytest.raises(ValueError, match="discount"):
+        best_table(MDP(P, rewards, np.ones((2, 2), bool)), discount=1.0)
 
 
 def test_the_age_aware_optimum_bounds_every_table_in_the_fitted_model():
