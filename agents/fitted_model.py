@@ -538,8 +538,17 @@ def iterate(
     ``epsilon``) for the next round. The seeds default away from the 1e6 / 5e6 / 9e6
     evaluation sets.
     """
+    for name, value in (
+        ("rounds", rounds),
+        ("episodes", episodes),
+        ("eval_episodes", eval_episodes),
+    ):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            _fail(name, "a positive integer", value)
     if window is not None and (not isinstance(window, int) or window < 1):
         _fail("window", "a positive integer or None", window)
+    if not 0 <= epsilon <= 1:
+        _fail("epsilon", "a probability in [0, 1]", epsilon)
     abstraction = abstraction or Abstraction()
     rule = rule_table(abstraction)
     per_round = [collect(rule, abstraction, episodes, seed, epsilon)[0]]

@@ -15,6 +15,7 @@ from agents.fitted_model import (
     best_table,
     collect,
     fit_walker,
+    iterate,
     load_table,
     main,
     rule_table,
@@ -247,3 +248,18 @@ def test_the_table_is_scored_against_the_rule_on_the_same_episodes():
     # episodes the paired difference is their difference of means
     assert score["paired"][0] == pytest.approx(score["table"][0] - score["rule"][0])
     assert all(0.0 <= score[k][0] <= 1.0 for k in ("table", "rule"))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"rounds": 0}, "rounds"),
+        ({"episodes": 0}, "episodes"),
+        ({"eval_episodes": 1.5}, "eval_episodes"),
+        ({"window": 0}, "window"),
+        ({"epsilon": -0.1}, "epsilon"),
+    ],
+)
+def test_iterate_refuses_bad_arguments_before_any_episode(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        iterate(**kwargs)
