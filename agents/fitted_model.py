@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -637,6 +638,8 @@ def load_table(path: Path) -> tuple[Abstraction, NDArray[np.int64]]:
     Raises:
         ValueError: the file is not such a record, or its table does not fit its abstraction.
     """
+    if not Path(path).is_file():
+        _fail("table", "a file written by save_table", str(path))
     record = json.loads(Path(path).read_text())
     try:
         fields = {
@@ -664,7 +667,10 @@ def table_rows(abstraction: Abstraction, table: Sequence[int]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
     """Run :func:`iterate` and :func:`on_policy_check`; print them, write JSON (``--out``)."""
+    from agents.script_errors import add_debug_option, check_output_file
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    add_debug_option(parser)
     parser.add_argument("--rounds", type=int, default=4)
     parser.add_argument("--episodes", type=int, default=200, help="counted episodes per round")
     parser.add_argument("--eval-episodes", type=int, default=100)
@@ -693,6 +699,9 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         help="score the table against the rule, paired, on 100 episodes from each seed",
     )
     args = parser.parse_args(argv)
+    for option, path in (("--out", args.out), ("--save-table", args.save_table)):
+        if path is not None:
+            check_output_file(path, option)  # before any episode runs
     if args.table is not None:
         abstraction, table = load_table(args.table)
         return {"scores": _print_scores(table, abstraction, args.score_seeds)}
@@ -750,4 +759,6 @@ def _print_scores(
 
 
 if __name__ == "__main__":
-    main()
+    from agents.script_errors import run_main
+
+    sys.exit(run_main(main, "agents/fitted_model.py"))

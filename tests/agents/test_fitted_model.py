@@ -263,3 +263,29 @@ def test_the_table_is_scored_against_the_rule_on_the_same_episodes():
 def test_iterate_refuses_bad_arguments_before_any_episode(kwargs, message):
     with pytest.raises(ValueError, match=message):
         iterate(**kwargs)
+
+
+def test_the_script_refuses_a_bad_output_or_table_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    root = Path(__file__).resolve().parents[2]
+    for args, message in (
+        (["--out", str(folder)], "--out"),
+        (["--table", str(tmp_path / "missing.json")], "save_table"),
+        (["--rounds", "0"], "rounds"),
+    ):
+        done = subprocess.run(
+            [sys.executable, "agents/fitted_model.py", *args],
+            cwd=root,
+            env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"},
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert done.returncode == 2
+        assert done.stderr.startswith("agents/fitted_model.py: error:")
+        assert message in done.stderr
+        assert len(done.stderr.strip().splitlines()) == 1
