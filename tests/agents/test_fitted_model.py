@@ -235,7 +235,7 @@ def test_a_saved_table_reads_back_and_a_bad_one_is_refused(tmp_path):
 
 
 def test_the_committed_table_is_a_table_of_the_default_abstraction():
-    path = Path(__file__).resolve().parents[2] / "agents/models/CiliaWalker2D-v0/fitted_table"
+    path = Path(__file__).resolve().parents[2] / "agents/models/fitted_tables/CiliaWalker2D-v0"
     abstraction, table = load_table(path / "table.json")
     assert abstraction == Abstraction()
     assert table.shape == (2 * abstraction.n_states,)
