@@ -58,19 +58,19 @@ import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from agents.protocol_model import (
     MDP,
-    MOTIONS,
     ModelParams,
     build_mdp,
     episode_optimum,
     episode_value,
 )
+from cilia_envs.validation import check_int, fail
 
 #: The env's Gamma levels (the PPO recipe's, ``agents/hyperparams/ppo.yml``).
 LEVELS = (0.0, 1.1, 2.0, 3.0, 4.5, 6.0)
@@ -80,10 +80,6 @@ MOTION_CLASSES = ("translate", "spin", "neither")
 POSITIONS = ("centre", "wall")
 #: The env and task the model is counted on.
 ENV_ID = "CiliaWalker2D-v0"
-
-
-def _fail(name: str, allowed: str, value: object) -> NoReturn:
-    raise ValueError(f"{name} must be {allowed}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -105,14 +101,14 @@ class Abstraction:
     def __post_init__(self) -> None:
         levels = np.asarray(self.levels, dtype=float)
         if levels.ndim != 1 or levels.size < 2 or np.any(levels < 0):
-            _fail("levels", "at least two Gammas >= 0", self.levels)
+            fail("levels", "at least two Gammas >= 0", self.levels)
         edges = np.asarray(self.age_edges_s, dtype=float)
         if edges.ndim != 1 or np.any(edges <= 0) or np.any(np.diff(edges) <= 0):
-            _fail("age_edges_s", "increasing positive seconds", self.age_edges_s)
+            fail("age_edges_s", "increasing positive seconds", self.age_edges_s)
         if not 0 < self.centre_radius < 1:
-            _fail("centre_radius", "a number in (0, 1)", self.centre_radius)
+            fail("centre_radius", "a number in (0, 1)", self.centre_radius)
         if not self.decision_s > 0:
-            _fail("decision_s", "positive seconds", self.decision_s)
+            fail("decision_s", "positive seconds", self.decision_s)
 
     @property
     def n_ages(self) -> int:
@@ -204,7 +200,7 @@ class Counts:
     def merged(self, other: Counts) -> Counts:
         """The sum of two counts of the same abstraction."""
         if other.abstraction != self.abstraction:
-            _fail("other", "counts of the same abstraction", other.abstraction)
+            fail("other", "counts of the same abstraction", other.abstraction)
         out = Counts(self.abstraction)
         out.transitions = self.transitions + other.transitions
         out.credit = self.credit + other.credit
@@ -241,10 +237,9 @@ def fit_walker(counts: Counts, min_visits: int = 20) -> FittedWalker:
     Raises:
         ValueError: ``min_visits`` not a positive integer, or no episode start counted.
     """
-    if not isinstance(min_visits, int) or min_visits < 1:
-        _fail("min_visits", "a positive integer", min_visits)
+    check_int("min_visits", min_visits, at_least=1)
     if counts.starts.sum() == 0:
-        _fail("counts", "counts with at least one episode start", "none")
+        fail("counts", "counts with at least one episode start", "none")
     n = counts.visits
     start = counts.starts / counts.starts.sum()
     valid = n >= min_visits
@@ -280,7 +275,7 @@ def rule_table(
     levels = list(abstraction.levels)
     for g in (hold_translate, hold_spin):
         if g not in levels:
-            _fail("hold", f"one of the levels {levels}", g)
+            fail("hold", f"one of the levels {levels}", g)
     top = int(np.argmax(levels))
     motion = np.repeat(np.arange(len(MOTION_CLASSES)), abstraction.n_states // len(MOTION_CLASSES))
     table = []
@@ -326,17 +321,17 @@ class TablePolicy:
         if table.shape != (2 * abstraction.n_states,) or not np.all(
             (table >= 0) & (table < abstraction.n_levels)
         ):
-            _fail("table", f"{2 * abstraction.n_states} level indices", table.shape)
+            fail("table", f"{2 * abstraction.n_states} level indices", table.shape)
         if not 0 <= epsilon <= 1:
-            _fail("epsilon", "a probability in [0, 1]", epsilon)
+            fail("epsilon", "a probability in [0, 1]", epsilon)
         if max(abstraction.levels) > gamma_max:
-            _fail("levels", f"Gammas <= the env's gamma_max {gamma_max:g}", abstraction.levels)
+            fail("levels", f"Gammas <= the env's gamma_max {gamma_max:g}", abstraction.levels)
         self.per_decision = round(abstraction.decision_s / control_dt)
         if (
             self.per_decision < 1
             or abs(self.per_decision * control_dt - abstraction.decision_s) > 1e-9
         ):
-            _fail("decision_s", f"a multiple of the env's control_dt {control_dt:g}", abstraction)
+            fail("decision_s", f"a multiple of the env's control_dt {control_dt:g}", abstraction)
         self.abstraction, self.table, self.counts = abstraction, table, counts
         self.gamma_max, self.n_actions, self.epsilon, self.seed = (
             gamma_max,
@@ -418,7 +413,7 @@ def best_table(
             ``max_iter`` iterations.
     """
     if not 0 < discount < 1:
-        _fail("discount", "a number in (0, 1)", discount)
+        fail("discount", "a number in (0, 1)", discount)
     P, r = mdp.transitions, mdp.rewards
     mask = np.where(mdp.valid, 0.0, -np.inf)
     v = np.zeros(P.shape[1])
@@ -544,12 +539,11 @@ def iterate(
         ("episodes", episodes),
         ("eval_episodes", eval_episodes),
     ):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            _fail(name, "a positive integer", value)
-    if window is not None and (not isinstance(window, int) or window < 1):
-        _fail("window", "a positive integer or None", window)
+        check_int(name, value, at_least=1)
+    if window is not None:
+        check_int("window", window, at_least=1)
     if not 0 <= epsilon <= 1:
-        _fail("epsilon", "a probability in [0, 1]", epsilon)
+        fail("epsilon", "a probability in [0, 1]", epsilon)
     abstraction = abstraction or Abstraction()
     rule = rule_table(abstraction)
     per_round = [collect(rule, abstraction, episodes, seed, epsilon)[0]]
@@ -639,7 +633,7 @@ def load_table(path: Path) -> tuple[Abstraction, NDArray[np.int64]]:
         ValueError: the file is not such a record, or its table does not fit its abstraction.
     """
     if not Path(path).is_file():
-        _fail("table", "a file written by save_table", str(path))
+        fail("table", "a file written by save_table", str(path))
     record = json.loads(Path(path).read_text())
     try:
         fields = {
@@ -648,21 +642,10 @@ def load_table(path: Path) -> tuple[Abstraction, NDArray[np.int64]]:
         abstraction = Abstraction(**fields)
         table = np.asarray(record["table"], dtype=np.int64)
     except (KeyError, TypeError, AttributeError) as error:
-        _fail(str(path), "a table written by save_table", repr(error))
+        fail(str(path), "a table written by save_table", repr(error))
     if table.shape != (2 * abstraction.n_states,):
-        _fail(str(path), f"a table of {2 * abstraction.n_states} levels", table.shape)
+        fail(str(path), f"a table of {2 * abstraction.n_states} levels", table.shape)
     return abstraction, table
-
-
-def table_rows(abstraction: Abstraction, table: Sequence[int]) -> list[str]:
-    """Markdown rows ``| command | motion | position | age | last | level |``, one per state."""
-    names = abstraction.names()
-    rows = []
-    for c, command in enumerate(MOTIONS):
-        for z, name in enumerate(names):
-            level = abstraction.levels[table[c * abstraction.n_states + z]]
-            rows.append(f"| {command} | {' | '.join(name.split(', '))} | {level:g} |")
-    return rows
 
 
 def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
