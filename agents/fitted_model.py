@@ -736,7 +736,9 @@ def _print_scores(
     scores = {}
     for seed in seeds:
         scores[seed] = score = score_against_rule(table, abstraction, seed)
-        line = ", ".join(f"{k} {m:+.3f} +- {c:.3f}" for k, (m, c) in score.items())
+        line = ", ".join(
+            f"{k} {m:{'+' if k == 'paired' else ''}.3f} +- {c:.3f}" for k, (m, c) in score.items()
+        )
         print(f"episodes from {seed}: {line}", flush=True)
     return scores
 
