@@ -31,6 +31,7 @@ from cilia_envs.envs import trails
 from cilia_envs.envs.arena import disk_arena, velocity_bounds
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
+from cilia_envs.envs.interval_controls import PrepareArgs, prepare_function
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
@@ -40,15 +41,19 @@ from cilia_envs.envs.swarm_interval import (
     FinishInputs,
     FusedInputs,
     Outputs,
-    PrepareArgs,
     finish_swarm,
     in_target_rows,
-    prepare_swarm,
     swarm_interval,
 )
 from cilia_envs.envs.swarm_observation import SwarmObservation
 from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES
-from cilia_envs.envs.walker_interval import make_constants
+from cilia_envs.envs.walker_interval import (
+    MAP_PARAMS,
+    N_PER_ENV,
+    ROTATION_RATE,
+    make_constants,
+    outputs,
+)
 from cilia_envs.physics.active_solid import (
     PARALLEL_MIN_SYSTEMS,
     ActiveSolid,
@@ -64,13 +69,17 @@ class SwarmCore(Rebinding, SwarmObservation):
     """B arenas of W walkers advanced together; arrays in, arrays out.
 
     Attributes (``(B, W, ...)`` arrays unless noted, updated by :meth:`step`):
+        outputs: ``(B W,)`` records of the last interval, one per walker (row ``b W + w``), the
+            walker envs' (:func:`~cilia_envs.envs.walker_interval.outputs_dtype`); the
+            arrays below named after a field are views of it.
         position: centre positions (``l0``); velocity: mean ``V_x, V_y, omega`` over the last
         interval (``V_ref``, rad per ``t0``); gamma, drive; modes (:class:`Mode` int8);
-        contact (wall or walker force during the interval); diverged ``(B,)``; steps ``(B,)``
-        control intervals; decisions ``(B,)`` calls of :meth:`step` (env steps) since the
-        reset; target ``(B,)`` commanded mode index into :data:`TARGET_MODES` ("mode" task);
-        target_fraction ``(B,)`` the last interval's fraction of walkers credited in the
-        commanded mode; reward ``(B, W)`` of the last interval.
+        contact (wall or walker force during the interval, the records' ``wall_contact``);
+        diverged ``(B,)``; steps ``(B,)`` control intervals; decisions ``(B,)`` calls of
+        :meth:`step` (env steps) since the reset; target ``(B,)`` commanded mode index into
+        :data:`TARGET_MODES` ("mode" task); target_fraction ``(B,)`` the last interval's
+        fraction of walkers credited in the commanded mode; reward ``(B, W)`` of the last
+        interval.
         mode_observer: the :class:`~cilia_envs.envs.mode_observation.ModeObserver` of the
         ``B W`` walkers (row ``b W + w``) with ``observe_mode`` and ``task="mode"``, else None.
 
@@ -79,31 +88,41 @@ class SwarmCore(Rebinding, SwarmObservation):
     """
 
     #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the engine state and the
-    #: mode observer (by their own ``STATE_FIELDS``), the last interval's outputs, the
-    #: decision count, the target, trail, the engine drive (:attr:`drive`, read after the
-    #: interval) and the last decision's met intervals. Not the constants and tables, nor the
-    #: buffers each interval writes before it reads them (noise, nudges, records, the pose at
-    #: its start, costs) or the observation :meth:`observe` recomputes.
+    #: mode observer (by their own ``STATE_FIELDS``), the last interval's output records (the
+    #: views ``position``, ``gamma``... read them), the modes, the decision count, the target,
+    #: trail and the last decision's met intervals. Not the constants and tables, nor the
+    #: buffers each interval writes before it reads them (the engine's controls, records, the
+    #: pose at its start) or the observation :meth:`observe` recomputes.
     STATE_FIELDS: ClassVar[tuple[str, ...]] = (
         "state",
         "mode_observer",
-        "position",
-        "velocity",
-        "gamma",
+        "outputs",
         "modes",
-        "contact",
-        "diverged",
-        "steps",
         "decisions",
         "target",
         "target_fraction",
         "trail",
-        "reward",
-        "_drive",
         "_met_intervals",
     )
-    #: What :meth:`_bind` makes: the bound engine kernel and the interval's calls.
-    UNBOUND: ClassVar[tuple[str, ...]] = ("_kernel", "_fused", "_prepare", "_finish")
+    #: The ``(B, W, ...)`` views of :attr:`outputs` (``(B,)`` for the arena's own), by field.
+    VIEWS: ClassVar[dict[str, str]] = {
+        "position": "position",
+        "velocity": "velocity",
+        "gamma": "gamma",
+        "drive": "drive",
+        "contact": "wall_contact",
+        "reward": "reward",
+    }
+    #: What :meth:`_bind` makes: the bound engine kernel, the interval's calls and the views.
+    UNBOUND: ClassVar[tuple[str, ...]] = (
+        "_kernel",
+        "_fused",
+        "_prepare",
+        "_finish",
+        *VIEWS,
+        "diverged",
+        "steps",
+    )
 
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
         self.config = cfg = config
@@ -163,18 +182,12 @@ class SwarmCore(Rebinding, SwarmObservation):
         self._mode_start = 8 + 4 * cfg.neighbors
         self._obs_bounds = self.obs_bounds()
         self.state = self.solid.initial_state(0, cfg.init)
-        self.position = np.zeros((B, W, 2))
-        self.velocity = np.zeros((B, W, 3))
-        self.gamma = np.zeros((B, W))
+        self.outputs = outputs(B * W, 2)
         self.modes = np.full((B, W), Mode.STATIC, dtype=np.int8)
-        self.contact = np.zeros((B, W), dtype=bool)
-        self.diverged = np.zeros(B, dtype=bool)
-        self.steps = np.zeros(B, dtype=np.int64)
         self.decisions = np.zeros(B, dtype=np.int64)
         self.target = np.zeros(B, dtype=np.int64)
         self.target_fraction = np.zeros(B)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
-        self.reward = np.zeros((B, W))
         self._met_intervals = np.zeros((B, W), dtype=np.int64)
         self._every_arena = np.ones(B, dtype=bool)
         self._set_up_compiled()
@@ -188,7 +201,11 @@ class SwarmCore(Rebinding, SwarmObservation):
         cfg, B, W = self.config, self.n_arenas, self.n_walkers
         rows = B * W
         self._use_table = type(self.vibration) is VibrationMap
-        self._map_params = self.vibration.kernel_params() if self._use_table else np.zeros(6)
+        #: the prepare's per-row table (:data:`~cilia_envs.envs.walker_interval.N_PER_ENV`)
+        self._per_env = np.zeros((rows, N_PER_ENV))
+        if self._use_table:
+            self._per_env[:, MAP_PARAMS] = self.vibration.kernel_params()
+        self._per_env[:, ROTATION_RATE] = self.omega_v
         self._consts = make_constants(
             CONSTANTS,
             gamma_max=cfg.gamma_max,
@@ -197,9 +214,11 @@ class SwarmCore(Rebinding, SwarmObservation):
             gamma_cost=cfg.gamma_cost,
             nudge_cost=cfg.nudge_cost,
             n_nudges=self.n_actions - 1,
+            n_walkers=W,
             shared_plate=cfg.shared_plate,
             use_table=self._use_table,
             span=cfg.n_substeps * self.dt,
+            control_dt=cfg.control_dt,
             rotation_rate=float(self.omega_v),
             score_floor=MODE_SCALE_FLOOR,
             enter=MODE_ENTER,
@@ -216,13 +235,26 @@ class SwarmCore(Rebinding, SwarmObservation):
         self._torque = np.zeros(rows)
         self._records = np.zeros((rows, 1, 7))
         self._before = np.zeros((rows, 3))
-        self._costs = np.zeros((B, W, 2))
         self._obs = np.zeros((B, W, self._obs_bounds[0].size), dtype=np.float32)
         self._obs_table = np.stack(self._obs_bounds)
         self._bind()
 
+    def _view_outputs(self) -> None:
+        """The ``(B, W, ...)`` views of :attr:`outputs` (:attr:`VIEWS`), ``(B,)`` for the arena's.
+
+        ``diverged`` and ``steps`` are every arena's first row (the finish writes the arena's
+        value on each of its rows).
+        """
+        B, W = self.n_arenas, self.n_walkers
+        for name, field in self.VIEWS.items():
+            values = self.outputs[field]
+            setattr(self, name, values.reshape(B, W, *values.shape[1:]))
+        self.diverged = self.outputs["diverged"].reshape(B, W)[:, 0]
+        self.steps = self.outputs["steps"].reshape(B, W)[:, 0]
+
     def _bind(self) -> None:
-        """The engine kernel bound to the core's arrays, and the fused interval if serial."""
+        """The views, the engine kernel bound to the core's arrays and the interval's calls."""
+        self._view_outputs()
         args = self.solid.bound_args(
             self.state,
             self.config.n_substeps,
@@ -234,31 +266,25 @@ class SwarmCore(Rebinding, SwarmObservation):
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
         outputs = Outputs(
-            position=self.position,
-            velocity=self.velocity,
             modes=self.modes,
-            contact=self.contact,
-            diverged=self.diverged,
-            steps=self.steps,
             target=self.target,
             trail=self.trail,
-            reward=self.reward,
             target_fraction=self.target_fraction,
+            out=self.outputs,
         )
         #: ``prepare(actions, active)`` and ``finish(active)``: the three-call path's ends
         self._prepare = functools.partial(
-            prepare_swarm,
+            prepare_function(2, swarm=True),
             *PrepareArgs(
-                consts=self._consts,
-                map_params=self._map_params,
                 y=self.state.y,
                 before=self._before,
-                gamma=self.gamma,
-                costs=self._costs,
-                drive=self._drive,
-                noise=self._noise,
-                force=self._force,
-                torque=self._torque,
+                per_env=self._per_env,
+                consts=self._consts,
+                out=self.outputs,
+                kernel_drive=self._drive,
+                kernel_noise=self._noise,
+                kernel_force=self._force,
+                kernel_torque=self._torque,
                 status=self.state.status,
             ),
         )
@@ -271,8 +297,6 @@ class SwarmCore(Rebinding, SwarmObservation):
                 records=self._records,
                 before=self._before,
                 consts=self._consts,
-                drive=self._drive,
-                costs=self._costs,
             ),
             *outputs,
         )
@@ -280,10 +304,8 @@ class SwarmCore(Rebinding, SwarmObservation):
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
             fused_inputs = FusedInputs(
                 consts=self._consts,
-                map_params=self._map_params,
+                per_env=self._per_env,
                 before=self._before,
-                gamma=self.gamma,
-                costs=self._costs,
                 time=self.state.time,
             )
             self._fused = functools.partial(
@@ -292,11 +314,6 @@ class SwarmCore(Rebinding, SwarmObservation):
                 *outputs,
                 *args,
             )
-
-    @property
-    def drive(self) -> NDArray[np.float64]:
-        """``(B, W)`` drive amplitude ``a`` of the last interval (a view of the engine's)."""
-        return self._drive.reshape(self.n_arenas, self.n_walkers)
 
     # -- episodes ------------------------------------------------------------------------------
     def reset_arenas(
@@ -314,14 +331,12 @@ class SwarmCore(Rebinding, SwarmObservation):
             drawn, _ = self.task.schedule.first(rng)
             self.target[b] = TARGET_MODES.index(target) if target is not None else drawn
         pose = self.state.y.reshape(self.n_arenas, W, -1)
+        self.outputs.reshape(self.n_arenas, W)[indices] = 0
         self.position[indices] = pose[indices, :, :2]
-        for name in ("velocity", "gamma", "drive", "steps", "decisions", "reward"):
-            getattr(self, name)[indices] = 0
+        self.decisions[indices] = 0
         self.target_fraction[indices] = 0.0
         self._met_intervals[indices] = 0
         self.modes[indices] = Mode.STATIC
-        self.contact[indices] = False
-        self.diverged[indices] = False
         trails.restart(self.trail, indices, self.position[indices])
         if self.mode_observer is not None:
             self.mode_observer.reset((indices[:, None] * W + np.arange(W)).reshape(-1))
@@ -392,11 +407,12 @@ class SwarmCore(Rebinding, SwarmObservation):
         self, actions: NDArray[np.float64], active: NDArray[np.bool_]
     ) -> NDArray[np.float64]:
         """One control interval of the ``active`` arenas (checked ``(B, W, A)`` actions)."""
+        by_row = actions.reshape(-1, self.n_actions)  # the prepare's (B W, A) rows
         if self._fused is not None:
-            self._raise_if_not_finite(self._fused(actions, active), actions)
+            self._raise_if_not_finite(self._fused(by_row, active), actions)
             self._observe_mode(actions, active)
             return self.reward
-        self._raise_if_not_finite(self._prepare(actions, active), actions)
+        self._raise_if_not_finite(self._prepare(by_row, active), actions)
         if not self._use_table:
             drive, noise = checked_map_controls(
                 self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
@@ -404,6 +420,7 @@ class SwarmCore(Rebinding, SwarmObservation):
             rows = np.repeat(active, self.n_walkers)  # a held arena keeps its drive
             self._drive[rows, 0] = drive.reshape(-1)[rows]
             self._noise[rows] = noise.reshape(-1)[rows]
+            self.outputs["drive"][rows] = self._drive[rows, 0]
         self._kernel()
         self._finish(active)
         self._observe_mode(actions, active)

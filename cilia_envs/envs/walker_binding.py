@@ -2,7 +2,7 @@
 
 :class:`BoundInterval` is what :class:`~cilia_envs.envs.walker_core.WalkerCore` calls per
 control interval. It holds the scene's compiled calls (:func:`.walker_interval.interval_functions`)
-with the core's arrays bound by name (:class:`~.walker_interval.PrepareArgs`,
+with the core's arrays bound by name (:class:`~.interval_controls.PrepareArgs`,
 :class:`~.walker_interval.FinishArgs`, :class:`~.walker_interval.ObserveArgs`), the engine
 kernel bound to the state and the control buffers, and the tables those calls read (the
 constants, the per-sub-env map parameters, the task's parameters). The core owns the state,
@@ -19,13 +19,13 @@ import numpy as np
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR
 from cilia_envs.envs import walker_interval
+from cilia_envs.envs.interval_controls import PrepareArgs
 from cilia_envs.envs.walker_interval import (
     MAP_PARAMS,
     N_PER_ENV,
     ROTATION_RATE,
     FinishArgs,
     ObserveArgs,
-    PrepareArgs,
     interval_functions,
     make_constants,
 )

@@ -2,11 +2,9 @@
 
 One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is three compiled calls:
 
-1. ``_prepare_interval``: check the actions (finite), clip them to [-1, 1], map
-   ``action[0]`` to ``Gamma = gamma_max (a + 1) / 2`` and Gamma to the engine's drive and noise
-   (:func:`~cilia_envs.physics.vibration.power_law`, the table of each sub-env's
-   :class:`~cilia_envs.physics.vibration.VibrationMap`), scale the nudges, compute the costs and
-   keep the pose before the interval;
+1. the controls, :func:`~cilia_envs.envs.interval_controls.prepare_function`'s copy (check
+   and clip the actions, Gamma, the map's drive and noise, nudges, costs, the pose before the
+   interval), the one prepare every walker scene and the swarm share;
 2. the engine's kernel, bound once to the state and control arrays
    (:meth:`~cilia_envs.physics.active_solid.ActiveSolid.bound_kernel`);
 3. ``_finish_interval``: pose, displacement and velocity over the interval, divergence, wall
@@ -16,8 +14,8 @@ One control interval of :class:`~cilia_envs.envs.walker_core.WalkerCore` is thre
    driven, :func:`~cilia_envs.envs.task_rules.credited_mode`) and the float32 observation
    (``_observe_rows``), clipped.
 
-The first and the last are templates (with ``_observe_rows``): :func:`interval_functions`
-compiles, per scene dimension and task, a copy of each with the dimension (:data:`DIM`) and the
+The last is a template (with ``_observe_rows``): :func:`interval_functions` compiles, per
+scene dimension and task, a copy of it with the dimension (:data:`DIM`) and the
 task's rules fixed (:func:`~cilia_envs.physics.specialise.named_copy`), so a scene compiles only
 the code it runs. The three stay separate calls for every batch size: fusing them saves less
 per step than its compilation costs a cold start (``docs/benchmarks.md``).
@@ -40,8 +38,8 @@ from numba import njit
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import motion_scores, next_mode_1d, next_mode_2d
-from cilia_envs.envs import controls
 from cilia_envs.envs.entries import clip_entry, nan_to_num_value
+from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.task_rules import (
     PYTHON_TASK,
     credited_mode,
@@ -52,7 +50,6 @@ from cilia_envs.envs.task_rules import (
 )
 from cilia_envs.physics.specialise import named_copy
 from cilia_envs.physics.status import HELD
-from cilia_envs.physics.vibration import power_law
 
 #: The core's constants for the compiled calls, by name: ``consts`` is a NumPy structured array
 #: of one row of this dtype (numba reads ``consts[0].enter`` as fast as a float array's entry,
@@ -142,82 +139,6 @@ def outputs(n_envs: int, dim: int) -> np.ndarray:
 DIM = 0
 # The imported task_interval, task_observation and task_info_value are the templates'
 # placeholders: every compiled copy replaces them with its task's rules (interval_functions).
-
-# the controls' mapping and costs (envs/controls.py), compiled for the per-interval step
-_gamma_of_action = njit(cache=True, inline="always")(controls.gamma_of_action)
-_gamma_cost = njit(cache=True, inline="always")(controls.gamma_cost)
-_nudge_cost = njit(cache=True, inline="always")(controls.nudge_cost)
-
-
-def _prepare_interval(  # noqa: D417 (numba template: the arguments are described in groups)
-    y,
-    before,
-    per_env,
-    consts,
-    out,
-    kernel_drive,
-    kernel_noise,
-    kernel_force,
-    kernel_torque,
-    status,
-    actions,
-    active,
-):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
-    """Controls for one interval; returns -1, or the flat index of a non-finite action entry.
-
-    Every action is checked; only ``active`` rows get controls. An inactive row is held: its
-    healthy ``status`` is set to :data:`~cilia_envs.physics.status.HELD`, so the engine
-    kernel skips it, and the finish puts it back; nothing of that row changes in the interval.
-
-    Args:
-        y: ``(B, S)`` engine state.
-        before: ``(B, 1)`` (1D) or ``(B, 3)`` (2D): receives ``y``'s pose columns.
-        per_env: ``(B, N_PER_ENV)`` per-sub-env table (map parameters, vortex rate).
-        consts: the core's constants (:data:`CONSTANTS`, one row).
-        out: ``(B,)`` :func:`outputs_dtype` records; ``gamma``, ``drive`` (only when
-            ``consts[0].use_table``; else the core writes it) and the two costs are written.
-        kernel_drive, kernel_noise: the engine's ``(B, 1)`` drive and ``(B,)`` noise, written
-            when ``consts[0].use_table``.
-        kernel_force, kernel_torque: ``(B, dim)`` nudge force and ``(B,)`` torque.
-        status: ``(B,)`` the engine's status.
-        actions: ``(B, k)`` float64 actions as given (``k = 1 + n_nudges``).
-        active: ``(B,)`` bool, the rows that step.
-    """
-    n_sys, k = actions.shape
-    for b in range(n_sys):
-        for j in range(k):
-            if not math.isfinite(actions[b, j]):
-                return b * k + j
-    c = consts[0]
-    dim = DIM
-    n_nudges = c.n_nudges
-    gamma_max = c.gamma_max
-    for b in range(n_sys):
-        if not active[b]:
-            if status[b] == 0:
-                status[b] = HELD
-            continue
-        a0 = min(max(actions[b, 0], -1.0), 1.0)
-        g = _gamma_of_action(a0, gamma_max)
-        out[b].gamma = g
-        if c.use_table:
-            a, d = power_law(g, per_env[b, 0:6])
-            kernel_drive[b, 0] = a
-            kernel_noise[b] = a * d
-            out[b].drive = a
-        out[b].gamma_cost = _gamma_cost(g, gamma_max, c.gamma_cost)
-        squares = 0.0
-        for j in range(n_nudges):
-            aj = min(max(actions[b, 1 + j], -1.0), 1.0)
-            squares += aj * aj
-            if j < dim:
-                kernel_force[b, j] = c.force_max * aj
-            else:
-                kernel_torque[b] = c.torque_scale * aj
-        out[b].nudge_cost = _nudge_cost(squares, n_nudges, c.nudge_cost) if n_nudges else 0.0
-        for j in range(before.shape[1]):
-            before[b, j] = y[b, j]
-    return -1
 
 
 def _finish_interval(
@@ -358,28 +279,12 @@ def _observe_rows(
             obs[b, j] = clip_entry(value, bounds, j)
 
 
-class PrepareArgs(NamedTuple):
-    """The prepare's arrays, by name: its parameters in order, before ``(actions, active)``.
-
-    A core binds one to its own arrays (:class:`~cilia_envs.envs.walker_binding.BoundInterval`)
-    and calls ``prepare(*bundle, actions, active)``; ``tests/envs/test_walker_interval.py``
-    pins the fields to the template's parameters, so none is passed out of place.
-    """
-
-    y: NDArray[np.float64]
-    before: NDArray[np.float64]
-    per_env: NDArray[np.float64]
-    consts: np.ndarray
-    out: np.ndarray
-    kernel_drive: NDArray[np.float64]
-    kernel_noise: NDArray[np.float64]
-    kernel_force: NDArray[np.float64]
-    kernel_torque: NDArray[np.float64]
-    status: NDArray[np.int64]
-
-
 class FinishArgs(NamedTuple):
-    """The finish's arrays, by name, before ``active`` (see :class:`PrepareArgs`)."""
+    """The finish's arrays, by name, before ``active``.
+
+    As :class:`~cilia_envs.envs.interval_controls.PrepareArgs`: a core binds one to its own
+    arrays; ``tests/envs/test_walker_interval.py`` pins the fields to the template's parameters.
+    """
 
     y: NDArray[np.float64]
     status: NDArray[np.int64]
@@ -400,7 +305,7 @@ class FinishArgs(NamedTuple):
 
 
 class ObserveArgs(NamedTuple):
-    """The observation's arrays, by name, before ``rows`` (see :class:`PrepareArgs`)."""
+    """The observation's arrays, by name, before ``rows`` (see :class:`FinishArgs`)."""
 
     y: NDArray[np.float64]
     consts: np.ndarray
@@ -415,7 +320,7 @@ class IntervalFunctions(NamedTuple):
     """The compiled calls of one scene's interval (:func:`interval_functions`).
 
     Attributes:
-        prepare: the controls (``_prepare_interval``'s arguments and result).
+        prepare: the controls (:func:`~cilia_envs.envs.interval_controls.prepare_function`).
         finish: the outputs after the kernel (``_finish_interval``).
         observe: the observation of some rows (``_observe_rows``), also after a reset.
     """
@@ -448,7 +353,7 @@ def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
         "task_observation": rules.observation,
         "task_info_value": rules.info,
     }
-    prepare = njit(cache=True)(named_copy(_prepare_interval, f"prepare_interval_{dim}d", DIM=dim))
+    prepare = prepare_function(dim)
     observe = njit(cache=True)(named_copy(_observe_rows, f"observe_rows_{scene}", DIM=dim, **task))
     finish = njit(cache=True)(
         named_copy(

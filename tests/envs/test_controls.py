@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cilia_envs.envs import controls, walker_interval
+from cilia_envs.envs import controls, interval_controls
 from cilia_envs.envs.controls import gamma_cost, gamma_of_action, nudge_cost
 
 
@@ -32,8 +32,8 @@ def test_costs_are_the_documented_fractions():
     ],
 )
 def test_the_compiled_step_uses_the_same_functions_bit_for_bit(name, args):
-    """The walker cores' compiled copies give the same floats as the NumPy callers'."""
+    """The prepare's compiled copies give the same floats as the NumPy callers'."""
     python = getattr(controls, name)
-    fast = getattr(walker_interval, f"_{name}")
+    fast = getattr(interval_controls, f"_{name}")
     assert fast(*args) == python(*args)
     assert fast.py_func is python

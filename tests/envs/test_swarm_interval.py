@@ -81,10 +81,13 @@ class NumpyStep:
         core.contact[:] = rec.contact[:, -1].reshape(B, W) & ~diverged
         core.steps[:] += 1
         core.gamma[:] = gamma
-        core._drive[:, 0] = np.asarray(drive).reshape(rows)
+        core.drive[:] = np.asarray(drive).reshape(B, W)
         trails.record(core.trail, core.position, core.steps)
         speed, omega = motion_scores_rows(
-            core.velocity.reshape(-1, 3), core._drive[:, 0].copy(), core.omega_v, MODE_SCALE_FLOOR
+            core.velocity.reshape(-1, 3),
+            core.drive.reshape(-1).copy(),
+            core.omega_v,
+            MODE_SCALE_FLOOR,
         )
         core.modes[:] = update_modes(core.modes.ravel(), speed, omega).reshape(B, W)
         translating = core.modes == Mode.TRANSLATION
@@ -252,21 +255,13 @@ def test_the_fused_interval_takes_its_bundles_in_order():
     assert names == [*bundles, "actions", "active"]
 
 
-@pytest.mark.parametrize(
-    ("function", "bundles", "trailing"),
-    [
-        ("prepare_swarm", ("PrepareArgs",), ["actions", "active"]),
-        ("finish_swarm", ("FinishInputs", "Outputs"), ["active"]),
-    ],
-)
-def test_each_call_takes_its_named_bundles_then_its_own_arguments(function, bundles, trailing):
+def test_the_finish_takes_its_named_bundles_then_the_arenas_that_step():
     import inspect
 
-    from cilia_envs.envs import swarm_interval as module
+    from cilia_envs.envs.swarm_interval import FinishInputs, Outputs, finish_swarm
 
-    names = list(inspect.signature(getattr(module, function).py_func).parameters)
-    fields = [name for bundle in bundles for name in getattr(module, bundle)._fields]
-    assert names == [*fields, *trailing]
+    names = list(inspect.signature(finish_swarm.py_func).parameters)
+    assert names == [*FinishInputs._fields, *Outputs._fields, "active"]
 
 
 def test_the_observation_is_a_copy_of_the_cores_buffer():

@@ -386,7 +386,6 @@ def test_the_scheme_option_steps_the_engine_with_that_scheme(scheme):
 @pytest.mark.parametrize(
     ("template", "bundles", "trailing"),
     [
-        ("_prepare_interval", ("PrepareArgs",), ["actions", "active"]),
         ("_finish_interval", ("FinishArgs",), ["active"]),
         ("_observe_rows", ("ObserveArgs",), ["rows"]),
     ],
