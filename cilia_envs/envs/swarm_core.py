@@ -36,23 +36,17 @@ from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
 from cilia_envs.envs.swarm_config import SwarmConfig
-from cilia_envs.envs.swarm_interval import (
-    CONSTANTS,
-    FinishInputs,
-    FusedInputs,
-    Outputs,
-    finish_swarm,
-    in_target_rows,
-    swarm_interval,
-)
+from cilia_envs.envs.swarm_interval import CONSTANTS, FusedInputs, in_target_rows, swarm_interval
 from cilia_envs.envs.swarm_observation import SwarmObservation
-from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES
+from cilia_envs.envs.swarm_task import ARENA_STATE, SWARM_TASKS, TARGET_MODES
 from cilia_envs.envs.walker_interval import (
     MAP_PARAMS,
     N_PER_ENV,
     ROTATION_RATE,
+    FinishArgs,
     make_constants,
     outputs,
+    swarm_finish_function,
 )
 from cilia_envs.physics.active_solid import (
     PARALLEL_MIN_SYSTEMS,
@@ -78,8 +72,9 @@ class SwarmCore(Rebinding, SwarmObservation):
         diverged ``(B,)``; steps ``(B,)`` control intervals; decisions ``(B,)`` calls of
         :meth:`step` (env steps) since the reset; target ``(B,)`` commanded mode index into
         :data:`TARGET_MODES` ("mode" task); target_fraction ``(B,)`` the last interval's
-        fraction of walkers credited in the commanded mode; reward ``(B, W)`` of the last
-        interval.
+        fraction of walkers credited in the commanded mode (both views of
+        :attr:`task_state`, the ``(B,)`` :data:`~cilia_envs.envs.swarm_task.ARENA_STATE`
+        records); reward ``(B, W)`` of the last interval.
         mode_observer: the :class:`~cilia_envs.envs.mode_observation.ModeObserver` of the
         ``B W`` walkers (row ``b W + w``) with ``observe_mode`` and ``task="mode"``, else None.
 
@@ -89,7 +84,8 @@ class SwarmCore(Rebinding, SwarmObservation):
 
     #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the engine state and the
     #: mode observer (by their own ``STATE_FIELDS``), the last interval's output records (the
-    #: views ``position``, ``gamma``... read them), the modes, the decision count, the target,
+    #: views ``position``, ``gamma``... read them), the modes, the decision count, the task's
+    #: per-arena state (the views ``target``, ``target_fraction`` read it),
     #: trail and the last decision's met intervals. Not the constants and tables, nor the
     #: buffers each interval writes before it reads them (the engine's controls, records, the
     #: pose at its start) or the observation :meth:`observe` recomputes.
@@ -99,8 +95,7 @@ class SwarmCore(Rebinding, SwarmObservation):
         "outputs",
         "modes",
         "decisions",
-        "target",
-        "target_fraction",
+        "task_state",
         "trail",
         "_met_intervals",
     )
@@ -122,6 +117,8 @@ class SwarmCore(Rebinding, SwarmObservation):
         *VIEWS,
         "diverged",
         "steps",
+        "target",
+        "target_fraction",
     )
 
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
@@ -185,8 +182,8 @@ class SwarmCore(Rebinding, SwarmObservation):
         self.outputs = outputs(B * W, 2)
         self.modes = np.full((B, W), Mode.STATIC, dtype=np.int8)
         self.decisions = np.zeros(B, dtype=np.int64)
-        self.target = np.zeros(B, dtype=np.int64)
-        self.target_fraction = np.zeros(B)
+        #: per arena: the commanded mode and the credited fraction (``ARENA_STATE``)
+        self.task_state = np.zeros(B, dtype=ARENA_STATE)
         self.trail = np.full((B, W, cfg.trail_length, 2), np.nan)
         self._met_intervals = np.zeros((B, W), dtype=np.int64)
         self._every_arena = np.ones(B, dtype=bool)
@@ -219,12 +216,10 @@ class SwarmCore(Rebinding, SwarmObservation):
             use_table=self._use_table,
             span=cfg.n_substeps * self.dt,
             control_dt=cfg.control_dt,
-            rotation_rate=float(self.omega_v),
             score_floor=MODE_SCALE_FLOOR,
             enter=MODE_ENTER,
             leave=MODE_LEAVE,
             radius=self.boundary.radius,
-            rewarded=self.task.rewarded,
             n_mode_obs=self.n_mode_obs,
             n_task_obs=self.n_task_obs,
             neighbors=cfg.neighbors,
@@ -237,13 +232,17 @@ class SwarmCore(Rebinding, SwarmObservation):
         self._before = np.zeros((rows, 3))
         self._obs = np.zeros((B, W, self._obs_bounds[0].size), dtype=np.float32)
         self._obs_table = np.stack(self._obs_bounds)
+        self._task_params = self.task.kernel_params()
+        self._terminated = np.zeros(B, dtype=bool)
+        self._arenas = np.arange(B)
         self._bind()
 
     def _view_outputs(self) -> None:
         """The ``(B, W, ...)`` views of :attr:`outputs` (:attr:`VIEWS`), ``(B,)`` for the arena's.
 
         ``diverged`` and ``steps`` are every arena's first row (the finish writes the arena's
-        value on each of its rows).
+        value on each of its rows); ``target`` and ``target_fraction`` the fields of
+        :attr:`task_state`.
         """
         B, W = self.n_arenas, self.n_walkers
         for name, field in self.VIEWS.items():
@@ -251,6 +250,8 @@ class SwarmCore(Rebinding, SwarmObservation):
             setattr(self, name, values.reshape(B, W, *values.shape[1:]))
         self.diverged = self.outputs["diverged"].reshape(B, W)[:, 0]
         self.steps = self.outputs["steps"].reshape(B, W)[:, 0]
+        self.target = self.task_state["target"]
+        self.target_fraction = self.task_state["fraction"]
 
     def _bind(self) -> None:
         """The views, the engine kernel bound to the core's arrays and the interval's calls."""
@@ -265,11 +266,22 @@ class SwarmCore(Rebinding, SwarmObservation):
             records=self._records,
         )
         self._kernel = functools.partial(self.solid.kernel, *args)
-        outputs = Outputs(
-            modes=self.modes,
-            target=self.target,
-            trail=self.trail,
-            target_fraction=self.target_fraction,
+        finish_args = FinishArgs(
+            y=self.state.y,
+            status=self.state.status,
+            time=self.state.time,
+            records=self._records,
+            before=self._before,
+            modes=self.modes.reshape(-1),
+            per_env=self._per_env,
+            consts=self._consts,
+            obs=self._obs,
+            bounds=self._obs_table,
+            trail=self.trail.reshape(self.outputs.size, *self.trail.shape[2:]),  # (B W, L, 2)
+            task_params=self._task_params,
+            task_state=self.task_state,
+            terminated=self._terminated,
+            all_rows=self._arenas,
             out=self.outputs,
         )
         #: ``prepare(actions, active)`` and ``finish(active)``: the three-call path's ends
@@ -288,30 +300,15 @@ class SwarmCore(Rebinding, SwarmObservation):
                 status=self.state.status,
             ),
         )
-        self._finish = functools.partial(
-            finish_swarm,
-            *FinishInputs(
-                y=self.state.y,
-                status=self.state.status,
-                time=self.state.time,
-                records=self._records,
-                before=self._before,
-                consts=self._consts,
-            ),
-            *outputs,
-        )
+        self._finish = functools.partial(swarm_finish_function(), *finish_args)
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
             fused_inputs = FusedInputs(
-                consts=self._consts,
-                per_env=self._per_env,
-                before=self._before,
-                time=self.state.time,
+                **{name: getattr(finish_args, name) for name in FusedInputs._fields}
             )
             self._fused = functools.partial(
                 swarm_interval(self.solid.params.scheme, self.solid.unit_mix),
                 *fused_inputs,
-                *outputs,
                 *args,
             )
 

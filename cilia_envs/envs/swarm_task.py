@@ -1,8 +1,10 @@
 """swarm_v0's tasks: what each rewards and observes, and how its command is drawn.
 
 swarm_v0 pays each walker of an arena its own reward, computed inside the compiled interval
-(:mod:`~cilia_envs.envs.swarm_interval`), so a swarm task is the description its core reads
-(:class:`~cilia_envs.envs.swarm_core.SwarmCore`: ``core.task``) rather than a per-sub-env
+(the swarm's copy of the walker envs' finish, whose rule is
+:func:`~cilia_envs.envs.task_rules.arena_motion_interval`, pooled per arena), so a swarm task
+is the description its core reads (:class:`~cilia_envs.envs.swarm_core.SwarmCore`:
+``core.task``, its :meth:`~SwarmNoTask.kernel_params`) rather than a per-sub-env
 :class:`~cilia_envs.envs.tasks.Task` with a ``step``. Its pieces are the walker tasks': the
 one command scheduler (:class:`~cilia_envs.envs.commands.CommandSchedule`), the credited
 mode (:func:`~cilia_envs.envs.task_rules.credited_mode`, rotation in either sense meeting
@@ -25,10 +27,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.envs.commands import CommandSchedule
+from cilia_envs.envs.task_rules import SWARM_TASK, task_params
 from cilia_envs.envs.tasks import motion_of
 
 #: Commanded modes of the "mode" task, in the order of the observation's one-hot.
 TARGET_MODES = ("translation", "rotation")
+#: What the compiled finish keeps of a task per arena (``core.task_state``): the commanded mode
+#: (an index into :data:`TARGET_MODES`) and the last interval's fraction of the arena's walkers
+#: credited in it (:func:`~cilia_envs.envs.task_rules.arena_motion_interval`, pooled).
+ARENA_STATE = np.dtype([("target", np.int64), ("fraction", np.float64)])
 #: Classes of the observed mode (``observe_mode``): class 0 is any mode the task never
 #: commands (static, erratic), then :data:`TARGET_MODES` (rotation in either sense).
 MODE_CLASSES = ("other", *TARGET_MODES)
@@ -65,6 +72,15 @@ class SwarmNoTask:
     def mode_class(self, modes: NDArray[np.integer]) -> NDArray[np.int64]:
         """Index in :attr:`mode_classes` of each classified mode (no classes: 0)."""
         return np.zeros(np.shape(modes), dtype=np.int64)
+
+    def kernel_params(self) -> np.ndarray:
+        """The compiled finish's :data:`~cilia_envs.envs.task_rules.TASK_PARAMS` record.
+
+        ``code`` :data:`~cilia_envs.envs.task_rules.SWARM_TASK`; ``charged`` is
+        :attr:`rewarded` (a rewarded task pays the pooled fraction less the walker's costs,
+        the others nothing).
+        """
+        return task_params(code=SWARM_TASK, charged=self.rewarded)
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,9 @@ from cilia_envs.analysis.modes import Mode
 #: :attr:`~cilia_envs.envs.tasks.Task.code` of a task stepped in Python (a user's subclass).
 PYTHON_TASK = -1
 NO_TASK, SHUTTLE_TASK, MODES_TASK, MOTION_TASK = 0, 1, 2, 3
+#: The code of swarm_v0's tasks: their rule (:func:`arena_motion_interval`) is compiled into the
+#: swarm's finish only, so it is not in :data:`TASK_KERNELS` (no walker env runs it).
+SWARM_TASK = 4
 
 _TRANSLATION, _CW, _CCW = int(Mode.TRANSLATION), int(Mode.ROTATION_CW), int(Mode.ROTATION_CCW)
 _STATIC = int(Mode.STATIC)
@@ -65,6 +68,12 @@ def motion_of_mode(mode):  # pragma: no cover (compiled; tests/envs/test_tasks.p
     if mode in (_CW, _CCW):
         return 1
     return -1
+
+
+@njit(cache=True, inline="always")
+def in_commanded_motion(mode, target):  # pragma: no cover (compiled; tests/envs/test_tasks.py)
+    """Whether ``mode`` does the commanded motion ``target`` (:func:`motion_of_mode`'s index)."""
+    return motion_of_mode(mode) == target
 
 
 #: :func:`motion_of_mode` of each :class:`~cilia_envs.analysis.modes.Mode` value, a lookup
@@ -151,6 +160,18 @@ def motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: n
     hit = motion_of_mode(mode) == int(state[b, 0])
     state[b, 2] = 0.0 if hit else state[b, 2] + params[0].control_dt
     return (1.0 if hit else 0.0), time_s >= state[b, 1]
+
+
+@njit(cache=True, inline="always")
+def arena_motion_interval(params, state, b, x, dx, mode, time_s, active):  # pragma: no cover
+    """The swarm's rule per walker of arena ``b``: 1 in its arena's commanded motion, never due.
+
+    ``state[b].target`` is the arena's command, an index into swarm_v0's ``TARGET_MODES``
+    (0 translation, 1 rotation in either sense, :func:`motion_of_mode`); the swarm's finish
+    pools the values of an arena's walkers into its credited fraction
+    (:func:`~cilia_envs.envs.walker_interval.swarm_finish_function`).
+    """
+    return (1.0 if in_commanded_motion(mode, state[b].target) else 0.0), False
 
 
 @njit(cache=True, inline="always")

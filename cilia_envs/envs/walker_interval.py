@@ -42,6 +42,7 @@ from cilia_envs.envs.entries import clip_entry, nan_to_num_value
 from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.task_rules import (
     PYTHON_TASK,
+    arena_motion_interval,
     credited_mode,
     task_info_value,
     task_interval,
@@ -137,6 +138,10 @@ def outputs(n_envs: int, dim: int) -> np.ndarray:
 #: The scene dimension the templates below are compiled for: each compiled copy
 #: (:func:`interval_functions`) sets it, 1 or 2, and numba drops the other dimension's branches.
 DIM = 0
+#: The swarm's copy (:func:`swarm_finish_function`): arenas of ``consts[0].n_walkers`` walkers
+#: whose rewards are pooled; the walker envs' copies have one walker per sub-env, and numba
+#: drops the swarm's branches from them.
+SWARM = False
 # The imported task_interval, task_observation and task_info_value are the templates'
 # placeholders: every compiled copy replaces them with its task's rules (interval_functions).
 
@@ -162,83 +167,119 @@ def _finish_interval(
 ):  # pragma: no cover (compiled; the envs' tests check it against NumPy)
     """Outputs, mode, trail, task reward and observation after the engine's interval.
 
+    Rows as the prepare's: sub-env ``b`` is the arena of engine rows ``b W .. b W + W - 1``
+    (``W = 1`` but in the swarm's copy, :data:`SWARM`). Per row: the position (kept where
+    diverged), displacement and mean velocity over the interval (0 where diverged),
+    divergence, wall contact, step count and episode time, the mode (the statistics' Schmitt
+    trigger on the scores of :func:`~cilia_envs.analysis.modes.motion_scores`), the trail and
+    the task's rule (:func:`~cilia_envs.envs.task_rules.task_interval`) on the credited mode,
+    less the costs for a ``charged`` task. In the swarm's copy a diverged walker freezes its
+    arena (its status spreads to the arena's rows, as
+    :meth:`~cilia_envs.physics.active_solid.ActiveSolid.advance` does) and the rule's values
+    are pooled: every walker of the arena is paid their mean, the arena's credited fraction
+    (``task_state[b].fraction``), less its own costs (nothing for a task not ``charged``).
+
     Returns the number of sub-envs whose task asks for :meth:`~cilia_envs.envs.tasks.Task.on_due`
     (marked in ``due``); ``terminated`` (bool) is set where a system diverged (the compiled
-    tasks never end an episode). A row not ``active`` was held (see the prepare): its status
-    goes back from ``HELD`` to 0 and nothing else of it changes (reward 0, not due). ``obs``
-    gets the pose entries and, for a compiled task, the task's; entries past those (the cilia)
+    tasks never end an episode). A sub-env not ``active`` was held (see the prepare): its
+    status goes back from ``HELD`` to 0 and nothing else of it changes (reward 0, not due).
+    ``obs`` gets the pose entries and, for a compiled task, the task's (``_observe_rows``; the
+    swarm observes on demand, its copy writes nothing here); entries past those (the cilia)
     are the core's. ``all_rows`` is ``np.arange(B)``, the core's (made here, it would compile
     NumPy's ``arange`` on a cold start). ``out``: the :func:`outputs_dtype` records.
     """
-    n_sys = y.shape[0]
     c = consts[0]
     dim = DIM
     nv = 1 if dim == 1 else 3
+    n_walkers = c.n_walkers if SWARM else 1
     span = c.span
     charged = task_params[0].charged
     scores = np.empty(3 if dim == 2 else 1)  # scratch of the mode trigger, written before read
+    length = trail.shape[1]
     n_due = 0
-    for b in range(n_sys):
+    for b in range(active.shape[0]):
+        first = b * n_walkers
         if not active[b]:
-            if status[b] == HELD:
-                status[b] = 0
-            out[b].reward = 0.0
-            out[b].due = False
+            for r in range(first, first + n_walkers):
+                if status[r] == HELD:
+                    status[r] = 0
+                out[r].reward = 0.0
+                out[r].due = False
             terminated[b] = False
             continue
-        frozen = status[b] != 0
-        if not frozen:
-            time[b] += span
-        for j in range(nv):
-            change = 0.0 if frozen else y[b, j] - before[b, j]
-            if j < dim:
-                if not frozen:
-                    out[b].position[j] = y[b, j]
-                out[b].displacement[j] = change
-            out[b].velocity[j] = change / span
-        out[b].diverged = frozen
-        contact = records[b, 0, records.shape[2] - 1] > 0.5
-        out[b].wall_contact = contact and not frozen
-        out[b].steps += 1
-        out[b].time_s = out[b].steps * c.control_dt
-        a = out[b].drive
-        if dim == 2:
-            speed_score, omega_score = motion_scores(
-                out[b].velocity[0],
-                out[b].velocity[1],
-                out[b].velocity[2],
-                a,
-                per_env[b, ROTATION_RATE],
-                c.score_floor,
+        worst = status[first]
+        if SWARM:
+            worst = 0
+            for r in range(first, first + n_walkers):
+                worst = max(worst, status[r])
+        frozen = worst != 0
+        pooled = 0.0
+        for r in range(first, first + n_walkers):
+            o = out[r]
+            if SWARM:
+                status[r] = worst
+            if not frozen:
+                time[r] += span
+            for j in range(nv):
+                change = 0.0 if frozen else y[r, j] - before[r, j]
+                if j < dim:
+                    if not frozen:
+                        o.position[j] = y[r, j]
+                    o.displacement[j] = change
+                o.velocity[j] = change / span
+            o.diverged = frozen
+            contact = records[r, 0, records.shape[2] - 1] > 0.5
+            o.wall_contact = contact and not frozen
+            o.steps += 1
+            o.time_s = o.steps * c.control_dt
+            a = o.drive
+            if dim == 2:
+                speed_score, omega_score = motion_scores(
+                    o.velocity[0],
+                    o.velocity[1],
+                    o.velocity[2],
+                    a,
+                    per_env[r, ROTATION_RATE],
+                    c.score_floor,
+                )
+                modes[r] = next_mode_2d(
+                    modes[r], speed_score, omega_score, c.enter, c.leave, scores
+                )
+            else:
+                speed_score = o.velocity[0] / max(a, c.score_floor)
+                near_wall = abs(o.position[0]) >= c.near_wall
+                modes[r] = next_mode_1d(
+                    modes[r], speed_score, near_wall, a > 0.0, c.enter, c.leave, scores
+                )
+            if length > 0:
+                slot = o.steps % length
+                for j in range(dim):
+                    trail[r, slot, j] = o.position[j]
+            value, is_due = task_interval(
+                task_params,
+                task_state,
+                b,
+                o.position[0],
+                o.displacement[0],
+                credited_mode(modes[r], a),
+                o.time_s,
+                active[b],
             )
-            modes[b] = next_mode_2d(modes[b], speed_score, omega_score, c.enter, c.leave, scores)
-        else:
-            speed_score = out[b].velocity[0] / max(a, c.score_floor)
-            near_wall = abs(out[b].position[0]) >= c.near_wall
-            modes[b] = next_mode_1d(
-                modes[b], speed_score, near_wall, a > 0.0, c.enter, c.leave, scores
-            )
-        length = trail.shape[1]
-        if length > 0:
-            slot = out[b].steps % length
-            for j in range(dim):
-                trail[b, slot, j] = out[b].position[j]
-        r, is_due = task_interval(
-            task_params,
-            task_state,
-            b,
-            out[b].position[0],
-            out[b].displacement[0],
-            credited_mode(modes[b], a),
-            out[b].time_s,
-            active[b],
-        )
-        if charged:
-            r = r - out[b].gamma_cost - out[b].nudge_cost
-        out[b].reward = r
+            if SWARM:
+                pooled += value
+                continue
+            if charged:
+                value = value - o.gamma_cost - o.nudge_cost
+            o.reward = value
+            o.due = is_due
+            n_due += 1 if is_due else 0
         terminated[b] = frozen
-        out[b].due = is_due
-        n_due += 1 if is_due else 0
+        if SWARM:
+            shared = pooled / n_walkers
+            task_state[b].fraction = shared
+            for r in range(first, first + n_walkers):
+                o = out[r]
+                o.reward = shared - o.gamma_cost - o.nudge_cost if charged else 0.0
     _observe_rows(y, consts, obs, bounds, task_params, task_state, out, all_rows)
     return n_due
 
@@ -277,6 +318,13 @@ def _observe_rows(
             else:
                 value = out[b].velocity[j - 4]
             obs[b, j] = clip_entry(value, bounds, j)
+
+
+@njit(cache=True, inline="always")
+def _observe_nothing(
+    y, consts, obs, bounds, task_params, task_state, out, rows
+):  # pragma: no cover (compiled)
+    """``_observe_rows`` of the swarm's finish: the swarm observes on demand (``observe_swarm``)."""
 
 
 class FinishArgs(NamedTuple):
@@ -361,3 +409,25 @@ def interval_functions(dim: int, task_code: int) -> IntervalFunctions:
         )
     )
     return IntervalFunctions(prepare, finish, observe)
+
+
+@functools.cache
+def swarm_finish_function() -> Any:
+    """The swarm's finish: the copy of :func:`_finish_interval` for its 2D arenas of W walkers.
+
+    :data:`SWARM` is set, the task rule is the swarm's
+    (:func:`~cilia_envs.envs.task_rules.arena_motion_interval`, pooled per arena) and the
+    observation is left to the swarm (it observes on demand). ``consts`` is the swarm's record
+    (:data:`cilia_envs.envs.swarm_interval.CONSTANTS`), ``task_state`` its per-arena
+    ``(target, fraction)`` records (:data:`cilia_envs.envs.swarm_task.ARENA_STATE`).
+    """
+    return njit(cache=True)(
+        named_copy(
+            _finish_interval,
+            "finish_interval_2d_swarm",
+            DIM=2,
+            SWARM=True,
+            task_interval=arena_motion_interval,
+            _observe_rows=_observe_nothing,
+        )
+    )

@@ -245,23 +245,28 @@ def test_constants_are_named_and_complete():
 
 
 def test_the_fused_interval_takes_its_bundles_in_order():
-    """Its parameters: the named inputs, the outputs, the kernel record, then the call's own."""
+    """Its parameters: the finish's own arrays, the kernel record, then the call's own."""
     import inspect
 
-    from cilia_envs.envs.swarm_interval import FusedInputs, Outputs
+    from cilia_envs.envs.swarm_interval import FusedInputs
+    from cilia_envs.envs.walker_interval import FinishArgs
 
     names = list(inspect.signature(swarm_interval("symplectic", MIXED).py_func).parameters)
-    bundles = [*FusedInputs._fields, *Outputs._fields, *Advance2DArgs._fields]
-    assert names == [*bundles, "actions", "active"]
+    assert names == [*FusedInputs._fields, *Advance2DArgs._fields, "actions", "active"]
+    # the fused inputs are the finish's arrays (same names, same order) the kernel does not hold
+    assert [f for f in FinishArgs._fields if f in FusedInputs._fields] == list(FusedInputs._fields)
+    assert set(FinishArgs._fields) - set(FusedInputs._fields) <= set(Advance2DArgs._fields)
 
 
-def test_the_finish_takes_its_named_bundles_then_the_arenas_that_step():
-    import inspect
+def test_the_swarm_runs_the_walker_envs_prepare_and_finish_templates():
+    """One pipeline: the swarm's calls are copies of the walker envs' templates."""
+    from cilia_envs.envs import interval_controls, walker_interval
 
-    from cilia_envs.envs.swarm_interval import FinishInputs, Outputs, finish_swarm
-
-    names = list(inspect.signature(finish_swarm.py_func).parameters)
-    assert names == [*FinishInputs._fields, *Outputs._fields, "active"]
+    core, _ = _pair(2, **{"vibration": SlowMap.isotropic(spacing_cm=0.3)})  # the three calls
+    prepare, finish = core._prepare.func, core._finish.func
+    assert prepare.py_func.__code__ is interval_controls._prepare_controls.__code__
+    assert finish.py_func.__code__ is walker_interval._finish_interval.__code__
+    assert finish is walker_interval.swarm_finish_function()
 
 
 def test_the_observation_is_a_copy_of_the_cores_buffer():
@@ -295,3 +300,22 @@ def test_a_pickled_core_steps_its_own_arrays_like_the_original():
     np.testing.assert_array_equal(copy.state.y, core.state.y)
     np.testing.assert_array_equal(copy.position, core.position)
     assert not np.shares_memory(copy.position, core.position)
+
+
+def test_the_cores_arrays_are_views_of_its_records_also_after_a_pickle():
+    """``position``, ``gamma``... view ``outputs``; ``target``, ``target_fraction`` the state."""
+    import pickle
+
+    core, _ = _pair(2)
+    core.step(np.zeros((2, 3, 1)))
+    for c in (core, pickle.loads(pickle.dumps(core))):
+        for name in ("position", "velocity", "gamma", "drive", "contact", "reward"):
+            assert np.shares_memory(getattr(c, name), c.outputs), name
+        for name in ("diverged", "steps"):
+            np.testing.assert_array_equal(getattr(c, name), c.outputs[name][:: c.n_walkers])
+            assert np.shares_memory(getattr(c, name), c.outputs), name
+        assert np.shares_memory(c.target, c.task_state)
+        assert np.shares_memory(c.target_fraction, c.task_state)
+        np.testing.assert_array_equal(c.position, c.outputs["position"].reshape(2, 3, 2))
+        assert (c.steps == 1).all()
+        assert (c.outputs["steps"] == 1).all()  # every walker row of an arena counts

@@ -63,3 +63,15 @@ def test_the_passive_task_pays_nothing_and_observes_no_command():
     # the mode task adds its mode block and the one-hot command; the passive task neither
     assert obs[agent].size < mode_obs[agent].size
     np.testing.assert_array_equal(mode_obs[agent][-2:], np.eye(2)[mode_env.core.target[0]])
+
+
+def test_the_compiled_finish_reads_each_task_as_the_swarm_code_charged_when_rewarded():
+    from cilia_envs.envs.task_rules import SWARM_TASK, TASK_KERNELS
+
+    assert SWARM_TASK not in TASK_KERNELS  # no walker env compiles the swarm's rule
+    for task_type in SWARM_TASKS.values():
+        params = task_type().kernel_params()
+        assert params[0]["code"] == SWARM_TASK
+        assert bool(params[0]["charged"]) is task_type.rewarded
+    assert SwarmModeTask.rewarded
+    assert not SwarmNoTask.rewarded

@@ -73,3 +73,23 @@ def test_task_params_names_a_field_it_does_not_know():
     with pytest.raises(TypeError, match="task_params takes code and"):
         task_params(code=SHUTTLE_TASK, rech=0.9)
     assert task_params(code=SHUTTLE_TASK, dwell_s=2.0)[0]["dwell_s"] == 2.0
+
+
+def test_the_swarms_rule_pays_the_arenas_commanded_motion_and_is_never_due():
+    """``arena_motion_interval``: 1 where the mode does the arena's target motion, else 0."""
+    from numba import njit
+
+    from cilia_envs.envs.swarm_task import ARENA_STATE
+    from cilia_envs.envs.task_rules import MOTION_OF_MODE, arena_motion_interval
+
+    @njit
+    def rule(state, b, mode):
+        return arena_motion_interval(None, state, b, 0.0, 0.0, mode, 0.0, True)
+
+    state = np.zeros(2, dtype=ARENA_STATE)
+    state["target"] = [0, 1]  # translation, rotation
+    for mode in Mode:
+        for b in range(2):
+            value, due = rule(state, b, int(mode))
+            assert value == float(MOTION_OF_MODE[int(mode)] == state["target"][b]), (mode, b)
+            assert not due
