@@ -31,7 +31,8 @@ from cilia_envs.envs import trails
 from cilia_envs.envs.arena import disk_arena, velocity_bounds
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
-from cilia_envs.envs.interval_controls import PrepareArgs, prepare_function
+from cilia_envs.envs.interval_binding import BoundInterval
+from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
@@ -40,10 +41,7 @@ from cilia_envs.envs.swarm_interval import CONSTANTS, FusedInputs, in_target_row
 from cilia_envs.envs.swarm_observation import SwarmObservation
 from cilia_envs.envs.swarm_task import ARENA_STATE, SWARM_TASKS, TARGET_MODES
 from cilia_envs.envs.walker_interval import (
-    MAP_PARAMS,
-    N_PER_ENV,
-    ROTATION_RATE,
-    FinishArgs,
+    IntervalFunctions,
     make_constants,
     outputs,
     swarm_finish_function,
@@ -108,12 +106,12 @@ class SwarmCore(Rebinding, SwarmObservation):
         "contact": "wall_contact",
         "reward": "reward",
     }
+    #: The arena's dimension (the swarm's scenes are 2D).
+    dim: ClassVar[int] = 2
     #: What :meth:`_bind` makes: the bound engine kernel, the interval's calls and the views.
     UNBOUND: ClassVar[tuple[str, ...]] = (
-        "_kernel",
+        "_bound",
         "_fused",
-        "_prepare",
-        "_finish",
         *VIEWS,
         "diverged",
         "steps",
@@ -196,13 +194,7 @@ class SwarmCore(Rebinding, SwarmObservation):
         the arrays the bound kernel holds (:mod:`~cilia_envs.envs.state`).
         """
         cfg, B, W = self.config, self.n_arenas, self.n_walkers
-        rows = B * W
         self._use_table = type(self.vibration) is VibrationMap
-        #: the prepare's per-row table (:data:`~cilia_envs.envs.walker_interval.N_PER_ENV`)
-        self._per_env = np.zeros((rows, N_PER_ENV))
-        if self._use_table:
-            self._per_env[:, MAP_PARAMS] = self.vibration.kernel_params()
-        self._per_env[:, ROTATION_RATE] = self.omega_v
         self._consts = make_constants(
             CONSTANTS,
             gamma_max=cfg.gamma_max,
@@ -224,17 +216,8 @@ class SwarmCore(Rebinding, SwarmObservation):
             n_task_obs=self.n_task_obs,
             neighbors=cfg.neighbors,
         )
-        self._drive = np.zeros((rows, 1))
-        self._noise = np.zeros(rows)
-        self._force = np.zeros((rows, 2))
-        self._torque = np.zeros(rows)
-        self._records = np.zeros((rows, 1, 7))
-        self._before = np.zeros((rows, 3))
         self._obs = np.zeros((B, W, self._obs_bounds[0].size), dtype=np.float32)
         self._obs_table = np.stack(self._obs_bounds)
-        self._task_params = self.task.kernel_params()
-        self._terminated = np.zeros(B, dtype=bool)
-        self._arenas = np.arange(B)
         self._bind()
 
     def _view_outputs(self) -> None:
@@ -254,63 +237,45 @@ class SwarmCore(Rebinding, SwarmObservation):
         self.target_fraction = self.task_state["fraction"]
 
     def _bind(self) -> None:
-        """The views, the engine kernel bound to the core's arrays and the interval's calls."""
+        """The views, and the interval bound to the core's arrays (:mod:`.interval_binding`).
+
+        The walker envs' :class:`~cilia_envs.envs.interval_binding.BoundInterval` with the
+        swarm's copies of the prepare and the finish, W walkers per arena; with a
+        :class:`~cilia_envs.physics.vibration.VibrationMap` and a serial kernel the three
+        calls also run as one (:attr:`_fused`, :func:`~.swarm_interval.swarm_interval`).
+        """
         self._view_outputs()
-        args = self.solid.bound_args(
-            self.state,
-            self.config.n_substeps,
-            drive=self._drive,
-            noise=self._noise,
-            force=self._force,
-            torque=self._torque,
-            records=self._records,
+        calls = IntervalFunctions(prepare_function(2, swarm=True), swarm_finish_function(), None)
+        self._bound = bound = BoundInterval(
+            self,
+            calls,
+            self._consts,
+            self.task.kernel_params(),
+            self.task_state,
+            self._obs,
+            self._obs_table,
+            n_walkers=self.n_walkers,
         )
-        self._kernel = functools.partial(self.solid.kernel, *args)
-        finish_args = FinishArgs(
-            y=self.state.y,
-            status=self.state.status,
-            time=self.state.time,
-            records=self._records,
-            before=self._before,
-            modes=self.modes.reshape(-1),
-            per_env=self._per_env,
-            consts=self._consts,
-            obs=self._obs,
-            bounds=self._obs_table,
-            trail=self.trail.reshape(self.outputs.size, *self.trail.shape[2:]),  # (B W, L, 2)
-            task_params=self._task_params,
-            task_state=self.task_state,
-            terminated=self._terminated,
-            all_rows=self._arenas,
-            out=self.outputs,
-        )
-        #: ``prepare(actions, active)`` and ``finish(active)``: the three-call path's ends
-        self._prepare = functools.partial(
-            prepare_function(2, swarm=True),
-            *PrepareArgs(
-                y=self.state.y,
-                before=self._before,
-                per_env=self._per_env,
-                consts=self._consts,
-                out=self.outputs,
-                kernel_drive=self._drive,
-                kernel_noise=self._noise,
-                kernel_force=self._force,
-                kernel_torque=self._torque,
-                status=self.state.status,
-            ),
-        )
-        self._finish = functools.partial(swarm_finish_function(), *finish_args)
         self._fused = None
         if self._use_table and self.n_arenas < PARALLEL_MIN_SYSTEMS:
-            fused_inputs = FusedInputs(
-                **{name: getattr(finish_args, name) for name in FusedInputs._fields}
-            )
-            self._fused = functools.partial(
-                swarm_interval(self.solid.params.scheme, self.solid.unit_mix),
-                *fused_inputs,
-                *args,
-            )
+            fused = swarm_interval(self.solid.params.scheme, self.solid.unit_mix)
+            own = [getattr(bound.finish_args, name) for name in FusedInputs._fields]
+            self._fused = functools.partial(fused, *own, *bound.kernel_args)
+
+    @property
+    def n_envs(self) -> int:
+        """Sub-envs of the core: its arenas (:attr:`n_arenas`)."""
+        return self.n_arenas
+
+    @property
+    def maps(self) -> list[VibrationMap]:
+        """The Gamma map of each arena (one map for all: :attr:`vibration`)."""
+        return [self.vibration] * self.n_arenas
+
+    @property
+    def rotation_rates(self) -> NDArray[np.float64]:
+        """``(B,)`` each arena's vortex rotation rate ``omega_v`` (the mode scores' scale)."""
+        return np.full(self.n_arenas, self.omega_v)
 
     # -- episodes ------------------------------------------------------------------------------
     def reset_arenas(
@@ -409,17 +374,18 @@ class SwarmCore(Rebinding, SwarmObservation):
             self._raise_if_not_finite(self._fused(by_row, active), actions)
             self._observe_mode(actions, active)
             return self.reward
-        self._raise_if_not_finite(self._prepare(by_row, active), actions)
+        interval = self._bound
+        self._raise_if_not_finite(interval.prepare(by_row, active), actions)
         if not self._use_table:
             drive, noise = checked_map_controls(
                 self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
             )
             rows = np.repeat(active, self.n_walkers)  # a held arena keeps its drive
-            self._drive[rows, 0] = drive.reshape(-1)[rows]
-            self._noise[rows] = noise.reshape(-1)[rows]
-            self.outputs["drive"][rows] = self._drive[rows, 0]
-        self._kernel()
-        self._finish(active)
+            interval.kernel_drive[rows, 0] = drive.reshape(-1)[rows]
+            interval.kernel_noise[rows] = noise.reshape(-1)[rows]
+            self.outputs["drive"][rows] = interval.kernel_drive[rows, 0]
+        interval.run_engine()
+        interval.finish(active)
         self._observe_mode(actions, active)
         return self.reward
 

@@ -20,7 +20,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.analysis.modes import Mode
+from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import walker_interval
 from cilia_envs.envs.arena import velocity_bounds
 from cilia_envs.envs.arguments import group_maps, resolve_maps
@@ -28,6 +28,7 @@ from cilia_envs.envs.decisions import (
     hold_decision,
 )
 from cilia_envs.envs.interface import EnvCore
+from cilia_envs.envs.interval_binding import BoundInterval
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
 from cilia_envs.envs.stability import (
@@ -38,10 +39,10 @@ from cilia_envs.envs.stability import (
 from cilia_envs.envs.task_rules import PYTHON_TASK
 from cilia_envs.envs.tasks import make_task
 from cilia_envs.envs.trails import trail_in_order
-from cilia_envs.envs.walker_binding import BoundInterval
 from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_interval import (
     interval_functions,
+    make_constants,
     outputs,
 )
 from cilia_envs.physics import compile_ahead
@@ -194,11 +195,43 @@ class WalkerCore(Rebinding, EnvCore):
         self._bind()
 
     def _bind(self) -> None:
-        """The interval's calls bound to this core's arrays (:mod:`.walker_binding`), the views."""
+        """The views, and the interval bound to this core's arrays (:mod:`.interval_binding`)."""
         self._view_outputs()
-        self._bound = BoundInterval(self)
+        key = (self.dim, self.task.code)
+        self._bound = BoundInterval(
+            self,
+            interval_functions(*key),
+            self._constants(),
+            self.task.kernel_params(self),
+            self.task.state,
+            self._obs,
+            self._obs_bounds,
+            helper_key=key,
+        )
         self._helper = self._bound.start_helper(self._early_helper)
         self._early_helper = None
+
+    def _constants(self) -> np.ndarray:
+        """The compiled calls' constants (:data:`~.walker_interval.CONSTANTS`)."""
+        cfg = self.config
+        return make_constants(
+            gamma_max=cfg.gamma_max,
+            force_max=cfg.force_max,
+            torque_scale=cfg.torque_max * self.design.inertia,
+            gamma_cost=cfg.gamma_cost,
+            nudge_cost=cfg.nudge_cost,
+            n_nudges=self.n_nudges,
+            use_table=all(type(m) is VibrationMap for m in self.maps),
+            span=cfg.n_substeps * self.dt,
+            n_task_obs=self.task.n_obs,
+            control_dt=cfg.control_dt,
+            score_floor=MODE_SCALE_FLOOR,
+            enter=MODE_ENTER,
+            leave=MODE_LEAVE,
+            position_scale=self.position_scale,
+            near_wall=self.near_wall_distance,
+            dim=self.dim,
+        )
 
     def unbound_names(self) -> tuple[str, ...]:
         """The bound interval, its helper and the views of :attr:`outputs`."""

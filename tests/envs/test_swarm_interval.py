@@ -263,7 +263,7 @@ def test_the_swarm_runs_the_walker_envs_prepare_and_finish_templates():
     from cilia_envs.envs import interval_controls, walker_interval
 
     core, _ = _pair(2, **{"vibration": SlowMap.isotropic(spacing_cm=0.3)})  # the three calls
-    prepare, finish = core._prepare.func, core._finish.func
+    prepare, finish = core._bound.prepare.func, core._bound.finish.func
     assert prepare.py_func.__code__ is interval_controls._prepare_controls.__code__
     assert finish.py_func.__code__ is walker_interval._finish_interval.__code__
     assert finish is walker_interval.swarm_finish_function()

@@ -1,4 +1,9 @@
-"""A walker core's interval is bound to its own arrays, by name, and rebound after pickling."""
+"""A core's interval is bound to its own arrays, by name, and rebound after pickling.
+
+The walker cores (one walker per sub-env) and the swarm's (W walkers per arena) bind the same
+class, :class:`~cilia_envs.envs.interval_binding.BoundInterval`, with their copies of the one
+prepare and the one finish.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,9 @@ import gymnasium as gym
 import numpy as np
 
 import cilia_envs  # noqa: F401 (registers the envs)
+from cilia_envs.envs.interval_binding import BoundInterval
+from cilia_envs.envs.swarm_config import SwarmConfig
+from cilia_envs.envs.swarm_core import SwarmCore
 
 
 def test_a_core_binds_its_own_arrays_into_the_bundles():
@@ -44,3 +52,24 @@ def test_prepare_names_a_non_finite_action_and_writes_nothing():
     gamma = core.gamma.copy()
     assert core._bound.prepare(np.array([[np.nan]]), np.ones(1, dtype=bool)) == 0
     np.testing.assert_array_equal(core.gamma, gamma)
+
+
+def test_the_swarm_binds_the_same_interval_with_a_row_per_walker():
+    """W rows per arena: the per-row table repeats the arena's, the buffers have B W rows."""
+    B, W = 3, 4
+    swarm = SwarmCore(SwarmConfig(n_walkers=W, arena_radius_cm=9.0), B)
+    walker = gym.make("CiliaWalker2D-v0").unwrapped.core
+    assert type(swarm._bound) is type(walker._bound) is BoundInterval
+    bound = swarm._bound
+    assert bound.per_env.shape[0] == B * W
+    np.testing.assert_array_equal(bound.per_env, np.repeat(bound.per_env[::W], W, axis=0))
+    assert bound.kernel_drive.shape == (B * W, 1)
+    assert bound.terminated.shape == (B,)
+    assert np.shares_memory(bound.finish_args.modes, swarm.modes)
+    assert np.shares_memory(bound.finish_args.trail, swarm.trail)
+    assert bound.finish_args.task_state is swarm.task_state
+    assert bound.observe is None  # the swarm observes on demand (observe_swarm)
+    assert bound.start_helper(None) is None  # only the walker envs' calls have a helper key
+    pickled = pickle.loads(pickle.dumps(swarm))
+    assert pickled._bound.finish_args.out is pickled.outputs
+    assert np.shares_memory(pickled._bound.finish_args.modes, pickled.modes)
