@@ -201,6 +201,7 @@ def test_a_diverged_walker_freezes_its_arena_only():
     core.state.status[1] = 3  # walker 1 of arena 0 diverged (a code of the kernel's)
     core.step(np.full((2, 3, 1), 0.5))
     np.testing.assert_array_equal(core.diverged, [True, False])
+    np.testing.assert_array_equal(core.outputs["diverged"], [True] * 3 + [False] * 3)  # per row
     np.testing.assert_array_equal(core.state.status[:3], [3, 3, 3])
     np.testing.assert_array_equal(core.state.status[3:], 0)
     np.testing.assert_array_equal(core.position[0], before[0])
