@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-import cilia_envs.envs.swarm_core
+import cilia_envs.envs.stability
 from cilia_envs.envs.swarm_env import SwarmParallelEnv
 from cilia_envs.run_info import write_record
 from experiments.swarm_env_step import parse_engine
@@ -77,12 +77,12 @@ def _cell(intervals: int, **kwargs: object) -> int | None:
 @contextmanager
 def unchecked() -> Iterator[None]:
     """Construct swarms without the construction-time contact check (to find the onset)."""
-    check = cilia_envs.envs.swarm_core.check_contact_stability
-    cilia_envs.envs.swarm_core.check_contact_stability = lambda *args: None
+    check = cilia_envs.envs.stability.check_contact_stability
+    cilia_envs.envs.stability.check_contact_stability = lambda *args: None
     try:
         yield
     finally:
-        cilia_envs.envs.swarm_core.check_contact_stability = check
+        cilia_envs.envs.stability.check_contact_stability = check
 
 
 def admitted_gamma(scheme: str, physics_dt: float, scene: dict) -> float:

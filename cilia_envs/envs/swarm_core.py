@@ -20,7 +20,6 @@ documents the spaces, rewards and physics.
 from __future__ import annotations
 
 import functools
-import math
 from typing import ClassVar
 
 import numpy as np
@@ -28,14 +27,14 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails
-from cilia_envs.envs.arena import disk_arena, velocity_bounds
+from cilia_envs.envs.arena import disk_arena
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.envs.decisions import actions_of_levels, hold_decision
 from cilia_envs.envs.interval_binding import BoundInterval
 from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
-from cilia_envs.envs.stability import check_contact_stability, checked_map_controls
+from cilia_envs.envs.stability import ControlLimits
 from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_interval import CONSTANTS, FusedInputs, in_target_rows, swarm_interval
 from cilia_envs.envs.swarm_observation import SwarmObservation
@@ -144,20 +143,11 @@ class SwarmCore(Rebinding, SwarmObservation):
             self.design, params, self.boundary, walkers=W, walker_contact=WalkerContact()
         )
         self._template.initial_state(0)  # raises now if W walkers cannot be placed apart
-        nudge = cfg.force_max * math.sqrt(2) if cfg.nudges else 0.0
-        self._max_drive, self._max_force = float(np.max(vib.controls(cfg.gamma_max)[0])), nudge
-        self.solid.check_stability(self._max_drive + nudge)  # the bound kernel checks nothing
-        check_contact_stability(
-            self.solid,
-            vib.time_unit_s,
-            cfg.gamma_max,
-            lambda g: [float(np.max(vib.controls(g)[0])) + nudge],
-        )
-        torque = cfg.torque_max if cfg.nudges else 0.0
+        #: the largest controls, and the checks and bounds they set (the walker cores' rule)
+        self.limits = ControlLimits.of((vib,), cfg, self.dim)
+        self.limits.check(self.solid, vib.time_unit_s)  # the bound kernel checks nothing
         #: observed velocities are clipped at twice the largest the controls can sustain
-        self.speed_bound, self.rate_bound = velocity_bounds(
-            self._max_drive, nudge, torque, self.design
-        )
+        self.speed_bound, self.rate_bound = self.limits.velocity_bounds(self.design)
         self.omega_v = vortex_rotation_rate(self.design, vib.tau_n)
         self.n_actions = 4 if cfg.nudges else 1
         #: the task's description (:mod:`~cilia_envs.envs.swarm_task`)
@@ -377,9 +367,7 @@ class SwarmCore(Rebinding, SwarmObservation):
         interval = self._bound
         self._raise_if_not_finite(interval.prepare(by_row, active), actions)
         if not self._use_table:
-            drive, noise = checked_map_controls(
-                self.vibration, self.gamma, self.solid, self._max_drive, self._max_force
-            )
+            drive, noise = self.limits.checked_map_controls(self.vibration, self.gamma, self.solid)
             rows = np.repeat(active, self.n_walkers)  # a held arena keeps its drive
             interval.kernel_drive[rows, 0] = drive.reshape(-1)[rows]
             interval.kernel_noise[rows] = noise.reshape(-1)[rows]

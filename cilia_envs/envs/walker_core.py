@@ -22,7 +22,6 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import walker_interval
-from cilia_envs.envs.arena import velocity_bounds
 from cilia_envs.envs.arguments import group_maps, resolve_maps
 from cilia_envs.envs.decisions import (
     hold_decision,
@@ -31,11 +30,7 @@ from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.interval_binding import BoundInterval
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
-from cilia_envs.envs.stability import (
-    check_contact_stability,
-    checked_map_controls,
-    default_physics_dt,
-)
+from cilia_envs.envs.stability import ControlLimits, default_physics_dt
 from cilia_envs.envs.task_rules import PYTHON_TASK
 from cilia_envs.envs.tasks import make_task
 from cilia_envs.envs.trails import trail_in_order
@@ -117,26 +112,17 @@ class WalkerCore(Rebinding, EnvCore):
         self.maps = resolve_maps(config.vibration, self.preset_map(), n)
         self.time_unit_s = self.maps[0].time_unit_s
         self._map_groups = group_maps(self.maps)
-        max_drive = max(float(np.max(m.controls(config.gamma_max)[0])) for m in self.maps)
-        max_force = config.force_max * math.sqrt(self.dim) if config.nudges else 0.0
-        self._max_drive, self._max_force = max_drive, max_force
-        torque = config.torque_max if config.nudges else 0.0
+        #: the largest controls, and the checks and bounds they set
+        self.limits = ControlLimits.of(self.maps, config, self.dim)
         #: Observed velocities are clipped at twice the largest the controls can sustain.
-        self.speed_bound, self.rate_bound = velocity_bounds(
-            max_drive, max_force, torque, self.design
-        )
+        self.speed_bound, self.rate_bound = self.limits.velocity_bounds(self.design)
         self.boundary = self.make_boundary()
-
-        def speed_at(gamma: float) -> list[float]:
-            return [float(np.max(m.controls(gamma)[0])) + max_force for m in self.maps]
-
         if config.physics_dt is None:
-            self.config = config = self._with_default_step(config, speed_at)
+            self.config = config = self._with_default_step(config, self.limits.speed_at)
         self.dt = config.physics_dt / self.time_unit_s
         params = self._engine_params(config, self.dt)
         self.solid = ActiveSolid(self.design, params, self.boundary)
-        self.solid.check_stability(max_drive + max_force)
-        check_contact_stability(self.solid, self.time_unit_s, config.gamma_max, speed_at)
+        self.limits.check(self.solid, self.time_unit_s)
         self._template = ActiveSolid(self.design, params[0], self.boundary)
         self.state = self.solid.initial_state(0, config.init)
         self.n_nudges = (self.dim + (self.dim == 2)) if config.nudges else 0
@@ -414,9 +400,7 @@ class WalkerCore(Rebinding, EnvCore):
         """Drive and noise from maps that are not a VibrationMap, checked like the engine's."""
         gamma = self.gamma
         for gamma_map, idx in self._map_groups:
-            drive, noise = checked_map_controls(
-                gamma_map, gamma[idx], self.solid, self._max_drive, self._max_force
-            )
+            drive, noise = self.limits.checked_map_controls(gamma_map, gamma[idx], self.solid)
             self._bound.kernel_drive[idx, 0] = drive
             self._bound.kernel_noise[idx] = noise
         self.drive[active] = self._bound.kernel_drive[active, 0]  # a held row keeps its outputs

@@ -102,7 +102,8 @@ def test_the_default_step_is_the_fewest_within_10_ms_and_the_contact_limit(kwarg
     kwargs = dict(kwargs)
     core = gym.make(kwargs.pop("id"), **kwargs).unwrapped.core
     cfg = core.config
-    speeds = [float(np.max(m.controls(cfg.gamma_max)[0])) + core._max_force for m in core.maps]
+    nudge = core.limits.max_force
+    speeds = [float(np.max(m.controls(cfg.gamma_max)[0])) + nudge for m in core.maps]
     limit_s = core.solid.contact_step_limit(speeds)[0] * core.time_unit_s
     k = _fewest_steps_within(cfg.control_dt, min(ENV_PHYSICS_DT, limit_s))
     assert cfg.physics_dt == pytest.approx(cfg.control_dt / k, rel=1e-12)
@@ -166,3 +167,35 @@ def test_euler_diverges_at_the_symplectic_default_step():
         assert swarm_stability.divergences(gamma_max=6.0, **CROWD) == 0
         assert swarm_stability.divergences(gamma_max=40.0, **CROWD) == 0
     assert swarm_stability.admitted_gamma("symplectic", 0.005, CROWD) == 13.65
+
+
+@pytest.mark.parametrize(("nudges", "dim"), [(True, 1), (True, 2), (False, 2)])
+def test_control_limits_are_the_largest_drive_force_and_torque_of_the_config(nudges, dim):
+    """``ControlLimits.of``: drive a(gamma_max) over the maps, |F| = force_max sqrt(dim)."""
+    from types import SimpleNamespace
+
+    from cilia_envs.envs.stability import ControlLimits
+    from cilia_envs.physics.vibration import VibrationMap
+
+    maps = (VibrationMap.isotropic(0.3), VibrationMap.isotropic_erratic(0.3))
+    cfg = SimpleNamespace(gamma_max=5.0, nudges=nudges, force_max=0.5, torque_max=0.75)
+    limits = ControlLimits.of(maps, cfg, dim)
+    drives = [float(np.max(m.controls(5.0)[0])) for m in maps]
+    assert limits.max_drive == max(drives)
+    assert limits.max_force == (0.5 * np.sqrt(dim) if nudges else 0.0)
+    assert limits.max_torque == (0.75 if nudges else 0.0)
+    at_3 = [float(np.max(m.controls(3.0)[0])) + limits.max_force for m in maps]
+    assert limits.speed_at(3.0) == at_3
+
+
+def test_the_walker_and_swarm_cores_read_one_rule_for_their_limits():
+    """The same scene and controls give the same limits in both cores (one construction rule)."""
+    from cilia_envs.envs.swarm_config import SwarmConfig
+    from cilia_envs.envs.swarm_core import SwarmCore
+    from cilia_envs.physics.vibration import VibrationMap
+
+    vib = VibrationMap.isotropic_erratic(0.3)
+    walker = gym.make("CiliaWalker2D-v0", nudges=True, vibration=vib).unwrapped.core
+    swarm = SwarmCore(SwarmConfig(n_walkers=1, design="square5", nudges=True, vibration=vib))
+    assert walker.limits == swarm.limits
+    assert (walker.speed_bound, walker.rate_bound) == (swarm.speed_bound, swarm.rate_bound)

@@ -29,12 +29,12 @@ def test_a_tiny_sweep_counts_divergences_and_names_the_admitted_gamma(tmp_path):
 
 
 def test_unchecked_restores_the_construction_check():
-    import cilia_envs.envs.swarm_core
+    import cilia_envs.envs.stability
 
-    check = cilia_envs.envs.swarm_core.check_contact_stability
+    check = cilia_envs.envs.stability.check_contact_stability
     with ss.unchecked():
-        assert cilia_envs.envs.swarm_core.check_contact_stability is not check
-    assert cilia_envs.envs.swarm_core.check_contact_stability is check
+        assert cilia_envs.envs.stability.check_contact_stability is not check
+    assert cilia_envs.envs.stability.check_contact_stability is check
 
 
 def test_a_step_the_engine_refuses_is_marked_not_counted():
