@@ -339,7 +339,11 @@ class SwarmCore(Rebinding, SwarmObservation):
         whose engine diverges ends its decision.
         """
         total, _, self._met_intervals = hold_decision(
-            lambda live: (self._interval(actions, live), self.diverged.copy(), self.in_target()),
+            lambda live: (
+                self._interval(actions, live),
+                self._bound.terminated.copy(),  # the finish's: diverged, where it stepped
+                self.in_target(),
+            ),
             active,
             k,
             self.config.decision_reward,
