@@ -2,9 +2,11 @@
 
 :class:`SwarmCore` holds B arenas of W walkers as the batch of one
 :class:`~cilia_envs.physics.active_solid.ActiveSolid` (walker ``w`` of arena ``b`` in row
-``b W + w``) and runs each control interval as one compiled call
-(:mod:`cilia_envs.envs.swarm_interval`: controls, engine, outputs, modes, rewards) on its
-arrays. Its frozen, validated configuration is :class:`~cilia_envs.envs.swarm_config.SwarmConfig`;
+``b W + w``) and runs each control interval through the walker envs' pipeline at W walkers
+per arena: the one prepare, the engine kernel and the one finish
+(:class:`~cilia_envs.envs.interval_binding.BoundInterval`, the swarm's copies of the
+templates), fused into one compiled call where it can (:mod:`cilia_envs.envs.swarm_interval`).
+Its frozen, validated configuration is :class:`~cilia_envs.envs.swarm_config.SwarmConfig`;
 what is observed and drawn of it, its base class
 :class:`~cilia_envs.envs.swarm_observation.SwarmObservation`. The PettingZoo env over
 one arena is :class:`cilia_envs.envs.swarm_env.SwarmParallelEnv` (``swarm_v0``); the
@@ -305,8 +307,9 @@ class SwarmCore(Rebinding, SwarmObservation):
         ``Gamma_i = gamma_max (a_i0 + 1) / 2`` (its mean over the arena with
         ``shared_plate``), the map's drive and noise at Gamma, ``F = force_max (a_i1, a_i2)``,
         ``T = torque_max I a_i3``. One compiled call per interval for a serial batch with a
-        :class:`~cilia_envs.physics.vibration.VibrationMap`; else the same three steps with
-        the map applied in Python (:mod:`cilia_envs.envs.swarm_interval`). An arena not
+        :class:`~cilia_envs.physics.vibration.VibrationMap`; else the same three steps
+        (prepare, kernel, finish of :attr:`_bound`), with the map applied in Python where it
+        is not a ``VibrationMap`` (:mod:`cilia_envs.envs.swarm_interval`). An arena not
         ``active`` (``(B,)`` bool; None: every arena) is held: nothing of it changes and its
         rewards are 0 (CiliaSwarm-v0's next-step autoreset holds the arenas it has just reset).
 
