@@ -22,6 +22,7 @@ documents the spaces, rewards and physics.
 from __future__ import annotations
 
 import functools
+import math
 from typing import ClassVar
 
 import numpy as np
@@ -203,7 +204,9 @@ class SwarmCore(Rebinding, SwarmObservation):
             score_floor=MODE_SCALE_FLOOR,
             enter=MODE_ENTER,
             leave=MODE_LEAVE,
-            radius=self.boundary.radius,
+            position_scale=self.boundary.radius,
+            near_wall=math.inf,
+            dim=self.dim,
             n_mode_obs=self.n_mode_obs,
             n_task_obs=self.n_task_obs,
             neighbors=cfg.neighbors,

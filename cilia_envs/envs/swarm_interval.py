@@ -49,31 +49,21 @@ from numpy.typing import NDArray
 
 from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.task_rules import credited_mode, in_commanded_motion
+from cilia_envs.envs.walker_interval import CONSTANTS as WALKER_CONSTANTS
 from cilia_envs.envs.walker_interval import swarm_finish_function
 from cilia_envs.physics.kernels import compiled_kernel
 from cilia_envs.physics.specialise import named_copy
 
 #: Fields of the ``consts`` record of the compiled calls (one row of this dtype, made by
-#: :func:`cilia_envs.envs.walker_interval.make_constants`).
+#: :func:`cilia_envs.envs.walker_interval.make_constants`): the walker envs' record
+#: (:data:`cilia_envs.envs.walker_interval.CONSTANTS`; ``position_scale`` is the arena's ring
+#: radius R, positions are observed / R) and the swarm's own fields.
 CONSTANTS = np.dtype(
     [
-        ("gamma_max", np.float64),  # Gamma at action 1
-        ("force_max", np.float64),  # nudge force at action 1 (gamma V_ref)
-        ("torque_scale", np.float64),  # nudge torque at action 1: torque_max I
-        ("gamma_cost", np.float64),  # reward cost of Gamma = gamma_max, per interval
-        ("nudge_cost", np.float64),  # reward cost of a mean squared nudge action of 1
-        ("n_nudges", np.int64),  # nudge entries of an action (0 or 3)
+        *WALKER_CONSTANTS.descr,
         ("n_walkers", np.int64),  # walkers W of an arena: engine rows b W .. b W + W - 1
         ("shared_plate", np.bool_),  # one Gamma per arena: the mean of its walkers' requests
-        ("use_table", np.bool_),  # the map is a VibrationMap: drive and noise computed here
-        ("span", np.float64),  # model time of one interval, n_substeps dt (t0)
-        ("control_dt", np.float64),  # control interval (s)
-        ("score_floor", np.float64),  # smallest reference speed of the mode scores (V_ref)
-        ("enter", np.float64),  # mode classifier's enter threshold
-        ("leave", np.float64),  # mode classifier's leave threshold
-        ("radius", np.float64),  # arena (ring) radius R: positions are observed / R (l0)
         ("n_mode_obs", np.int64),  # entries of the mode block (written by the core) before them
-        ("n_task_obs", np.int64),  # one-hot entries of the commanded mode in the observation
         ("neighbors", np.int64),  # nearest walkers each observation lists
     ]
 )

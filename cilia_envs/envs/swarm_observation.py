@@ -41,7 +41,7 @@ def observe_swarm(
     """
     B, W = position.shape[0], position.shape[1]
     c = consts[0]
-    R = c.radius
+    R = c.position_scale
     k = c.neighbors
     best_d = np.empty(max(k, 1))
     best_j = np.empty(max(k, 1), dtype=np.int64)

@@ -239,8 +239,8 @@ def test_nearest_walkers_at_equal_distances_are_taken_in_index_order():
 def test_constants_are_named_and_complete():
     fields = {name: 1 for name in CONSTANTS.names}
     assert make_constants(CONSTANTS, **fields)[0]["neighbors"] == 1
-    with pytest.raises(TypeError, match="missing \\['radius'\\]"):
-        make_constants(CONSTANTS, **{k: v for k, v in fields.items() if k != "radius"})
+    with pytest.raises(TypeError, match="missing \\['neighbors'\\]"):
+        make_constants(CONSTANTS, **{k: v for k, v in fields.items() if k != "neighbors"})
     with pytest.raises(TypeError, match="unknown \\['speed'\\]"):
         make_constants(CONSTANTS, **fields, speed=1.0)
 
