@@ -1,11 +1,17 @@
 """The disk arena of every 2D scene: its wall ring and the velocities its controls sustain.
 
 The 2D walker (:class:`~cilia_envs.envs.walker2d.Walker2DCore`), swarm_v0 and CiliaSwarm-v0
-(:class:`~cilia_envs.envs.swarm_core.SwarmCore`) build their arena and their observation
-bounds here, so a walker sees the same wall and the same clipping alone or in a swarm.
+(:class:`~cilia_envs.envs.swarm_core.SwarmCore`) are arena cores with the :class:`DiskScene`:
+they build their arena and their observation bounds here, so a walker sees the same wall and
+the same clipping alone or in a swarm.
 """
 
 from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
 
 from cilia_envs.envs.arguments import scene_argument
 from cilia_envs.physics.boundaries import DiskArena, si_pinned_count
@@ -44,3 +50,41 @@ def velocity_bounds(
     rotation rate at unit drive.
     """
     return 2.0 * (max_drive + max_force), 2.0 * (max_drive * design.max_rotation_rate + max_torque)
+
+
+class DiskScene:
+    """The disk scene of an arena core (:class:`~cilia_envs.envs.arena_core.ArenaCore`).
+
+    The scene hooks of the 2D walker's and the swarm's cores: the ring of :func:`disk_arena` at
+    the config's ``arena_radius_cm`` (in the first map's length unit), positions observed as
+    ``(X, Y) / R`` with ``R`` the ring's radius, and the pose entries' bounds. It reads the
+    core's ``config``, ``maps``, ``design``, ``boundary`` and velocity bounds.
+    """
+
+    #: The config field a scene too small for the design is reported as.
+    scene_size: ClassVar[str] = "arena_radius_cm"
+    config: Any
+    maps: Any
+    design: Design
+    boundary: DiskArena
+    speed_bound: float
+    rate_bound: float
+
+    def make_boundary(self) -> DiskArena:
+        """The pinned ring of :func:`disk_arena` whose wall the body meets at ``R_cm``."""
+        return disk_arena(self.config.arena_radius_cm, self.maps[0].length_unit_cm, self.design)
+
+    @property
+    def position_limit(self) -> float:
+        """The ring's radius: positions are normalised by it (l0)."""
+        return self.boundary.radius
+
+    @property
+    def position_scale(self) -> float:
+        """``obs[0:2] = (x, y) / R`` (the ring's radius, l0)."""
+        return self.boundary.radius
+
+    def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(low, high)`` of ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y``, ``omega``."""
+        v, w = self.speed_bound, self.rate_bound
+        return np.array([-1.0] * 4 + [-v, -v, -w]), np.array([1.0] * 4 + [v, v, w])

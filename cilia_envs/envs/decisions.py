@@ -91,6 +91,31 @@ def actions_of_levels(
     return (2.0 * levels[indices] / gamma_max - 1.0)[:, None]
 
 
+class LevelActions:
+    """Mixin of a core whose action may be a Gamma level: ``gamma_levels`` and their Box actions.
+
+    The core sets :attr:`gamma_levels` from its config (``config.gamma_max`` is read too).
+    """
+
+    #: The Gamma of each action of a ``Discrete`` action space (the config's ``gamma_levels``);
+    #: empty: the Box action.
+    gamma_levels: NDArray[np.float64] = np.zeros(0)
+    config: Any
+
+    @property
+    def n_levels(self) -> int:
+        """Actions of the ``Discrete`` action space, 0 for the Box action."""
+        return len(self.gamma_levels)
+
+    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+        """``(n, 1)`` Box actions ``2 g_i / gamma_max - 1`` of level ``indices`` ``(n,)``.
+
+        The continuous action each level stands for (:func:`actions_of_levels`), so a level
+        run is the Box run with these actions, bit for bit.
+        """
+        return actions_of_levels(indices, self.gamma_levels, self.config.gamma_max)
+
+
 def checked_levels(action: Any, shape: tuple[int, ...], n_levels: int) -> NDArray[np.int64]:
     """``action`` as level indices of ``shape``; ``ValueError`` naming a bad entry.
 

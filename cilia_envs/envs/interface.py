@@ -15,12 +15,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.decisions import actions_of_levels
+from cilia_envs.envs.decisions import LevelActions
 from cilia_envs.envs.tasks import Task
 from cilia_envs.physics.compile_ahead import Pending
 
 
-class EnvCore:
+class EnvCore(LevelActions):
     """B systems advanced together: the interface the single and the vector env drive.
 
     A core owns the physics state, the task and the per-sub-env outputs of the last control
@@ -41,18 +41,6 @@ class EnvCore:
 
     #: A cold start's compile helper (:mod:`~cilia_envs.physics.compile_ahead`), or None.
     _helper: Pending | None = None
-    #: The Gamma of each action of a ``Discrete`` action space (the config's ``gamma_levels``,
-    #: set by the core); empty: the Box action.
-    gamma_levels: NDArray[np.float64] = np.zeros(0)
-
-    @property
-    def n_levels(self) -> int:
-        """Actions of the ``Discrete`` action space, 0 for the Box action."""
-        return len(self.gamma_levels)
-
-    def actions_of_levels(self, indices: NDArray[np.int64]) -> NDArray[np.float64]:
-        """``(B, 1)`` Box actions of level ``indices`` (:func:`.decisions.actions_of_levels`)."""
-        return actions_of_levels(indices, self.gamma_levels, self.config.gamma_max)
 
     def _await_helper(self) -> None:
         """Wait for the compile helper, if any: what it compiled is in the cache from then on."""

@@ -1,8 +1,8 @@
 """A core's interval bound to its arrays: prepare the controls, run the engine, finish.
 
-:class:`BoundInterval` is what the walker cores (:class:`~cilia_envs.envs.walker_core.WalkerCore`,
-W = 1 walker per sub-env) and the swarm's (:class:`~cilia_envs.envs.swarm_core.SwarmCore`, W
-walkers per arena) call per control interval: the arena pipeline every walker scene shares. It
+:class:`BoundInterval` is what the arena core (:class:`~cilia_envs.envs.arena_core.ArenaCore`:
+the walker cores at W = 1 walker per sub-env, the swarm's at W walkers per arena) binds and
+calls per control interval: the pipeline every walker scene shares. It
 holds the scene's compiled calls (:class:`~.walker_interval.IntervalFunctions`, copies of the
 one prepare and the one finish) with the core's arrays bound by name
 (:class:`~.interval_controls.PrepareArgs`, :class:`~.walker_interval.FinishArgs`,

@@ -255,7 +255,7 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
             if self._core.n_levels
             else spaces.Box(-1.0, 1.0, (self._core.n_actions,), np.float32)
         )
-        self._observation_space = spaces.Box(*self._core.obs_bounds(), dtype=np.float32)
+        self._observation_space = spaces.Box(*self._core.observation_bounds(), dtype=np.float32)
         self.state_space = spaces.Box(*self._core.state_bounds(), dtype=np.float32)
         self._np_random, _ = seeding.np_random(None)
 

@@ -94,14 +94,10 @@ class SwarmObservation:
     """
 
     # -- sizes and bounds ----------------------------------------------------------------------
-    def _own_bounds(self) -> tuple[list[float], list[float]]:
-        v, w = self.speed_bound, self.rate_bound
-        return [-1.0] * 4 + [-v, -v, -w], [1.0] * 4 + [v, v, w]
-
-    def obs_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    def observation_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
         """``(low, high)`` of one agent's observation (velocities clipped at the bounds)."""
         k, v = self.config.neighbors, self.speed_bound
-        low, high = self._own_bounds()
+        low, high = (bound.tolist() for bound in self.pose_bounds())
         low = low + [0.0] + [-2.0, -2.0, -2.0 * v, -2.0 * v] * k
         high = high + [1.0] + [2.0, 2.0, 2.0 * v, 2.0 * v] * k
         if self.mode_observer is not None:
@@ -113,7 +109,7 @@ class SwarmObservation:
 
     def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
         """``(low, high)`` of :meth:`global_state`'s rows."""
-        low, high = self._own_bounds()
+        low, high = (bound.tolist() for bound in self.pose_bounds())
         low = low * self.n_walkers + [0.0] * self.n_task_obs
         high = high * self.n_walkers + [1.0] * self.n_task_obs
         return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
@@ -141,7 +137,7 @@ class SwarmObservation:
         )
         if self.n_mode_obs:
             start, stop = self._mode_start, self._mode_start + self.n_mode_obs
-            low, high = self._obs_bounds[0][start:stop], self._obs_bounds[1][start:stop]
+            low, high = self._bounds[0][start:stop], self._bounds[1][start:stop]
             self._obs[..., start:stop] = np.clip(np.nan_to_num(self.mode_block()), low, high)
         return self._obs.copy()
 

@@ -10,11 +10,10 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
-from cilia_envs.envs.arena import disk_arena
+from cilia_envs.envs.arena import DiskScene
 from cilia_envs.envs.tasks import Motion
 from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_core import WalkerCore
-from cilia_envs.physics.boundaries import DiskArena
 from cilia_envs.physics.vibration import VibrationMap
 from cilia_envs.rendering import draw_arena, walker_label
 from cilia_envs.validation import check_positive
@@ -35,13 +34,14 @@ class Walker2DConfig(WalkerConfig):
         check_positive("arena_radius_cm", self.arena_radius_cm)
 
 
-class Walker2DCore(WalkerCore):
+class Walker2DCore(DiskScene, WalkerCore):
     """The arena scene: the SI's ring of pinned WCA particles, swarm_v0's arena.
 
-    A unit stops about ``sigma`` (0.9 l0) from the pinned particles while the body reaches
-    half a spacing beyond its units, so the ring sits at ``R_cm / l0 + sigma - BODY_MARGIN``
-    for the body to meet the wall at ``R_cm`` (:func:`~cilia_envs.envs.arena.disk_arena`:
-    200 particles up to a ring of 30 l0, the SI's spacing beyond).
+    The disk scene (:class:`~cilia_envs.envs.arena.DiskScene`, the swarm's too): a unit stops
+    about ``sigma`` (0.9 l0) from the pinned particles while the body reaches half a spacing
+    beyond its units, so the ring sits at ``R_cm / l0 + sigma - BODY_MARGIN`` for the body to
+    meet the wall at ``R_cm`` (:func:`~cilia_envs.envs.arena.disk_arena`: 200 particles up to
+    a ring of 30 l0, the SI's spacing beyond).
     """
 
     dim: ClassVar[int] = 2
@@ -57,25 +57,6 @@ class Walker2DCore(WalkerCore):
         if preset == VibrationMap.isotropic(preset.spacing_cm):
             return VibrationMap.isotropic_erratic(preset.spacing_cm)
         return preset
-
-    def make_boundary(self) -> DiskArena:
-        """The pinned ring of :func:`~cilia_envs.envs.arena.disk_arena` (the class docstring)."""
-        return disk_arena(self.config.arena_radius_cm, self.maps[0].length_unit_cm, self.design)
-
-    @property
-    def position_limit(self) -> float:
-        """The ring's radius: positions are normalised by it (l0)."""
-        return self.boundary.radius
-
-    @property
-    def position_scale(self) -> float:
-        """``obs[0:2] = (x, y) / R`` (the ring's radius)."""
-        return self.boundary.radius
-
-    def pose_bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(low, high)`` of ``(x, y) / R``, ``cos phi``, ``sin phi``, ``V_x, V_y``, ``omega``."""
-        v, w = self.speed_bound, self.rate_bound
-        return np.array([-1.0] * 4 + [-v, -v, -w]), np.array([1.0] * 4 + [v, v, w])
 
     def draw(self, b: int) -> NDArray[np.uint8]:
         """RGB frame of sub-env ``b``: the arena, the walker, its units' forces, trail and label."""

@@ -1,11 +1,12 @@
 """The swarm core at W = 1 is the 2D walker's scene, bit for bit (issue 25's one arena core).
 
-The walker envs and the swarm run separate interval pipelines (``walker_interval`` and
-``swarm_interval``). Without a task they must still compute the same walker: the engine state,
-the costs, the mode, the wall contact and the pose entries of the observation. This test pins
-that, so the two stacks cannot drift apart before they become one core, and so the merge has a
-contract to keep. ``docs/development.md`` lists what still differs: the tasks, the observation
-past the pose, the defaults, per-sub-env maps and the output record.
+Both are the arena core (``envs/arena_core.py``) running copies of the same prepare and
+finish, the walker at one walker per sub-env with its tasks and observation, the swarm at W
+walkers per arena with its own. Without a task they must compute the same walker: the engine
+state, the costs, the mode, the wall contact and the pose entries of the observation. This
+test pins that, so the two subclasses cannot drift apart. ``docs/development.md`` ("One arena
+core") lists what each adds: the tasks, the observation past the pose, the defaults, the maps
+and the step's shapes.
 """
 
 from __future__ import annotations

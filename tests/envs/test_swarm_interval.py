@@ -141,7 +141,7 @@ class NumpyStep:
             fraction = np.repeat(self.fraction[:, None, None], W, axis=1)
             parts += [self.observer.observation().reshape(B, W, -1), fraction]
         obs = np.concatenate([*parts, task], axis=-1)
-        low, high = core.obs_bounds()
+        low, high = core.observation_bounds()
         return np.clip(np.nan_to_num(obs), low, high).astype(np.float32)
 
 
