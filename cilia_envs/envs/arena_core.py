@@ -34,7 +34,7 @@ import contextlib
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import MODE_ENTER, MODE_LEAVE, MODE_SCALE_FLOOR, Mode
 from cilia_envs.envs import trails, walker_interval
 from cilia_envs.envs.arguments import group_maps, scene_argument
-from cilia_envs.envs.decisions import LevelActions
+from cilia_envs.envs.decisions import LevelActions, hold_decision
 from cilia_envs.envs.interval_binding import BoundInterval
 from cilia_envs.envs.mode_observation import observer_for
 from cilia_envs.envs.rebinding import Rebinding
@@ -55,6 +55,40 @@ from cilia_envs.physics.designs import get_design
 from cilia_envs.physics.vibration import GammaMap, VibrationMap
 
 
+@runtime_checkable
+class ArenaTask(Protocol):
+    """What the arena core reads of its task: the walker tasks' and the swarm's protocol.
+
+    :class:`~cilia_envs.envs.tasks.Task` (the walker envs') and the swarm tasks of
+    :mod:`~cilia_envs.envs.swarm_task` both satisfy it; the walker envs' tasks add their NumPy
+    ``step``, ``observe`` and ``info`` on top.
+
+    Attributes:
+        n_obs: the task's entries in one walker's observation.
+        mode_classes: the classes of the observed mode (empty: the task reads no mode, and
+            the core observes none).
+        state: the per-sub-env state the compiled finish reads and writes (saved with the
+            env, :attr:`STATE_FIELDS`).
+    """
+
+    n_obs: int
+    mode_classes: tuple[str, ...]
+    state: np.ndarray
+    STATE_FIELDS: ClassVar[tuple[str, ...]]
+
+    def spawn(self, n_envs: int) -> ArenaTask:
+        """A copy with a fresh state for ``n_envs`` sub-envs."""
+
+    def reset(self, b: int, rng: np.random.Generator, core: Any) -> None:
+        """Sub-env ``b``'s new episode, drawing from ``rng`` (after its engine rows restart)."""
+
+    def kernel_params(self, core: Any) -> np.ndarray:
+        """The compiled finish's parameter record (:data:`~.task_rules.TASK_PARAMS`)."""
+
+    def mode_class(self, modes: NDArray[np.integer]) -> NDArray[np.int64]:
+        """The class in :attr:`mode_classes` of each classified mode."""
+
+
 class ArenaCore(LevelActions, Rebinding):
     """B arenas of W walkers (engine row ``b W + w``) advanced together; arrays in, arrays out.
 
@@ -63,10 +97,10 @@ class ArenaCore(LevelActions, Rebinding):
     :class:`~cilia_envs.envs.swarm_config.SwarmConfig`; it reads ``design``, ``gamma_max``,
     ``nudges``, ``force_max``, ``torque_max``, ``gamma_cost``, ``nudge_cost``, ``control_dt``,
     ``physics_dt``, ``scheme``, ``init``, ``observe_mode`` and ``gamma_levels``), then binds the
-    interval. A subclass sets :attr:`dim` and the scene's hooks: :meth:`_make_task`,
-    :meth:`_scene_maps`, :meth:`make_boundary`, :attr:`position_scale`,
-    :meth:`observation_bounds`, :meth:`_interval_calls`, :meth:`_task_tables`,
-    :meth:`_restart_task` and :meth:`_not_finite`.
+    interval. Its task is an :class:`ArenaTask`. A subclass sets :attr:`dim` and the scene's
+    hooks: :meth:`_make_task`, :meth:`_scene_maps`, :meth:`make_boundary`,
+    :attr:`position_scale`, :meth:`observation_bounds`, :meth:`_interval_calls`,
+    :meth:`_interval` and :meth:`_not_finite`.
 
     Args:
         config: the env's config.
@@ -91,10 +125,12 @@ class ArenaCore(LevelActions, Rebinding):
     """
 
     #: What a saved state holds of every arena core (:mod:`~cilia_envs.envs.state`): the
-    #: engine state and the mode observer (by their own ``STATE_FIELDS``), the output records
-    #: (the named views read them), modes, trail and the last decision's met intervals.
+    #: engine state, the task and the mode observer (by their own ``STATE_FIELDS``), the
+    #: output records (the named views read them), modes, trail and the last decision's met
+    #: intervals.
     STATE_FIELDS: ClassVar[tuple[str, ...]] = (
         "state",
+        "task",
         "mode_observer",
         "outputs",
         "modes",
@@ -182,8 +218,8 @@ class ArenaCore(LevelActions, Rebinding):
         return active if self.n_walkers == 1 else np.repeat(active, self.n_walkers)
 
     # -- scene hooks ---------------------------------------------------------------------------
-    def _make_task(self, n_envs: int) -> Any:
-        """The task of the ``n_envs`` arenas (read by the mode observer and the bound interval)."""
+    def _make_task(self, n_envs: int) -> ArenaTask:
+        """The task of the config, spawned for ``n_envs`` arenas."""
         raise NotImplementedError
 
     def _scene_maps(self, n_envs: int) -> list[GammaMap]:
@@ -219,16 +255,18 @@ class ArenaCore(LevelActions, Rebinding):
         """
         raise NotImplementedError
 
-    def _task_tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """The task's parameter record and per-arena state the compiled finish reads."""
-        raise NotImplementedError
-
     def _scene_constants(self) -> dict[str, Any]:
         """The subclass's own fields of :attr:`CONSTANTS` (none by default)."""
         return {}
 
-    def _restart_task(self, b: int, rng: np.random.Generator) -> None:
-        """The task's draws for arena ``b``'s new episode, after its engine rows restart."""
+    def _interval(
+        self, actions: NDArray[Any], active: NDArray[np.bool_], count_met: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_] | None]:
+        """One control interval of the ``active`` arenas (:data:`.decisions.Interval`).
+
+        The subclass's step on :meth:`_run_interval`: ``(reward, terminated, met)``, ``met``
+        (with ``count_met``) what did what the task commands in it, or None.
+        """
         raise NotImplementedError
 
     def _not_finite(self, bad: int, actions: NDArray[np.float64]) -> ValueError:
@@ -303,13 +341,12 @@ class ArenaCore(LevelActions, Rebinding):
         self._view_outputs()
         self._consts = self._constants()
         calls, helper_key = self._interval_calls()
-        task_params, task_state = self._task_tables()
         self._bound = BoundInterval(
             self,
             calls,
             self._consts,
-            task_params,
-            task_state,
+            self.task.kernel_params(self),
+            self.task.state,
             self._obs,
             self._obs_table,
             n_walkers=self.n_walkers,
@@ -343,7 +380,7 @@ class ArenaCore(LevelActions, Rebinding):
         """New episodes in arenas ``indices``, each drawing from its generator.
 
         Per arena, in order: the engine's seed from its generator, the restart of its rows
-        (placement and cilia, ``config.init``), the task's draws (:meth:`_restart_task`); then
+        (placement and cilia, ``config.init``), the task's draws (:meth:`ArenaTask.reset`); then
         the outputs as at the start of an episode (zero, at the state's position), the modes,
         trails and the mode observer's rows.
         """
@@ -351,7 +388,7 @@ class ArenaCore(LevelActions, Rebinding):
         for b, rng in zip(indices, rngs, strict=True):
             seed = int(rng.integers(2**63 - 1))
             self._template.restart(self.state, slice(b * W, (b + 1) * W), seed, self.config.init)
-            self._restart_task(int(b), rng)
+            self.task.reset(int(b), rng, self)
         self.outputs.reshape(self.n_envs, W)[indices] = 0
         self.position[indices] = self.state.position.reshape(self.position.shape)[indices]
         self.modes[indices] = Mode.STATIC
@@ -359,7 +396,30 @@ class ArenaCore(LevelActions, Rebinding):
         if self.mode_observer is not None:
             self.mode_observer.reset(self._rows_of(indices))
 
-    # -- one interval --------------------------------------------------------------------------
+    # -- one decision, one interval -----------------------------------------------------------
+    def _decide(
+        self, actions: NDArray[Any], active: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """One decision: ``decision_steps`` intervals of the same ``actions``.
+
+        :func:`~cilia_envs.envs.decisions.hold_decision` over :meth:`_interval`: an arena that
+        ends (terminates, or its engine diverges) is held for the rest of the decision, whose
+        reward is the mean (``decision_reward="sum"``: sum) of its live intervals' rewards;
+        the decision's met intervals are kept. Returns ``(reward, terminated)``; one interval's
+        are the core's own arrays, overwritten by the next call.
+        """
+        cfg = self.config
+        if cfg.decision_steps == 1:
+            reward, terminated, _ = self._interval(actions, active)
+            return reward, terminated
+        reward, terminated, self._met_intervals = hold_decision(
+            lambda live: self._interval(actions, live, count_met=True),
+            active,
+            cfg.decision_steps,
+            cfg.decision_reward,
+        )
+        return reward, terminated
+
     def _run_interval(self, actions: NDArray[Any], active: NDArray[np.bool_]) -> int:
         """Prepare, engine, finish for the ``active`` ``(B,)`` arenas; ``(B W, A)`` actions.
 

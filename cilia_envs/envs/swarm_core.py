@@ -29,12 +29,11 @@ from numpy.typing import NDArray
 from cilia_envs.envs import swarm_interval as swarm_calls
 from cilia_envs.envs.arena import DiskScene
 from cilia_envs.envs.arena_core import ArenaCore
-from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interval_controls import prepare_function
 from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_interval import FusedInputs, in_target_rows, swarm_interval
 from cilia_envs.envs.swarm_observation import SwarmObservation
-from cilia_envs.envs.swarm_task import ARENA_STATE, SWARM_TASKS, TARGET_MODES
+from cilia_envs.envs.swarm_task import SWARM_TASKS, TARGET_MODES, SwarmNoTask
 from cilia_envs.envs.walker_interval import IntervalFunctions, swarm_finish_function
 from cilia_envs.physics.active_solid import PARALLEL_MIN_SYSTEMS
 from cilia_envs.physics.vibration import GammaMap, default_map
@@ -54,9 +53,10 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
         decisions ``(B,)`` calls of :meth:`step` (env steps) since the reset; target ``(B,)``
         commanded mode index into :data:`TARGET_MODES` ("mode" task); target_fraction
         ``(B,)`` the last interval's fraction of walkers credited in the commanded mode (both
-        views of :attr:`task_state`, the ``(B,)``
+        views of the task's state, its ``(B,)``
         :data:`~cilia_envs.envs.swarm_task.ARENA_STATE` records); reward ``(B, W)`` of the
         last interval.
+        task: the task (:mod:`~cilia_envs.envs.swarm_task`), spawned for the B arenas.
         mode_observer: the :class:`~cilia_envs.envs.mode_observation.ModeObserver` of the
         ``B W`` walkers (row ``b W + w``) with ``observe_mode`` and ``task="mode"``, else None.
 
@@ -65,12 +65,12 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
     """
 
     #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the arena core's (engine
-    #: state, mode observer, output records, modes, trail, met intervals), the decision count
-    #: and the task's per-arena state (the views ``target``, ``target_fraction`` read it). Not
-    #: the constants and tables, nor the buffers each interval writes before it reads them
-    #: (the engine's controls, records, the pose at its start) or the observation
+    #: state, the task with its per-arena state that the views ``target``, ``target_fraction``
+    #: read, mode observer, output records, modes, trail, met intervals) and the decision
+    #: count. Not the constants and tables, nor the buffers each interval writes before it
+    #: reads them (the engine's controls, records, the pose at its start) or the observation
     #: :meth:`observe` recomputes.
-    STATE_FIELDS: ClassVar[tuple[str, ...]] = (*ArenaCore.STATE_FIELDS, "decisions", "task_state")
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (*ArenaCore.STATE_FIELDS, "decisions")
     walker_axis: ClassVar[bool] = True
     CONSTANTS: ClassVar[np.dtype] = swarm_calls.CONSTANTS
     #: The views :meth:`_view_outputs` adds to the fields': of the records and the task state.
@@ -79,15 +79,10 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
     def __init__(self, config: SwarmConfig, n_arenas: int = 1) -> None:
         super().__init__(config, n_arenas, config.n_walkers, config.trail_length)
 
-    def _make_task(self, n_envs: int) -> Any:
-        """The task's description (:mod:`~cilia_envs.envs.swarm_task`) and its arenas' state.
-
-        :attr:`task_state`: per arena, the commanded mode and the credited fraction
-        (:data:`~cilia_envs.envs.swarm_task.ARENA_STATE`).
-        """
-        task = SWARM_TASKS[self.config.task]()
+    def _make_task(self, n_envs: int) -> SwarmNoTask:
+        """The config's task (:mod:`~cilia_envs.envs.swarm_task`), spawned for the arenas."""
+        task = SWARM_TASKS[self.config.task]().spawn(n_envs)
         self.n_task_obs = task.n_obs
-        self.task_state = np.zeros(n_envs, dtype=ARENA_STATE)
         return task
 
     def _scene_maps(self, n_envs: int) -> list[GammaMap]:
@@ -109,10 +104,6 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
             prepare_function(2, swarm=True), swarm_finish_function(), None
         ), None
 
-    def _task_tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """The task's parameter record and the per-arena :attr:`task_state`."""
-        return self.task.kernel_params(), self.task_state
-
     def _scene_constants(self) -> dict[str, Any]:
         """The swarm's fields of its constants record (:data:`.swarm_interval.CONSTANTS`)."""
         cfg = self.config
@@ -127,15 +118,15 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
         """The fields' ``(B, W, ...)`` views, ``contact``, and ``(B,)`` ones for the arena's.
 
         ``diverged`` and ``steps`` are every arena's first row (the finish writes the arena's
-        value on each of its rows); ``target`` and ``target_fraction`` the fields of
-        :attr:`task_state`.
+        value on each of its rows); ``target`` and ``target_fraction`` the fields of the
+        task's state.
         """
         super()._view_outputs()
         self.contact = self.wall_contact
         self.diverged = self.diverged[:, 0]
         self.steps = self.steps[:, 0]
-        self.target = self.task_state["target"]
-        self.target_fraction = self.task_state["fraction"]
+        self.target = self.task.state["target"]
+        self.target_fraction = self.task.state["fraction"]
 
     def _bind(self) -> None:
         """The arena core's binding; with a VibrationMap and a serial kernel, one fused call.
@@ -173,19 +164,14 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
         """New episodes in ``indices``, each drawing from its generator (placement, noise, task).
 
         ``target`` fixes the commanded mode (a :data:`TARGET_MODES` name); None keeps the one
-        drawn (:meth:`_restart_task` draws it either way).
+        drawn (the task's reset draws it either way).
         """
         indices = np.asarray(indices, dtype=np.intp)
         self._restart(indices, rngs)
         if target is not None:
             self.target[indices] = TARGET_MODES.index(target)
         self.decisions[indices] = 0
-        self.target_fraction[indices] = 0.0
         self._met_intervals[indices] = 0
-
-    def _restart_task(self, b: int, rng: np.random.Generator) -> None:
-        """Draw arena ``b``'s commanded mode (the task's schedule)."""
-        self.target[b], _ = self.task.schedule.first(rng)
 
     def step(
         self, actions: NDArray[np.float64], active: NDArray[np.bool_] | None = None
@@ -219,49 +205,32 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
                 f"got {actions.shape}"
             )
         live = self._every_arena if active is None else np.asarray(active, dtype=bool)
-        k = self.config.decision_steps
-        reward = self._interval(actions, live) if k == 1 else self._decision(actions, live, k)
+        reward, _ = self._decide(actions, live)
         self.decisions[live] += 1
         return reward
-
-    def _decision(
-        self, actions: NDArray[np.float64], active: NDArray[np.bool_], k: int
-    ) -> NDArray[np.float64]:
-        """``k`` intervals with the same actions; the decision's ``(B, W)`` rewards.
-
-        :func:`~cilia_envs.envs.decisions.hold_decision`; also counts, per walker, the
-        decision's intervals credited in the commanded mode (:attr:`met_intervals`). An arena
-        whose engine diverges ends its decision.
-        """
-        total, _, self._met_intervals = hold_decision(
-            lambda live: (
-                self._interval(actions, live),
-                self._bound.terminated.copy(),  # the finish's: diverged, where it stepped
-                self.in_target(),
-            ),
-            active,
-            k,
-            self.config.decision_reward,
-        )
-        return total
 
     @property
     def met_intervals(self) -> NDArray[np.int64]:
         """``(B, W)`` intervals of the last decision each walker was credited in (a copy).
 
         Credited in the commanded mode, :meth:`in_target`; counted with ``decision_steps >
-        1`` (the env's ``info["met_intervals"]``).
+        1`` (the env's ``info["met_intervals"]``, :meth:`ArenaCore._decide
+        <cilia_envs.envs.arena_core.ArenaCore._decide>`).
         """
         return self._met_intervals.copy()
 
     def _interval(
-        self, actions: NDArray[np.float64], active: NDArray[np.bool_]
-    ) -> NDArray[np.float64]:
-        """One control interval of the ``active`` arenas (checked ``(B, W, A)`` actions)."""
+        self, actions: NDArray[np.float64], active: NDArray[np.bool_], count_met: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_] | None]:
+        """One control interval of the ``active`` arenas (checked ``(B, W, A)`` actions).
+
+        ``(reward, terminated, met)``: the ``(B, W)`` rewards, the finish's ``(B,)``
+        terminations (a diverged arena) and, with ``count_met``, :meth:`in_target`.
+        """
         by_row = actions.reshape(-1, self.n_actions)  # the prepare's (B W, A) rows
         self._run_interval(by_row, active)
         self._observe_mode(by_row, active)
-        return self.reward
+        return self.reward, self._bound.terminated, self.in_target() if count_met else None
 
     def _not_finite(self, bad: int, actions: NDArray[np.float64]) -> ValueError:
         """The walker (and arena) whose action has the non-finite entry ``bad``."""

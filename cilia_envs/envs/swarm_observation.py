@@ -147,7 +147,7 @@ class SwarmObservation:
         Per walker the :class:`~cilia_envs.envs.mode_observation.ModeObserver` entries (class
         one-hot over :data:`MODE_CLASSES`, class clock, last applied action, the 1 s / 5 s
         averages of ``|V|`` and ``omega``), then its arena's ``target_fraction`` (the
-        core's :attr:`~cilia_envs.envs.swarm_core.SwarmCore.task_state`).
+        core's task state, :attr:`~cilia_envs.envs.swarm_task.SwarmNoTask.state`).
         """
         B, W = self.n_arenas, self.n_walkers
         if self.mode_observer is None:

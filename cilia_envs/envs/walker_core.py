@@ -22,7 +22,6 @@ from numpy.typing import NDArray
 from cilia_envs.envs import walker_interval
 from cilia_envs.envs.arena_core import ArenaCore
 from cilia_envs.envs.arguments import resolve_maps
-from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.task_rules import PYTHON_TASK
 from cilia_envs.envs.tasks import Task, make_task
@@ -62,10 +61,10 @@ class WalkerCore(ArenaCore, EnvCore):
     """
 
     #: What a saved state holds (:mod:`~cilia_envs.envs.state`): the arena core's (engine
-    #: state, mode observer, output records, modes, trail, met intervals), the task (by its
-    #: own ``STATE_FIELDS``), the sub-envs' generators and the observation. Not the constants,
-    #: the per-env and task tables, the controls and records buffers each interval writes first.
-    STATE_FIELDS: ClassVar[tuple[str, ...]] = (*ArenaCore.STATE_FIELDS, "task", "rngs", "_obs")
+    #: state, task, mode observer, output records, modes, trail, met intervals), the sub-envs'
+    #: generators and the observation. Not the constants, the per-env and task tables, the
+    #: controls and records buffers each interval writes first.
+    STATE_FIELDS: ClassVar[tuple[str, ...]] = (*ArenaCore.STATE_FIELDS, "rngs", "_obs")
 
     default_task: ClassVar[str] = "none"
 
@@ -103,15 +102,6 @@ class WalkerCore(ArenaCore, EnvCore):
         """The copies compiled for this dimension and task (:func:`interval_functions`)."""
         key = (self.dim, self.task.code)
         return interval_functions(*key), key
-
-    def _task_tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """The task's parameter record (read from this core) and its per-sub-env state."""
-        return self.task.kernel_params(self), self.task.state
-
-    def _restart_task(self, b: int, rng: np.random.Generator) -> None:
-        """Keep sub-env ``b``'s generator and let the task draw its episode from it."""
-        self.rngs[b] = rng
-        self.task.reset(b, rng, self)
 
     def _not_finite(self, bad: int, actions: NDArray[Any]) -> ValueError:
         """The entry the controls' call found not finite, by flat index, and the actions."""
@@ -157,6 +147,8 @@ class WalkerCore(ArenaCore, EnvCore):
     def reset_envs(self, indices: NDArray[np.intp], rngs: Sequence[np.random.Generator]) -> None:
         """Start new episodes for the sub-envs ``indices``, drawing from ``rngs`` (one each)."""
         indices = np.asarray(indices, dtype=np.intp)
+        for b, rng in zip(indices, rngs, strict=True):
+            self.rngs[b] = rng  # the task's draws of the episode come from it
         self._restart(indices, rngs)
         self._write_observation(indices)
 
@@ -203,16 +195,7 @@ class WalkerCore(ArenaCore, EnvCore):
         """
         if self._helper is not None:
             self._await_helper()
-        cfg = self.config
-        if cfg.decision_steps == 1:
-            reward, terminated, _ = self._interval(actions, active)
-        else:
-            reward, terminated, self._met_intervals = hold_decision(
-                lambda live: self._interval(actions, live, count_met=True),
-                active,
-                cfg.decision_steps,
-                cfg.decision_reward,
-            )
+        reward, terminated = self._decide(actions, active)
         if self._python_observation:
             self._write_python_observation(self._all)
         return reward, terminated

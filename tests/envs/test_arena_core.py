@@ -7,7 +7,7 @@ import pytest
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.arena import DiskScene
-from cilia_envs.envs.arena_core import ArenaCore
+from cilia_envs.envs.arena_core import ArenaCore, ArenaTask
 from cilia_envs.envs.swarm_config import SwarmConfig
 from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.envs.walker1d import Walker1DConfig, Walker1DCore
@@ -38,6 +38,25 @@ def test_every_walker_scene_runs_the_arena_cores_interval_and_restart():
         assert issubclass(core_class, DiskScene)
         for name in ("make_boundary", "pose_bounds"):
             assert getattr(core_class, name) is getattr(DiskScene, name)
+
+
+def test_every_core_reads_its_task_through_one_protocol():
+    """The walker tasks and the swarm's: spawned state, reset, parameters and mode classes."""
+    cores = [
+        Walker1DCore(Walker1DConfig(), 2, render=False),
+        Walker2DCore(Walker2DConfig(), 2, render=False),
+        swarm(n_arenas=2),
+    ]
+    for core in cores:
+        assert isinstance(core.task, ArenaTask), type(core.task)
+        assert core._bound.finish_args.task_state is core.task.state
+        assert core.task.state.shape[0] == 2
+        assert "state" in core.task.STATE_FIELDS
+        assert "task" in type(core).STATE_FIELDS
+    walker = cores[1]
+    before = walker.task.state.copy()
+    walker.reset_envs(np.array([1]), [np.random.default_rng(3)])
+    np.testing.assert_array_equal(walker.task.state[0], before[0])  # only sub-env 1 drew
 
 
 def test_the_walker_and_the_swarm_build_the_same_scene_and_constants():

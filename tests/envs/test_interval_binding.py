@@ -67,7 +67,7 @@ def test_the_swarm_binds_the_same_interval_with_a_row_per_walker():
     assert bound.terminated.shape == (B,)
     assert np.shares_memory(bound.finish_args.modes, swarm.modes)
     assert np.shares_memory(bound.finish_args.trail, swarm.trail)
-    assert bound.finish_args.task_state is swarm.task_state
+    assert bound.finish_args.task_state is swarm.task.state
     assert bound.observe is None  # the swarm observes on demand (observe_swarm)
     assert bound.start_helper(None) is None  # only the walker envs' calls have a helper key
     pickled = pickle.loads(pickle.dumps(swarm))

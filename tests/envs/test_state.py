@@ -397,7 +397,7 @@ def test_a_cache_on_a_core_does_not_change_the_state(case):
     core._my_cache = np.zeros(3)
     core._my_generator = np.random.default_rng(0)
     object.__setattr__(core.state, "_my_cache", np.ones(2))  # the cilium's state is frozen
-    object.__setattr__(core.task, "_my_counter", 3)  # swarm_v0's task is frozen
+    object.__setattr__(core.task, "_my_counter", 3)  # a task nobody listed the counter of
     after = env.get_state()
     assert after.arrays.keys() == before.arrays.keys()
     assert after.values.keys() == before.values.keys()

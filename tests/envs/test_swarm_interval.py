@@ -315,8 +315,8 @@ def test_the_cores_arrays_are_views_of_its_records_also_after_a_pickle():
         for name in ("diverged", "steps"):
             np.testing.assert_array_equal(getattr(c, name), c.outputs[name][:: c.n_walkers])
             assert np.shares_memory(getattr(c, name), c.outputs), name
-        assert np.shares_memory(c.target, c.task_state)
-        assert np.shares_memory(c.target_fraction, c.task_state)
+        assert np.shares_memory(c.target, c.task.state)
+        assert np.shares_memory(c.target_fraction, c.task.state)
         np.testing.assert_array_equal(c.position, c.outputs["position"].reshape(2, 3, 2))
         assert (c.steps == 1).all()
         assert (c.outputs["steps"] == 1).all()  # every walker row of an arena counts

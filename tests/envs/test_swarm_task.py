@@ -75,3 +75,20 @@ def test_the_compiled_finish_reads_each_task_as_the_swarm_code_charged_when_rewa
         assert bool(params[0]["charged"]) is task_type.rewarded
     assert SwarmModeTask.rewarded
     assert not SwarmNoTask.rewarded
+
+
+def test_a_spawned_task_owns_its_arenas_state_and_a_reset_draws_one_arena():
+    """``spawn`` gives each core its own records; ``reset(b)`` writes arena b's command only."""
+    from cilia_envs.envs.swarm_task import ARENA_STATE
+
+    task = SwarmModeTask().spawn(3)
+    other = SwarmModeTask().spawn(3)
+    assert task.state.dtype == ARENA_STATE
+    assert task.state.shape == (3,)
+    assert not np.shares_memory(task.state, other.state)
+    task.state["fraction"] = 0.5
+    task.reset(1, np.random.default_rng(4))
+    command, _ = SwarmModeTask.schedule.first(np.random.default_rng(4))
+    assert task.state["target"][1] == command
+    np.testing.assert_array_equal(task.state["fraction"], [0.5, 0.0, 0.5])
+    assert task == other  # the parameters, not the state, compare
