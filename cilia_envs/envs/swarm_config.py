@@ -7,18 +7,17 @@ scene. The tasks ``task`` names are :mod:`~cilia_envs.envs.swarm_task`'s.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
+from cilia_envs.envs.arguments import check_whole_multiple
 from cilia_envs.envs.decisions import check_decision, check_gamma_levels
 from cilia_envs.envs.swarm_task import SWARM_TASKS
 from cilia_envs.physics.active_solid import INITIAL_CONDITIONS
 from cilia_envs.physics.designs import Design, get_design
 from cilia_envs.physics.schemes import scheme_code
 from cilia_envs.physics.vibration import GammaMap, check_gamma_map
+from cilia_envs.validation import check_int, check_positive
 
 #: The keys of ``reset(options=...)`` that swarm_v0 reads.
 RESET_OPTIONS = ("target_mode",)
@@ -46,8 +45,8 @@ class SwarmConfig:
         scheme: the engine's scheme (:data:`~cilia_envs.physics.schemes.SCHEMES`); default
             ``"symplectic"`` (symplectic Euler: the pose moves with the updated velocity),
             whose contact bound is ``2 sqrt(M / k)`` instead of Euler's ``1 / k``. Euler at
-            5 ms diverges when walkers meet corner to corner at Gamma >= 4; ``"euler"`` with
-            ``physics_dt=0.001`` is the env before version 0.2.
+            5 ms diverges when walkers meet corner to corner at Gamma >= 4; ``"euler"`` needs
+            ``physics_dt=0.001``.
         task: ``"mode"`` (cooperative) or ``"none"`` (passive).
         gamma_cost: reward cost per interval of ``Gamma_i / gamma_max`` (>= 0).
         nudge_cost: reward cost per interval of the mean squared nudge action (>= 0).
@@ -97,28 +96,15 @@ class SwarmConfig:
 
     def __post_init__(self) -> None:
         get_design(self.design)
-        for name in ("n_walkers", "k_neighbors", "max_cycles", "trail_length"):
-            value = getattr(self, name)
-            least = 1 if name in ("n_walkers", "max_cycles") else 0
-            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < least:
-                raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
-        for name in (
-            "arena_radius_cm",
-            "gamma_max",
-            "force_max",
-            "torque_max",
-            "control_dt",
-            "physics_dt",
-            "gamma_cost",
-            "nudge_cost",
-        ):
-            value = getattr(self, name)
-            zero_ok = name.endswith("_cost")
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not ok or not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok):
-                raise ValueError(
-                    f"{name} must be a finite number {'>=' if zero_ok else '>'} 0, got {value!r}"
-                )
+        check_int("n_walkers", self.n_walkers, at_least=1)
+        check_int("k_neighbors", self.k_neighbors, at_least=0)
+        check_int("max_cycles", self.max_cycles, at_least=1)
+        check_int("trail_length", self.trail_length, at_least=0)
+        for name in ("arena_radius_cm", "gamma_max", "force_max", "torque_max", "control_dt"):
+            check_positive(name, getattr(self, name))
+        check_positive("physics_dt", self.physics_dt)
+        for name in ("gamma_cost", "nudge_cost"):
+            check_positive(name, getattr(self, name), allow_zero=True)
         for name in ("shared_plate", "nudges", "observe_mode"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -130,9 +116,7 @@ class SwarmConfig:
         scheme_code(self.scheme)
         if self.init not in INITIAL_CONDITIONS:
             raise ValueError(f"init must be one of {INITIAL_CONDITIONS}, got {self.init!r}")
-        ratio = self.control_dt / self.physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise ValueError(f"control_dt / physics_dt must be a positive integer, got {ratio}")
+        check_whole_multiple(self.control_dt, self.physics_dt, "physics_dt")
         if self.vibration is not None:
             check_gamma_map(self.vibration)
 

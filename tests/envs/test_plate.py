@@ -231,7 +231,7 @@ def test_nudge_cost_enters_the_reward():
         ({"gamma_cost": float("inf")}, ValueError, "gamma_cost"),
         ({"nudge_cost": -1}, ValueError, "nudge_cost"),
         ({"init": "spinning"}, ValueError, "init must be one of"),
-        ({"physics_dt": 0.03}, ValueError, "control_dt / physics_dt"),
+        ({"physics_dt": 0.03}, ValueError, "control_dt must be a positive whole multiple of the"),
         ({"scheme": "rk4"}, ValueError, r"scheme must be one of \['euler', 'heun', 'symplectic'\]"),
         ({"scheme": "euler"}, ValueError, "would diverge.*physics_dt <= 0.00"),  # Euler at 5 ms
         ({"shared_plate": False}, TypeError, "unknown argument"),
