@@ -199,9 +199,9 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
             is the core's, overwritten by the next step.
         """
         actions = np.ascontiguousarray(actions, dtype=np.float64)
-        if actions.shape != (self.n_arenas, self.n_walkers, self.n_actions):
+        if actions.shape != (self.n_envs, self.n_walkers, self.n_actions):
             raise ValueError(
-                f"actions must have shape {(self.n_arenas, self.n_walkers, self.n_actions)}, "
+                f"actions must have shape {(self.n_envs, self.n_walkers, self.n_actions)}, "
                 f"got {actions.shape}"
             )
         live = self._every_arena if active is None else np.asarray(active, dtype=bool)

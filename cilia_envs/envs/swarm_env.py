@@ -320,17 +320,18 @@ class SwarmParallelEnv(HumanRendering, ParallelEnv):
                 f"walker_0 .. walker_{self.config.n_walkers - 1}"
             )
         levels = np.zeros(self.config.n_walkers, dtype=np.int64)
+        n_levels = self._core.n_levels
         for i, agent in enumerate(self.possible_agents):
             if agent not in actions:
                 raise ValueError(f"missing action of {agent}; every live agent acts each step")
-            if self._core.n_levels:
+            if n_levels:
                 try:
-                    levels[i] = checked_levels(actions[agent], shape, self._core.n_levels)
+                    levels[i] = checked_levels(actions[agent], shape, n_levels)
                 except ValueError as err:
                     raise ValueError(f"action of {agent}: {err}") from None
             else:
                 act[0, i] = checked_action(actions[agent], shape, f"action of {agent}")
-        if self._core.n_levels:
+        if n_levels:
             act[0] = self._core.actions_of_levels(levels)
         reward = self._core.step(act)[0]  # checks finiteness, clips to [-1, 1]
         terminated = bool(self._core.diverged[0])

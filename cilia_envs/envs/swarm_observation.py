@@ -149,7 +149,7 @@ class SwarmObservation:
         averages of ``|V|`` and ``omega``), then its arena's ``target_fraction`` (the
         core's task state, :attr:`~cilia_envs.envs.swarm_task.SwarmNoTask.state`).
         """
-        B, W = self.n_arenas, self.n_walkers
+        B, W = self.n_envs, self.n_walkers
         if self.mode_observer is None:
             return np.zeros((B, W, 0))
         own = self.mode_observer.observation().reshape(B, W, -1)
@@ -163,7 +163,7 @@ class SwarmObservation:
         values, clipped to the same bounds).
         """
         obs = self.observe()
-        own = obs[..., :7].reshape(self.n_arenas, -1)
+        own = obs[..., :7].reshape(self.n_envs, -1)
         task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
         return np.concatenate([own, task], axis=1)
 
