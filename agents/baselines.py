@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from agents.protocol import EvalProtocol, EvalResult, Policy, PolicyFactory, evaluate
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import Motion, motion_matches, motion_of
+from cilia_envs.envs.motions import Motion, motion_matches, motion_of
 from cilia_envs.schedules import GammaSchedule, SchedulePolicy, Steps
 
 #: Gamma every swarm_v0 baseline holds (and the rule's walkers ask for): the paper's Fig 6 setting.

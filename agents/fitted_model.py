@@ -132,7 +132,7 @@ class Abstraction:
         age_s: NDArray[np.floating],
         last: NDArray[np.integer],
     ) -> NDArray[np.int64]:
-        """Index of each state: ``motion`` as :func:`~cilia_envs.envs.tasks.motion_of` gives it.
+        """Index of each state: ``motion`` as :func:`~cilia_envs.envs.motions.motion_of` gives it.
 
         ``motion`` -1 (neither), 0 (translate) or 1 (spin); ``centre`` bool; ``age_s`` seconds;
         ``last`` a level index.
@@ -315,7 +315,7 @@ class TablePolicy:
         counts: Counts | None = None,
     ) -> None:
         from agents.protocol import credited  # the env layer, only to drive the env
-        from cilia_envs.envs.tasks import motion_of
+        from cilia_envs.envs.motions import motion_of
 
         table = np.asarray(table)
         if table.shape != (2 * abstraction.n_states,) or not np.all(

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from cilia_envs.envs.tasks import motion_of
+from cilia_envs.envs.motions import motion_of
 
 #: Entries :func:`motion_one_hot` appends: neither, translate, spin.
 N_MOTION_OBS = 3

@@ -34,7 +34,7 @@ import numpy as np
 
 from agents.evaluation import format_table
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import motion_of
+from cilia_envs.envs.motions import motion_of
 
 #: Prefixes of open-loop baseline names (see :func:`agents.evaluation.baseline_groups`).
 OPEN_LOOP = ("constant", "pulse train", "ramp", "random", "quench train")

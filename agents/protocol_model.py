@@ -963,7 +963,7 @@ class ModelPolicy:
         control_dt: float,
         n_actions: int = 1,
     ) -> None:
-        from cilia_envs.envs.tasks import motion_of  # the env layer, only to drive the env
+        from cilia_envs.envs.motions import motion_of  # the env layer, only to drive the env
 
         self.motion_of = motion_of
         self.params = params

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import motion_of
+from cilia_envs.envs.motions import motion_of
 from cilia_envs.envs.walker2d import CiliaWalker2DVectorEnv
 
 #: Seconds after a shake at which the re-draw's outcome is read.

@@ -30,12 +30,12 @@ from cilia_envs.envs.controls import gamma_cost, nudge_cost
 from cilia_envs.envs.decisions import hold_decision
 from cilia_envs.envs.interface import EnvCore
 from cilia_envs.envs.mode_observation import AVERAGE_TAUS_S, CLOCK_CAP_S
+from cilia_envs.envs.motions import Motion, motion_of
 from cilia_envs.envs.plate_config import SwarmPlateConfig
 from cilia_envs.envs.plate_summary import BAND_OBS, SCORE_CAP, SUMMARY, plate_summary
 from cilia_envs.envs.plate_task import SpinFractionTask
 from cilia_envs.envs.swarm_core import SwarmCore
 from cilia_envs.envs.task_rules import credited_modes
-from cilia_envs.envs.tasks import Motion, motion_of
 
 
 class PlateCore(EnvCore):

@@ -31,8 +31,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cilia_envs.envs.commands import CommandSchedule
+from cilia_envs.envs.motions import motion_of
 from cilia_envs.envs.task_rules import SWARM_TASK, task_params
-from cilia_envs.envs.tasks import motion_of
 
 #: Commanded modes of the "mode" task, in the order of the observation's one-hot.
 TARGET_MODES = ("translation", "rotation")
@@ -49,7 +49,7 @@ def mode_class_of(modes: NDArray[np.integer]) -> NDArray[np.int64]:
     """Index in :data:`MODE_CLASSES` of each classified :class:`~cilia_envs.analysis.modes.Mode`.
 
     Elementwise: 1 translation, 2 rotation (either sense), 0 any other mode
-    (:func:`~cilia_envs.envs.tasks.motion_of` + 1).
+    (:func:`~cilia_envs.envs.motions.motion_of` + 1).
     """
     return motion_of(modes) + 1
 

@@ -277,7 +277,7 @@ def task_info_value(params, state, b):  # pragma: no cover (compiled)
     """Sub-env ``b``'s :attr:`~cilia_envs.envs.tasks.Task.info_key` entry.
 
     Shuttle: ``s``; modes_handed: the commanded :class:`Mode`; modes: the commanded
-    :class:`~cilia_envs.envs.tasks.Motion`.
+    :class:`~cilia_envs.envs.motions.Motion`.
     """
     code = params[0].code
     if code in (SHUTTLE_TASK, MOTION_TASK):

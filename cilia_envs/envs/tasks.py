@@ -31,7 +31,6 @@ from __future__ import annotations
 import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import Any, ClassVar, Protocol
 
 import numpy as np
@@ -39,11 +38,11 @@ from numpy.typing import NDArray
 
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.commands import CommandSchedule
+from cilia_envs.envs.motions import Motion, motion_matches, motion_of
 from cilia_envs.envs.task_rules import (
     _FIRST_COMMANDABLE,
     COMMANDABLE_MODES,
     MODES_TASK,
-    MOTION_OF_MODE,
     MOTION_TASK,
     NO_TASK,
     PYTHON_TASK,
@@ -53,30 +52,6 @@ from cilia_envs.envs.task_rules import (
     task_params,
 )
 from cilia_envs.validation import check_positive
-
-
-class Motion(IntEnum):
-    """What :class:`MotionSwitchTask` commands (``info["commanded_motion"]``, one-hot order)."""
-
-    TRANSLATE = 0
-    SPIN = 1
-
-
-def motion_of(mode: NDArray[Any] | int) -> NDArray[np.int64]:
-    """The :class:`Motion` a classified ``mode`` does, elementwise: -1 for neither.
-
-    ``Mode.TRANSLATION`` is TRANSLATE (0), either rotation sense SPIN (1), the rest -1.
-    """
-    return MOTION_OF_MODE[np.asarray(mode)]
-
-
-def motion_matches(mode: NDArray[Any] | int, motion: NDArray[Any] | int) -> NDArray[np.bool_]:
-    """Whether classified ``mode`` (:class:`Mode`) does the commanded ``motion``, elementwise.
-
-    TRANSLATE is met by ``Mode.TRANSLATION``, SPIN by either rotation sense.
-    """
-    return motion_of(mode) == np.asarray(motion)
-
 
 _COMMANDABLE = np.array(COMMANDABLE_MODES, dtype=np.int64)
 

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from cilia_envs.analysis.modes import Mode
 from cilia_envs.envs.adapters import CoreEnv, CoreVectorEnv
 from cilia_envs.envs.arena import DiskScene
-from cilia_envs.envs.tasks import Motion
+from cilia_envs.envs.motions import Motion
 from cilia_envs.envs.walker_config import WalkerConfig
 from cilia_envs.envs.walker_core import WalkerCore
 from cilia_envs.physics.vibration import VibrationMap
@@ -140,7 +140,7 @@ class CiliaWalker2DEnv(CoreEnv):
     ## Rewards
     ``task="modes"`` (default): 1 per driven interval while the walker translates
     (``info["mode"]`` is TRANSLATION) or spins (ROTATION_CW or ROTATION_CCW), as
-    ``info["commanded_motion"]`` (a :class:`~cilia_envs.envs.tasks.Motion`) commands; the
+    ``info["commanded_motion"]`` (a :class:`~cilia_envs.envs.motions.Motion`) commands; the
     command flips after 150–300 s. *Driven* (``info["driven"]``): the map's drive
     ``a(Gamma) > 0``, Gamma above the onset 1; below it the walker only coasts to rest on its
     inertia while the classifier keeps the old label, and nothing is credited

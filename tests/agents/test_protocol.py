@@ -25,7 +25,7 @@ from agents.protocol import (
     summarize,
 )
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import Motion
+from cilia_envs.envs.motions import Motion
 from cilia_envs.schedules import Constant, PulseTrain
 
 SHORT = {"max_episode_steps": 30}

@@ -30,7 +30,7 @@ from agents.protocol_model import (
     stationary_distribution,
 )
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import Motion
+from cilia_envs.envs.motions import Motion
 
 ROOT = Path(__file__).resolve().parents[2]
 MODELS = {"default": ModelParams, "control.md alone": control_md_only}

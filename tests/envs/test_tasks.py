@@ -4,31 +4,10 @@ import pytest
 
 import cilia_envs  # noqa: F401 (registers the envs)
 from cilia_envs.analysis.modes import Mode
-from cilia_envs.envs.tasks import (
-    TASKS,
-    ModeSwitchTask,
-    Motion,
-    MotionSwitchTask,
-    make_task,
-    motion_matches,
-    motion_of,
-)
+from cilia_envs.envs.motions import Motion, motion_matches
+from cilia_envs.envs.tasks import TASKS, ModeSwitchTask, MotionSwitchTask, make_task
 
 ALL_MODES = list(Mode)
-
-
-def test_motion_matches_translation_and_either_rotation_sense():
-    for mode in ALL_MODES:
-        assert motion_matches(mode, Motion.TRANSLATE) == (mode == Mode.TRANSLATION)
-        spins = mode in (Mode.ROTATION_CW, Mode.ROTATION_CCW)
-        assert motion_matches(mode, Motion.SPIN) == spins
-    got = motion_matches(np.array(ALL_MODES), np.array([Motion.SPIN] * len(ALL_MODES)))
-    assert got.tolist() == [m in (Mode.ROTATION_CW, Mode.ROTATION_CCW) for m in ALL_MODES]
-
-
-def test_motion_of_names_the_motion_or_minus_one():
-    expected = {Mode.TRANSLATION: 0, Mode.ROTATION_CW: 1, Mode.ROTATION_CCW: 1}
-    assert motion_of(np.array(ALL_MODES)).tolist() == [expected.get(m, -1) for m in ALL_MODES]
 
 
 def test_motion_task_flips_the_command_and_holds_within_the_bounds():
