@@ -81,9 +81,7 @@ class SwarmCore(DiskScene, SwarmObservation, ArenaCore):
 
     def _make_task(self, n_envs: int) -> SwarmNoTask:
         """The config's task (:mod:`~cilia_envs.envs.swarm_task`), spawned for the arenas."""
-        task = SWARM_TASKS[self.config.task]().spawn(n_envs)
-        self.n_task_obs = task.n_obs
-        return task
+        return SWARM_TASKS[self.config.task]().spawn(n_envs)
 
     def _scene_maps(self, n_envs: int) -> list[GammaMap]:
         """One map for every arena: the config's ``vibration``, else the design's preset."""

@@ -103,21 +103,21 @@ class SwarmObservation:
         if self.mode_observer is not None:
             m_low, m_high = self.mode_observer.bounds()
             low, high = [*low, *m_low.tolist(), 0.0], [*high, *m_high.tolist(), 1.0]
-        low = low + [0.0] * self.n_task_obs
-        high = high + [1.0] * self.n_task_obs
+        low = low + [0.0] * self.task.n_obs
+        high = high + [1.0] * self.task.n_obs
         return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
     def state_bounds(self) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
         """``(low, high)`` of :meth:`global_state`'s rows."""
         low, high = (bound.tolist() for bound in self.pose_bounds())
-        low = low * self.n_walkers + [0.0] * self.n_task_obs
-        high = high * self.n_walkers + [1.0] * self.n_task_obs
+        low = low * self.n_walkers + [0.0] * self.task.n_obs
+        high = high * self.n_walkers + [1.0] * self.task.n_obs
         return np.array(low, dtype=np.float32), np.array(high, dtype=np.float32)
 
     # -- observations --------------------------------------------------------------------------
     def task_obs(self) -> NDArray[np.float64]:
-        """``(B, n_task_obs)`` one-hot commanded mode (empty for the passive task)."""
-        return np.eye(len(TARGET_MODES))[self.target][:, : self.n_task_obs]
+        """``(B, task.n_obs)`` one-hot commanded mode (empty for the passive task)."""
+        return np.eye(len(TARGET_MODES))[self.target][:, : self.task.n_obs]
 
     def observe(self) -> NDArray[np.float32]:
         """``(B, W, 8 + 4 k + mode + task)`` float32: own, wall, k nearest, mode block, task.
@@ -164,7 +164,7 @@ class SwarmObservation:
         """
         obs = self.observe()
         own = obs[..., :7].reshape(self.n_envs, -1)
-        task = obs[:, 0, obs.shape[-1] - self.n_task_obs :]
+        task = obs[:, 0, obs.shape[-1] - self.task.n_obs :]
         return np.concatenate([own, task], axis=1)
 
     def draw(self, b: int, size: int = 500, commanded: str | None = None) -> NDArray[np.uint8]:

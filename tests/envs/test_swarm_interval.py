@@ -134,7 +134,7 @@ class NumpyStep:
         near_pos = np.take_along_axis(rel_pos, nearest[..., None], axis=2) / R
         near_vel = np.take_along_axis(rel_vel, nearest[..., None], axis=2)
         neighbours = np.concatenate([near_pos, near_vel], axis=-1).reshape(B, W, 4 * k)
-        task = np.eye(len(TARGET_MODES))[core.target][:, : core.n_task_obs]
+        task = np.eye(len(TARGET_MODES))[core.target][:, : core.task.n_obs]
         task = np.repeat(task[:, None, :], W, axis=1)
         parts = [own, wall[..., None], neighbours]
         if core.config.observe_mode and core.config.task == "mode":
